@@ -1,0 +1,254 @@
+//! The explicit repair step: never applied silently, always reported.
+//!
+//! [`repair_triangles`] turns raw, possibly invalid data into a valid [`TriMesh`] by, in this
+//! order: dropping elements that reference missing or non-finite vertices; merging coincident
+//! vertices (optional, within a distance); dropping elements that repeat a vertex; dropping
+//! degenerate elements (see [`crate::DEGENERACY_TOLERANCE`]); dropping duplicate elements (same
+//! vertex set, either orientation; the first is kept); removing unreferenced vertices. Every
+//! step is reported in [`RepairReport`] with the original indices of what it removed.
+
+use crate::error::{Error, Result};
+use crate::tetmesh::{TetMesh, signed_volume_of};
+use crate::trimesh::{DEGENERACY_TOLERANCE, TriMesh, Vec3, max_edge_len2, triangle_area};
+use std::collections::{HashMap, HashSet};
+
+/// Which repairs to apply.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RepairOptions {
+    /// Merge vertices closer than this distance (`None`: no merging; `Some(0.0)`: exactly
+    /// coincident only). Merged vertices take the position of the lowest index.
+    pub merge_distance: Option<f64>,
+    /// Drop zero-area triangles / zero-volume tetrahedra.
+    pub drop_degenerate: bool,
+    /// Drop elements with the same vertex set as an earlier element.
+    pub drop_duplicates: bool,
+    /// Remove vertices no element uses (indices are compacted, order kept).
+    pub remove_unreferenced: bool,
+}
+
+impl Default for RepairOptions {
+    fn default() -> Self {
+        RepairOptions { merge_distance: Some(0.0), drop_degenerate: true, drop_duplicates: true, remove_unreferenced: true }
+    }
+}
+
+/// What a repair changed. Element indices refer to the input element list.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RepairReport {
+    /// Elements dropped for an out-of-range index or a non-finite vertex.
+    pub invalid_elements: Vec<usize>,
+    /// Number of vertices merged into another one.
+    pub merged_vertices: usize,
+    /// Elements dropped because (after merging) they repeat a vertex.
+    pub collapsed_elements: Vec<usize>,
+    /// Elements dropped as degenerate.
+    pub degenerate_elements: Vec<usize>,
+    /// Elements dropped as duplicates of an earlier element.
+    pub duplicate_elements: Vec<usize>,
+    /// Number of unreferenced vertices removed.
+    pub removed_vertices: usize,
+    /// For each input vertex, its index in the output (`None` if removed).
+    pub vertex_map: Vec<Option<usize>>,
+}
+
+impl RepairReport {
+    /// True when nothing was changed.
+    pub fn is_clean(&self) -> bool {
+        self.invalid_elements.is_empty()
+            && self.merged_vertices == 0
+            && self.collapsed_elements.is_empty()
+            && self.degenerate_elements.is_empty()
+            && self.duplicate_elements.is_empty()
+            && self.removed_vertices == 0
+    }
+}
+
+/// Repair raw triangle data into a valid mesh. Fails only when nothing valid is left.
+pub fn repair_triangles(positions: Vec<Vec3>, triangles: Vec<[usize; 3]>, opts: &RepairOptions) -> Result<(TriMesh, RepairReport)> {
+    let (p, elems, report) = repair_generic(positions, triangles, opts, |p, t: &[usize; 3]| {
+        let a = triangle_area(p, t);
+        a <= DEGENERACY_TOLERANCE * max_edge_len2(p, t) || a == 0.0
+    })?;
+    Ok((TriMesh::new(p, elems)?, report))
+}
+
+/// Repair raw tetrahedral data into a valid mesh (see [`repair_triangles`]).
+pub fn repair_tets(positions: Vec<Vec3>, tets: Vec<[usize; 4]>, opts: &RepairOptions) -> Result<(TetMesh, RepairReport)> {
+    let (p, elems, report) = repair_generic(positions, tets, opts, |p, t: &[usize; 4]| {
+        let v = signed_volume_of(p, t).abs();
+        let mut l: f64 = 0.0;
+        for i in 0..4 {
+            for j in i + 1..4 {
+                l = l.max((p[t[i]] - p[t[j]]).norm());
+            }
+        }
+        v <= DEGENERACY_TOLERANCE * l * l * l || v == 0.0
+    })?;
+    Ok((TetMesh::new(p, elems)?, report))
+}
+
+/// Merge map: each vertex to its representative (lowest index within `dist`), via a hash grid.
+fn merge_map(p: &[Vec3], dist: f64) -> Vec<usize> {
+    let mut rep: Vec<usize> = (0..p.len()).collect();
+    if dist == 0.0 {
+        let mut seen: HashMap<[u64; 3], usize> = HashMap::with_capacity(p.len());
+        for (i, q) in p.iter().enumerate() {
+            // +0.0 and −0.0 are the same point.
+            let key = [q.x + 0.0, q.y + 0.0, q.z + 0.0].map(f64::to_bits);
+            rep[i] = *seen.entry(key).or_insert(i);
+        }
+        return rep;
+    }
+    let cell = |q: &Vec3| [q.x, q.y, q.z].map(|c| (c / dist).floor() as i64);
+    let mut grid: HashMap<[i64; 3], Vec<usize>> = HashMap::with_capacity(p.len());
+    for (i, q) in p.iter().enumerate() {
+        let c = cell(q);
+        let mut best = i;
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    if let Some(list) = grid.get(&[c[0] + dx, c[1] + dy, c[2] + dz]) {
+                        for &j in list {
+                            if (p[j] - q).norm() <= dist && rep[j] < best {
+                                best = rep[j];
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        rep[i] = best;
+        grid.entry(c).or_default().push(i);
+    }
+    rep
+}
+
+type Repaired<const N: usize> = (Vec<Vec3>, Vec<[usize; N]>, RepairReport);
+
+fn repair_generic<const N: usize>(
+    positions: Vec<Vec3>,
+    elems: Vec<[usize; N]>,
+    opts: &RepairOptions,
+    degenerate: impl Fn(&[Vec3], &[usize; N]) -> bool,
+) -> Result<Repaired<N>> {
+    let n = positions.len();
+    let finite: Vec<bool> = positions.iter().map(|q| q.iter().all(|c| c.is_finite())).collect();
+    let mut report = RepairReport::default();
+    let mut kept: Vec<(usize, [usize; N])> = Vec::with_capacity(elems.len());
+    for (e, t) in elems.into_iter().enumerate() {
+        if t.iter().any(|&v| v >= n || !finite[v]) {
+            report.invalid_elements.push(e);
+        } else {
+            kept.push((e, t));
+        }
+    }
+    if let Some(d) = opts.merge_distance {
+        if !(d.is_finite() && d >= 0.0) {
+            return Err(Error::InvalidParameter { name: "merge_distance", reason: format!("must be finite and >= 0, got {d}") });
+        }
+        let rep = merge_map(&positions, d);
+        report.merged_vertices = (0..n).filter(|&i| rep[i] != i && finite[i]).count();
+        for (_, t) in kept.iter_mut() {
+            for v in t.iter_mut() {
+                *v = rep[*v];
+            }
+        }
+    }
+    kept.retain(|(e, t)| {
+        let repeated = (0..N).any(|i| t[..i].contains(&t[i]));
+        if repeated {
+            report.collapsed_elements.push(*e);
+        }
+        !repeated
+    });
+    if opts.drop_degenerate {
+        kept.retain(|(e, t)| {
+            let d = degenerate(&positions, t);
+            if d {
+                report.degenerate_elements.push(*e);
+            }
+            !d
+        });
+    }
+    if opts.drop_duplicates {
+        let mut seen: HashSet<[usize; N]> = HashSet::with_capacity(kept.len());
+        kept.retain(|(e, t)| {
+            let mut key = *t;
+            key.sort_unstable();
+            let fresh = seen.insert(key);
+            if !fresh {
+                report.duplicate_elements.push(*e);
+            }
+            fresh
+        });
+    }
+    let mut used = vec![!opts.remove_unreferenced; n];
+    for (_, t) in &kept {
+        for &v in t {
+            used[v] = true;
+        }
+    }
+    let mut map = vec![None; n];
+    let mut out_pos = Vec::with_capacity(n);
+    for i in 0..n {
+        if used[i] {
+            map[i] = Some(out_pos.len());
+            out_pos.push(positions[i]);
+        }
+    }
+    report.removed_vertices = n - out_pos.len();
+    let out_elems: Vec<[usize; N]> =
+        kept.into_iter().map(|(_, t)| t.map(|v| map[v].unwrap_or(0))).collect();
+    report.vertex_map = map;
+    Ok((out_pos, out_elems, report))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn v(x: f64, y: f64) -> Vec3 {
+        Vec3::new(x, y, 0.0)
+    }
+
+    #[test]
+    fn repairs_everything_and_reports_it() {
+        let p = vec![v(0., 0.), v(1., 0.), v(0., 1.), v(1., 0.), v(2., 0.), v(9., 9.), v(f64::NAN, 0.)];
+        let t = vec![
+            [0, 1, 2],  // ok
+            [0, 3, 2],  // duplicate after merging 3 -> 1
+            [0, 1, 4],  // degenerate (collinear)
+            [0, 1, 1],  // repeated vertex
+            [0, 1, 17], // out of range
+            [0, 6, 2],  // non-finite vertex
+        ];
+        let (m, r) = repair_triangles(p, t, &RepairOptions::default()).unwrap();
+        assert_eq!(m.n_triangles(), 1);
+        assert_eq!(m.n_vertices(), 3);
+        assert_eq!(r.invalid_elements, vec![4, 5]);
+        assert_eq!(r.merged_vertices, 1);
+        assert_eq!(r.collapsed_elements, vec![3]);
+        assert_eq!(r.degenerate_elements, vec![2]);
+        assert_eq!(r.duplicate_elements, vec![1]);
+        assert_eq!(r.removed_vertices, 4);
+        assert_eq!(r.vertex_map[2], Some(2));
+        assert!(!r.is_clean());
+    }
+
+    #[test]
+    fn near_merge_uses_distance() {
+        let p = vec![v(0., 0.), v(1., 0.), v(0., 1.), v(1e-9, 1.0)];
+        let t = vec![[0, 1, 2], [0, 1, 3]];
+        let (m, r) = repair_triangles(p, t, &RepairOptions { merge_distance: Some(1e-6), ..Default::default() }).unwrap();
+        assert_eq!(m.n_triangles(), 1);
+        assert_eq!(r.merged_vertices, 1);
+    }
+
+    #[test]
+    fn clean_input_is_untouched() {
+        let p = vec![v(0., 0.), v(1., 0.), v(0., 1.)];
+        let (m, r) = repair_triangles(p.clone(), vec![[0, 1, 2]], &RepairOptions::default()).unwrap();
+        assert!(r.is_clean());
+        assert_eq!(m.positions(), &p[..]);
+    }
+}

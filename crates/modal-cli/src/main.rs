@@ -1,0 +1,57 @@
+//! `modal`: the command-line front end of the workspace.
+//!
+//! This file only parses arguments, dispatches to one module per subcommand and maps errors to
+//! exit codes: 0 on success, 1 when the input is bad (one `error: …` line on stderr), 2 on bad
+//! usage (clap's own exit code). The commands themselves hold no algorithms: they call
+//! `mesh-core` and write files. See `docs/cli.md` for the full reference.
+
+mod convert;
+mod error;
+mod gen;
+mod info;
+mod output;
+
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Geometry processing on triangle and tetrahedral meshes.
+#[derive(Debug, Parser)]
+#[command(name = "modal", version, about, long_about = None)]
+struct Cli {
+    /// The command to run.
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// The subcommands of `modal`.
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Print a mesh's counts, topology and geometry (as a table, or JSON with --json).
+    Info(info::InfoArgs),
+    /// Generate a parametrised mesh (run `modal gen --help` for every shape and parameter).
+    Gen(gen::GenArgs),
+    /// Convert a mesh file to another format (chosen by the output extension).
+    Convert(convert::ConvertArgs),
+}
+
+fn main() -> ExitCode {
+    let mut cmd = Cli::command().mut_subcommand("gen", gen::with_shape_reference);
+    let matches = cmd.get_matches_mut();
+    let cli = match Cli::from_arg_matches(&matches) {
+        Ok(cli) => cli,
+        Err(e) => e.format(&mut cmd).exit(),
+    };
+    let result = match cli.command {
+        Command::Info(args) => info::run(&args),
+        Command::Gen(args) => gen::run(&args),
+        Command::Convert(args) => convert::run(&args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.is_broken_pipe() => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {}", e.chain_message());
+            ExitCode::from(1)
+        }
+    }
+}
