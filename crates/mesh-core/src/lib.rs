@@ -19,12 +19,14 @@
 //! ```
 
 pub mod attributes;
+pub mod color;
 pub mod error;
 pub mod generate;
 pub mod geometry;
 pub mod io;
 pub mod mass;
 pub mod mtx;
+pub mod progress;
 pub mod repair;
 pub mod sparse;
 pub mod stiffness;
@@ -34,6 +36,7 @@ pub mod trimesh;
 
 pub use attributes::{ScalarField, VertexAttributes};
 pub use error::{Error, Location, Result};
+pub use progress::{NoProgress, Progress};
 pub use tetmesh::TetMesh;
 pub use topology::Topology;
 pub use trimesh::{DEGENERACY_TOLERANCE, TriMesh, Vec3};

@@ -1,0 +1,56 @@
+//! The dense path: the full generalized spectrum of a small problem by reduction to a standard
+//! symmetric eigenproblem (`C = L⁻¹ K L⁻ᵀ` with `M = LLᵀ`; for diagonal `M`, `L = M^½`) and
+//! faer's self-adjoint eigensolver. Cost `O(n³)`, memory `O(n²)`: used below
+//! [`super::DENSE_MAX`] vertices and on request.
+
+use super::mass::Mass;
+use crate::error::{Error, Result};
+use faer::linalg::triangular_solve::{solve_lower_triangular_in_place, solve_upper_triangular_in_place};
+use faer::{Mat, Par, Side};
+use mesh_core::sparse::{SparseMatrix, to_triplets};
+
+fn to_dense(a: &SparseMatrix) -> Mat<f64> {
+    let mut d = Mat::<f64>::zeros(a.nrows(), a.ncols());
+    for t in to_triplets(a) {
+        d[(t.row, t.col)] += t.val;
+    }
+    d
+}
+
+/// All eigenpairs `(λ ascending, M-orthonormal vectors as columns)` of `K φ = λ M φ`.
+pub fn full_spectrum(k: &SparseMatrix, m: &Mass<'_>) -> Result<(Vec<f64>, Mat<f64>)> {
+    let n = k.nrows();
+    let kd = to_dense(k);
+    match m {
+        Mass::Diagonal(d) => {
+            let s: Vec<f64> = d.iter().map(|x| 1.0 / x.sqrt()).collect();
+            let c = Mat::<f64>::from_fn(n, n, |i, j| s[i] * kd[(i, j)] * s[j]);
+            let evd = c
+                .self_adjoint_eigen(Side::Lower)
+                .map_err(|e| Error::Factorization { what: "dense eigen".into(), reason: format!("{e:?}") })?;
+            let vals: Vec<f64> = (0..n).map(|i| evd.S().column_vector()[i]).collect();
+            let u = evd.U();
+            let x = Mat::<f64>::from_fn(n, n, |i, j| s[i] * u[(i, j)]);
+            Ok((vals, x))
+        }
+        Mass::Sparse(ms) => {
+            let md = to_dense(ms);
+            let l = md.llt(Side::Lower).map_err(|_| Error::SingularMass {
+                row: 0,
+                reason: "dense Cholesky of the mass matrix failed".into(),
+            })?;
+            let lm = l.L();
+            let mut c = kd.clone();
+            solve_lower_triangular_in_place(lm, c.as_mut(), Par::Seq);
+            let mut ct = c.transpose().to_owned();
+            solve_lower_triangular_in_place(lm, ct.as_mut(), Par::Seq);
+            let evd = ct
+                .self_adjoint_eigen(Side::Lower)
+                .map_err(|e| Error::Factorization { what: "dense eigen".into(), reason: format!("{e:?}") })?;
+            let vals: Vec<f64> = (0..n).map(|i| evd.S().column_vector()[i]).collect();
+            let mut x = evd.U().to_owned();
+            solve_upper_triangular_in_place(lm.transpose(), x.as_mut(), Par::Seq);
+            Ok((vals, x))
+        }
+    }
+}

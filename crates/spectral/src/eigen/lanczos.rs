@@ -1,0 +1,332 @@
+//! Block thick-restart Lanczos on the shift-and-invert operator `A = (K − σM)⁻¹ M`, which is
+//! self-adjoint in the M-inner product and has eigenvalues `θ = 1/(λ − σ)`.
+//!
+//! With σ below the spectrum every θ is positive and the largest θ are the lowest λ; with σ
+//! inside the spectrum (spectrum slicing) the largest |θ| are the eigenvalues nearest σ.
+//! - Block expansion: `W = A X` for a block `X` of `b` vectors (one multi-right-hand-side solve),
+//!   then full reorthogonalisation against the whole basis in the M-inner product, two passes of
+//!   block classical Gram–Schmidt (BLAS-3: `C = Vᵀ(MW)`, `W −= VC`), then an M-orthonormalisation
+//!   inside the block with deflation (a dependent column is replaced by a fresh random vector).
+//! - Rayleigh–Ritz on the projected matrix `T = VᵀMAV` (dense, size ≤ `m_max`).
+//! - Thick restart (Wu & Simon 2000; block form as in Zhou & Saad 2008): keep the `keep` best Ritz
+//!   vectors and the residual block, so `T` restarts as `diag(θ)` plus the coupling.
+//! - The Ritz residual of pair `i` is `‖R_last y_i(last block)‖`, exact in the M-norm.
+//!
+//! A block of `b` vectors recovers eigenvalue multiplicities up to `b` directly; completeness is
+//! certified afterwards by an LDLᵀ inertia count (see `super::lowest_eigenpairs`).
+
+use super::mass::{Mass, col, col_mut};
+use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
+use crate::error::{Error, Result};
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
+use mesh_core::Progress;
+use std::time::Instant;
+
+/// Parameters of one Lanczos run.
+#[derive(Debug, Clone)]
+pub(crate) struct LanczosParams {
+    pub wanted: usize,
+    pub block: usize,
+    pub m_max: usize,
+    pub tol: f64,
+    pub max_restarts: usize,
+    pub seed: u64,
+}
+
+/// Output of one run: θ (descending) and Ritz vectors for the `wanted` largest θ, plus costs.
+pub(crate) struct LanczosOut {
+    pub theta: Vec<f64>,
+    pub vectors: Mat<f64>,
+    pub restarts: usize,
+    pub stats: Costs,
+}
+
+/// Where the time went, in seconds, and operation counts.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Costs {
+    pub solve_seconds: f64,
+    pub solves: usize,
+    pub ortho_seconds: f64,
+    pub rayleigh_ritz_seconds: f64,
+    pub restart_seconds: f64,
+}
+
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        // splitmix64 → uniform in [−1, 1)
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+}
+
+pub(crate) fn run(
+    solve: &dyn Fn(MatMut<'_, f64>),
+    m: &Mass<'_>,
+    p: &LanczosParams,
+    par: Par,
+    progress: &dyn Progress,
+) -> Result<LanczosOut> {
+    let n = m.n();
+    let b = p.block;
+    let mut rng = Rng(p.seed);
+    let mut v = Mat::<f64>::zeros(n, p.m_max + b);
+    let mut t = Mat::<f64>::zeros(p.m_max + b, p.m_max + b);
+    let mut costs = Costs::default();
+    let mut mw = Mat::<f64>::zeros(n, b);
+
+    // Start block: random, M-orthonormal.
+    let mut w = Mat::<f64>::from_fn(n, b, |_, _| rng.next());
+    let t0 = Instant::now();
+    orthonormalize_block(v.as_ref().subcols(0, 0), &mut w, m, &mut rng, par);
+    costs.ortho_seconds += t0.elapsed().as_secs_f64();
+    v.as_mut().subcols_mut(0, b).copy_from(&w);
+
+    let mut act = 0usize;
+    let mut restarts = 0usize;
+    // The first expansion after the start or a restart couples to every kept vector.
+    let mut fresh = true;
+    loop {
+        // Expand until the Ritz space is full.
+        while act + b <= p.m_max {
+            let t1 = Instant::now();
+            m.apply(v.as_ref().subcols(act, b), w.as_mut());
+            solve(w.as_mut());
+            costs.solve_seconds += t1.elapsed().as_secs_f64();
+            costs.solves += b;
+            let t2 = Instant::now();
+            let basis = act + b;
+            let local = if fresh { None } else { Some(act - b) };
+            fresh = false;
+            let h = orthogonalize_against(v.as_ref().subcols(0, basis), &mut w, m, &mut mw, par, local);
+            for j in 0..b {
+                for i in 0..basis {
+                    t[(i, act + j)] = h[(i, j)];
+                }
+            }
+            let r = orthonormalize_block(v.as_ref().subcols(0, basis), &mut w, m, &mut rng, par);
+            for j in 0..b {
+                for i in 0..b {
+                    t[(basis + i, act + j)] = r[(i, j)];
+                }
+            }
+            v.as_mut().subcols_mut(basis, b).copy_from(&w);
+            costs.ortho_seconds += t2.elapsed().as_secs_f64();
+            act += b;
+        }
+
+        // Rayleigh–Ritz on the upper triangle of T[0..act, 0..act].
+        let t3 = Instant::now();
+        let s = Mat::<f64>::from_fn(act, act, |i, j| if i <= j { t[(i, j)] } else { t[(j, i)] });
+        let evd = s
+            .self_adjoint_eigen(Side::Lower)
+            .map_err(|e| Error::Factorization { what: "Rayleigh–Ritz".into(), reason: format!("{e:?}") })?;
+        // Order by decreasing |θ| (nearest to σ first; for σ below the spectrum, lowest λ first).
+        let mut order: Vec<usize> = (0..act).collect();
+        let ev = evd.S().column_vector();
+        order.sort_by(|&a, &b| ev[b].abs().total_cmp(&ev[a].abs()).then(a.cmp(&b)));
+        let theta: Vec<f64> = order.iter().map(|&i| ev[i]).collect();
+        let y = Mat::<f64>::from_fn(act, act, |i, j| evd.U()[(i, order[j])]);
+        let rl = t.as_ref().submatrix(act, act - b, b, b).to_owned();
+        let res: Vec<f64> = (0..act)
+            .map(|j| {
+                let mut s2 = 0.0;
+                for i in 0..b {
+                    let mut x = 0.0;
+                    for l in 0..b {
+                        x += rl[(i, l)] * y[(act - b + l, j)];
+                    }
+                    s2 += x * x;
+                }
+                s2.sqrt()
+            })
+            .collect();
+        costs.rayleigh_ritz_seconds += t3.elapsed().as_secs_f64();
+
+        let theta_max = theta[0].abs().max(f64::MIN_POSITIVE);
+        // Converged: Ritz residual below tol relative to |θ| (floored at 10⁻³ of the largest |θ|).
+        let converged = (0..p.wanted).filter(|&i| res[i] <= p.tol * theta[i].abs().max(1e-3 * theta_max)).count();
+        progress.report("eigenpairs", converged as u64, p.wanted as u64);
+        if converged == p.wanted || restarts >= p.max_restarts {
+            if converged < p.wanted {
+                let worst = (0..p.wanted).map(|i| res[i] / theta[i].abs()).fold(0.0, f64::max);
+                return Err(Error::NotConverged { converged, wanted: p.wanted, iterations: restarts, worst_residual: worst });
+            }
+            let mut x = Mat::<f64>::zeros(n, p.wanted);
+            matmul(x.as_mut(), Accum::Replace, v.as_ref().subcols(0, act), y.as_ref().subcols(0, p.wanted), 1.0, par);
+            return Ok(LanczosOut {
+                theta: theta[..p.wanted].to_vec(),
+                vectors: x,
+                restarts,
+                stats: costs,
+            });
+        }
+
+        // Thick restart: keep the best `keep` Ritz vectors plus the residual block.
+        let t4 = Instant::now();
+        let keep = (p.wanted + (p.m_max - p.wanted) / 2).min(p.m_max - b).max(p.wanted);
+        let mut kept = Mat::<f64>::zeros(n, keep);
+        matmul(kept.as_mut(), Accum::Replace, v.as_ref().subcols(0, act), y.as_ref().subcols(0, keep), 1.0, par);
+        let resid = v.as_ref().subcols(act, b).to_owned();
+        v.as_mut().subcols_mut(0, keep).copy_from(&kept);
+        v.as_mut().subcols_mut(keep, b).copy_from(&resid);
+        t.fill(0.0);
+        for i in 0..keep {
+            t[(i, i)] = theta[i];
+        }
+        act = keep;
+        fresh = true;
+        restarts += 1;
+        costs.restart_seconds += t4.elapsed().as_secs_f64();
+    }
+}
+
+/// Block classical Gram–Schmidt in the M-inner product, `W −= V (Vᵀ M W)`, returning the
+/// accumulated coefficients `Vᵀ M W` (the new column block of `T`).
+///
+/// With `local = Some(s)` (a block whose recurrence is known to involve only the columns
+/// `s..` — the previous and current block of the Lanczos recurrence), those are removed first
+/// (cheap), then one full pass removes what rounding left, and a second full pass runs only if
+/// a column lost more than `1 − 1/√2` of its M-norm in the full pass (the DGKS criterion of
+/// Daniel, Gragg, Kaufman & Stewart 1976). Without `local`, two full passes ("twice is enough").
+fn orthogonalize_against(
+    v: MatRef<'_, f64>,
+    w: &mut Mat<f64>,
+    m: &Mass<'_>,
+    mw: &mut Mat<f64>,
+    par: Par,
+    local: Option<usize>,
+) -> Mat<f64> {
+    let b = w.ncols();
+    let nb = v.ncols();
+    let mut h = Mat::<f64>::zeros(nb, b);
+    let mut pass = |h: &mut Mat<f64>, w: &mut Mat<f64>, mw: &mut Mat<f64>, start: usize| {
+        let vs = v.subcols(start, nb - start);
+        let mut c = Mat::<f64>::zeros(nb - start, b);
+        matmul(c.as_mut(), Accum::Replace, vs.transpose(), mw.as_ref(), 1.0, par);
+        matmul(w.as_mut(), Accum::Add, vs, c.as_ref(), -1.0, par);
+        for j in 0..b {
+            for i in 0..nb - start {
+                h[(start + i, j)] += c[(i, j)];
+            }
+        }
+    };
+    let norms = |w: &Mat<f64>, mw: &Mat<f64>| -> Vec<f64> { (0..b).map(|j| dot(col(w.as_ref(), j), col(mw.as_ref(), j))).collect() };
+    match local {
+        Some(start) if start < nb => {
+            m.apply(w.as_ref(), mw.as_mut());
+            pass(&mut h, w, mw, start);
+            m.apply(w.as_ref(), mw.as_mut());
+            let before = norms(w, mw);
+            pass(&mut h, w, mw, 0);
+            m.apply(w.as_ref(), mw.as_mut());
+            let after = norms(w, mw);
+            if before.iter().zip(&after).any(|(b0, a)| *a < 0.5 * b0) {
+                pass(&mut h, w, mw, 0);
+            }
+        }
+        _ => {
+            for _ in 0..2 {
+                m.apply(w.as_ref(), mw.as_mut());
+                pass(&mut h, w, mw, 0);
+            }
+        }
+    }
+    h
+}
+
+/// M-orthonormalise the columns of `W`, returning `R` with `W_in = W_out R`.
+///
+/// Fast path: Cholesky QR twice in the M-inner product (CholQR2: `G = Wᵀ M W = LLᵀ`,
+/// `W ← W L⁻ᵀ`, twice; BLAS-3), accepted when `G` is well conditioned (smallest pivot above
+/// `10⁻⁶` of the largest, so the first pass loses at most about half the digits, which the
+/// second restores). Otherwise column-wise modified Gram–Schmidt with reorthogonalisation, where a
+/// column that keeps less than `10⁻¹⁰` of its M-norm is dependent and is replaced by a random
+/// vector orthogonal to `V` and the block, with a zero diagonal entry in `R` (deflation: the
+/// Krylov space is exhausted).
+fn orthonormalize_block(v: MatRef<'_, f64>, w: &mut Mat<f64>, m: &Mass<'_>, rng: &mut Rng, par: Par) -> Mat<f64> {
+    if let Some(r) = chol_qr2(w, m, par) {
+        return r;
+    }
+    mgs_with_deflation(v, w, m, rng, par)
+}
+
+fn chol_qr2(w: &mut Mat<f64>, m: &Mass<'_>, par: Par) -> Option<Mat<f64>> {
+    let b = w.ncols();
+    let mut r_total = Mat::<f64>::identity(b, b);
+    let mut mw = Mat::<f64>::zeros(w.nrows(), b);
+    for _pass in 0..2 {
+        m.apply(w.as_ref(), mw.as_mut());
+        let mut g = Mat::<f64>::zeros(b, b);
+        matmul(g.as_mut(), Accum::Replace, w.as_ref().transpose(), mw.as_ref(), 1.0, par);
+        let g = Mat::<f64>::from_fn(b, b, |i, j| 0.5 * (g[(i, j)] + g[(j, i)]));
+        let llt = g.llt(Side::Lower).ok()?;
+        let l = llt.L();
+        let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+        for i in 0..b {
+            lo = lo.min(l[(i, i)]);
+            hi = hi.max(l[(i, i)]);
+        }
+        if !(lo > 1e-6 * hi) {
+            return None;
+        }
+        // W ← W L⁻ᵀ  ⇔  Wᵀ ← L⁻¹ Wᵀ.
+        solve_lower_triangular_in_place(l, w.as_mut().transpose_mut(), par);
+        let rt = l.transpose().to_owned();
+        let mut nr = Mat::<f64>::zeros(b, b);
+        matmul(nr.as_mut(), Accum::Replace, rt.as_ref(), r_total.as_ref(), 1.0, par);
+        r_total = nr;
+    }
+    Some(r_total)
+}
+
+fn mgs_with_deflation(v: MatRef<'_, f64>, w: &mut Mat<f64>, m: &Mass<'_>, rng: &mut Rng, par: Par) -> Mat<f64> {
+    let b = w.ncols();
+    let n = w.nrows();
+    let mut r = Mat::<f64>::zeros(b, b);
+    let mut mq = Mat::<f64>::zeros(n, b);
+    for j in 0..b {
+        let mut dependent = false;
+        for _attempt in 0..4 {
+            m.apply(w.as_ref().subcols(j, 1), mq.as_mut().subcols_mut(j, 1));
+            let norm0 = dot(col(w.as_ref(), j), col(mq.as_ref(), j)).max(0.0).sqrt();
+            for _pass in 0..2 {
+                for l in 0..j {
+                    let c = dot(col(mq.as_ref(), l), col(w.as_ref(), j));
+                    if !dependent {
+                        r[(l, j)] += c;
+                    }
+                    let (ql, mut wj) = (w.as_ref().col(l).to_owned(), w.as_mut().col_mut(j));
+                    for i in 0..n {
+                        wj[i] -= c * ql[i];
+                    }
+                }
+            }
+            m.apply(w.as_ref().subcols(j, 1), mq.as_mut().subcols_mut(j, 1));
+            let norm = dot(col(w.as_ref(), j), col(mq.as_ref(), j)).max(0.0).sqrt();
+            if norm > 1e-10 * norm0 && norm > 0.0 {
+                if !dependent {
+                    r[(j, j)] = norm;
+                }
+                col_mut(w.as_mut(), j).iter_mut().for_each(|x| *x /= norm);
+                col_mut(mq.as_mut(), j).iter_mut().for_each(|x| *x /= norm);
+                break;
+            }
+            dependent = true;
+            let mut fresh = Mat::<f64>::from_fn(n, 1, |_, _| rng.next());
+            let mut mcol = Mat::<f64>::zeros(n, 1);
+            orthogonalize_against(v, &mut fresh, m, &mut mcol, par, None);
+            w.as_mut().subcols_mut(j, 1).copy_from(&fresh);
+        }
+    }
+    r
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}

@@ -1,0 +1,450 @@
+//! The generalized symmetric eigensolver: the lowest `k` pairs of `K φ = λ M φ` for sparse
+//! symmetric `K` and SPD `M` (diagonal or sparse), generic over the matrices (no mesh types).
+//!
+//! Method (see [`lowest_eigenpairs`]):
+//! 1. **Shift.** σ below the whole spectrum, found by attempting a sparse Cholesky of `K − σM`
+//!    (success ⇔ `K − σM` SPD ⇔ σ < λ_min): first `σ = −10⁻⁴·s` with `s = tr K / tr M` (a mean
+//!    eigenvalue), moving down geometrically on failure and then bisecting toward λ_min. This
+//!    copes with a kernel (closed surfaces, free bodies: λ_min = 0) and with indefinite `K`.
+//! 2. **Block thick-restart Lanczos** on `(K − σM)⁻¹M` ([`lanczos`](self) module docs), BLAS-3
+//!    full reorthogonalisation in the M-inner product, multi-right-hand-side solves.
+//! 3. **Whole clusters.** The returned set is extended to the end of the cluster containing
+//!    λ_k (relative gap [`EigenOptions::cluster_tol`]); if that runs past what was computed,
+//!    [`EigenInfo::cluster_cut`] says so.
+//! 4. **Certificate.** With [`EigenOptions::certify`], a sparse LDLᵀ of `K − τM` at τ inside the
+//!    gap after the returned set counts the eigenvalues below τ (Sylvester's law of inertia); a
+//!    mismatch means a missed pair, answered by one more run, then by [`Error::Incomplete`].
+//! 5. **Output.** Ascending λ, M-orthonormal vectors with a deterministic sign (the entry of
+//!    largest magnitude, lowest index among ties, is positive), per-pair normwise backward errors
+//!    `‖Kφ − λMφ‖ / ((‖K‖_F + |λ| ‖M‖_F) ‖φ‖)`.
+//!
+//! Below [`DENSE_MAX`] unknowns (or on request) the dense path computes the full spectrum.
+
+mod dense;
+mod factor;
+mod lanczos;
+mod mass;
+mod slicing;
+
+pub use factor::{negative_pivots, shifted};
+pub use mass::{Mass, diagonal_of, sparse_apply};
+
+use crate::error::{Error, Result};
+use faer::linalg::solvers::SolveCore;
+use faer::{Mat, Par};
+use mesh_core::sparse::{SparseMatrix, symmetry_error};
+use mesh_core::{NoProgress, Progress};
+use std::time::Instant;
+
+/// Problems with at most this many unknowns use the dense path by default (`O(n³)`; about 0.3 s
+/// at n = 1500 on one core).
+pub const DENSE_MAX: usize = 1500;
+
+/// Which algorithm to use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// Dense below [`DENSE_MAX`], block Lanczos above.
+    #[default]
+    Auto,
+    /// Full dense spectrum.
+    Dense,
+    /// Shift-and-invert block thick-restart Lanczos.
+    Lanczos,
+}
+
+/// How the shift σ is chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Shift {
+    /// Automatic, below the spectrum (module docs, step 1).
+    #[default]
+    Auto,
+    /// A given σ, which must lie below the spectrum (`K − σM` SPD), else [`Error::NoShift`].
+    Below(f64),
+}
+
+/// Solver options. `Default` gives what a user should want: backward errors near 1e-14 and a
+/// certified, complete set.
+#[derive(Debug, Clone)]
+pub struct EigenOptions {
+    /// Convergence tolerance on the Ritz residual relative to θ = 1/(λ − σ).
+    pub tol: f64,
+    /// Block size (default 8: on this machine it minimised the total time; see the bench notes). Multiplicities up to the block size are
+    /// found directly.
+    pub block: Option<usize>,
+    /// Largest Ritz space (default `max(2k′, k′ + 3b)`, k′ = k plus a guard).
+    pub max_dim: Option<usize>,
+    /// Restarts before [`Error::NotConverged`].
+    pub max_restarts: usize,
+    /// The shift.
+    pub shift: Shift,
+    /// Certify completeness with an LDLᵀ inertia count.
+    pub certify: bool,
+    /// Algorithm.
+    pub method: Method,
+    /// Seed of the random start block.
+    pub seed: u64,
+    /// Two eigenvalues closer than `cluster_tol · max(|λ|, 10⁻¹⁰ s)` belong to one cluster.
+    pub cluster_tol: f64,
+    /// Pairs per slice for spectrum slicing ([`slicing`](self) docs); requests above
+    /// `3/2 · slice` pairs are sliced. 0 disables slicing.
+    pub slice: usize,
+}
+
+impl Default for EigenOptions {
+    fn default() -> Self {
+        EigenOptions {
+            tol: 1e-12,
+            block: None,
+            max_dim: None,
+            max_restarts: 300,
+            shift: Shift::Auto,
+            certify: true,
+            method: Method::Auto,
+            seed: 0x5eed,
+            cluster_tol: 1e-8,
+            slice: 80,
+        }
+    }
+}
+
+/// Where the time went (seconds) and how much work was done.
+#[derive(Debug, Clone, Default, serde::Serialize)]
+pub struct SolverStats {
+    /// Cholesky factorisations of `K − σM` attempted (shift search included).
+    pub factorizations: usize,
+    /// Time in those factorisations.
+    pub factor_seconds: f64,
+    /// Right-hand sides solved.
+    pub solves: usize,
+    /// Time in the solves (including the products with M that precede them).
+    pub solve_seconds: f64,
+    /// Time in the block Gram–Schmidt.
+    pub ortho_seconds: f64,
+    /// Time in the dense Rayleigh–Ritz problems.
+    pub rayleigh_ritz_seconds: f64,
+    /// Time forming restarted bases.
+    pub restart_seconds: f64,
+    /// Time in the inertia certificate.
+    pub certify_seconds: f64,
+    /// Wall time of the whole call.
+    pub total_seconds: f64,
+    /// The certificate: (τ, number of eigenvalues below τ by inertia), when computed.
+    pub inertia: Option<(f64, usize)>,
+    /// Block size used (0 on the dense path).
+    pub block: usize,
+    /// Ritz-space size used (n on the dense path).
+    pub max_dim: usize,
+}
+
+/// The result of [`lowest_eigenpairs`].
+#[derive(Debug, Clone)]
+pub struct EigenInfo {
+    /// Eigenvalues, ascending.
+    pub values: Vec<f64>,
+    /// Eigenvectors as columns, M-orthonormal, sign-normalised.
+    pub vectors: Mat<f64>,
+    /// Normwise backward error of each pair.
+    pub residuals: Vec<f64>,
+    /// Thick restarts performed (0 on the dense path).
+    pub iterations: usize,
+    /// The shift σ used (`NaN` on the dense path).
+    pub shift: f64,
+    /// The algorithm that ran.
+    pub method: Method,
+    /// True when the last returned cluster may be incomplete (it reached the computed edge).
+    pub cluster_cut: bool,
+    /// `max |ΦᵀMΦ − I|`.
+    pub orthogonality_error: f64,
+    /// Costs.
+    pub stats: SolverStats,
+}
+
+/// The lowest `k` eigenpairs of `K φ = λ M φ` (whole clusters: possibly more than `k`).
+pub fn lowest_eigenpairs(k_mat: &SparseMatrix, m: Mass<'_>, k: usize, opts: &EigenOptions) -> Result<EigenInfo> {
+    lowest_eigenpairs_with_progress(k_mat, m, k, opts, &NoProgress)
+}
+
+/// [`lowest_eigenpairs`], reporting the number of converged pairs after every restart as stage
+/// `"eigenpairs"`.
+pub fn lowest_eigenpairs_with_progress(
+    k_mat: &SparseMatrix,
+    m: Mass<'_>,
+    k: usize,
+    opts: &EigenOptions,
+    progress: &dyn Progress,
+) -> Result<EigenInfo> {
+    let start = Instant::now();
+    let n = k_mat.nrows();
+    if k_mat.ncols() != n {
+        return Err(Error::Shape { what: "stiffness columns", expected: n, got: k_mat.ncols() });
+    }
+    if m.n() != n {
+        return Err(Error::Shape { what: "mass matrix size", expected: n, got: m.n() });
+    }
+    if k == 0 {
+        return Err(Error::InvalidParameter { name: "k", reason: "must be at least 1".into() });
+    }
+    if k >= n {
+        return Err(Error::TooManyPairs { k, n });
+    }
+    m.check()?;
+    let kscale = k_mat.val().iter().fold(0.0f64, |a, &x| a.max(x.abs()));
+    let asym = symmetry_error(k_mat);
+    if asym > 1e-12 * kscale {
+        return Err(Error::InvalidParameter { name: "K", reason: format!("not symmetric (max |k_ij − k_ji| = {asym:e})") });
+    }
+    let dense = match opts.method {
+        Method::Dense => true,
+        Method::Lanczos => false,
+        Method::Auto => n <= DENSE_MAX || 3 * k >= n,
+    };
+    let scale = spectral_scale(k_mat, &m);
+    let sliced = opts.slice > 0 && 2 * k > 3 * opts.slice;
+    let mut info = if dense {
+        solve_dense(k_mat, &m, k, opts, scale)?
+    } else if sliced {
+        let s = slicing::solve_sliced(k_mat, &m, k, opts, scale, progress)?;
+        let (r, _) = whole_clusters(&s.values, k, opts.cluster_tol, scale);
+        let cut = r == s.values.len() && s.last_gap <= opts.cluster_tol;
+        EigenInfo {
+            values: s.values[..r].to_vec(),
+            vectors: slicing::to_mat(&s.vectors[..r], n),
+            residuals: Vec::new(),
+            iterations: s.restarts,
+            shift: s.sigma0,
+            method: Method::Lanczos,
+            cluster_cut: cut,
+            orthogonality_error: 0.0,
+            stats: s.stats,
+        }
+    } else {
+        solve_lanczos(k_mat, &m, k, opts, scale, progress)?
+    };
+    finish(k_mat, &m, &mut info);
+    info.stats.total_seconds = start.elapsed().as_secs_f64();
+    Ok(info)
+}
+
+/// `|tr K| / tr M`, a mean eigenvalue, or the largest `|K_ii| / M_ii` when the trace vanishes.
+fn spectral_scale(k: &SparseMatrix, m: &Mass<'_>) -> f64 {
+    let kd = diagonal_of(k);
+    let md: Vec<f64> = match m {
+        Mass::Diagonal(d) => d.to_vec(),
+        Mass::Sparse(s) => diagonal_of(s),
+    };
+    let tk: f64 = kd.iter().sum();
+    let tm: f64 = md.iter().sum();
+    let s = tk.abs() / tm;
+    if s > 0.0 && s.is_finite() {
+        s
+    } else {
+        kd.iter().zip(&md).map(|(a, b)| a.abs() / b).fold(1.0, f64::max)
+    }
+}
+
+fn same_cluster(a: f64, b: f64, tol: f64, scale: f64) -> bool {
+    (a - b).abs() <= tol * a.abs().max(b.abs()).max(1e-10 * scale)
+}
+
+/// How many of the ascending `values` to return: `k` extended to the end of its cluster, and
+/// whether the extension reached the end of what was computed.
+fn whole_clusters(values: &[f64], k: usize, tol: f64, scale: f64) -> (usize, bool) {
+    let mut r = k;
+    while r < values.len() && same_cluster(values[r], values[r - 1], tol, scale) {
+        r += 1;
+    }
+    (r, r == values.len() && r < usize::MAX)
+}
+
+fn solve_dense(k_mat: &SparseMatrix, m: &Mass<'_>, k: usize, opts: &EigenOptions, scale: f64) -> Result<EigenInfo> {
+    let (vals, vecs) = dense::full_spectrum(k_mat, m)?;
+    let (r, _) = whole_clusters(&vals, k, opts.cluster_tol, scale);
+    let n = vals.len();
+    Ok(EigenInfo {
+        values: vals[..r].to_vec(),
+        vectors: vecs.as_ref().subcols(0, r).to_owned(),
+        residuals: Vec::new(),
+        iterations: 0,
+        shift: f64::NAN,
+        method: Method::Dense,
+        cluster_cut: false,
+        orthogonality_error: 0.0,
+        stats: SolverStats { max_dim: n, ..Default::default() },
+    })
+}
+
+fn solve_lanczos(
+    k_mat: &SparseMatrix,
+    m: &Mass<'_>,
+    k: usize,
+    opts: &EigenOptions,
+    scale: f64,
+    progress: &dyn Progress,
+) -> Result<EigenInfo> {
+    let n = k_mat.nrows();
+    let par = faer::get_global_parallelism();
+    let mut stats = SolverStats::default();
+    let (sigma, llt) = find_shift(k_mat, m, opts.shift, scale, &mut stats)?;
+
+    let b = opts.block.unwrap_or(8).clamp(1, (n / 4).max(1));
+    let mut guard = (k / 20).max(4).max(b / 2);
+    let mut seed = opts.seed;
+    for attempt in 0..3 {
+        let wanted = (k + guard).min(n / 2);
+        let mut m_max = opts.max_dim.unwrap_or((2 * wanted).max(wanted + 3 * b));
+        m_max = m_max.div_ceil(b) * b;
+        m_max = m_max.min(n - b).max(wanted + b);
+        if m_max + b > n || wanted <= k {
+            return Err(Error::InvalidParameter {
+                name: "k",
+                reason: format!("k = {k} is too large for the Lanczos path at n = {n}; use the dense method"),
+            });
+        }
+        let params = lanczos::LanczosParams { wanted, block: b, m_max, tol: opts.tol, max_restarts: opts.max_restarts, seed };
+        let solve = |x: faer::MatMut<'_, f64>| llt.solve_in_place_with_conj(faer::Conj::No, x);
+        let out = lanczos::run(&solve, m, &params, par, progress)?;
+        stats.solves += out.stats.solves;
+        stats.solve_seconds += out.stats.solve_seconds;
+        stats.ortho_seconds += out.stats.ortho_seconds;
+        stats.rayleigh_ritz_seconds += out.stats.rayleigh_ritz_seconds;
+        stats.restart_seconds += out.stats.restart_seconds;
+        stats.block = b;
+        stats.max_dim = m_max;
+        let values: Vec<f64> = out.theta.iter().map(|&t| sigma + 1.0 / t).collect();
+        let (r, cut) = whole_clusters(&values, k, opts.cluster_tol, scale);
+        let mut certified = true;
+        if opts.certify && !cut {
+            let tc = Instant::now();
+            let tau = 0.5 * (values[r - 1] + values[r]);
+            let (neg, _tiny) = negative_pivots(&shifted(k_mat, m, tau)?)?;
+            stats.certify_seconds += tc.elapsed().as_secs_f64();
+            stats.inertia = Some((tau, neg));
+            if neg != r {
+                if neg > r && attempt < 2 {
+                    certified = false;
+                } else {
+                    return Err(Error::Incomplete { tau, inertia: neg, found: r });
+                }
+            }
+        }
+        if certified {
+            return Ok(EigenInfo {
+                values: values[..r].to_vec(),
+                vectors: out.vectors.as_ref().subcols(0, r).to_owned(),
+                residuals: Vec::new(),
+                iterations: out.restarts,
+                shift: sigma,
+                method: Method::Lanczos,
+                cluster_cut: cut,
+                orthogonality_error: 0.0,
+                stats,
+            });
+        }
+        // A pair was missed: widen the guard and the block, change the start.
+        guard *= 2;
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
+    }
+    unreachable!("the loop returns on its last attempt")
+}
+
+/// Find σ below the spectrum and the Cholesky factor of `K − σM`.
+pub(super) fn find_shift(
+    k_mat: &SparseMatrix,
+    m: &Mass<'_>,
+    shift: Shift,
+    scale: f64,
+    stats: &mut SolverStats,
+) -> Result<(f64, faer::sparse::linalg::solvers::Llt<usize, f64>)> {
+    let mut try_factor = |sigma: f64| -> Result<Option<faer::sparse::linalg::solvers::Llt<usize, f64>>> {
+        let t = Instant::now();
+        let r = factor::cholesky(&shifted(k_mat, m, sigma)?);
+        stats.factorizations += 1;
+        stats.factor_seconds += t.elapsed().as_secs_f64();
+        r
+    };
+    if let Shift::Below(sigma) = shift {
+        return match try_factor(sigma)? {
+            Some(l) => Ok((sigma, l)),
+            None => Err(Error::NoShift { sigma }),
+        };
+    }
+    let mut sigma = -1e-4 * scale;
+    let mut failed: Option<f64> = None;
+    let mut found = None;
+    for j in 0..14 {
+        match try_factor(sigma)? {
+            Some(l) => {
+                found = Some(l);
+                break;
+            }
+            None => {
+                failed = Some(sigma);
+                sigma -= scale * 10f64.powi(j - 3);
+            }
+        }
+    }
+    let Some(mut llt) = found else { return Err(Error::NoShift { sigma }) };
+    if let Some(mut hi) = failed {
+        // λ_min lies in (sigma, hi]: bisect toward it, keeping a margin.
+        let mut lo = sigma;
+        for _ in 0..6 {
+            let mid = 0.5 * (lo + hi);
+            if try_factor(mid)?.is_some() { lo = mid } else { hi = mid }
+        }
+        sigma = lo - (hi - lo);
+        llt = try_factor(sigma)?.ok_or(Error::NoShift { sigma })?;
+    }
+    Ok((sigma, llt))
+}
+
+/// Sign normalisation, residuals and M-orthogonality, shared by both paths.
+fn finish(k_mat: &SparseMatrix, m: &Mass<'_>, info: &mut EigenInfo) {
+    let n = info.vectors.nrows();
+    let r = info.vectors.ncols();
+    for j in 0..r {
+        let mut best = 0usize;
+        let mut bmax = 0.0f64;
+        for i in 0..n {
+            let a = info.vectors[(i, j)].abs();
+            if a > bmax * (1.0 + 1e-12) {
+                bmax = a;
+                best = i;
+            }
+        }
+        if info.vectors[(best, j)] < 0.0 {
+            for i in 0..n {
+                info.vectors[(i, j)] = -info.vectors[(i, j)];
+            }
+        }
+    }
+    let mut kx = Mat::<f64>::zeros(n, r);
+    let mut mx = Mat::<f64>::zeros(n, r);
+    sparse_apply(k_mat, info.vectors.as_ref(), kx.as_mut());
+    m.apply(info.vectors.as_ref(), mx.as_mut());
+    let kf = mass::frobenius(k_mat);
+    let mf = m.frobenius();
+    info.residuals = (0..r)
+        .map(|j| {
+            let lam = info.values[j];
+            let mut num = 0.0;
+            let mut xx = 0.0;
+            for i in 0..n {
+                let d = kx[(i, j)] - lam * mx[(i, j)];
+                num += d * d;
+                xx += info.vectors[(i, j)] * info.vectors[(i, j)];
+            }
+            num.sqrt() / ((kf + lam.abs() * mf) * xx.sqrt())
+        })
+        .collect();
+    let mut g = Mat::<f64>::zeros(r, r);
+    faer::linalg::matmul::matmul(g.as_mut(), faer::Accum::Replace, info.vectors.transpose(), mx.as_ref(), 1.0, Par::Seq);
+    let mut err = 0.0f64;
+    for i in 0..r {
+        for j in 0..r {
+            let target = if i == j { 1.0 } else { 0.0 };
+            err = err.max((g[(i, j)] - target).abs());
+        }
+    }
+    info.orthogonality_error = err;
+}

@@ -1,0 +1,152 @@
+//! Eigensolver against exact discrete spectra and the dense path.
+
+use faer::sparse::Triplet;
+use mesh_core::sparse::{SparseMatrix, from_triplets};
+use spectral::eigen::{EigenOptions, Mass, Method, lowest_eigenpairs};
+use std::f64::consts::PI;
+
+/// 5-point Dirichlet Laplacian on the (N−1)² interior of the unit square grid (h = 1/N), as the
+/// cotan stiffness of the regular split plate (oracles.md §1), with lumped mass h².
+fn grid(nn: usize) -> (SparseMatrix, Vec<f64>) {
+    let m = nn - 1;
+    let id = |i: usize, j: usize| i + j * m;
+    let mut t = Vec::new();
+    for j in 0..m {
+        for i in 0..m {
+            t.push(Triplet::new(id(i, j), id(i, j), 4.0));
+            if i + 1 < m {
+                t.push(Triplet::new(id(i, j), id(i + 1, j), -1.0));
+                t.push(Triplet::new(id(i + 1, j), id(i, j), -1.0));
+            }
+            if j + 1 < m {
+                t.push(Triplet::new(id(i, j), id(i, j + 1), -1.0));
+                t.push(Triplet::new(id(i, j + 1), id(i, j), -1.0));
+            }
+        }
+    }
+    let h = 1.0 / nn as f64;
+    (from_triplets(m * m, m * m, &t).unwrap(), vec![h * h; m * m])
+}
+
+fn exact_grid(nn: usize, k: usize) -> Vec<f64> {
+    let h = 1.0 / nn as f64;
+    let mut v = Vec::new();
+    for a in 1..nn {
+        for b in 1..nn {
+            let s = |q: usize| (q as f64 * PI * h / 2.0).sin().powi(2);
+            v.push(4.0 / (h * h) * (s(a) + s(b)));
+        }
+    }
+    v.sort_by(f64::total_cmp);
+    v.truncate(k);
+    v
+}
+
+#[test]
+fn lanczos_matches_exact_plate_spectrum() {
+    let nn = 41;
+    let (k, m) = grid(nn);
+    let opts = EigenOptions { method: Method::Lanczos, ..Default::default() };
+    let info = lowest_eigenpairs(&k, Mass::Diagonal(&m), 20, &opts).unwrap();
+    let exact = exact_grid(nn, info.values.len());
+    for (i, (a, b)) in info.values.iter().zip(&exact).enumerate() {
+        // oracles.md §1: exact discrete values, relative agreement ~1e-10 expected.
+        assert!(((a - b) / b).abs() < 1e-10, "pair {i}: {a} vs {b}");
+    }
+    assert!(info.residuals.iter().all(|&r| r < 1e-12), "{:?}", info.residuals);
+    assert!(info.orthogonality_error < 1e-10, "{}", info.orthogonality_error);
+    let (tau, count) = info.stats.inertia.unwrap();
+    assert_eq!(count, info.values.len(), "inertia at {tau}");
+    // k = 20 cuts the pair (m,n) = (3,4)/(4,3)? whole clusters are returned.
+    assert!(info.values.len() >= 20);
+}
+
+#[test]
+fn lanczos_agrees_with_dense_as_a_multiset() {
+    let nn = 30;
+    let (k, m) = grid(nn);
+    let dense = lowest_eigenpairs(&k, Mass::Diagonal(&m), 40, &EigenOptions { method: Method::Dense, ..Default::default() }).unwrap();
+    let lan = lowest_eigenpairs(&k, Mass::Diagonal(&m), 40, &EigenOptions { method: Method::Lanczos, ..Default::default() }).unwrap();
+    assert_eq!(dense.values.len(), lan.values.len());
+    for (a, b) in dense.values.iter().zip(&lan.values) {
+        assert!((a - b).abs() < 1e-9 * a.abs(), "{a} vs {b}");
+    }
+    // Same sign convention on simple eigenvalues: compare the first vector.
+    let d0 = dense.vectors.col(0);
+    let l0 = lan.vectors.col(0);
+    let diff: f64 = (0..d0.nrows()).map(|i| (d0[i] - l0[i]).abs()).fold(0.0, f64::max);
+    assert!(diff < 1e-8, "{diff}");
+}
+
+#[test]
+fn kernel_of_free_problem_is_found() {
+    // Free (Neumann) path graph Laplacian ⊕ itself: a two-component problem has a 2-dim kernel.
+    let n = 900;
+    let mut t = Vec::new();
+    for c in 0..2 {
+        let o = c * n;
+        for i in 0..n - 1 {
+            t.push(Triplet::new(o + i, o + i, 1.0));
+            t.push(Triplet::new(o + i + 1, o + i + 1, 1.0));
+            t.push(Triplet::new(o + i, o + i + 1, -1.0));
+            t.push(Triplet::new(o + i + 1, o + i, -1.0));
+        }
+    }
+    let k = from_triplets(2 * n, 2 * n, &t).unwrap();
+    let m = vec![1.0; 2 * n];
+    let info = lowest_eigenpairs(&k, Mass::Diagonal(&m), 4, &EigenOptions { method: Method::Lanczos, ..Default::default() }).unwrap();
+    assert!(info.values[0].abs() < 1e-10 && info.values[1].abs() < 1e-10, "{:?}", info.values);
+    assert!(info.values[2] > 1e-6);
+    assert!(info.shift < 0.0);
+}
+
+#[test]
+fn indefinite_matrix_gets_a_shift_below_the_spectrum() {
+    let (k, m) = grid(40);
+    // K − 60 M: eigenvalues shift down by 60, so the lowest are negative.
+    let t: Vec<_> = mesh_core::sparse::to_triplets(&k)
+        .into_iter()
+        .map(|x| if x.row == x.col { Triplet::new(x.row, x.col, x.val - 60.0 * m[x.row]) } else { x })
+        .collect();
+    let ks = from_triplets(k.nrows(), k.ncols(), &t).unwrap();
+    let info = lowest_eigenpairs(&ks, Mass::Diagonal(&m), 6, &EigenOptions { method: Method::Lanczos, ..Default::default() }).unwrap();
+    let exact = exact_grid(40, info.values.len());
+    for (a, b) in info.values.iter().zip(&exact) {
+        assert!((a - (b - 60.0)).abs() < 1e-9 * b, "{a} vs {}", b - 60.0);
+    }
+    assert!(info.values[0] < 0.0);
+}
+
+#[test]
+fn bad_requests_are_typed_errors() {
+    let (k, m) = grid(10);
+    let n = m.len();
+    assert!(matches!(
+        lowest_eigenpairs(&k, Mass::Diagonal(&m), n, &EigenOptions::default()),
+        Err(spectral::Error::TooManyPairs { .. })
+    ));
+    let mut bad = m.clone();
+    bad[3] = 0.0;
+    assert!(matches!(
+        lowest_eigenpairs(&k, Mass::Diagonal(&bad), 3, &EigenOptions::default()),
+        Err(spectral::Error::SingularMass { row: 3, .. })
+    ));
+}
+
+#[test]
+fn spectrum_slicing_matches_exact_and_single_run() {
+    let nn = 45;
+    let (k, m) = grid(nn);
+    let sliced = EigenOptions { method: Method::Lanczos, slice: 30, ..Default::default() };
+    let info = lowest_eigenpairs(&k, Mass::Diagonal(&m), 120, &sliced).unwrap();
+    let exact = exact_grid(nn, info.values.len());
+    assert!(info.values.len() >= 120);
+    for (i, (a, b)) in info.values.iter().zip(&exact).enumerate() {
+        // oracles.md §1, as above; slices are certified by inertia, so no pair may be missing.
+        assert!(((a - b) / b).abs() < 1e-10, "pair {i}: {a} vs {b}");
+    }
+    assert!(info.residuals.iter().all(|&r| r < 1e-12), "{:?}", info.residuals);
+    // Eigenvectors from different slices are M-orthogonal (distinct eigenvalues).
+    assert!(info.orthogonality_error < 1e-8, "{}", info.orthogonality_error);
+    assert!(info.stats.factorizations >= 3);
+}

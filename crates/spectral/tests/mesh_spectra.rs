@@ -1,0 +1,110 @@
+//! Spectra of mesh operators against the oracles of oracles.md §1–2.
+
+use mesh_core::generate::{BentPlateParams, IcosphereParams, PlateParams, bent_plate, icosphere, plate};
+use spectral::eigen::{EigenOptions, Method};
+use spectral::operator::{OperatorKind, mesh_modes};
+use spectral::{Boundary, Error};
+use std::f64::consts::PI;
+
+fn exact_plate(n: usize, k: usize) -> Vec<f64> {
+    let h = 1.0 / n as f64;
+    let s = |q: usize| (q as f64 * PI * h / 2.0).sin().powi(2);
+    let mut v: Vec<f64> = (1..n).flat_map(|a| (1..n).map(move |b| 4.0 / (h * h) * (s(a) + s(b)))).collect();
+    v.sort_by(f64::total_cmp);
+    v.truncate(k);
+    v
+}
+
+#[test]
+fn plate_dirichlet_spectrum_is_exact_on_both_paths() {
+    let g = plate(&PlateParams { n: 32, ..Default::default() }).unwrap();
+    for method in [Method::Dense, Method::Lanczos] {
+        let opts = EigenOptions { method, ..Default::default() };
+        let m = mesh_modes(&g.mesh, OperatorKind::Laplace, Boundary::Dirichlet, 20, &opts).unwrap();
+        let exact = exact_plate(32, m.values.len());
+        for (a, b) in m.values.iter().zip(&exact) {
+            // oracles.md §1: the regular split plate's cotan spectrum is the 5-point stencil's.
+            assert!(((a - b) / b).abs() < 1e-9, "{method:?}: {a} vs {b}");
+        }
+        assert!(m.info.residuals.iter().all(|&r| r < 1e-10), "{method:?}: {:?}", m.info.residuals);
+        // Dirichlet modes vanish on the boundary.
+        for (v, &b) in g.boundary.iter().enumerate() {
+            if b {
+                assert_eq!(m.vectors[(v, 0)], 0.0);
+            }
+        }
+    }
+}
+
+/// Number of eigenvalues within ±10 % of l(l+1) for each l (discretisation error at this
+/// resolution is below 3 % for l ≤ 5; the windows do not overlap).
+fn band_counts(values: &[f64], lmax: usize) -> Vec<usize> {
+    (1..=lmax)
+        .map(|l| {
+            let c = (l * (l + 1)) as f64;
+            values.iter().filter(|&&x| (x - c).abs() < 0.1 * c).count()
+        })
+        .collect()
+}
+
+#[test]
+fn sphere_multiplicities_are_complete() {
+    // Level 4: 2562 vertices, above the dense threshold, so the Lanczos path runs.
+    let g = icosphere(&IcosphereParams { subdivisions: 4, radius: 1.0 }).unwrap();
+    let m = mesh_modes(&g.mesh, OperatorKind::Laplace, Boundary::Free, 36, &EigenOptions::default()).unwrap();
+    assert_eq!(m.info.method, Method::Lanczos);
+    assert!(m.values[0].abs() < 1e-9, "{}", m.values[0]);
+    assert_eq!(band_counts(&m.values, 5), vec![3, 5, 7, 9, 11], "{:?}", m.values);
+    // The dense solve of the same problem agrees as a multiset.
+    let d = mesh_modes(&g.mesh, OperatorKind::Laplace, Boundary::Free, 36, &EigenOptions { method: Method::Dense, ..Default::default() }).unwrap();
+    assert_eq!(d.values.len(), m.values.len());
+    for (a, b) in d.values.iter().zip(&m.values) {
+        assert!((a - b).abs() < 1e-9 * a.abs().max(1.0), "{a} vs {b}");
+    }
+}
+
+#[test]
+fn bending_keeps_the_laplace_spectrum_and_changes_the_modified_one() {
+    let flat = plate(&PlateParams { n: 24, ..Default::default() }).unwrap();
+    let bent = bent_plate(&BentPlateParams { n: 24, angle_deg: 90.0, ..Default::default() }).unwrap();
+    let opts = EigenOptions::default();
+    let lf = mesh_modes(&flat.mesh, OperatorKind::Laplace, Boundary::Free, 12, &opts).unwrap();
+    let lb = mesh_modes(&bent.mesh, OperatorKind::Laplace, Boundary::Free, 12, &opts).unwrap();
+    for (a, b) in lf.values.iter().zip(&lb.values) {
+        // oracles.md §1: the fold is an isometry of the triangulation: identical to rounding.
+        assert!((a - b).abs() < 1e-10 * a.abs().max(1.0), "{a} vs {b}");
+    }
+    let w = mesh_core::geometry::NormalWeighting::Uniform;
+    let af = mesh_modes(&flat.mesh, OperatorKind::Modified(w), Boundary::Free, 12, &opts).unwrap();
+    let ab = mesh_modes(&bent.mesh, OperatorKind::Modified(w), Boundary::Free, 12, &opts).unwrap();
+    // On the flat plate all normals agree, so A = S.
+    for (a, b) in af.values.iter().zip(&lf.values) {
+        assert!((a - b).abs() < 1e-10 * a.abs().max(1.0));
+    }
+    let changed = af.values.iter().zip(&ab.values).skip(1).any(|(a, b)| (a - b).abs() > 1e-3 * a.abs());
+    assert!(changed, "{:?} vs {:?}", af.values, ab.values);
+}
+
+#[test]
+fn disconnected_mesh_has_one_zero_per_component() {
+    let a = icosphere(&IcosphereParams { subdivisions: 2, radius: 1.0 }).unwrap().mesh;
+    let (mut p, mut t) = a.clone().into_parts();
+    let off = p.len();
+    p.extend(a.positions().iter().map(|q| q + mesh_core::Vec3::new(5.0, 0.0, 0.0)));
+    t.extend(a.triangles().iter().map(|tr| tr.map(|v| v + off)));
+    let two = mesh_core::TriMesh::new(p, t).unwrap();
+    let m = mesh_modes(&two, OperatorKind::Laplace, Boundary::Free, 4, &EigenOptions::default()).unwrap();
+    let zeros = m.values.iter().filter(|x| x.abs() < 1e-9).count();
+    assert_eq!(zeros, 2, "{:?}", m.values);
+}
+
+#[test]
+fn dirichlet_without_interior_is_an_error() {
+    let tri = mesh_core::TriMesh::new(
+        vec![mesh_core::Vec3::new(0., 0., 0.), mesh_core::Vec3::new(1., 0., 0.), mesh_core::Vec3::new(0., 1., 0.)],
+        vec![[0, 1, 2]],
+    )
+    .unwrap();
+    let e = mesh_modes(&tri, OperatorKind::Laplace, Boundary::Dirichlet, 1, &EigenOptions::default()).unwrap_err();
+    assert!(matches!(e, Error::NoInteriorVertex), "{e}");
+}
