@@ -147,7 +147,8 @@ mod tests {
         let m = from_triplets(3, 3, &t).unwrap();
         let s = to_mtx_string(&m);
         let r = parse_mtx(s.as_bytes(), Path::new("x.mtx")).unwrap();
-        assert_eq!(to_triplets(&m), to_triplets(&r));
+        let key = |m: &SparseMatrix| to_triplets(m).into_iter().map(|t| (t.row, t.col, t.val.to_bits())).collect::<Vec<_>>();
+        assert_eq!(key(&m), key(&r));
     }
 
     #[test]

@@ -114,7 +114,7 @@ impl Topology {
             inconsistent_edges,
         };
         topo.boundary_loops = topo.compute_boundary_loops(tris);
-        topo.nonmanifold_vertices = topo.compute_nonmanifold_vertices(tris);
+        topo.nonmanifold_vertices = topo.compute_nonmanifold_vertices();
         topo
     }
 
@@ -317,38 +317,55 @@ impl Topology {
         loops
     }
 
-    fn compute_nonmanifold_vertices(&self, tris: &[[usize; 3]]) -> Vec<usize> {
-        let fans = |v: usize| -> bool {
-            let faces = self.vertex_faces(v);
-            if faces.len() <= 1 {
-                return false;
-            }
-            // Union faces around v that share a manifold edge containing v.
-            let mut parent: Vec<usize> = (0..faces.len()).collect();
-            fn find(p: &mut [usize], mut x: usize) -> usize {
-                while p[x] != x {
-                    p[x] = p[p[x]];
-                    x = p[x];
-                }
-                x
-            }
-            let mut nonmanifold_edge = false;
-            for &e in self.vertex_edges(v) {
-                let ef = self.edge_faces(e);
-                if ef.len() > 2 {
-                    nonmanifold_edge = true;
-                }
-                if ef.len() == 2 {
-                    let a = faces.binary_search(&ef[0]).unwrap_or(0);
-                    let b = faces.binary_search(&ef[1]).unwrap_or(0);
-                    let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
-                    parent[ra] = rb;
-                }
-            }
-            let _ = tris;
-            nonmanifold_edge || (0..faces.len()).filter(|&i| find(&mut parent, i) == i).count() > 1
+    fn compute_nonmanifold_vertices(&self) -> Vec<usize> {
+        // A vertex is manifold when its faces form one fan: union the faces around v that share
+        // a two-face edge containing v, and count the classes. Runs in parallel over vertices;
+        // the result is collected in vertex order, so it is the same for any thread count.
+        let flags = crate::geometry::map_range(self.n_vertices, |v| self.is_nonmanifold_vertex(v));
+        (0..self.n_vertices).filter(|&v| flags[v]).collect()
+    }
+
+    fn is_nonmanifold_vertex(&self, v: usize) -> bool {
+        let faces = self.vertex_faces(v);
+        if faces.len() <= 1 {
+            return false;
+        }
+        let mut parent = [0usize; 32];
+        let mut heap: Vec<usize>;
+        let parent: &mut [usize] = if faces.len() <= 32 {
+            &mut parent[..faces.len()]
+        } else {
+            heap = vec![0; faces.len()];
+            &mut heap
         };
-        (0..self.n_vertices).filter(|&v| fans(v)).collect()
+        for (i, p) in parent.iter_mut().enumerate() {
+            *p = i;
+        }
+        fn find(p: &mut [usize], mut x: usize) -> usize {
+            while p[x] != x {
+                p[x] = p[p[x]];
+                x = p[x];
+            }
+            x
+        }
+        let mut classes = faces.len();
+        for &e in self.vertex_edges(v) {
+            let ef = self.edge_faces(e);
+            if ef.len() > 2 {
+                return true;
+            }
+            if ef.len() == 2 {
+                let (Ok(a), Ok(b)) = (faces.binary_search(&ef[0]), faces.binary_search(&ef[1])) else {
+                    continue;
+                };
+                let (ra, rb) = (find(parent, a), find(parent, b));
+                if ra != rb {
+                    parent[ra] = rb;
+                    classes -= 1;
+                }
+            }
+        }
+        classes > 1
     }
 }
 
