@@ -1,7 +1,8 @@
-//! `modal convert IN OUT [--ply-encoding …]`: read a mesh file and write it in another format.
+//! `modal convert IN OUT [--ply-encoding …] [--msh-version …]`: read a mesh file and write it in
+//! another format.
 
 use crate::error::Result;
-use mesh_core::io::{self, PlyEncoding, WriteOptions};
+use mesh_core::io::{self, MshVersion, PlyEncoding, WriteOptions};
 use std::path::PathBuf;
 
 /// Arguments of `modal convert`.
@@ -14,6 +15,29 @@ pub struct ConvertArgs {
     /// Encoding of a PLY output file.
     #[arg(long, value_enum, default_value_t = Encoding::BinaryLe)]
     pub ply_encoding: Encoding,
+    /// Version of a Gmsh `.msh` output file (always ASCII).
+    #[arg(long, value_enum, default_value_t = Msh::V22)]
+    pub msh_version: Msh,
+}
+
+/// `--msh-version` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Msh {
+    /// Version 2.2, the most widely read.
+    #[value(name = "2.2")]
+    V22,
+    /// Version 4.1, the current Gmsh format.
+    #[value(name = "4.1")]
+    V41,
+}
+
+impl From<Msh> for MshVersion {
+    fn from(v: Msh) -> Self {
+        match v {
+            Msh::V22 => MshVersion::V22,
+            Msh::V41 => MshVersion::V41,
+        }
+    }
 }
 
 /// `--ply-encoding` values.
@@ -42,7 +66,10 @@ impl From<Encoding> for PlyEncoding {
 /// boundary surface.
 pub fn run(args: &ConvertArgs) -> Result<()> {
     let file = io::read(&args.input)?;
-    let options = WriteOptions { ply_encoding: args.ply_encoding.into(), ..WriteOptions::default() };
+    let options = WriteOptions {
+        ply_encoding: args.ply_encoding.into(),
+        msh_version: args.msh_version.into(),
+    };
     io::write(&args.output, &file.mesh, &file.attributes, &options)?;
     Ok(())
 }

@@ -3,8 +3,8 @@
 //! Each shape is a clap subcommand whose flags are the fields of its parameter struct in
 //! kebab-case, each defaulting to the library's `Params::default()`. The output format follows
 //! the extension of `-o`; exact vertex normals are written when the generator has them and the
-//! format can store them (PLY, glTF); tetrahedral shapes written to a surface format become their
-//! boundary surface.
+//! format can store them (OBJ, PLY, OFF, glTF); tetrahedral shapes written to a surface format
+//! become their boundary surface.
 
 mod values;
 
@@ -12,7 +12,7 @@ use crate::error::Result;
 use clap::Command;
 use mesh_core::VertexAttributes;
 use mesh_core::generate::{self, Generated, GeneratedTet};
-use mesh_core::io::{self, AnyMesh, Format, WriteOptions};
+use mesh_core::io::{self, AnyMesh, WriteOptions};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use values::Flag;
@@ -73,11 +73,11 @@ macro_rules! shape_args {
 shape_args! {
     /// Parameters of `modal gen plate`.
     PlateArgs for generate::PlateParams {
-        /// Cells per side (the plate has (n+1)² vertices).
+        /// Cells per side: (n+1)² vertices, 2n² triangles, spacing h = size/n.
         n: usize,
-        /// Side length.
+        /// Side length of the square [0, size]².
         size: f64,
-        /// Random displacement of interior vertices, as a fraction of the cell size.
+        /// In-plane random displacement of interior vertices, a fraction of h in [0, 0.5).
         jitter: f64,
         /// Seed of the jitter's random generator.
         seed: u64,
@@ -85,23 +85,23 @@ shape_args! {
 
     /// Parameters of `modal gen bent-plate`.
     BentPlateArgs for generate::BentPlateParams {
-        /// Cells per side.
+        /// Cells per side of the flat plate.
         n: usize,
-        /// Side length.
+        /// Side length of the flat square.
         size: f64,
-        /// Fold angle in degrees (0 is flat).
+        /// Fold angle in degrees, in (−180, 180): the angle between the two parts' normals.
         angle_deg: f64,
-        /// Grid line to fold along (`auto`: the middle one).
+        /// Fold line x = fold_index·h, in 1..=n−1 (`auto`: n/2).
         fold_index: Option<usize>,
-        /// Radius of the rounded fold (0: a sharp fold along mesh edges).
+        /// Radius of the rounded fold (0: a sharp crease along mesh edges, an exact isometry).
         fillet_radius: f64,
-        /// Segments across a rounded fold.
+        /// Mesh columns on a rounded fold (ignored for a sharp one).
         fillet_segments: usize,
     }
 
     /// Parameters of `modal gen icosphere`.
     IcosphereArgs for generate::IcosphereParams {
-        /// Loop subdivisions of the icosahedron (V = 10·4^s + 2).
+        /// Midpoint subdivisions of the icosahedron, 0..=9 (V = 10·4^s + 2).
         subdivisions: usize,
         /// Sphere radius.
         radius: f64,
@@ -109,7 +109,7 @@ shape_args! {
 
     /// Parameters of `modal gen uv-sphere`.
     UvSphereArgs for generate::UvSphereParams {
-        /// Rings of latitude.
+        /// Latitude bands from pole to pole (V = (n_lat − 1)·n_lon + 2).
         n_lat: usize,
         /// Meridians.
         n_lon: usize,
@@ -119,11 +119,11 @@ shape_args! {
 
     /// Parameters of `modal gen torus`.
     TorusArgs for generate::TorusParams {
-        /// Distance from the centre to the tube's centre line.
+        /// Distance R from the axis to the centre of the tube.
         major_radius: f64,
-        /// Radius of the tube.
+        /// Tube radius r, 0 < r < R.
         minor_radius: f64,
-        /// Segments around the centre line.
+        /// Segments around the big circle (V = nu·nv).
         nu: usize,
         /// Segments around the tube.
         nv: usize,
@@ -133,57 +133,69 @@ shape_args! {
     EnneperArgs for generate::EnneperParams {
         /// Radius of the Weierstrass disk |w| < r.
         r: f64,
-        /// Power n of the generalised Enneper surface g = wⁿ.
-        n_power: usize,
-        /// Rings in the radial direction.
+        /// Exponent n of the Gauss map g = wⁿ (1: the classical surface).
+        n_power: u32,
+        /// Rings (radial segments).
         nr: usize,
-        /// Segments around.
+        /// Vertices on the outer ring (at least 2·nr).
         ntheta: usize,
+    }
+
+    /// Parameters of `modal gen discrete-catenoid`.
+    DiscreteCatenoidArgs for generate::DiscreteCatenoidParams {
+        /// Vertices per ring (the symmetry order).
+        k: usize,
+        /// Number of rings.
+        rings: usize,
+        /// Waist parameter r.
+        r: f64,
+        /// Height step δ between consecutive rings.
+        delta: f64,
     }
 
     /// Parameters of `modal gen trinoid`.
     TrinoidArgs for generate::TrinoidParams {
-        /// Geodesic radius of the caps removed around the three ends.
+        /// Geodesic radius ρ of the caps removed around the three ends, in (0, π/3).
         rho: f64,
-        /// Subdivisions of the underlying sphere mesh.
+        /// Resolution level s, 0..=9: each cap circle carries 2^(s+2) vertices.
         subdivisions: usize,
     }
 
     /// Parameters of `modal gen rounded-box`.
     RoundedBoxArgs for generate::RoundedBoxParams {
-        /// Box size x,y,z.
+        /// Bounding-box size x,y,z.
         size: [f64; 3],
-        /// Radius of the rounded edges and corners.
+        /// Fillet radius r, 0 ≤ r < min(size)/2 (0: a sharp box).
         radius: f64,
-        /// Segments across each rounded edge.
+        /// Segments per fillet quarter-circle (even).
         segments: usize,
-        /// Cells along the shortest flat side.
+        /// Cells along the shortest flat side (the others get proportionally many).
         resolution: usize,
     }
 
     /// Parameters of `modal gen block`.
     BlockArgs for generate::BlockParams {
-        /// Block size x,y,z.
+        /// Box size x,y,z (the box is [0, x]×[0, y]×[0, z]).
         size: [f64; 3],
-        /// Cells along x,y,z.
+        /// Cells along x,y,z of the grid on its faces.
         n: [usize; 3],
     }
 
     /// Parameters of `modal gen tet-box`.
     TetBoxArgs for generate::TetBoxParams {
-        /// Box size x,y,z.
+        /// Box size x,y,z (the box is [0, x]×[0, y]×[0, z]).
         size: [f64; 3],
-        /// Cells along x,y,z (each cell is split into tetrahedra).
+        /// Cells along x,y,z, each split into 6 tetrahedra (Kuhn).
         n: [usize; 3],
     }
 
     /// Parameters of `modal gen tet-bar`.
     TetBarArgs for generate::TetBarParams {
-        /// Length along x.
+        /// Length along x (the bar is [0, length] × centred cross-section).
         length: f64,
-        /// Width along y.
+        /// Extent along y.
         width: f64,
-        /// Height along z.
+        /// Extent along z.
         height: f64,
         /// Cells along the length.
         n_length: usize,
@@ -191,6 +203,18 @@ shape_args! {
         n_width: usize,
         /// Cells along the height.
         n_height: usize,
+    }
+
+    /// Parameters of `modal gen tet-dumbbell`.
+    TetDumbbellArgs for generate::TetDumbbellParams {
+        /// Edge length c of each of the two cubes.
+        cube_size: f64,
+        /// Length of the bar between the cubes.
+        bar_length: f64,
+        /// Side b of the bar's square cross-section, 0 < b ≤ c.
+        bar_width: f64,
+        /// Cells along a cube edge (cell size h = c / resolution).
+        resolution: usize,
     }
 }
 
@@ -206,7 +230,7 @@ pub struct CatenoidArgs {
     /// Upper end of the height parameter u.
     #[arg(long, allow_negative_numbers = true, default_value_t = generate::CatenoidParams::default().u_max)]
     pub u_max: f64,
-    /// Segments along u.
+    /// Segments along u (nu + 1 rings).
     #[arg(long, default_value_t = generate::CatenoidParams::default().nu)]
     pub nu: usize,
     /// Segments around (v).
@@ -249,15 +273,15 @@ pub enum Shape {
     Enneper(EnneperArgs),
     /// Jorge–Meeks trinoid with caps of radius rho removed around its three ends.
     Trinoid(TrinoidArgs),
-    /// Closed box with rounded edges and corners.
+    /// Closed box with rounded edges and corners (exact normals; χ = 2).
     RoundedBox(RoundedBoxArgs),
-    /// Closed box surface of n_x×n_y×n_z cells.
+    /// Closed surface of an axis-aligned box, a regular grid on each face (χ = 2).
     Block(BlockArgs),
-    /// Tetrahedral box.
+    /// Tetrahedral box: n_x×n_y×n_z cells, 6 tetrahedra each.
     TetBox(TetBoxArgs),
-    /// Tetrahedral bar (a cantilever when clamped at x = 0).
+    /// Tetrahedral bar along x (a cantilever when clamped at x = 0).
     TetBar(TetBarArgs),
-    /// Tetrahedral dumbbell: two blocks joined by a thinner bar.
+    /// Tetrahedral dumbbell: two cubes joined by a thinner square bar.
     TetDumbbell(TetDumbbellArgs),
 }
 
@@ -284,13 +308,10 @@ pub fn run(args: &GenArgs) -> Result<()> {
     }
 }
 
-/// Write a generated surface, with its exact normals when the format can store them.
+/// Write a generated surface with its exact normals, if it has them (`mesh_core::io` writes them
+/// where the format can hold them: OBJ, PLY, OFF, glTF; TetGen and Gmsh drop them).
 fn write_tri(path: &Path, generated: Generated) -> Result<()> {
-    let format = Format::from_path(path)?;
-    let mut attributes = VertexAttributes::default();
-    if format_stores_normals(format) {
-        attributes.normals = generated.normals;
-    }
+    let attributes = VertexAttributes { normals: generated.normals, ..Default::default() };
     io::write(path, &AnyMesh::Tri(generated.mesh), &attributes, &WriteOptions::default())?;
     Ok(())
 }
@@ -302,16 +323,11 @@ fn write_tet(path: &Path, generated: GeneratedTet) -> Result<()> {
     Ok(())
 }
 
-/// The formats that carry vertex normals.
-fn format_stores_normals(format: Format) -> bool {
-    matches!(format, Format::Ply | Format::Gltf | Format::Glb)
-}
-
 /// Add to `modal gen` a long-help section listing every shape with its parameters and their
 /// defaults, built from the shape subcommands themselves so it cannot go stale.
-pub fn with_shape_reference(gen: Command) -> Command {
+pub fn with_shape_reference(cmd: Command) -> Command {
     let mut text = String::from("Shapes and their parameters (every shape also takes -o OUT):\n");
-    for shape in gen.get_subcommands() {
+    for shape in cmd.get_subcommands() {
         let about = shape.get_about().map(|a| a.to_string()).unwrap_or_default();
         let _ = write!(text, "\n  {}  {}\n", shape.get_name(), about);
         for arg in shape.get_arguments() {
@@ -322,10 +338,13 @@ pub fn with_shape_reference(gen: Command) -> Command {
             let help = arg.get_help().map(|h| h.to_string()).unwrap_or_default();
             let default: Vec<String> =
                 arg.get_default_values().iter().map(|v| v.to_string_lossy().into_owned()).collect();
-            let default =
-                if default.is_empty() { String::new() } else { format!(" [default: {}]", default.join(",")) };
+            let default = if default.is_empty() {
+                String::new()
+            } else {
+                format!(" [default: {}]", default.join(","))
+            };
             let _ = writeln!(text, "      --{long:<16} {help}{default}");
         }
     }
-    gen.after_long_help(text).after_help("Run `modal gen --help` for every shape's parameters.")
+    cmd.after_long_help(text).after_help("Run `modal gen --help` for every shape's parameters.")
 }

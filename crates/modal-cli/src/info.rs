@@ -85,7 +85,10 @@ fn table(info: &MeshInfo) -> String {
         ("boundary loops", info.boundary_loops.to_string()),
         ("components", info.components.to_string()),
         ("euler characteristic", info.euler_characteristic.to_string()),
-        ("genus", info.genus.map_or_else(|| "n/a (not closed and oriented)".into(), |g| g.to_string())),
+        (
+            "genus",
+            info.genus.map_or_else(|| "n/a (not closed and oriented)".into(), |g| g.to_string()),
+        ),
         ("manifold", yes_no(info.manifold)),
         ("oriented", yes_no(info.oriented)),
         ("bbox min", point(&info.bbox[0])),

@@ -7,7 +7,7 @@
 
 mod convert;
 mod error;
-mod gen;
+mod r#gen;
 mod info;
 mod output;
 
@@ -29,13 +29,13 @@ enum Command {
     /// Print a mesh's counts, topology and geometry (as a table, or JSON with --json).
     Info(info::InfoArgs),
     /// Generate a parametrised mesh (run `modal gen --help` for every shape and parameter).
-    Gen(gen::GenArgs),
+    Gen(r#gen::GenArgs),
     /// Convert a mesh file to another format (chosen by the output extension).
     Convert(convert::ConvertArgs),
 }
 
 fn main() -> ExitCode {
-    let mut cmd = Cli::command().mut_subcommand("gen", gen::with_shape_reference);
+    let mut cmd = Cli::command().mut_subcommand("gen", r#gen::with_shape_reference);
     let matches = cmd.get_matches_mut();
     let cli = match Cli::from_arg_matches(&matches) {
         Ok(cli) => cli,
@@ -43,7 +43,7 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Info(args) => info::run(&args),
-        Command::Gen(args) => gen::run(&args),
+        Command::Gen(args) => r#gen::run(&args),
         Command::Convert(args) => convert::run(&args),
     };
     match result {

@@ -87,7 +87,9 @@ impl FromStr for AutoIndex {
         if s.eq_ignore_ascii_case("auto") {
             return Ok(AutoIndex(None));
         }
-        s.parse().map(|i| AutoIndex(Some(i))).map_err(|_| format!("expected an index or `auto`, got `{s}`"))
+        s.parse()
+            .map(|i| AutoIndex(Some(i)))
+            .map_err(|_| format!("expected an index or `auto`, got `{s}`"))
     }
 }
 
