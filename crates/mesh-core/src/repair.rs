@@ -28,7 +28,12 @@ pub struct RepairOptions {
 
 impl Default for RepairOptions {
     fn default() -> Self {
-        RepairOptions { merge_distance: Some(0.0), drop_degenerate: true, drop_duplicates: true, remove_unreferenced: true }
+        RepairOptions {
+            merge_distance: Some(0.0),
+            drop_degenerate: true,
+            drop_duplicates: true,
+            remove_unreferenced: true,
+        }
     }
 }
 
@@ -47,7 +52,10 @@ pub struct RepairReport {
     pub duplicate_elements: Vec<usize>,
     /// Number of unreferenced vertices removed.
     pub removed_vertices: usize,
-    /// For each input vertex, its index in the output (`None` if removed).
+    /// For each input vertex, its index in the output (`None` if removed). Surviving vertices
+    /// keep their input order, and no two input vertices share an output index: a vertex merged
+    /// into another one maps to `None` when unreferenced vertices are removed (its elements now
+    /// use the vertex it was merged into), to its own, now unreferenced, output vertex otherwise.
     pub vertex_map: Vec<Option<usize>>,
 }
 
@@ -61,10 +69,38 @@ impl RepairReport {
             && self.duplicate_elements.is_empty()
             && self.removed_vertices == 0
     }
+
+    /// Carry per-vertex data (a normal, a colour, a scalar per input vertex) over to the output
+    /// vertices: entry `j` of the result is `values[i]` for the input vertex `i` with
+    /// `vertex_map[i] == Some(j)`, i.e. `values` with the entries of removed vertices left out.
+    ///
+    /// `values` must have one entry per input vertex ([`Error::LengthMismatch`] otherwise).
+    pub fn remap_vertex_values<T: Clone>(&self, values: &[T]) -> Result<Vec<T>> {
+        if values.len() != self.vertex_map.len() {
+            return Err(Error::LengthMismatch {
+                what: "per-vertex values to remap",
+                expected: self.vertex_map.len(),
+                got: values.len(),
+            });
+        }
+        let mut out: Vec<(usize, T)> = self
+            .vertex_map
+            .iter()
+            .zip(values)
+            .filter_map(|(to, v)| to.map(|j| (j, v.clone())))
+            .collect();
+        // Already in order for reports made by this module; a hand-made map may not be.
+        out.sort_by_key(|&(j, _)| j);
+        Ok(out.into_iter().map(|(_, v)| v).collect())
+    }
 }
 
 /// Repair raw triangle data into a valid mesh. Fails only when nothing valid is left.
-pub fn repair_triangles(positions: Vec<Vec3>, triangles: Vec<[usize; 3]>, opts: &RepairOptions) -> Result<(TriMesh, RepairReport)> {
+pub fn repair_triangles(
+    positions: Vec<Vec3>,
+    triangles: Vec<[usize; 3]>,
+    opts: &RepairOptions,
+) -> Result<(TriMesh, RepairReport)> {
     let (p, elems, report) = repair_generic(positions, triangles, opts, |p, t: &[usize; 3]| {
         let a = triangle_area(p, t);
         a <= DEGENERACY_TOLERANCE * max_edge_len2(p, t) || a == 0.0
@@ -73,7 +109,11 @@ pub fn repair_triangles(positions: Vec<Vec3>, triangles: Vec<[usize; 3]>, opts: 
 }
 
 /// Repair raw tetrahedral data into a valid mesh (see [`repair_triangles`]).
-pub fn repair_tets(positions: Vec<Vec3>, tets: Vec<[usize; 4]>, opts: &RepairOptions) -> Result<(TetMesh, RepairReport)> {
+pub fn repair_tets(
+    positions: Vec<Vec3>,
+    tets: Vec<[usize; 4]>,
+    opts: &RepairOptions,
+) -> Result<(TetMesh, RepairReport)> {
     let (p, elems, report) = repair_generic(positions, tets, opts, |p, t: &[usize; 4]| {
         let v = signed_volume_of(p, t).abs();
         let mut l: f64 = 0.0;
@@ -144,7 +184,10 @@ fn repair_generic<const N: usize>(
     }
     if let Some(d) = opts.merge_distance {
         if !(d.is_finite() && d >= 0.0) {
-            return Err(Error::InvalidParameter { name: "merge_distance", reason: format!("must be finite and >= 0, got {d}") });
+            return Err(Error::InvalidParameter {
+                name: "merge_distance",
+                reason: format!("must be finite and >= 0, got {d}"),
+            });
         }
         let rep = merge_map(&positions, d);
         report.merged_vertices = (0..n).filter(|&i| rep[i] != i && finite[i]).count();
@@ -213,7 +256,8 @@ mod tests {
 
     #[test]
     fn repairs_everything_and_reports_it() {
-        let p = vec![v(0., 0.), v(1., 0.), v(0., 1.), v(1., 0.), v(2., 0.), v(9., 9.), v(f64::NAN, 0.)];
+        let p =
+            vec![v(0., 0.), v(1., 0.), v(0., 1.), v(1., 0.), v(2., 0.), v(9., 9.), v(f64::NAN, 0.)];
         let t = vec![
             [0, 1, 2],  // ok
             [0, 3, 2],  // duplicate after merging 3 -> 1
@@ -239,7 +283,12 @@ mod tests {
     fn near_merge_uses_distance() {
         let p = vec![v(0., 0.), v(1., 0.), v(0., 1.), v(1e-9, 1.0)];
         let t = vec![[0, 1, 2], [0, 1, 3]];
-        let (m, r) = repair_triangles(p, t, &RepairOptions { merge_distance: Some(1e-6), ..Default::default() }).unwrap();
+        let (m, r) = repair_triangles(
+            p,
+            t,
+            &RepairOptions { merge_distance: Some(1e-6), ..Default::default() },
+        )
+        .unwrap();
         assert_eq!(m.n_triangles(), 1);
         assert_eq!(r.merged_vertices, 1);
     }
@@ -247,7 +296,8 @@ mod tests {
     #[test]
     fn clean_input_is_untouched() {
         let p = vec![v(0., 0.), v(1., 0.), v(0., 1.)];
-        let (m, r) = repair_triangles(p.clone(), vec![[0, 1, 2]], &RepairOptions::default()).unwrap();
+        let (m, r) =
+            repair_triangles(p.clone(), vec![[0, 1, 2]], &RepairOptions::default()).unwrap();
         assert!(r.is_clean());
         assert_eq!(m.positions(), &p[..]);
     }

@@ -9,10 +9,15 @@
 //! | Gmsh | `.msh` | ASCII v2.2 and v4.1: tetrahedra, or triangles when there are no tetrahedra | v2.2 or v4.1 | none |
 //! | TetGen | `.node` + `.ele` | tetrahedral mesh, 0- or 1-based | tetrahedral mesh (1-based) | scalar fields as node attributes |
 //!
-//! Reading validates the result with [`TriMesh::new`] / [`TetMesh::new`]; every error names the
-//! file and, for syntax errors, the line (text) or byte offset (binary). Malformed input never
-//! panics, and counts declared in headers are checked against the data actually present before
-//! anything is allocated for them.
+//! Reading has two stages. [`read_raw`] / [`read_bytes_raw`] parse the file into a
+//! [`RawMeshFile`]: syntax errors, truncation and indices out of range are errors here, but the
+//! elements are not validated, so a file with degenerate or duplicate elements, repeated
+//! vertices or non-finite coordinates still loads. [`RawMeshFile::validate`] then checks it with
+//! [`TriMesh::new`] / [`TetMesh::new`], and [`RawMeshFile::repair`] instead cleans it explicitly
+//! with [`crate::repair`], keeping the attributes per vertex. [`read`] is `read_raw(path)?
+//! .validate()`. Every error names the file and, for syntax errors, the line (text) or byte offset
+//! (binary). Malformed input never panics, and counts declared in headers are checked against the
+//! data actually present before anything is allocated for them.
 //!
 //! Writing a [`TetMesh`] to a surface format (OBJ, PLY, OFF, glTF) writes its boundary surface
 //! ([`TetMesh::boundary_faces`]) with the interior vertices removed (attributes follow the kept
@@ -24,6 +29,12 @@
 //! use std::path::Path;
 //! let (mesh, attributes) = io::read_tri(Path::new("bunny.obj"))?;
 //! io::write_tri(Path::new("bunny.ply"), &mesh, &attributes)?;
+//!
+//! // A scanned file with a zero-area triangle: `read` refuses it, `repair` cleans it.
+//! let raw = io::read_raw(Path::new("scan.obj"))?;
+//! let (file, report) = raw.repair(&mesh_core::repair::RepairOptions::default())?;
+//! println!("dropped degenerate triangles {:?}", report.degenerate_elements);
+//! io::write(Path::new("scan_clean.obj"), &file.mesh, &file.attributes, &Default::default())?;
 //! # Ok::<(), mesh_core::Error>(())
 //! ```
 
@@ -37,8 +48,9 @@ pub mod tetgen;
 mod surface;
 mod text;
 
-use crate::attributes::VertexAttributes;
+use crate::attributes::{ScalarField, VertexAttributes};
 use crate::error::{Error, Result};
+use crate::repair::{RepairOptions, RepairReport, repair_tets, repair_triangles};
 use crate::tetmesh::TetMesh;
 use crate::trimesh::{TriMesh, Vec3};
 use std::io::Write;
@@ -97,6 +109,141 @@ pub struct MeshFile {
     pub mesh: AnyMesh,
     /// Normals, colours and scalar fields found in the file (empty when it has none).
     pub attributes: VertexAttributes,
+}
+
+/// Elements as read, before validation: vertex-index triples or quadruples (0-based).
+#[derive(Debug, Clone, PartialEq)]
+pub enum RawElements {
+    /// Triangles (OBJ, PLY, OFF, glTF, or a `.msh` file without tetrahedra).
+    Triangles(Vec<[usize; 3]>),
+    /// Tetrahedra (`.msh`, TetGen).
+    Tetrahedra(Vec<[usize; 4]>),
+}
+
+impl RawElements {
+    /// Number of elements.
+    pub fn len(&self) -> usize {
+        match self {
+            RawElements::Triangles(t) => t.len(),
+            RawElements::Tetrahedra(t) => t.len(),
+        }
+    }
+
+    /// True when there are no elements.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// A file's content before [`TriMesh`] / [`TetMesh`] validation, as [`read_raw`] returns it.
+///
+/// What the parsers have already checked: the syntax, every declared count, and every element
+/// index (each is below `positions.len()`; OBJ, OFF, PLY, glTF, Gmsh and TetGen all reject an
+/// out-of-range index as a parse error). What is *not* checked yet, so that the file can be
+/// loaded and then repaired: degenerate elements (zero area or volume, see
+/// [`crate::DEGENERACY_TOLERANCE`]), elements repeating a vertex, duplicate elements, coincident
+/// and unreferenced vertices, an empty element list, and non-finite coordinates (NaN or
+/// infinite, as `nan` / `inf` in a text file or a NaN in a binary one): those are errors only in
+/// [`RawMeshFile::validate`], while [`RawMeshFile::repair`] drops the elements touching a
+/// non-finite vertex and then the vertex itself.
+///
+/// Every present attribute array has one entry per position. The fields are public, so a
+/// `RawMeshFile` may also be built by hand (for example from an in-memory array) to be validated
+/// or repaired; both then check the attribute lengths and the element indices.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RawMeshFile {
+    /// Vertex positions, in file order (unreferenced and coincident vertices included).
+    pub positions: Vec<Vec3>,
+    /// The elements, in file order (polygons already fan-triangulated).
+    pub elements: RawElements,
+    /// Normals, colours and scalar fields, one entry per position in every present array.
+    pub attributes: VertexAttributes,
+    /// The file the content was read from, named in every error of [`RawMeshFile::validate`] and
+    /// [`RawMeshFile::repair`]. For a TetGen pair it is the `.node` file, and errors about the
+    /// tetrahedra name the `.ele` file of the pair instead (found by changing the extension).
+    pub path: PathBuf,
+}
+
+impl RawMeshFile {
+    /// Validate the content with [`TriMesh::new`] / [`TetMesh::new`]: exactly what [`read`] does
+    /// after parsing. The first violation is returned as [`Error::InvalidMeshInFile`] naming the
+    /// file and wrapping the error that names the element or vertex
+    /// ([`Error::DegenerateTriangle`], [`Error::NonFiniteCoordinate`], …). An attribute array
+    /// whose length differs from the number of positions is an [`Error::LengthMismatch`] (in the
+    /// same wrapper); parsed files never have one.
+    pub fn validate(self) -> Result<MeshFile> {
+        let RawMeshFile { positions, elements, attributes, path } = self;
+        let mesh = match elements {
+            RawElements::Triangles(t) => TriMesh::new(positions, t).map(AnyMesh::Tri),
+            RawElements::Tetrahedra(t) => TetMesh::new(positions, t).map(AnyMesh::Tet),
+        }
+        .map_err(|e| in_file(&path, e))?;
+        attributes.check_len(mesh.n_vertices()).map_err(|e| e.in_file(&path))?;
+        Ok(MeshFile { mesh, attributes })
+    }
+
+    /// Repair the content with [`repair_triangles`] / [`repair_tets`] (see [`crate::repair`] for
+    /// the steps and their order) and carry the attributes along, so that every array (normals,
+    /// colours, each scalar field) stays one entry per vertex of the repaired mesh.
+    ///
+    /// Attributes follow [`RepairReport::vertex_map`]: output vertex `j` gets the values of the
+    /// one input vertex `i` with `vertex_map[i] == Some(j)`. When coincident vertices are merged,
+    /// the kept vertex is the lowest index of the group, so its attributes are kept and those of
+    /// the vertices merged into it are dropped (they are not averaged).
+    ///
+    /// Errors name the file ([`Error::InvalidMeshInFile`]): an attribute array of the wrong
+    /// length, nothing valid left after the repair ([`Error::Empty`]), or, with some repairs
+    /// switched off in `options`, an element [`TriMesh::new`] / [`TetMesh::new`] still rejects
+    /// (its element and vertex indices are then those of the repaired mesh, not of the file).
+    /// An invalid `options.merge_distance` is an [`Error::InvalidParameter`], not about the file.
+    pub fn repair(self, options: &RepairOptions) -> Result<(MeshFile, RepairReport)> {
+        let RawMeshFile { positions, elements, attributes, path } = self;
+        attributes.check_len(positions.len()).map_err(|e| e.in_file(&path))?;
+        let repaired = match elements {
+            RawElements::Triangles(t) => {
+                repair_triangles(positions, t, options).map(|(m, r)| (AnyMesh::Tri(m), r))
+            }
+            RawElements::Tetrahedra(t) => {
+                repair_tets(positions, t, options).map(|(m, r)| (AnyMesh::Tet(m), r))
+            }
+        };
+        let (mesh, report) = repaired.map_err(|e| match e {
+            e @ Error::InvalidParameter { .. } => e,
+            e => in_file(&path, e),
+        })?;
+        // Cannot fail: the lengths were checked above.
+        let attributes = remap_attributes(&attributes, &report).map_err(|e| e.in_file(&path))?;
+        Ok((MeshFile { mesh, attributes }, report))
+    }
+}
+
+/// Attach `path` to a validation error of the content read from it. For a TetGen pair (`path`
+/// ends in `.node` or `.ele`) a coordinate error names the `.node` file and any other error the
+/// `.ele` file, as [`tetgen::parse`] does.
+fn in_file(path: &Path, e: Error) -> Error {
+    if Format::from_path(path).ok() != Some(Format::TetGen) {
+        return e.in_file(path);
+    }
+    let (node, ele) = tetgen::pair_paths(path);
+    match e {
+        Error::NonFiniteCoordinate { .. } => e.in_file(node),
+        e => e.in_file(ele),
+    }
+}
+
+/// The attributes of the vertices kept by a repair, in output order.
+fn remap_attributes(a: &VertexAttributes, report: &RepairReport) -> Result<VertexAttributes> {
+    let normals = a.normals.as_deref().map(|n| report.remap_vertex_values(n)).transpose()?;
+    let colors = a.colors.as_deref().map(|c| report.remap_vertex_values(c)).transpose()?;
+    let scalars = a
+        .scalars
+        .iter()
+        .map(|s| {
+            let values = report.remap_vertex_values(&s.values)?;
+            Ok(ScalarField { name: s.name.clone(), values })
+        })
+        .collect::<Result<_>>()?;
+    Ok(VertexAttributes { normals, colors, scalars })
 }
 
 /// A supported file format.
@@ -208,20 +355,32 @@ pub struct WriteOptions {
     pub msh_version: MshVersion,
 }
 
-/// Read a mesh file; the format is chosen by [`Format::from_path`].
+/// Read a mesh file; the format is chosen by [`Format::from_path`]. This is
+/// `read_raw(path)?.validate()`: see [`read_raw`] to load a file with degenerate elements and
+/// [`RawMeshFile::repair`] it.
 ///
 /// For TetGen either file of the pair may be given; the other is found by changing the
 /// extension.
 pub fn read(path: &Path) -> Result<MeshFile> {
+    read_raw(path)?.validate()
+}
+
+/// Read a mesh file without validating the mesh (see [`RawMeshFile`] for what is and is not
+/// checked); the format is chosen by [`Format::from_path`]. Parse errors are the same as those
+/// of [`read`].
+///
+/// For TetGen either file of the pair may be given; the other is found by changing the
+/// extension, and [`RawMeshFile::path`] is the `.node` file.
+pub fn read_raw(path: &Path) -> Result<RawMeshFile> {
     let format = Format::from_path(path)?;
     if format == Format::TetGen {
         let (node_path, ele_path) = tetgen::pair_paths(path);
         let node = read_file(&node_path, path)?;
         let ele = read_file(&ele_path, path)?;
-        return tetgen::parse(&node, &ele, &node_path, &ele_path);
+        return tetgen::parse_raw(&node, &ele, &node_path, &ele_path);
     }
     let bytes = read_file(path, path)?;
-    read_bytes(&bytes, format, path)
+    read_bytes_raw(&bytes, format, path)
 }
 
 /// Read a triangle mesh and its attributes. A file holding a tetrahedral mesh is an
@@ -255,22 +414,30 @@ pub fn read_tet(path: &Path) -> Result<TetMesh> {
 }
 
 /// Parse the content of a file already in memory. `path` is used for error messages (and, for
-/// `.gltf`, to find external `.bin` buffers next to it).
+/// `.gltf`, to find external `.bin` buffers next to it). This is
+/// `read_bytes_raw(bytes, format, path)?.validate()`.
 ///
 /// [`Format::TetGen`] needs two files, so it is an [`Error::UnsupportedFormat`] error here: use
 /// [`tetgen::parse`] with both texts, or [`read`].
 pub fn read_bytes(bytes: &[u8], format: Format, path: &Path) -> Result<MeshFile> {
+    read_bytes_raw(bytes, format, path)?.validate()
+}
+
+/// Parse the content of a file already in memory without validating the mesh (see
+/// [`RawMeshFile`]); `path` becomes [`RawMeshFile::path`]. Parse errors are those of
+/// [`read_bytes`], and [`Format::TetGen`] is an error here too (use [`tetgen::parse_raw`]).
+pub fn read_bytes_raw(bytes: &[u8], format: Format, path: &Path) -> Result<RawMeshFile> {
     match format {
-        Format::Obj => obj::parse(bytes, path),
-        Format::Ply => ply::parse(bytes, path),
-        Format::Off => off::parse(bytes, path),
+        Format::Obj => obj::parse_raw(bytes, path),
+        Format::Ply => ply::parse_raw(bytes, path),
+        Format::Off => off::parse_raw(bytes, path),
         Format::Glb if !looks_like_glb_or_json(bytes) => Err(Error::parse(
             path,
             crate::Location::Byte(0),
             "not a GLB file: it does not start with the `glTF` magic",
         )),
-        Format::Gltf | Format::Glb => gltf::parse(bytes, path),
-        Format::Msh => msh::parse(bytes, path),
+        Format::Gltf | Format::Glb => gltf::parse_raw(bytes, path),
+        Format::Msh => msh::parse_raw(bytes, path),
         Format::TetGen => Err(Error::UnsupportedFormat {
             path: path.to_path_buf(),
             reason: "a TetGen mesh is a .node/.ele pair: use io::read with a path, or io::tetgen::parse \

@@ -13,11 +13,10 @@
 //! written.
 
 use super::text::{Line, Lines, capacity, decode_utf8, fmt_f64};
-use super::{AnyMesh, MeshFile, MeshRef, MshVersion};
+use super::{AnyMesh, MeshFile, MeshRef, MshVersion, RawElements, RawMeshFile};
 use crate::attributes::VertexAttributes;
 use crate::error::{Error, Location, Result};
-use crate::tetmesh::TetMesh;
-use crate::trimesh::{TriMesh, Vec3};
+use crate::trimesh::Vec3;
 use std::collections::{BTreeSet, HashMap};
 use std::fmt::Write;
 use std::path::Path;
@@ -35,8 +34,17 @@ struct Raw {
     seen_elements: bool,
 }
 
-/// Parse a Gmsh ASCII `.msh` file (see the module documentation). `path` is used for messages.
+/// Parse a Gmsh ASCII `.msh` file (see the module documentation) and validate the mesh. `path`
+/// is used for messages.
 pub fn parse(bytes: &[u8], path: &Path) -> Result<MeshFile> {
+    parse_raw(bytes, path)?.validate()
+}
+
+/// Parse a Gmsh ASCII `.msh` file without validating the mesh (see [`RawMeshFile`]): a node tag
+/// defined twice or an element referring to an undefined node is a parse error, and so is a file
+/// with neither tetrahedra nor triangles; flat tetrahedra and non-finite coordinates are left for
+/// [`RawMeshFile::validate`] or [`RawMeshFile::repair`]. `path` becomes [`RawMeshFile::path`].
+pub fn parse_raw(bytes: &[u8], path: &Path) -> Result<RawMeshFile> {
     if is_binary_msh(bytes) {
         return Err(Error::parse(
             path,
@@ -296,7 +304,7 @@ fn read_elements(v: MshVersion, lines: &mut Lines<'_>, raw: &mut Raw) -> Result<
     Ok(())
 }
 
-fn build(raw: Raw, path: &Path) -> Result<MeshFile> {
+fn build(raw: Raw, path: &Path) -> Result<RawMeshFile> {
     let resolve = |tags: &[u64], line: usize| -> Result<Vec<usize>> {
         tags.iter()
             .map(|t| {
@@ -310,26 +318,34 @@ fn build(raw: Raw, path: &Path) -> Result<MeshFile> {
             })
             .collect()
     };
-    let attributes = VertexAttributes::default();
-    if !raw.tets.is_empty() {
+    let elements = if !raw.tets.is_empty() {
         let mut tets = Vec::with_capacity(raw.tets.len());
         for (t, line) in &raw.tets {
             let v = resolve(t, *line)?;
             tets.push([v[0], v[1], v[2], v[3]]);
         }
-        let mesh = TetMesh::new(raw.positions, tets).map_err(|e| e.in_file(path))?;
-        return Ok(MeshFile { mesh: AnyMesh::Tet(mesh), attributes });
-    }
-    if !raw.tris.is_empty() {
+        RawElements::Tetrahedra(tets)
+    } else if !raw.tris.is_empty() {
         let mut tris = Vec::with_capacity(raw.tris.len());
         for (t, line) in &raw.tris {
             let v = resolve(t, *line)?;
             tris.push([v[0], v[1], v[2]]);
         }
-        let mesh = TriMesh::new(raw.positions, tris).map_err(|e| e.in_file(path))?;
-        return Ok(MeshFile { mesh: AnyMesh::Tri(mesh), attributes });
-    }
-    Err(Error::parse(
+        RawElements::Triangles(tris)
+    } else {
+        return Err(no_elements(&raw, path));
+    };
+    Ok(RawMeshFile {
+        positions: raw.positions,
+        elements,
+        attributes: VertexAttributes::default(),
+        path: path.to_path_buf(),
+    })
+}
+
+/// The error for a file with neither tetrahedra nor triangles.
+fn no_elements(raw: &Raw, path: &Path) -> Error {
+    Error::parse(
         path,
         Location::File,
         format!(
@@ -340,7 +356,7 @@ fn build(raw: Raw, path: &Path) -> Result<MeshFile> {
                 format!("; element types present: {:?}", raw.other_types)
             }
         ),
-    ))
+    )
 }
 
 /// Serialise a tetrahedral mesh (element type 4) or a triangle mesh (type 2) as ASCII `.msh`.

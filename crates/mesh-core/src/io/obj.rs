@@ -9,7 +9,9 @@
 //! coordinates, lines (`l`), points (`p`), materials and free-form geometry are ignored.
 //!
 //! Errors name the line: a face with fewer than 3 corners, an index of 0 or out of range, a
-//! non-numeric coordinate, non-UTF-8 text.
+//! non-numeric coordinate, a vertex weight `w` of 0, non-UTF-8 text. Coordinates `nan` and `inf`
+//! parse; like degenerate faces, they are rejected only when the mesh is validated ([`parse`],
+//! not [`parse_raw`]).
 //!
 //! This reader is written here rather than with `tobj`: `tobj` re-indexes every object and group
 //! separately (splitting shared vertices between groups and dropping unreferenced ones), parses
@@ -21,7 +23,7 @@
 //! (alpha is not written). Scalar fields cannot be stored in OBJ and are not written.
 
 use super::text::{Lines, decode_utf8, fmt_f64};
-use super::{AnyMesh, MeshFile};
+use super::{MeshFile, RawElements, RawMeshFile};
 use crate::attributes::VertexAttributes;
 use crate::error::Result;
 use crate::trimesh::{TriMesh, Vec3};
@@ -30,8 +32,15 @@ use std::path::Path;
 
 const NO_NORMAL: usize = usize::MAX;
 
-/// Parse an OBJ file (see the module documentation). `path` is used for error messages.
+/// Parse an OBJ file (see the module documentation) and validate the mesh. `path` is used for
+/// error messages.
 pub fn parse(bytes: &[u8], path: &Path) -> Result<MeshFile> {
+    parse_raw(bytes, path)?.validate()
+}
+
+/// Parse an OBJ file without validating the mesh (see [`RawMeshFile`]). `path` is used for error
+/// messages and becomes [`RawMeshFile::path`].
+pub fn parse_raw(bytes: &[u8], path: &Path) -> Result<RawMeshFile> {
     let text = decode_utf8(bytes, path)?;
     let mut positions: Vec<Vec3> = Vec::new();
     let mut colors: Vec<[u8; 4]> = Vec::new();
@@ -126,8 +135,12 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<MeshFile> {
         colors: (colors.len() == n && n > 0).then_some(colors),
         scalars: Vec::new(),
     };
-    let mesh = TriMesh::new(positions, triangles).map_err(|e| e.in_file(path))?;
-    Ok(MeshFile { mesh: AnyMesh::Tri(mesh), attributes })
+    Ok(RawMeshFile {
+        positions,
+        elements: RawElements::Triangles(triangles),
+        attributes,
+        path: path.to_path_buf(),
+    })
 }
 
 /// Parse one face corner `v[/vt[/vn]]` into 0-based (position, normal) indices. Negative indices
@@ -258,7 +271,7 @@ mod tests {
         let text =
             "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\ng a\nf -4 -3 -2 -1\ng b\nv 0 0 1\nf 1 2 5\n";
         let f = parse(text.as_bytes(), Path::new("q.obj")).unwrap();
-        let AnyMesh::Tri(m) = f.mesh else { panic!() };
+        let crate::io::AnyMesh::Tri(m) = f.mesh else { panic!() };
         assert_eq!(m.triangles(), &[[0, 1, 2], [0, 2, 3], [0, 1, 4]]);
     }
 

@@ -7,13 +7,15 @@
 //! component is not an integer, floats in `[0, 1]`. Face lines are `n i1 … in [colour]`; polygons
 //! are fan-triangulated from their first corner (correct for convex polygons). `#` starts a
 //! comment. Each vertex and each face is on its own line. Lines after the last face are ignored.
+//! Out-of-range indices are parse errors; degenerate faces and `nan` / `inf` coordinates are
+//! rejected only when the mesh is validated ([`parse`], not [`parse_raw`]).
 //!
 //! Writing emits `OFF`, `COFF`, `NOFF` or `CNOFF` as attributes require (colours as four
 //! integers), with shortest round-trip decimals. Scalar fields cannot be stored and are not
 //! written.
 
 use super::text::{Line, Lines, capacity, decode_utf8, fmt_f64};
-use super::{AnyMesh, MeshFile};
+use super::{MeshFile, RawElements, RawMeshFile};
 use crate::attributes::VertexAttributes;
 use crate::error::Result;
 use crate::trimesh::{TriMesh, Vec3};
@@ -27,8 +29,15 @@ struct Header {
     texcoords: bool,
 }
 
-/// Parse an OFF file (see the module documentation). `path` is used for error messages.
+/// Parse an OFF file (see the module documentation) and validate the mesh. `path` is used for
+/// error messages.
 pub fn parse(bytes: &[u8], path: &Path) -> Result<MeshFile> {
+    parse_raw(bytes, path)?.validate()
+}
+
+/// Parse an OFF file without validating the mesh (see [`RawMeshFile`]). `path` is used for error
+/// messages and becomes [`RawMeshFile::path`].
+pub fn parse_raw(bytes: &[u8], path: &Path) -> Result<RawMeshFile> {
     let head = String::from_utf8_lossy(&bytes[..bytes.len().min(64)]);
     if head.lines().next().is_some_and(|l| l.split_whitespace().nth(1) == Some("BINARY")) {
         return Err(crate::Error::parse(
@@ -121,8 +130,12 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<MeshFile> {
         colors: header.colors.then_some(colors),
         scalars: Vec::new(),
     };
-    let mesh = TriMesh::new(positions, triangles).map_err(|e| e.in_file(path))?;
-    Ok(MeshFile { mesh: AnyMesh::Tri(mesh), attributes })
+    Ok(RawMeshFile {
+        positions,
+        elements: RawElements::Triangles(triangles),
+        attributes,
+        path: path.to_path_buf(),
+    })
 }
 
 fn parse_keyword(kw: &str, line: &Line<'_>) -> Result<Header> {
@@ -218,7 +231,7 @@ mod tests {
     fn comments_counts_on_header_line_and_quads() {
         let text = "OFF 4 1 0 # counts here\n# a comment\n0 0 0\n1 0 0\n1 1 0\n\n0 1 0\n4 0 1 2 3 255 0 0\n";
         let f = parse(text.as_bytes(), Path::new("q.off")).unwrap();
-        let AnyMesh::Tri(m) = f.mesh else { panic!() };
+        let crate::io::AnyMesh::Tri(m) = f.mesh else { panic!() };
         assert_eq!(m.triangles(), &[[0, 1, 2], [0, 2, 3]]);
     }
 

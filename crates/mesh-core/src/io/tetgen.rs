@@ -12,7 +12,7 @@
 //! every scalar field as a node attribute. Normals and colours are not written.
 
 use super::text::{Lines, capacity, decode_utf8, fmt_f64};
-use super::{AnyMesh, MeshFile};
+use super::{AnyMesh, MeshFile, RawElements, RawMeshFile};
 use crate::attributes::{ScalarField, VertexAttributes};
 use crate::error::{Error, Result};
 use crate::tetmesh::TetMesh;
@@ -34,10 +34,10 @@ pub fn pair_paths(path: &Path) -> (PathBuf, PathBuf) {
 }
 
 /// Parse a TetGen pair from the texts of its `.node` and `.ele` files (the paths are used in
-/// messages). See the module documentation for what is read.
+/// messages) and validate the mesh. See the module documentation for what is read. A validation
+/// error about a coordinate names `node_path`, any other one `ele_path`.
 pub fn parse(node: &[u8], ele: &[u8], node_path: &Path, ele_path: &Path) -> Result<MeshFile> {
-    let (positions, scalars, base) = parse_node(node, node_path)?;
-    let tets = parse_ele(ele, ele_path, base, positions.len())?;
+    let (positions, scalars, tets) = parse_pair(node, ele, node_path, ele_path)?;
     let mesh = TetMesh::new(positions, tets).map_err(|e| match e {
         Error::NonFiniteCoordinate { .. } => e.in_file(node_path),
         e => e.in_file(ele_path),
@@ -46,6 +46,36 @@ pub fn parse(node: &[u8], ele: &[u8], node_path: &Path, ele_path: &Path) -> Resu
         mesh: AnyMesh::Tet(mesh),
         attributes: VertexAttributes { scalars, ..Default::default() },
     })
+}
+
+/// Parse a TetGen pair without validating the mesh (see [`RawMeshFile`]): syntax errors,
+/// non-consecutive point indices and corners out of range are parse errors; flat tetrahedra and
+/// non-finite coordinates are left for [`RawMeshFile::validate`] or [`RawMeshFile::repair`].
+///
+/// [`RawMeshFile::path`] is `node_path`; later validation errors about the tetrahedra name the
+/// `.ele` file found by changing its extension (see [`pair_paths`]), which is `ele_path` when the
+/// two paths are a pair, as they are for [`super::read_raw`].
+pub fn parse_raw(
+    node: &[u8],
+    ele: &[u8],
+    node_path: &Path,
+    ele_path: &Path,
+) -> Result<RawMeshFile> {
+    let (positions, scalars, tets) = parse_pair(node, ele, node_path, ele_path)?;
+    Ok(RawMeshFile {
+        positions,
+        elements: RawElements::Tetrahedra(tets),
+        attributes: VertexAttributes { scalars, ..Default::default() },
+        path: node_path.to_path_buf(),
+    })
+}
+
+type Pair = (Vec<Vec3>, Vec<ScalarField>, Vec<[usize; 4]>);
+
+fn parse_pair(node: &[u8], ele: &[u8], node_path: &Path, ele_path: &Path) -> Result<Pair> {
+    let (positions, scalars, base) = parse_node(node, node_path)?;
+    let tets = parse_ele(ele, ele_path, base, positions.len())?;
+    Ok((positions, scalars, tets))
 }
 
 type Nodes = (Vec<Vec3>, Vec<ScalarField>, usize);

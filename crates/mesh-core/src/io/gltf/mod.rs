@@ -31,10 +31,10 @@ mod write;
 
 pub use write::{attribute_name, to_bytes};
 
-use super::{AnyMesh, MeshFile};
+use super::{MeshFile, RawElements, RawMeshFile};
 use crate::attributes::{ScalarField, VertexAttributes};
 use crate::error::{Error, Location, Result};
-use crate::trimesh::{TriMesh, Vec3};
+use crate::trimesh::Vec3;
 use ::gltf::mesh::{Mode, Semantic};
 use ::gltf::scene::Transform;
 use ::gltf::{Document, Node};
@@ -48,9 +48,18 @@ use std::path::Path;
 /// mesh from many nodes.
 const MAX_VERTICES_PER_INPUT_BYTE: usize = 64;
 
-/// Parse a `.gltf` or `.glb` file (recognised by the `glTF` magic, whatever the extension).
-/// `path` names the file in errors, and external buffers are looked up next to it.
+/// Parse a `.gltf` or `.glb` file (recognised by the `glTF` magic, whatever the extension) and
+/// validate the mesh. `path` names the file in errors, and external buffers are looked up next
+/// to it.
 pub fn parse(bytes: &[u8], path: &Path) -> Result<MeshFile> {
+    parse_raw(bytes, path)?.validate()
+}
+
+/// Parse a `.gltf` or `.glb` file without validating the mesh (see [`RawMeshFile`]): every
+/// primitive's indices are checked against its vertex count, but degenerate triangles and
+/// non-finite positions (a NaN in a buffer, or a transform that produces one) are left for
+/// [`RawMeshFile::validate`] or [`RawMeshFile::repair`]. `path` becomes [`RawMeshFile::path`].
+pub fn parse_raw(bytes: &[u8], path: &Path) -> Result<RawMeshFile> {
     let glb = bytes.starts_with(b"glTF");
     let (json, blob) = if glb { buffers::split_glb(bytes, path)? } else { (bytes, None) };
     let mut root: ::gltf::json::Root =
@@ -381,7 +390,7 @@ fn read_colors(
         .collect())
 }
 
-fn merge(parts: Vec<Part>, skipped: usize, path: &Path) -> Result<MeshFile> {
+fn merge(parts: Vec<Part>, skipped: usize, path: &Path) -> Result<RawMeshFile> {
     if parts.is_empty() {
         return Err(Error::parse(
             path,
@@ -426,6 +435,10 @@ fn merge(parts: Vec<Part>, skipped: usize, path: &Path) -> Result<MeshFile> {
         colors: all_colors.then_some(colors),
         scalars,
     };
-    let mesh = TriMesh::new(positions, triangles).map_err(|e| e.in_file(path))?;
-    Ok(MeshFile { mesh: AnyMesh::Tri(mesh), attributes })
+    Ok(RawMeshFile {
+        positions,
+        elements: RawElements::Triangles(triangles),
+        attributes,
+        path: path.to_path_buf(),
+    })
 }

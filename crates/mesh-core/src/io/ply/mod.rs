@@ -9,6 +9,8 @@
 //! corner (correct for convex polygons). Any other element and property, list properties included,
 //! is skipped. Errors name the header line, the body line (ASCII) or the byte offset (binary), and
 //! declared counts are checked against the data actually present before anything is allocated.
+//! Negative and out-of-range face indices are parse errors; degenerate faces and non-finite
+//! coordinates are rejected only when the mesh is validated ([`parse`], not [`parse_raw`]).
 //!
 //! Writing: positions, normals and scalar fields as `double` (so a round trip is bit-exact),
 //! colours as `uchar red green blue alpha`, faces as `list uchar int vertex_indices` (`uint` above
@@ -17,7 +19,7 @@
 mod read;
 mod write;
 
-pub use read::parse;
+pub use read::{parse, parse_raw};
 pub use write::to_bytes;
 
 use super::PlyEncoding;

@@ -4,12 +4,19 @@ use super::{Element, Header, Kind, Scalar, parse_header};
 use crate::attributes::{ScalarField, VertexAttributes};
 use crate::error::{Error, Location, Result};
 use crate::io::text::line_of_offset;
-use crate::io::{AnyMesh, MeshFile, PlyEncoding};
-use crate::trimesh::{TriMesh, Vec3};
+use crate::io::{MeshFile, PlyEncoding, RawElements, RawMeshFile};
+use crate::trimesh::Vec3;
 use std::path::Path;
 
-/// Parse a PLY file (see the [module documentation](super)). `path` is used for error messages.
+/// Parse a PLY file (see the [module documentation](super)) and validate the mesh. `path` is
+/// used for error messages.
 pub fn parse(bytes: &[u8], path: &Path) -> Result<MeshFile> {
+    parse_raw(bytes, path)?.validate()
+}
+
+/// Parse a PLY file without validating the mesh (see [`RawMeshFile`]). `path` is used for error
+/// messages and becomes [`RawMeshFile::path`].
+pub fn parse_raw(bytes: &[u8], path: &Path) -> Result<RawMeshFile> {
     let header = parse_header(bytes, path)?;
     match header.encoding {
         PlyEncoding::Ascii => {
@@ -60,7 +67,7 @@ fn capacity(el: &Element, remaining: usize) -> usize {
     el.count.min(remaining / el.min_binary_size().max(1))
 }
 
-fn read_body<S: Source>(header: &Header, src: &mut S, path: &Path) -> Result<MeshFile> {
+fn read_body<S: Source>(header: &Header, src: &mut S, path: &Path) -> Result<RawMeshFile> {
     let Some(n_vertices) = header.elements.iter().find(|e| e.name == "vertex").map(|e| e.count)
     else {
         return Err(Error::parse(
@@ -87,8 +94,12 @@ fn read_body<S: Source>(header: &Header, src: &mut S, path: &Path) -> Result<Mes
         }
     }
     let (positions, attributes) = vertices.unwrap_or_default();
-    let mesh = TriMesh::new(positions, triangles).map_err(|e| e.in_file(path))?;
-    Ok(MeshFile { mesh: AnyMesh::Tri(mesh), attributes })
+    Ok(RawMeshFile {
+        positions,
+        elements: RawElements::Triangles(triangles),
+        attributes,
+        path: path.to_path_buf(),
+    })
 }
 
 fn skip_element<S: Source>(el: &Element, src: &mut S) -> Result<()> {
