@@ -101,7 +101,7 @@ fn run_one(fixture: &Fixture) -> FixtureReport {
         Err(panic) => (None, Some(format!("panicked: {}", panic_message(panic.as_ref())))),
     };
     let tolerance = fixture.tolerance.bound(fixture.expected);
-    let passed = measured.is_some_and(|m| (m - fixture.expected).abs() <= tolerance);
+    let passed = measured.is_some_and(|m| fixture.tolerance.passes(m, fixture.expected));
     FixtureReport {
         name: fixture.name.clone(),
         input: fixture.input.clone(),

@@ -49,7 +49,9 @@ pub enum Error {
         value: f64,
     },
     /// An element refers to a vertex that does not exist.
-    #[error("{kind} {element}: vertex index {index} is out of range (the mesh has {n_vertices} vertices)")]
+    #[error(
+        "{kind} {element}: vertex index {index} is out of range (the mesh has {n_vertices} vertices)"
+    )]
     IndexOutOfRange {
         /// "triangle" or "tetrahedron".
         kind: &'static str,
@@ -71,7 +73,9 @@ pub enum Error {
         vertex: usize,
     },
     /// A triangle has (numerically) zero area.
-    #[error("triangle {element}: zero area ({area:e}; vertices {vertices:?}); run repair to drop degenerate triangles")]
+    #[error(
+        "triangle {element}: zero area ({area:e}; vertices {vertices:?}); repair the mesh (mesh_core::repair, or --repair in the modal CLI) to drop it"
+    )]
     DegenerateTriangle {
         /// Triangle index.
         element: usize,
@@ -81,7 +85,9 @@ pub enum Error {
         vertices: [usize; 3],
     },
     /// A tetrahedron has (numerically) zero volume.
-    #[error("tetrahedron {element}: zero volume ({volume:e}; vertices {vertices:?}); run repair to drop degenerate tetrahedra")]
+    #[error(
+        "tetrahedron {element}: zero volume ({volume:e}; vertices {vertices:?}); repair the mesh (mesh_core::repair, or --repair in the modal CLI) to drop it"
+    )]
     DegenerateTetrahedron {
         /// Tetrahedron index.
         element: usize,

@@ -18,6 +18,10 @@ pub struct ConvertArgs {
     /// Version of a Gmsh `.msh` output file (always ASCII).
     #[arg(long, value_enum, default_value_t = Msh::V22)]
     pub msh_version: Msh,
+    /// Repair the input first (drop degenerate, duplicate and invalid elements, merge coincident
+    /// vertices, remove unreferenced ones) and print one summary line on stderr.
+    #[arg(long)]
+    pub repair: bool,
 }
 
 /// `--msh-version` values.
@@ -65,11 +69,14 @@ impl From<Encoding> for PlyEncoding {
 /// the output format can hold them; a tetrahedral mesh written to a surface format becomes its
 /// boundary surface.
 pub fn run(args: &ConvertArgs) -> Result<()> {
-    let file = io::read(&args.input)?;
+    let (file, repaired) = crate::load::read(&args.input, args.repair)?;
     let options = WriteOptions {
         ply_encoding: args.ply_encoding.into(),
         msh_version: args.msh_version.into(),
     };
     io::write(&args.output, &file.mesh, &file.attributes, &options)?;
+    if let Some(r) = repaired {
+        eprintln!("{}", r.line(&args.input));
+    }
     Ok(())
 }

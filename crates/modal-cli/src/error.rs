@@ -9,6 +9,15 @@ pub enum CliError {
     /// Reading, validating, generating or writing a mesh failed.
     #[error(transparent)]
     Mesh(#[from] mesh_core::Error),
+    /// An operator or eigensolver error.
+    #[error(transparent)]
+    Spectral(#[from] spectral::Error),
+    /// A wiggly-spline input or solve error (bad knots, values, parameters, soft constraints).
+    #[error(transparent)]
+    Wiggly(#[from] wiggly::Error),
+    /// Arguments that parse but do not fit together (exit code 2, like clap's usage errors).
+    #[error("{0}")]
+    Usage(String),
     /// Writing to standard output failed.
     #[error("writing to standard output")]
     Stdout(#[source] std::io::Error),

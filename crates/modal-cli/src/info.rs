@@ -2,7 +2,7 @@
 
 use crate::error::{CliError, Result};
 use crate::output::{MeshInfo, MeshKind};
-use mesh_core::io::{self, AnyMesh};
+use mesh_core::io::AnyMesh;
 use mesh_core::{Topology, TriMesh, Vec3, geometry, mass};
 use std::io::Write;
 use std::path::PathBuf;
@@ -15,12 +15,15 @@ pub struct InfoArgs {
     /// Print one JSON object instead of a table (fields documented in docs/cli.md).
     #[arg(long)]
     pub json: bool,
+    /// Repair the mesh first (see `modal convert --repair`); the JSON gains a `repair` object.
+    #[arg(long)]
+    pub repair: bool,
 }
 
 /// Run `modal info`.
 pub fn run(args: &InfoArgs) -> Result<()> {
-    let file = io::read(&args.mesh)?;
-    let info = match &file.mesh {
+    let (file, repaired) = crate::load::read(&args.mesh, args.repair)?;
+    let mut info = match &file.mesh {
         AnyMesh::Tri(mesh) => describe(MeshKind::Triangle, mesh, mesh.n_triangles(), None),
         AnyMesh::Tet(mesh) => {
             let volume = mass::tet_volumes(mesh).iter().sum();
@@ -28,6 +31,10 @@ pub fn run(args: &InfoArgs) -> Result<()> {
             describe(MeshKind::Tetrahedral, &surface, mesh.n_tets(), Some(volume))
         }
     };
+    info.repair = repaired.clone();
+    if let Some(r) = &repaired {
+        eprintln!("{}", r.line(&args.mesh));
+    }
     let mut out = std::io::stdout().lock();
     if args.json {
         serde_json::to_writer_pretty(&mut out, &info).map_err(CliError::Json)?;
@@ -58,6 +65,7 @@ fn describe(kind: MeshKind, surface: &TriMesh, faces: usize, volume: Option<f64>
         area: geometry::total_area(surface),
         min_angle_deg: geometry::min_angle(surface).to_degrees(),
         volume,
+        repair: None,
     }
 }
 

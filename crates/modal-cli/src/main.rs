@@ -6,10 +6,18 @@
 //! `mesh-core` and write files. See `docs/cli.md` for the full reference.
 
 mod convert;
+mod distance;
 mod error;
 mod r#gen;
 mod info;
+mod load;
+mod modes;
+mod operator;
 mod output;
+mod plot;
+mod signature;
+mod spectral_common;
+mod wiggly;
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use std::process::ExitCode;
@@ -32,6 +40,16 @@ enum Command {
     Gen(r#gen::GenArgs),
     /// Convert a mesh file to another format (chosen by the output extension).
     Convert(convert::ConvertArgs),
+    /// Write an operator (S, M, A, E(t), Jacobi) as a MatrixMarket file.
+    Operator(operator::OperatorArgs),
+    /// The lowest eigenpairs of a mesh operator (JSON, table, or coloured mesh).
+    Modes(modes::ModesArgs),
+    /// Heat kernel or feature signatures at several times.
+    Signature(signature::SignatureArgs),
+    /// Feature distance from one vertex to all, and its similar points.
+    Distance(distance::DistanceArgs),
+    /// One wiggly spline (a mode's keyframe curve): solve, sample, plot (JSON with --json).
+    Wiggly(wiggly::WigglyArgs),
 }
 
 fn main() -> ExitCode {
@@ -45,13 +63,18 @@ fn main() -> ExitCode {
         Command::Info(args) => info::run(&args),
         Command::Gen(args) => r#gen::run(&args),
         Command::Convert(args) => convert::run(&args),
+        Command::Operator(args) => operator::run(&args),
+        Command::Modes(args) => modes::run(&args),
+        Command::Signature(args) => signature::run(&args),
+        Command::Distance(args) => distance::run(&args),
+        Command::Wiggly(args) => wiggly::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) if e.is_broken_pipe() => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {}", e.chain_message());
-            ExitCode::from(1)
+            ExitCode::from(if matches!(e, error::CliError::Usage(_)) { 2 } else { 1 })
         }
     }
 }

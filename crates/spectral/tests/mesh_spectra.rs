@@ -108,3 +108,38 @@ fn dirichlet_without_interior_is_an_error() {
     let e = mesh_modes(&tri, OperatorKind::Laplace, Boundary::Dirichlet, 1, &EigenOptions::default()).unwrap_err();
     assert!(matches!(e, Error::NoInteriorVertex), "{e}");
 }
+
+#[test]
+fn torus_and_jittered_plate_agree_with_dense_as_multisets() {
+    use mesh_core::generate::{TorusParams, torus};
+    // The torus has exact pairs (rotations about its axis); the jittered plate has obtuse
+    // triangles, hence positive off-diagonal entries of S (allowed; the solver must not care).
+    let t = torus(&TorusParams { nu: 48, nv: 36, ..Default::default() }).unwrap();
+    let p = plate(&PlateParams { n: 40, jitter: 0.45, seed: 7, ..Default::default() }).unwrap();
+    let s = mesh_core::stiffness::cotan_stiffness(&p.mesh).unwrap();
+    assert!(mesh_core::sparse::to_triplets(&s).iter().any(|x| x.row != x.col && x.val > 0.0), "expected an obtuse pair");
+    for (mesh, b) in [(&t.mesh, Boundary::Free), (&p.mesh, Boundary::Dirichlet)] {
+        let lan = mesh_modes(mesh, OperatorKind::Laplace, b, 40, &EigenOptions { method: Method::Lanczos, ..Default::default() }).unwrap();
+        let den = mesh_modes(mesh, OperatorKind::Laplace, b, 40, &EigenOptions { method: Method::Dense, ..Default::default() }).unwrap();
+        assert_eq!(lan.values.len(), den.values.len());
+        for (a, d) in lan.values.iter().zip(&den.values) {
+            assert!((a - d).abs() < 1e-9 * d.abs().max(1.0), "{a} vs {d}");
+        }
+    }
+}
+
+#[test]
+fn eigenvalues_do_not_depend_on_the_thread_count() {
+    let g = icosphere(&IcosphereParams { subdivisions: 4, radius: 1.0 }).unwrap();
+    let opts = EigenOptions { method: Method::Lanczos, ..Default::default() };
+    faer::set_global_parallelism(faer::Par::Seq);
+    let one = mesh_modes(&g.mesh, OperatorKind::Laplace, Boundary::Free, 30, &opts).unwrap();
+    faer::set_global_parallelism(faer::Par::rayon(2));
+    let two = mesh_modes(&g.mesh, OperatorKind::Laplace, Boundary::Free, 30, &opts).unwrap();
+    faer::set_global_parallelism(faer::Par::rayon(0));
+    assert_eq!(one.values.len(), two.values.len());
+    for (a, b) in one.values.iter().zip(&two.values) {
+        // Dense kernels may round differently with more threads: agreement to 1e-12 relative.
+        assert!((a - b).abs() <= 1e-12 * a.abs().max(1.0), "{a} vs {b}");
+    }
+}

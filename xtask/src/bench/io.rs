@@ -4,12 +4,11 @@
 use super::BenchRow;
 use super::cpu::{CPU_RESOLUTION_SECONDS, Timing, best_of};
 use crate::fixtures::BoxError;
-use crate::paths;
+use super::peer::{PeerEnv, run_json};
 use mesh_core::generate::{TorusParams, torus};
 use mesh_core::io::{self, AnyMesh};
 use mesh_core::{Topology, VertexAttributes};
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
 use std::time::Instant;
 
 /// Torus resolution: nu·nv·2 = 1,000,000 triangles, 500,000 vertices.
@@ -120,32 +119,10 @@ pub fn run(dir: &Path, peer: bool) -> Result<Vec<BenchRow>, BoxError> {
 
 /// Run `load_peer.py` when asked (`--peer`) or when its environment already exists.
 fn run_peer(file: &Path, requested: bool) -> Result<Option<PeerTimes>, BoxError> {
-    let peers = paths::peers_dir();
-    let venv = paths::target_dir().join("peer-venv");
-    let python: PathBuf = venv.join("bin").join("python");
-    if requested {
-        eprintln!("bench io: setting up the peer environment in {}", venv.display());
-        let status = Command::new("bash").arg(peers.join("setup.sh")).arg(&venv).status()?;
-        if !status.success() {
-            return Err(format!("{} failed ({status})", peers.join("setup.sh").display()).into());
-        }
-    } else if !python.exists() {
-        return Ok(None);
-    }
+    let Some(env) = PeerEnv::get(requested)? else { return Ok(None) };
     eprintln!("bench io: running the peer (trimesh, libigl)");
-    let output = Command::new(&python)
-        .arg(peers.join("load_peer.py"))
-        .arg(file)
-        .args(["--repeat", &REPEAT.to_string()])
-        .env("OMP_NUM_THREADS", "1")
-        .env("OPENBLAS_NUM_THREADS", "1")
-        .output()?;
-    if !output.status.success() {
-        let stderr = String::from_utf8_lossy(&output.stderr);
-        let last = stderr.lines().last().unwrap_or("").to_string();
-        return Err(format!("load_peer.py exited with {}: {last}", output.status).into());
-    }
-    let json: serde_json::Value = serde_json::from_slice(&output.stdout)?;
+    let repeat = REPEAT.to_string();
+    let json = run_json(&env, "load_peer.py", &[file.as_os_str(), "--repeat".as_ref(), repeat.as_ref()])?;
     let get = |k: &str| {
         json.get(k).and_then(serde_json::Value::as_f64).ok_or(format!("peer output lacks `{k}`"))
     };

@@ -7,6 +7,8 @@
 
 mod cpu;
 mod io;
+mod peer;
+mod spectral;
 
 use crate::fixtures::BoxError;
 use crate::paths;
@@ -17,7 +19,7 @@ use std::process::Command;
 /// Arguments of `cargo xtask bench`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct BenchArgs {
-    /// The benchmark to run (all when omitted). Known: `io`.
+    /// The benchmark to run (all when omitted). Known: `io`, `spectral`.
     pub name: Option<String>,
     /// Also run the peer scripts, creating their Python environment under target/peer-venv
     /// if needed (needs PyPI access the first time).
@@ -45,7 +47,7 @@ pub struct BenchRow {
 }
 
 /// Names of the benchmarks, in the order `bench` without NAME runs them.
-const BENCHES: &[&str] = &["io"];
+const BENCHES: &[&str] = &["io", "spectral"];
 
 /// `cargo xtask bench`: run in release mode (re-invoking cargo when this is a debug build).
 pub fn run(args: &BenchArgs) -> Result<bool, BoxError> {
@@ -85,6 +87,7 @@ pub fn run_inner(args: &BenchArgs) -> Result<bool, BoxError> {
     for name in names {
         let rows = match name {
             "io" => io::run(&dir, args.peer)?,
+            "spectral" => spectral::run(&dir, args.peer)?,
             _ => unreachable!("checked against BENCHES"),
         };
         let path = write_rows(&dir, name, &rows)?;

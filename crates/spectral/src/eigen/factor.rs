@@ -77,6 +77,7 @@ pub fn negative_pivots(a: &SparseMatrix) -> Result<(usize, usize)> {
 pub struct Ldlt {
     symbolic: faer::sparse::linalg::cholesky::SymbolicCholesky<usize>,
     values: Vec<f64>,
+    matrix: SparseMatrix,
 }
 
 impl Ldlt {
@@ -99,11 +100,10 @@ impl Ldlt {
                 Default::default(),
             )
             .map_err(|e| fail(format!("{e:?}")))?;
-        Ok(Ldlt { symbolic, values })
+        Ok(Ldlt { symbolic, values, matrix: a.clone() })
     }
 
-    /// Solve `(K − σM) X = B` in place for a block of right-hand sides.
-    pub fn solve_in_place(&self, rhs: faer::MatMut<'_, f64>) {
+    fn raw_solve(&self, rhs: faer::MatMut<'_, f64>) {
         let par = faer::get_global_parallelism();
         let mut mem = MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(rhs.ncols(), par));
         faer::sparse::linalg::cholesky::LdltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(
@@ -112,5 +112,31 @@ impl Ldlt {
             par,
             MemStack::new(&mut mem),
         );
+    }
+
+    /// Solve `(K − σM) X = B` in place for a block of right-hand sides, with one step of
+    /// iterative refinement (`X += LDLᵀ⁻¹ (B − (K − σM) X)`): without pivoting, the factor of an
+    /// indefinite matrix can lose digits to element growth, and a Lanczos run on an inexact
+    /// operator stagnates above its tolerance (measured: unrefined relative residuals 1e-12 to
+    /// 8e-11 on a 122k-unknown grid Laplacian, and a slice that never converged). One step
+    /// restores working accuracy for moderate growth at the cost of one more solve and one sparse
+    /// product.
+    pub fn solve_in_place(&self, rhs: faer::MatMut<'_, f64>) {
+        let mut rhs = rhs;
+        let b = rhs.to_owned();
+        self.raw_solve(rhs.as_mut());
+        let mut r = faer::Mat::<f64>::zeros(b.nrows(), b.ncols());
+        super::mass::sparse_apply(&self.matrix, rhs.as_ref(), r.as_mut());
+        for j in 0..b.ncols() {
+            for i in 0..b.nrows() {
+                r[(i, j)] = b[(i, j)] - r[(i, j)];
+            }
+        }
+        self.raw_solve(r.as_mut());
+        for j in 0..b.ncols() {
+            for i in 0..b.nrows() {
+                rhs[(i, j)] += r[(i, j)];
+            }
+        }
     }
 }

@@ -205,7 +205,7 @@ fn orthogonalize_against(
     let b = w.ncols();
     let nb = v.ncols();
     let mut h = Mat::<f64>::zeros(nb, b);
-    let mut pass = |h: &mut Mat<f64>, w: &mut Mat<f64>, mw: &mut Mat<f64>, start: usize| {
+    let pass = |h: &mut Mat<f64>, w: &mut Mat<f64>, mw: &mut Mat<f64>, start: usize| {
         let vs = v.subcols(start, nb - start);
         let mut c = Mat::<f64>::zeros(nb - start, b);
         matmul(c.as_mut(), Accum::Replace, vs.transpose(), mw.as_ref(), 1.0, par);

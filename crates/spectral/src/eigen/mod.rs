@@ -448,3 +448,29 @@ fn finish(k_mat: &SparseMatrix, m: &Mass<'_>, info: &mut EigenInfo) {
     }
     info.orthogonality_error = err;
 }
+
+/// Per-pair relative residual `‖Kφ − λMφ‖₂ / ‖Kφ‖₂`, the measure `eigsh_peer.py` reports for
+/// scipy (pairs with `|λ| ≤ 10⁻⁸ max(1, |λ_max|)` get 0: the ratio is meaningless for a kernel
+/// vector). Used to compare solvers at the same accuracy.
+pub fn relative_residuals(k_mat: &SparseMatrix, m: &Mass<'_>, values: &[f64], vectors: faer::MatRef<'_, f64>) -> Vec<f64> {
+    let (n, r) = (vectors.nrows(), vectors.ncols());
+    let mut kx = Mat::<f64>::zeros(n, r);
+    let mut mx = Mat::<f64>::zeros(n, r);
+    sparse_apply(k_mat, vectors, kx.as_mut());
+    m.apply(vectors, mx.as_mut());
+    let lmax = values.iter().fold(1.0f64, |a, l| a.max(l.abs()));
+    (0..r)
+        .map(|j| {
+            if values[j].abs() <= 1e-8 * lmax {
+                return 0.0;
+            }
+            let (mut num, mut den) = (0.0, 0.0);
+            for i in 0..n {
+                let d = kx[(i, j)] - values[j] * mx[(i, j)];
+                num += d * d;
+                den += kx[(i, j)] * kx[(i, j)];
+            }
+            (num / den).sqrt()
+        })
+        .collect()
+}

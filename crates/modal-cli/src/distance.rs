@@ -1,0 +1,103 @@
+//! `modal distance MESH --from VERTEX`: the feature distance (thesis eq. 3.19) from one vertex
+//! to all, and the similar points within a threshold.
+
+use crate::error::{CliError, Result};
+use crate::output::DistanceOutput;
+use crate::spectral_common::{Bar, NormalsArg, load_surface, write_fields};
+use mesh_core::ScalarField;
+use spectral::Boundary;
+use spectral::distance::{feature_distance, similar_points};
+use spectral::eigen::{EigenOptions, Mass, lowest_eigenpairs_with_progress};
+use spectral::operator::{OperatorKind, eigenproblem};
+use spectral::signature::default_time_range;
+use std::io::Write;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Arguments of `modal distance`.
+#[derive(Debug, clap::Args)]
+pub struct DistanceArgs {
+    /// The triangle mesh.
+    pub mesh: PathBuf,
+    /// Repair the mesh first (see `modal convert --repair`; summary on stderr).
+    #[arg(long)]
+    pub repair: bool,
+    /// The picked vertex (0-based index).
+    #[arg(long)]
+    pub from: usize,
+    /// Lower end of the time range (default 4 ln 10 / λ_max).
+    #[arg(long)]
+    pub t1: Option<f64>,
+    /// Upper end of the time range (default 4 ln 10 / λ_min⁺).
+    #[arg(long)]
+    pub t2: Option<f64>,
+    /// Number of eigenpairs of A used.
+    #[arg(long, default_value_t = 100)]
+    pub k: usize,
+    /// Quadrature samples in log t.
+    #[arg(long, default_value_t = 64)]
+    pub samples: usize,
+    /// Similar points: distance at most this (default: 5 % of the largest distance).
+    #[arg(long)]
+    pub threshold: Option<f64>,
+    /// Vertex-normal weighting of A.
+    #[arg(long, value_enum, default_value_t = NormalsArg::Uniform)]
+    pub normals: NormalsArg,
+    /// Print JSON (`distances`, one per vertex, and `similar`).
+    #[arg(long)]
+    pub json: bool,
+    /// Write `distance` and `similar` (1/0) scalars (.ply/.glb); similar points blue, others grey.
+    #[arg(short = 'o', long = "output")]
+    pub output: Option<PathBuf>,
+}
+
+/// Run `modal distance`.
+pub fn run(args: &DistanceArgs) -> Result<()> {
+    let start = Instant::now();
+    let mesh = load_surface(&args.mesh, args.repair)?;
+    if args.from >= mesh.n_vertices() {
+        return Err(CliError::Usage(format!("--from {}: the mesh has {} vertices", args.from, mesh.n_vertices())));
+    }
+    let p = eigenproblem(&mesh, OperatorKind::Modified(args.normals.into()), Boundary::Free)?;
+    let k = args.k.min(p.index.len().saturating_sub(1));
+    let bar = Bar::new("eigenpairs");
+    let info = lowest_eigenpairs_with_progress(&p.k, Mass::Diagonal(&p.mass), k, &EigenOptions::default(), &bar);
+    bar.finish();
+    let info = info?;
+    let (d1, d2) = default_time_range(&info.values)?;
+    let (t1, t2) = (args.t1.unwrap_or(d1), args.t2.unwrap_or(d2));
+    let distances = feature_distance(&info.values, info.vectors.as_ref(), args.from, t1, t2, args.samples)?;
+    let dmax = distances.iter().copied().fold(0.0, f64::max);
+    let threshold = args.threshold.unwrap_or(0.05 * dmax);
+    let similar = similar_points(&distances, threshold);
+    if let Some(out) = &args.output {
+        let mut flag = vec![0.0; distances.len()];
+        similar.iter().for_each(|&v| flag[v] = 1.0);
+        let colors = flag.iter().map(|&f| if f > 0.0 { [33, 102, 172, 255] } else { [200, 200, 200, 255] }).collect();
+        let fields = vec![
+            ScalarField { name: "distance".into(), values: distances.clone() },
+            ScalarField { name: "similar".into(), values: flag },
+        ];
+        write_fields(out, &mesh, fields, colors)?;
+    }
+    let report = DistanceOutput {
+        from: args.from,
+        t1,
+        t2,
+        samples: args.samples,
+        k: info.values.len(),
+        threshold,
+        similar,
+        distances,
+        seconds: start.elapsed().as_secs_f64(),
+    };
+    let mut out = std::io::stdout().lock();
+    if args.json {
+        serde_json::to_writer(&mut out, &report).map_err(CliError::Json)?;
+        writeln!(out).map_err(CliError::Stdout)?;
+    } else {
+        writeln!(out, "{} similar vertices within {:.6e} of vertex {} (t in [{:.3e}, {:.3e}])", report.similar.len(), threshold, args.from, t1, t2)
+            .map_err(CliError::Stdout)?;
+    }
+    out.flush().map_err(CliError::Stdout)
+}

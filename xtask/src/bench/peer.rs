@@ -1,0 +1,54 @@
+//! The Python peers of `../shared/peers/`: their environment (`target/peer-venv`, made by
+//! `setup.sh`) and running one script that prints a JSON object.
+
+use crate::fixtures::BoxError;
+use crate::paths;
+use std::ffi::OsStr;
+use std::path::PathBuf;
+use std::process::Command;
+
+/// A ready peer environment.
+pub struct PeerEnv {
+    python: PathBuf,
+}
+
+impl PeerEnv {
+    /// The environment: created when `requested` (`--peer`), reused when it already exists,
+    /// `None` otherwise.
+    pub fn get(requested: bool) -> Result<Option<PeerEnv>, BoxError> {
+        let venv = paths::target_dir().join("peer-venv");
+        let python = venv.join("bin").join("python");
+        if requested {
+            let setup = paths::peers_dir().join("setup.sh");
+            eprintln!("bench: setting up the peer environment in {}", venv.display());
+            let status = Command::new("bash").arg(&setup).arg(&venv).status()?;
+            if !status.success() {
+                return Err(format!("{} failed ({status})", setup.display()).into());
+            }
+        } else if !python.exists() {
+            return Ok(None);
+        }
+        Ok(Some(PeerEnv { python }))
+    }
+}
+
+/// Run `script` (a file of `../shared/peers/`) with one BLAS/OpenMP thread and parse its JSON.
+/// `OPENBLAS_CORETYPE` and `OPENBLAS_L2_SIZE` are removed for this command only, as the
+/// machine notes advise for benchmarking a current numpy.
+pub fn run_json(env: &PeerEnv, script: &str, args: &[&OsStr]) -> Result<serde_json::Value, BoxError> {
+    let output = Command::new(&env.python)
+        .arg(paths::peers_dir().join(script))
+        .args(args)
+        .env("OMP_NUM_THREADS", "1")
+        .env("OPENBLAS_NUM_THREADS", "1")
+        .env("MKL_NUM_THREADS", "1")
+        .env_remove("OPENBLAS_CORETYPE")
+        .env_remove("OPENBLAS_L2_SIZE")
+        .output()?;
+    if !output.status.success() {
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        let last = stderr.lines().last().unwrap_or("").to_string();
+        return Err(format!("{script} exited with {}: {last}", output.status).into());
+    }
+    Ok(serde_json::from_slice(&output.stdout)?)
+}
