@@ -126,7 +126,9 @@ pub fn dihedral_angles(mesh: &TriMesh, topo: &Topology) -> Vec<f64> {
         let dir = if forward { p[j] - p[i] } else { p[i] - p[j] }.normalize();
         let n0 = fnorm[f[0]];
         let t1 = tris[f[1]];
-        let consistent = (0..3).any(|k| t1[k] == if forward { j } else { i } && t1[(k + 1) % 3] == if forward { i } else { j });
+        let consistent = (0..3).any(|k| {
+            t1[k] == if forward { j } else { i } && t1[(k + 1) % 3] == if forward { i } else { j }
+        });
         let n1 = if consistent { fnorm[f[1]] } else { -fnorm[f[1]] };
         n0.cross(&n1).dot(&dir).atan2(n0.dot(&n1))
     })
@@ -192,11 +194,17 @@ mod tests {
 
     #[test]
     fn flat_dihedral_is_zero_and_reflex_is_negative() {
-        let flat = mesh(&[[0., 0., 0.], [1., 0., 0.], [1., 1., 0.], [0., 1., 0.]], &[[0, 1, 2], [0, 2, 3]]);
+        let flat = mesh(
+            &[[0., 0., 0.], [1., 0., 0.], [1., 1., 0.], [0., 1., 0.]],
+            &[[0, 1, 2], [0, 2, 3]],
+        );
         let t = Topology::new(&flat);
         assert!(dihedral_angles(&flat, &t)[t.find_edge(0, 2).unwrap()].abs() < 1e-15);
         // Lift vertex 3 below the plane containing normal +z: a valley (concave w.r.t. +z).
-        let valley = mesh(&[[0., 0., 0.], [1., 0., 0.], [1., 1., 0.], [0., 1., 1.]], &[[0, 1, 2], [0, 2, 3]]);
+        let valley = mesh(
+            &[[0., 0., 0.], [1., 0., 0.], [1., 1., 0.], [0., 1., 1.]],
+            &[[0, 1, 2], [0, 2, 3]],
+        );
         let t = Topology::new(&valley);
         let d = dihedral_angles(&valley, &t)[t.find_edge(0, 2).unwrap()];
         assert!(d < 0.0, "{d}");
@@ -204,7 +212,10 @@ mod tests {
 
     #[test]
     fn cotan_weights_of_right_isoceles_pair() {
-        let sq = mesh(&[[0., 0., 0.], [1., 0., 0.], [1., 1., 0.], [0., 1., 0.]], &[[0, 1, 2], [0, 2, 3]]);
+        let sq = mesh(
+            &[[0., 0., 0.], [1., 0., 0.], [1., 1., 0.], [0., 1., 0.]],
+            &[[0, 1, 2], [0, 2, 3]],
+        );
         let t = Topology::new(&sq);
         let w = cotan_weights(&sq, &t);
         // Diagonal edge: opposite angles are both π/2, weight 0; axis edges: ½ cot(π/4) = ½.

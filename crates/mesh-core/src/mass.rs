@@ -46,7 +46,10 @@ pub fn tet_volumes(mesh: &TetMesh) -> Vec<f64> {
 /// `density` must be positive and finite.
 pub fn lumped_tet_mass(mesh: &TetMesh, density: f64) -> Result<Vec<f64>> {
     if !(density.is_finite() && density > 0.0) {
-        return Err(Error::InvalidParameter { name: "density", reason: format!("must be positive and finite, got {density}") });
+        return Err(Error::InvalidParameter {
+            name: "density",
+            reason: format!("must be positive and finite, got {density}"),
+        });
     }
     let vols = tet_volumes(mesh);
     let mut m = vec![0.0; mesh.n_vertices()];
@@ -66,7 +69,12 @@ mod tests {
 
     #[test]
     fn lumped_equals_consistent_row_sums() {
-        let p = vec![Vec3::new(0., 0., 0.), Vec3::new(2., 0., 0.), Vec3::new(0., 1., 0.), Vec3::new(2., 1., 1.)];
+        let p = vec![
+            Vec3::new(0., 0., 0.),
+            Vec3::new(2., 0., 0.),
+            Vec3::new(0., 1., 0.),
+            Vec3::new(2., 1., 1.),
+        ];
         let m = TriMesh::new(p, vec![[0, 1, 2], [1, 3, 2]]).unwrap();
         let l = lumped_mass(&m);
         let c = consistent_mass(&m).unwrap();
@@ -81,7 +89,12 @@ mod tests {
 
     #[test]
     fn tet_masses() {
-        let p = vec![Vec3::new(0., 0., 0.), Vec3::new(1., 0., 0.), Vec3::new(0., 1., 0.), Vec3::new(0., 0., 1.)];
+        let p = vec![
+            Vec3::new(0., 0., 0.),
+            Vec3::new(1., 0., 0.),
+            Vec3::new(0., 1., 0.),
+            Vec3::new(0., 0., 1.),
+        ];
         let t = TetMesh::new(p, vec![[0, 2, 1, 3]]).unwrap(); // negatively oriented on purpose
         assert!((tet_volumes(&t)[0] - 1.0 / 6.0).abs() < 1e-15);
         let m = lumped_tet_mass(&t, 2.0).unwrap();

@@ -59,7 +59,12 @@ pub fn parse_mtx(bytes: &[u8], path: &Path) -> Result<SparseMatrix> {
     let (_, header) = lines.next().ok_or_else(|| err(1, "empty file".into()))?;
     let h: Vec<String> = header.split_whitespace().map(|w| w.to_ascii_lowercase()).collect();
     if h.len() != 5 || h[0] != "%%matrixmarket" || h[1] != "matrix" {
-        return Err(err(1, format!("expected `%%MatrixMarket matrix coordinate <field> <symmetry>`, found `{header}`")));
+        return Err(err(
+            1,
+            format!(
+                "expected `%%MatrixMarket matrix coordinate <field> <symmetry>`, found `{header}`"
+            ),
+        ));
     }
     if h[2] != "coordinate" {
         return Err(err(1, format!("only the coordinate format is supported, not `{}`", h[2])));
@@ -67,7 +72,12 @@ pub fn parse_mtx(bytes: &[u8], path: &Path) -> Result<SparseMatrix> {
     let field = match h[3].as_str() {
         "real" | "integer" | "double" => Field::Real,
         "pattern" => Field::Pattern,
-        other => return Err(err(1, format!("unsupported field `{other}` (complex matrices are not supported)"))),
+        other => {
+            return Err(err(
+                1,
+                format!("unsupported field `{other}` (complex matrices are not supported)"),
+            ));
+        }
     };
     let symmetry = match h[4].as_str() {
         "general" => Symmetry::General,
@@ -76,21 +86,30 @@ pub fn parse_mtx(bytes: &[u8], path: &Path) -> Result<SparseMatrix> {
         other => return Err(err(1, format!("unsupported symmetry `{other}`"))),
     };
     let mut data = lines.filter(|(_, l)| !l.trim_start().starts_with('%') && !l.trim().is_empty());
-    let (sl, size) = data.next().ok_or_else(|| err(1, "missing the size line `rows cols entries`".into()))?;
+    let (sl, size) =
+        data.next().ok_or_else(|| err(1, "missing the size line `rows cols entries`".into()))?;
     let dims: Vec<usize> = size
         .split_whitespace()
         .map(|w| w.parse::<usize>())
         .collect::<std::result::Result<_, _>>()
-        .map_err(|_| err(sl, format!("size line must be three non-negative integers, found `{size}`")))?;
+        .map_err(|_| {
+            err(sl, format!("size line must be three non-negative integers, found `{size}`"))
+        })?;
     if dims.len() != 3 {
-        return Err(err(sl, format!("size line must be three non-negative integers, found `{size}`")));
+        return Err(err(
+            sl,
+            format!("size line must be three non-negative integers, found `{size}`"),
+        ));
     }
     let (nr, nc, nnz) = (dims[0], dims[1], dims[2]);
     // The compressed-column layout allocates one pointer per column: refuse a column count that
     // the file size cannot justify (a hostile header), while allowing many empty columns.
     let max_cols = 16 * bytes.len() + (1 << 20);
     if nc > max_cols {
-        return Err(err(sl, format!("{nc} columns is implausible for a {}-byte file", bytes.len())));
+        return Err(err(
+            sl,
+            format!("{nc} columns is implausible for a {}-byte file", bytes.len()),
+        ));
     }
     // Never trust a declared count for allocation: every entry needs at least 4 bytes of text.
     let mut trips = Vec::with_capacity(nnz.min(bytes.len() / 4));
@@ -101,7 +120,9 @@ pub fn parse_mtx(bytes: &[u8], path: &Path) -> Result<SparseMatrix> {
             return Err(err(ln, format!("expected {want} fields, found {}", w.len())));
         }
         let idx = |s: &str, n: usize, what: &str| -> Result<usize> {
-            let v: usize = s.parse().map_err(|_| err(ln, format!("{what} index `{s}` is not a positive integer")))?;
+            let v: usize = s
+                .parse()
+                .map_err(|_| err(ln, format!("{what} index `{s}` is not a positive integer")))?;
             if v == 0 || v > n {
                 return Err(err(ln, format!("{what} index {v} is outside 1..={n}")));
             }
@@ -131,7 +152,11 @@ pub fn parse_mtx(bytes: &[u8], path: &Path) -> Result<SparseMatrix> {
         _ => trips.iter().filter(|t| t.row >= t.col).count(),
     };
     if entries != nnz {
-        return Err(Error::parse(path, Location::File, format!("the size line declares {nnz} entries but {entries} were found")));
+        return Err(Error::parse(
+            path,
+            Location::File,
+            format!("the size line declares {nnz} entries but {entries} were found"),
+        ));
     }
     from_triplets(nr, nc, &trips)
 }
@@ -143,11 +168,17 @@ mod tests {
 
     #[test]
     fn round_trip_is_bit_exact() {
-        let t = [Triplet::new(0, 0, 0.1 + 0.2), Triplet::new(2, 1, -1e-300), Triplet::new(1, 2, std::f64::consts::PI)];
+        let t = [
+            Triplet::new(0, 0, 0.1 + 0.2),
+            Triplet::new(2, 1, -1e-300),
+            Triplet::new(1, 2, std::f64::consts::PI),
+        ];
         let m = from_triplets(3, 3, &t).unwrap();
         let s = to_mtx_string(&m);
         let r = parse_mtx(s.as_bytes(), Path::new("x.mtx")).unwrap();
-        let key = |m: &SparseMatrix| to_triplets(m).into_iter().map(|t| (t.row, t.col, t.val.to_bits())).collect::<Vec<_>>();
+        let key = |m: &SparseMatrix| {
+            to_triplets(m).into_iter().map(|t| (t.row, t.col, t.val.to_bits())).collect::<Vec<_>>()
+        };
         assert_eq!(key(&m), key(&r));
     }
 
@@ -166,7 +197,8 @@ mod tests {
         assert!(e.contains("bad.mtx") && e.contains("line 3"), "{e}");
         let s = "%%MatrixMarket matrix coordinate real general\n2 2 5\n1 1 1.0\n";
         assert!(parse_mtx(s.as_bytes(), Path::new("c.mtx")).is_err());
-        let s = "%%MatrixMarket matrix coordinate real general\n99999999999 99999999999 99999999999\n";
+        let s =
+            "%%MatrixMarket matrix coordinate real general\n99999999999 99999999999 99999999999\n";
         assert!(parse_mtx(s.as_bytes(), Path::new("huge.mtx")).is_err());
         assert!(parse_mtx(&[0xff, 0xfe, 0x00], Path::new("bin.mtx")).is_err());
     }

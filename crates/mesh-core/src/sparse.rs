@@ -11,15 +11,24 @@ use faer::sparse::{SparseColMat, Triplet};
 pub type SparseMatrix = SparseColMat<usize, f64>;
 
 /// Assemble an `nrows × ncols` matrix from `(row, col, value)` triplets, summing duplicates.
-pub fn from_triplets(nrows: usize, ncols: usize, triplets: &[Triplet<usize, usize, f64>]) -> Result<SparseMatrix> {
+pub fn from_triplets(
+    nrows: usize,
+    ncols: usize,
+    triplets: &[Triplet<usize, usize, f64>],
+) -> Result<SparseMatrix> {
     for (k, t) in triplets.iter().enumerate() {
         if t.row >= nrows || t.col >= ncols {
             return Err(Error::Sparse {
-                reason: format!("triplet {k} at ({}, {}) lies outside the {nrows}×{ncols} shape", t.row, t.col),
+                reason: format!(
+                    "triplet {k} at ({}, {}) lies outside the {nrows}×{ncols} shape",
+                    t.row, t.col
+                ),
             });
         }
         if !t.val.is_finite() {
-            return Err(Error::Sparse { reason: format!("triplet {k} at ({}, {}) is not finite", t.row, t.col) });
+            return Err(Error::Sparse {
+                reason: format!("triplet {k} at ({}, {}) is not finite", t.row, t.col),
+            });
         }
     }
     SparseColMat::try_new_from_triplets(nrows, ncols, triplets)
@@ -68,7 +77,11 @@ pub fn is_symmetric(m: &SparseMatrix, tol: f64) -> bool {
 /// `y = A x` for a sparse matrix and a dense vector.
 pub fn mul_vec(m: &SparseMatrix, x: &[f64]) -> Result<Vec<f64>> {
     if x.len() != m.ncols() {
-        return Err(Error::LengthMismatch { what: "vector in sparse product", expected: m.ncols(), got: x.len() });
+        return Err(Error::LengthMismatch {
+            what: "vector in sparse product",
+            expected: m.ncols(),
+            got: x.len(),
+        });
     }
     let mut y = vec![0.0; m.nrows()];
     let (sym, val) = m.parts();
@@ -85,7 +98,11 @@ pub fn mul_vec(m: &SparseMatrix, x: &[f64]) -> Result<Vec<f64>> {
 /// restriction), with the map from new index to old index.
 pub fn principal_submatrix(m: &SparseMatrix, keep: &[bool]) -> Result<(SparseMatrix, Vec<usize>)> {
     if keep.len() != m.nrows() || m.nrows() != m.ncols() {
-        return Err(Error::LengthMismatch { what: "kept-index mask", expected: m.nrows(), got: keep.len() });
+        return Err(Error::LengthMismatch {
+            what: "kept-index mask",
+            expected: m.nrows(),
+            got: keep.len(),
+        });
     }
     let map: Vec<usize> = (0..keep.len()).filter(|&i| keep[i]).collect();
     let mut new_of = vec![usize::MAX; keep.len()];

@@ -1,7 +1,9 @@
 //! Validated tetrahedral meshes.
 
 use crate::error::{Error, Result};
-use crate::trimesh::{DEGENERACY_TOLERANCE, TriMesh, Vec3, bounding_box, check_element, validate_positions};
+use crate::trimesh::{
+    DEGENERACY_TOLERANCE, TriMesh, Vec3, bounding_box, check_element, validate_positions,
+};
 use std::collections::HashMap;
 
 /// A tetrahedral mesh: vertex positions and tetrahedra (vertex quadruples).

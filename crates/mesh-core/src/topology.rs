@@ -82,10 +82,8 @@ impl Topology {
 
         let (vertex_face_offsets, vertex_face_list) =
             csr(nv, tris.iter().enumerate().flat_map(|(f, t)| t.iter().map(move |&v| (v, f))));
-        let (vertex_edge_offsets, vertex_edge_list) = csr(
-            nv,
-            edges.iter().enumerate().flat_map(|(e, &[a, b])| [(a, e), (b, e)].into_iter()),
-        );
+        let (vertex_edge_offsets, vertex_edge_list) =
+            csr(nv, edges.iter().enumerate().flat_map(|(e, &[a, b])| [(a, e), (b, e)].into_iter()));
         let mut referenced = vec![false; nv];
         for t in tris {
             for &v in t {
@@ -355,7 +353,8 @@ impl Topology {
                 return true;
             }
             if ef.len() == 2 {
-                let (Ok(a), Ok(b)) = (faces.binary_search(&ef[0]), faces.binary_search(&ef[1])) else {
+                let (Ok(a), Ok(b)) = (faces.binary_search(&ef[0]), faces.binary_search(&ef[1]))
+                else {
                     continue;
                 };
                 let (ra, rb) = (find(parent, a), find(parent, b));
@@ -476,7 +475,10 @@ mod tests {
 
     #[test]
     fn square_boundary_loop_is_ordered_ccw() {
-        let m = mesh(&[[0., 0., 0.], [1., 0., 0.], [1., 1., 0.], [0., 1., 0.]], &[[0, 1, 2], [0, 2, 3]]);
+        let m = mesh(
+            &[[0., 0., 0.], [1., 0., 0.], [1., 1., 0.], [0., 1., 0.]],
+            &[[0, 1, 2], [0, 2, 3]],
+        );
         let t = Topology::new(&m);
         assert_eq!(t.boundary_loops(), &[vec![0, 1, 2, 3]]);
         assert_eq!(t.euler_characteristic(), 1);
@@ -486,7 +488,10 @@ mod tests {
 
     #[test]
     fn flipped_face_is_inconsistent() {
-        let m = mesh(&[[0., 0., 0.], [1., 0., 0.], [1., 1., 0.], [0., 1., 0.]], &[[0, 1, 2], [0, 3, 2]]);
+        let m = mesh(
+            &[[0., 0., 0.], [1., 0., 0.], [1., 1., 0.], [0., 1., 0.]],
+            &[[0, 1, 2], [0, 3, 2]],
+        );
         let t = Topology::new(&m);
         assert!(!t.is_oriented());
         assert_eq!(t.inconsistent_edges(), &[t.find_edge(0, 2).unwrap()]);

@@ -1,7 +1,9 @@
 //! Properties of the discrete operators over random generator parameters (proptest):
 //! the invariants that every later crate relies on.
 
-use mesh_core::generate::{CatenoidParams, IcosphereParams, PlateParams, TorusParams, catenoid, icosphere, plate, torus};
+use mesh_core::generate::{
+    CatenoidParams, IcosphereParams, PlateParams, TorusParams, catenoid, icosphere, plate, torus,
+};
 use mesh_core::geometry::{cotan_weights, total_area};
 use mesh_core::mass::{consistent_mass, lumped_mass};
 use mesh_core::sparse::{mul_vec, symmetry_error, to_triplets};
@@ -18,7 +20,11 @@ fn operator_invariants(m: &TriMesh) -> Result<(), TestCaseError> {
     prop_assert_eq!(symmetry_error(&s), 0.0);
     let rows = mul_vec(&s, &vec![1.0; m.n_vertices()]).unwrap();
     // Each row sums ~10 terms of size ≤ scale: rounding is below 1e-13 · scale.
-    prop_assert!(rows.iter().all(|r| r.abs() <= 1e-13 * scale), "row sums {:?}", rows.iter().fold(0.0f64, |a, r| a.max(r.abs())));
+    prop_assert!(
+        rows.iter().all(|r| r.abs() <= 1e-13 * scale),
+        "row sums {:?}",
+        rows.iter().fold(0.0f64, |a, r| a.max(r.abs()))
+    );
     let l = lumped_mass(m);
     let area = total_area(m);
     prop_assert!((l.iter().sum::<f64>() - area).abs() <= 1e-12 * area);

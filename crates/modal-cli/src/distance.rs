@@ -3,11 +3,10 @@
 
 use crate::error::{CliError, Result};
 use crate::output::DistanceOutput;
-use crate::spectral_common::{Bar, NormalsArg, load_surface, write_fields};
+use crate::spectral_common::{solve_with_bar, NormalsArg, load_surface, write_fields};
 use mesh_core::ScalarField;
 use spectral::Boundary;
 use spectral::distance::{feature_distance, similar_points};
-use spectral::eigen::{EigenOptions, Mass, lowest_eigenpairs_with_progress};
 use spectral::operator::{OperatorKind, eigenproblem};
 use spectral::signature::default_time_range;
 use std::io::Write;
@@ -60,10 +59,7 @@ pub fn run(args: &DistanceArgs) -> Result<()> {
     }
     let p = eigenproblem(&mesh, OperatorKind::Modified(args.normals.into()), Boundary::Free)?;
     let k = args.k.min(p.index.len().saturating_sub(1));
-    let bar = Bar::new("eigenpairs");
-    let info = lowest_eigenpairs_with_progress(&p.k, Mass::Diagonal(&p.mass), k, &EigenOptions::default(), &bar);
-    bar.finish();
-    let info = info?;
+    let info = solve_with_bar(&p, k)?;
     let (d1, d2) = default_time_range(&info.values)?;
     let (t1, t2) = (args.t1.unwrap_or(d1), args.t2.unwrap_or(d2));
     let distances = feature_distance(&info.values, info.vectors.as_ref(), args.from, t1, t2, args.samples)?;

@@ -2,9 +2,8 @@
 
 use crate::error::{CliError, Result};
 use crate::output::ModesOutput;
-use crate::spectral_common::{Bar, NormalsArg, OperatorArg, boundary, load_surface, operator_kind, write_fields};
+use crate::spectral_common::{solve_with_bar, NormalsArg, OperatorArg, boundary, load_surface, operator_kind, write_fields};
 use mesh_core::ScalarField;
-use spectral::eigen::{EigenOptions, Mass, lowest_eigenpairs_with_progress};
 use spectral::operator::eigenproblem;
 use std::io::Write;
 use std::path::PathBuf;
@@ -52,10 +51,7 @@ pub fn run(args: &ModesArgs) -> Result<()> {
     let kind = operator_kind(args.operator, args.t, args.normals)?;
     let b = boundary(args.dirichlet);
     let p = eigenproblem(&mesh, kind, b)?;
-    let bar = Bar::new("eigenpairs");
-    let info = lowest_eigenpairs_with_progress(&p.k, Mass::Diagonal(&p.mass), args.k, &EigenOptions::default(), &bar);
-    bar.finish();
-    let info = info?;
+    let info = solve_with_bar(&p, args.k)?;
     let n = mesh.n_vertices();
     let r = info.values.len();
     let field = |j: usize| -> Vec<f64> {

@@ -2,10 +2,9 @@
 
 use crate::error::{CliError, Result};
 use crate::output::SignatureOutput;
-use crate::spectral_common::{Bar, NormalsArg, load_surface, write_fields};
+use crate::spectral_common::{solve_with_bar, NormalsArg, load_surface, write_fields};
 use mesh_core::ScalarField;
 use spectral::Boundary;
-use spectral::eigen::{EigenOptions, Mass, lowest_eigenpairs_with_progress};
 use spectral::operator::{OperatorKind, eigenproblem};
 use spectral::signature::{default_time_range, diffusion_signature, log_times};
 use std::io::Write;
@@ -65,10 +64,7 @@ pub fn run(args: &SignatureArgs) -> Result<()> {
     };
     let p = eigenproblem(&mesh, kind, Boundary::Free)?;
     let k = args.k.min(p.index.len().saturating_sub(1));
-    let bar = Bar::new("eigenpairs");
-    let info = lowest_eigenpairs_with_progress(&p.k, Mass::Diagonal(&p.mass), k, &EigenOptions::default(), &bar);
-    bar.finish();
-    let info = info?;
+    let info = solve_with_bar(&p, k)?;
     let times = match &args.t {
         Some(t) => t.clone(),
         None => {

@@ -7,6 +7,8 @@ use mesh_core::geometry::NormalWeighting;
 use mesh_core::io::{self, AnyMesh};
 use mesh_core::{ScalarField, TriMesh, VertexAttributes};
 use spectral::Boundary;
+use spectral::boundary::Restricted;
+use spectral::eigen::{EigenInfo, EigenOptions, Mass, lowest_eigenpairs_with_progress};
 use spectral::operator::OperatorKind;
 use std::path::Path;
 
@@ -108,4 +110,13 @@ impl mesh_core::Progress for Bar {
         self.0.set_length(total);
         self.0.set_position(done);
     }
+}
+
+/// The lowest `k` eigenpairs of an assembled problem (default solver options), drawing the
+/// progress bar while the solver runs.
+pub fn solve_with_bar(p: &Restricted, k: usize) -> Result<EigenInfo> {
+    let bar = Bar::new("eigenpairs");
+    let info = lowest_eigenpairs_with_progress(&p.k, Mass::Diagonal(&p.mass), k, &EigenOptions::default(), &bar);
+    bar.finish();
+    Ok(info?)
 }

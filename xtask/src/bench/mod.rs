@@ -9,6 +9,7 @@ mod cpu;
 mod io;
 mod peer;
 mod spectral;
+mod wiggly;
 
 use crate::fixtures::BoxError;
 use crate::paths;
@@ -19,7 +20,7 @@ use std::process::Command;
 /// Arguments of `cargo xtask bench`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct BenchArgs {
-    /// The benchmark to run (all when omitted). Known: `io`, `spectral`.
+    /// The benchmark to run (all when omitted). Known: `io`, `spectral`, `wiggly`.
     pub name: Option<String>,
     /// Also run the peer scripts, creating their Python environment under target/peer-venv
     /// if needed (needs PyPI access the first time).
@@ -47,7 +48,7 @@ pub struct BenchRow {
 }
 
 /// Names of the benchmarks, in the order `bench` without NAME runs them.
-const BENCHES: &[&str] = &["io", "spectral"];
+const BENCHES: &[&str] = &["io", "spectral", "wiggly"];
 
 /// `cargo xtask bench`: run in release mode (re-invoking cargo when this is a debug build).
 pub fn run(args: &BenchArgs) -> Result<bool, BoxError> {
@@ -88,6 +89,7 @@ pub fn run_inner(args: &BenchArgs) -> Result<bool, BoxError> {
         let rows = match name {
             "io" => io::run(&dir, args.peer)?,
             "spectral" => spectral::run(&dir, args.peer)?,
+            "wiggly" => wiggly::run(&dir, args.peer)?,
             _ => unreachable!("checked against BENCHES"),
         };
         let path = write_rows(&dir, name, &rows)?;

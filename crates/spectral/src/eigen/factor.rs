@@ -1,18 +1,23 @@
-//! Factorisations of the shifted matrix `K − σM`: sparse Cholesky for the shift-and-invert
-//! operator, and a sparse LDLᵀ whose negative pivots count the eigenvalues below σ (Sylvester's
-//! law of inertia).
+//! Sparse factorisations of the shifted matrix `K − σM` (AMD ordering; simplicial or
+//! supernodal as faer chooses): Cholesky `LLᵀ` for the shift-and-invert operator below the
+//! spectrum, and `LDLᵀ` (no pivoting) inside it, whose negative pivots count the eigenvalues
+//! below σ (Sylvester's law of inertia).
+//!
+//! Solves always run on one thread (`Par::Seq`): faer's parallel sparse triangular solves were
+//! 4–8× slower than sequential ones for the 8-column blocks Lanczos uses (measured in
+//! `cargo xtask bench spectral`: 496 solves took 6.0 s with two threads, 1.3 s with one).
 
-use super::mass::Mass;
+use super::mass::{Mass, sparse_apply};
 use crate::error::{Error, Result};
-use faer::Side;
-use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
 use faer::sparse::Triplet;
-use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::linalg::cholesky::{
-    CholeskySymbolicParams, SymbolicCholeskyRaw, SymmetricOrdering, factorize_symbolic_cholesky,
+    CholeskySymbolicParams, LdltRef, LltRef, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering,
+    factorize_symbolic_cholesky,
 };
-use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
+use faer::sparse::linalg::SupernodalThreshold;
+use faer::{Conj, Mat, MatMut, Par, Side};
 use mesh_core::sparse::{SparseMatrix, from_triplets, to_triplets};
 
 /// `K − σM` assembled as a sparse matrix.
@@ -22,70 +27,62 @@ pub fn shifted(k: &SparseMatrix, m: &Mass<'_>, sigma: f64) -> Result<SparseMatri
     Ok(from_triplets(k.nrows(), k.ncols(), &t)?)
 }
 
-/// Sparse Cholesky `K − σM = LLᵀ` (AMD ordering, simplicial or supernodal chosen by faer).
-/// `Ok(None)` when the matrix is not positive definite (σ is not below the spectrum).
-pub fn cholesky(a: &SparseMatrix) -> Result<Option<Llt<usize, f64>>> {
-    let sym = SymbolicLlt::try_new(a.symbolic(), Side::Lower)
-        .map_err(|e| Error::Factorization { what: "K − σM (symbolic)".into(), reason: format!("{e:?}") })?;
-    match Llt::try_new_with_symbolic(sym, a.as_ref(), Side::Lower) {
-        Ok(l) => Ok(Some(l)),
-        Err(faer::sparse::linalg::LltError::Numeric(_)) => Ok(None),
-        Err(e) => Err(Error::Factorization { what: "K − σM".into(), reason: format!("{e:?}") }),
-    }
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    Llt,
+    Ldlt,
 }
 
-/// Number of negative pivots of a sparse LDLᵀ of the symmetric matrix `a` (no pivoting, AMD
-/// ordering, simplicial). By Sylvester's law of inertia, for `a = K − τM` with `M` SPD this is the
-/// number of eigenvalues of `K φ = λ M φ` below τ. Also returns the number of pivots whose
-/// magnitude is below `1e-13 · max|pivot|` (a near-singular probe: move τ).
-pub fn negative_pivots(a: &SparseMatrix) -> Result<(usize, usize)> {
-    let n = a.nrows();
-    let params = CholeskySymbolicParams {
-        supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SIMPLICIAL,
-        ..Default::default()
-    };
-    let fail = |e: String| Error::Factorization { what: "K − τM (LDLᵀ)".into(), reason: e };
-    let sym = factorize_symbolic_cholesky(a.symbolic(), Side::Lower, SymmetricOrdering::Amd, params)
-        .map_err(|e| fail(format!("{e:?}")))?;
-    let mut lval = vec![0.0f64; sym.len_val()];
-    let par = faer::get_global_parallelism();
-    let mut mem = MemBuffer::new(StackReq::any_of(&[sym.factorize_numeric_ldlt_scratch::<f64>(par, Default::default())]));
-    sym.factorize_numeric_ldlt(
-        &mut lval,
-        a.as_ref(),
-        Side::Lower,
-        LdltRegularization::default(),
-        par,
-        MemStack::new(&mut mem),
-        Default::default(),
-    )
-    .map_err(|e| fail(format!("{e:?}")))?;
-    let SymbolicCholeskyRaw::Simplicial(s) = sym.raw() else {
-        return Err(fail("expected a simplicial factorisation".into()));
-    };
-    let d: Vec<f64> = (0..n).map(|j| lval[s.col_ptr()[j]]).collect();
-    let dmax = d.iter().fold(0.0f64, |a, &x| a.max(x.abs()));
-    let neg = d.iter().filter(|&&x| x < 0.0).count();
-    let tiny = d.iter().filter(|&&x| x.abs() <= 1e-13 * dmax).count();
-    Ok((neg, tiny))
-}
-
-/// A sparse LDLᵀ factorisation of a symmetric, possibly indefinite `K − σM` (AMD ordering,
-/// supernodal or simplicial as faer chooses, no pivoting), used as the shift-and-invert solver
-/// inside the spectrum. Without pivoting the factorisation can be inaccurate when a pivot is
-/// tiny; the eigensolver's residual check catches that.
-pub struct Ldlt {
-    symbolic: faer::sparse::linalg::cholesky::SymbolicCholesky<usize>,
+/// A numeric factorisation of a symmetric sparse matrix, owning its symbolic structure.
+pub struct Factor {
+    symbolic: SymbolicCholesky<usize>,
     values: Vec<f64>,
-    matrix: SparseMatrix,
+    kind: Kind,
+    /// The factored matrix, kept for iterative refinement of LDLᵀ solves.
+    matrix: Option<SparseMatrix>,
 }
 
-impl Ldlt {
-    /// Factorise `a`.
-    pub fn new(a: &SparseMatrix) -> Result<Ldlt> {
-        let fail = |e: String| Error::Factorization { what: "K − σM (LDLᵀ)".into(), reason: e };
-        let symbolic = factorize_symbolic_cholesky(a.symbolic(), Side::Lower, SymmetricOrdering::Amd, Default::default())
-            .map_err(|e| fail(format!("{e:?}")))?;
+fn fail(what: &str, e: impl std::fmt::Debug) -> Error {
+    Error::Factorization { what: what.into(), reason: format!("{e:?}") }
+}
+
+fn symbolic(a: &SparseMatrix) -> Result<SymbolicCholesky<usize>> {
+    symbolic_with(a, SupernodalThreshold::AUTO)
+}
+
+fn symbolic_with(a: &SparseMatrix, threshold: SupernodalThreshold) -> Result<SymbolicCholesky<usize>> {
+    let params = CholeskySymbolicParams { supernodal_flop_ratio_threshold: threshold, ..Default::default() };
+    factorize_symbolic_cholesky(a.symbolic(), Side::Lower, SymmetricOrdering::Amd, params)
+        .map_err(|e| fail("K − σM (symbolic)", e))
+}
+
+impl Factor {
+    /// Cholesky `a = LLᵀ`; `Ok(None)` when `a` is not positive definite (σ is not below the
+    /// spectrum).
+    pub fn cholesky(a: &SparseMatrix) -> Result<Option<Factor>> {
+        let symbolic = symbolic(a)?;
+        let mut values = vec![0.0f64; symbolic.len_val()];
+        let par = faer::get_global_parallelism();
+        let mut mem = MemBuffer::new(symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()));
+        let r = symbolic.factorize_numeric_llt(
+            &mut values,
+            a.as_ref(),
+            Side::Lower,
+            Default::default(),
+            par,
+            MemStack::new(&mut mem),
+            Default::default(),
+        );
+        // The numeric factorisation fails only on a non-positive pivot.
+        Ok(r.is_ok().then_some(Factor { symbolic, values, kind: Kind::Llt, matrix: None }))
+    }
+
+    /// `a = LDLᵀ` without pivoting (symmetric indefinite `a`).
+    pub fn ldlt(a: &SparseMatrix) -> Result<Factor> {
+        Factor::ldlt_from(a, symbolic(a)?)
+    }
+
+    fn ldlt_from(a: &SparseMatrix, symbolic: SymbolicCholesky<usize>) -> Result<Factor> {
         let mut values = vec![0.0f64; symbolic.len_val()];
         let par = faer::get_global_parallelism();
         let mut mem = MemBuffer::new(symbolic.factorize_numeric_ldlt_scratch::<f64>(par, Default::default()));
@@ -99,34 +96,37 @@ impl Ldlt {
                 MemStack::new(&mut mem),
                 Default::default(),
             )
-            .map_err(|e| fail(format!("{e:?}")))?;
-        Ok(Ldlt { symbolic, values, matrix: a.clone() })
+            .map_err(|e| fail("K − σM (LDLᵀ)", e))?;
+        Ok(Factor { symbolic, values, kind: Kind::Ldlt, matrix: Some(a.clone()) })
     }
 
-    fn raw_solve(&self, rhs: faer::MatMut<'_, f64>) {
-        let par = faer::get_global_parallelism();
+    fn raw_solve(&self, rhs: MatMut<'_, f64>) {
+        let par = Par::Seq;
         let mut mem = MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(rhs.ncols(), par));
-        faer::sparse::linalg::cholesky::LdltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(
-            faer::Conj::No,
-            rhs,
-            par,
-            MemStack::new(&mut mem),
-        );
+        let stack = MemStack::new(&mut mem);
+        match self.kind {
+            Kind::Llt => LltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(Conj::No, rhs, par, stack),
+            Kind::Ldlt => LdltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(Conj::No, rhs, par, stack),
+        }
     }
 
-    /// Solve `(K − σM) X = B` in place for a block of right-hand sides, with one step of
-    /// iterative refinement (`X += LDLᵀ⁻¹ (B − (K − σM) X)`): without pivoting, the factor of an
+    /// Solve `a X = B` in place for a block of right-hand sides. LDLᵀ solves get one step of
+    /// iterative refinement (`X += LDLᵀ⁻¹ (B − a X)`): without pivoting, the factor of an
     /// indefinite matrix can lose digits to element growth, and a Lanczos run on an inexact
     /// operator stagnates above its tolerance (measured: unrefined relative residuals 1e-12 to
     /// 8e-11 on a 122k-unknown grid Laplacian, and a slice that never converged). One step
-    /// restores working accuracy for moderate growth at the cost of one more solve and one sparse
-    /// product.
-    pub fn solve_in_place(&self, rhs: faer::MatMut<'_, f64>) {
+    /// restores working accuracy for moderate growth at the cost of one more solve and one
+    /// sparse product.
+    pub fn solve_in_place(&self, rhs: MatMut<'_, f64>) {
         let mut rhs = rhs;
+        let Some(a) = &self.matrix else {
+            self.raw_solve(rhs);
+            return;
+        };
         let b = rhs.to_owned();
         self.raw_solve(rhs.as_mut());
-        let mut r = faer::Mat::<f64>::zeros(b.nrows(), b.ncols());
-        super::mass::sparse_apply(&self.matrix, rhs.as_ref(), r.as_mut());
+        let mut r = Mat::<f64>::zeros(b.nrows(), b.ncols());
+        sparse_apply(a, rhs.as_ref(), r.as_mut());
         for j in 0..b.ncols() {
             for i in 0..b.nrows() {
                 r[(i, j)] = b[(i, j)] - r[(i, j)];
@@ -138,5 +138,98 @@ impl Ldlt {
                 rhs[(i, j)] += r[(i, j)];
             }
         }
+    }
+
+    /// The pivots `D` of an LDLᵀ factor (the diagonal of the simplicial factor, or of each
+    /// supernode's diagonal block; faer stores `D` there with an implicit unit diagonal of L).
+    fn pivots(&self) -> Vec<f64> {
+        match self.symbolic.raw() {
+            SymbolicCholeskyRaw::Simplicial(s) => {
+                (0..s.nrows()).map(|j| self.values[s.col_ptr()[j]]).collect()
+            }
+            SymbolicCholeskyRaw::Supernodal(s) => {
+                let mut d = Vec::with_capacity(s.nrows());
+                for k in 0..s.n_supernodes() {
+                    let (b, e) = (s.supernode_begin()[k], s.supernode_end()[k]);
+                    let ncols = e - b;
+                    let nrows = ncols + (s.col_ptr_for_row_idx()[k + 1] - s.col_ptr_for_row_idx()[k]);
+                    let base = s.col_ptr_for_val()[k];
+                    for j in 0..ncols {
+                        d.push(self.values[base + j * nrows + j]);
+                    }
+                }
+                d
+            }
+        }
+    }
+
+    /// Number of negative pivots of an LDLᵀ factor: for `a = K − τM` with SPD `M`, the number of
+    /// eigenvalues of `K φ = λ M φ` below τ. `None` for a Cholesky factor.
+    pub fn negative_pivots(&self) -> Option<usize> {
+        (self.kind == Kind::Ldlt).then(|| self.pivots().iter().filter(|&&x| x < 0.0).count())
+    }
+}
+
+/// Number of eigenvalues of `K φ = λ M φ` below τ, from the negative pivots of `K − τM = LDLᵀ`.
+pub fn count_below(k: &SparseMatrix, m: &Mass<'_>, tau: f64) -> Result<usize> {
+    let f = Factor::ldlt(&shifted(k, m, tau)?)?;
+    Ok(f.negative_pivots().unwrap_or(0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// 1-D Dirichlet Laplacian of size n: eigenvalues 2 − 2cos(jπ/(n+1)).
+    fn path(n: usize) -> SparseMatrix {
+        let mut t = Vec::new();
+        for i in 0..n {
+            t.push(Triplet::new(i, i, 2.0));
+            if i + 1 < n {
+                t.push(Triplet::new(i, i + 1, -1.0));
+                t.push(Triplet::new(i + 1, i, -1.0));
+            }
+        }
+        from_triplets(n, n, &t).unwrap()
+    }
+
+    #[test]
+    fn inertia_counts_eigenvalues_below_tau() {
+        let n = 2000;
+        let k = path(n);
+        let ones = vec![1.0; n];
+        let m = Mass::Diagonal(&ones);
+        for tau in [0.001, 0.5, 1.7, 3.2] {
+            let exact = (1..=n).filter(|&j| 2.0 - 2.0 * (j as f64 * std::f64::consts::PI / (n + 1) as f64).cos() < tau).count();
+            assert_eq!(count_below(&k, &m, tau).unwrap(), exact, "tau = {tau}");
+        }
+        assert!(Factor::cholesky(&shifted(&k, &m, 0.5).unwrap()).unwrap().is_none());
+        // The supernodal layout (forced on a 100² grid) gives the same counts.
+        let g = 100;
+        let mut t = Vec::new();
+        for j in 0..g {
+            for i in 0..g {
+                let v = i + g * j;
+                t.push(Triplet::new(v, v, 4.0));
+                if i + 1 < g {
+                    t.push(Triplet::new(v, v + 1, -1.0));
+                    t.push(Triplet::new(v + 1, v, -1.0));
+                }
+                if j + 1 < g {
+                    t.push(Triplet::new(v, v + g, -1.0));
+                    t.push(Triplet::new(v + g, v, -1.0));
+                }
+            }
+        }
+        let k2 = from_triplets(g * g, g * g, &t).unwrap();
+        let ones2 = vec![1.0; g * g];
+        let a2 = shifted(&k2, &Mass::Diagonal(&ones2), 0.3).unwrap();
+        let sym = symbolic_with(&a2, SupernodalThreshold::FORCE_SUPERNODAL).unwrap();
+        let f = Factor::ldlt_from(&a2, sym).unwrap();
+        assert!(matches!(f.symbolic.raw(), SymbolicCholeskyRaw::Supernodal(_)));
+        let e = |a: usize| 2.0 - 2.0 * (a as f64 * std::f64::consts::PI / (g + 1) as f64).cos();
+        let exact = (1..=g).flat_map(|a| (1..=g).map(move |b| e(a) + e(b))).filter(|&l| l < 0.3).count();
+        assert_eq!(f.negative_pivots(), Some(exact));
+        assert!(Factor::cholesky(&shifted(&k, &m, -0.5).unwrap()).unwrap().is_some());
     }
 }

@@ -272,7 +272,8 @@ fn chol_qr2(w: &mut Mat<f64>, m: &Mass<'_>, par: Par) -> Option<Mat<f64>> {
             lo = lo.min(l[(i, i)]);
             hi = hi.max(l[(i, i)]);
         }
-        if !(lo > 1e-6 * hi) {
+        // NaN pivots also fail this test.
+        if lo.is_nan() || lo <= 1e-6 * hi {
             return None;
         }
         // W ← W L⁻ᵀ  ⇔  Wᵀ ← L⁻¹ Wᵀ.

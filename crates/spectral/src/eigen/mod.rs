@@ -26,11 +26,10 @@ mod lanczos;
 mod mass;
 mod slicing;
 
-pub use factor::{negative_pivots, shifted};
+pub use factor::{Factor, count_below, shifted};
 pub use mass::{Mass, diagonal_of, sparse_apply};
 
 use crate::error::{Error, Result};
-use faer::linalg::solvers::SolveCore;
 use faer::{Mat, Par};
 use mesh_core::sparse::{SparseMatrix, symmetry_error};
 use mesh_core::{NoProgress, Progress};
@@ -135,6 +134,17 @@ pub struct SolverStats {
     pub block: usize,
     /// Ritz-space size used (n on the dense path).
     pub max_dim: usize,
+}
+
+impl SolverStats {
+    /// Accumulate the costs of one Lanczos run.
+    fn add(&mut self, c: &lanczos::Costs) {
+        self.solves += c.solves;
+        self.solve_seconds += c.solve_seconds;
+        self.ortho_seconds += c.ortho_seconds;
+        self.rayleigh_ritz_seconds += c.rayleigh_ritz_seconds;
+        self.restart_seconds += c.restart_seconds;
+    }
 }
 
 /// The result of [`lowest_eigenpairs`].
@@ -302,13 +312,9 @@ fn solve_lanczos(
             });
         }
         let params = lanczos::LanczosParams { wanted, block: b, m_max, tol: opts.tol, max_restarts: opts.max_restarts, seed };
-        let solve = |x: faer::MatMut<'_, f64>| llt.solve_in_place_with_conj(faer::Conj::No, x);
+        let solve = |x: faer::MatMut<'_, f64>| llt.solve_in_place(x);
         let out = lanczos::run(&solve, m, &params, par, progress)?;
-        stats.solves += out.stats.solves;
-        stats.solve_seconds += out.stats.solve_seconds;
-        stats.ortho_seconds += out.stats.ortho_seconds;
-        stats.rayleigh_ritz_seconds += out.stats.rayleigh_ritz_seconds;
-        stats.restart_seconds += out.stats.restart_seconds;
+        stats.add(&out.stats);
         stats.block = b;
         stats.max_dim = m_max;
         let values: Vec<f64> = out.theta.iter().map(|&t| sigma + 1.0 / t).collect();
@@ -317,7 +323,7 @@ fn solve_lanczos(
         if opts.certify && !cut {
             let tc = Instant::now();
             let tau = 0.5 * (values[r - 1] + values[r]);
-            let (neg, _tiny) = negative_pivots(&shifted(k_mat, m, tau)?)?;
+            let neg = count_below(k_mat, m, tau)?;
             stats.certify_seconds += tc.elapsed().as_secs_f64();
             stats.inertia = Some((tau, neg));
             if neg != r {
@@ -355,10 +361,10 @@ pub(super) fn find_shift(
     shift: Shift,
     scale: f64,
     stats: &mut SolverStats,
-) -> Result<(f64, faer::sparse::linalg::solvers::Llt<usize, f64>)> {
-    let mut try_factor = |sigma: f64| -> Result<Option<faer::sparse::linalg::solvers::Llt<usize, f64>>> {
+) -> Result<(f64, Factor)> {
+    let mut try_factor = |sigma: f64| -> Result<Option<Factor>> {
         let t = Instant::now();
-        let r = factor::cholesky(&shifted(k_mat, m, sigma)?);
+        let r = Factor::cholesky(&shifted(k_mat, m, sigma)?);
         stats.factorizations += 1;
         stats.factor_seconds += t.elapsed().as_secs_f64();
         r

@@ -18,7 +18,6 @@
 use super::lanczos::{self, LanczosParams};
 use super::{EigenOptions, SolverStats, factor, find_shift, mass::Mass};
 use crate::error::{Error, Result};
-use faer::linalg::solvers::SolveCore;
 use faer::{Mat, MatMut, Par};
 use mesh_core::Progress;
 use mesh_core::sparse::SparseMatrix;
@@ -56,11 +55,7 @@ fn run_slice(
     let params = LanczosParams { wanted, block, m_max, tol: opts.tol, max_restarts: opts.max_restarts, seed };
     let par = faer::get_global_parallelism();
     let out = lanczos::run(solve, m, &params, par, progress)?;
-    stats.solves += out.stats.solves;
-    stats.solve_seconds += out.stats.solve_seconds;
-    stats.ortho_seconds += out.stats.ortho_seconds;
-    stats.rayleigh_ritz_seconds += out.stats.rayleigh_ritz_seconds;
-    stats.restart_seconds += out.stats.restart_seconds;
+    stats.add(&out.stats);
     stats.max_dim = stats.max_dim.max(m_max);
     let mut pairs: Vec<(f64, Vec<f64>)> = out
         .theta
@@ -87,7 +82,7 @@ fn widest_gap(values: &[f64], lo: usize, hi: usize, floor: f64) -> (usize, f64) 
 
 fn count_below(k_mat: &SparseMatrix, m: &Mass<'_>, tau: f64, stats: &mut SolverStats) -> Result<usize> {
     let t = Instant::now();
-    let (neg, _) = factor::negative_pivots(&factor::shifted(k_mat, m, tau)?)?;
+    let neg = factor::count_below(k_mat, m, tau)?;
     stats.certify_seconds += t.elapsed().as_secs_f64();
     stats.inertia = Some((tau, neg));
     Ok(neg)
@@ -111,7 +106,7 @@ pub(super) fn solve_sliced(
 
     // Slice 0, from below the spectrum.
     let (sigma0, llt) = find_shift(k_mat, m, opts.shift, scale, &mut stats)?;
-    let solve = |x: MatMut<'_, f64>| llt.solve_in_place_with_conj(faer::Conj::No, x);
+    let solve = |x: MatMut<'_, f64>| llt.solve_in_place(x);
     let (vals, vecs, mut restarts) = run_slice(&solve, m, sigma0, p + guard, b, opts, opts.seed, n, &mut stats, progress)?;
     drop(llt);
     let (j, mut last_gap) = widest_gap(&vals, p.saturating_sub(guard).max(1) - 1, vals.len() - 2, floor);
@@ -133,7 +128,7 @@ pub(super) fn solve_sliced(
             seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             let sigma = lo + 0.5 * width;
             let t = Instant::now();
-            let ldlt = factor::Ldlt::new(&factor::shifted(k_mat, m, sigma)?)?;
+            let ldlt = factor::Factor::ldlt(&factor::shifted(k_mat, m, sigma)?)?;
             stats.factorizations += 1;
             stats.factor_seconds += t.elapsed().as_secs_f64();
             let solve = |x: MatMut<'_, f64>| ldlt.solve_in_place(x);
