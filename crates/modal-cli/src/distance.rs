@@ -3,7 +3,7 @@
 
 use crate::error::{CliError, Result};
 use crate::output::DistanceOutput;
-use crate::spectral_common::{solve_with_bar, NormalsArg, load_surface, write_fields};
+use crate::spectral_common::{NormalsArg, load_surface, solve_with_bar, write_fields};
 use mesh_core::ScalarField;
 use spectral::Boundary;
 use spectral::distance::{feature_distance, similar_points};
@@ -55,21 +55,29 @@ pub fn run(args: &DistanceArgs) -> Result<()> {
     let start = Instant::now();
     let mesh = load_surface(&args.mesh, args.repair)?;
     if args.from >= mesh.n_vertices() {
-        return Err(CliError::Usage(format!("--from {}: the mesh has {} vertices", args.from, mesh.n_vertices())));
+        return Err(CliError::Usage(format!(
+            "--from {}: the mesh has {} vertices",
+            args.from,
+            mesh.n_vertices()
+        )));
     }
     let p = eigenproblem(&mesh, OperatorKind::Modified(args.normals.into()), Boundary::Free)?;
     let k = args.k.min(p.index.len().saturating_sub(1));
     let info = solve_with_bar(&p, k)?;
     let (d1, d2) = default_time_range(&info.values)?;
     let (t1, t2) = (args.t1.unwrap_or(d1), args.t2.unwrap_or(d2));
-    let distances = feature_distance(&info.values, info.vectors.as_ref(), args.from, t1, t2, args.samples)?;
+    let distances =
+        feature_distance(&info.values, info.vectors.as_ref(), args.from, t1, t2, args.samples)?;
     let dmax = distances.iter().copied().fold(0.0, f64::max);
     let threshold = args.threshold.unwrap_or(0.05 * dmax);
     let similar = similar_points(&distances, threshold);
     if let Some(out) = &args.output {
         let mut flag = vec![0.0; distances.len()];
         similar.iter().for_each(|&v| flag[v] = 1.0);
-        let colors = flag.iter().map(|&f| if f > 0.0 { [33, 102, 172, 255] } else { [200, 200, 200, 255] }).collect();
+        let colors = flag
+            .iter()
+            .map(|&f| if f > 0.0 { [33, 102, 172, 255] } else { [200, 200, 200, 255] })
+            .collect();
         let fields = vec![
             ScalarField { name: "distance".into(), values: distances.clone() },
             ScalarField { name: "similar".into(), values: flag },
@@ -92,8 +100,16 @@ pub fn run(args: &DistanceArgs) -> Result<()> {
         serde_json::to_writer(&mut out, &report).map_err(CliError::Json)?;
         writeln!(out).map_err(CliError::Stdout)?;
     } else {
-        writeln!(out, "{} similar vertices within {:.6e} of vertex {} (t in [{:.3e}, {:.3e}])", report.similar.len(), threshold, args.from, t1, t2)
-            .map_err(CliError::Stdout)?;
+        writeln!(
+            out,
+            "{} similar vertices within {:.6e} of vertex {} (t in [{:.3e}, {:.3e}])",
+            report.similar.len(),
+            threshold,
+            args.from,
+            t1,
+            t2
+        )
+        .map_err(CliError::Stdout)?;
     }
     out.flush().map_err(CliError::Stdout)
 }

@@ -2,7 +2,9 @@
 
 use crate::error::{CliError, Result};
 use crate::output::ModesOutput;
-use crate::spectral_common::{solve_with_bar, NormalsArg, OperatorArg, boundary, load_surface, operator_kind, write_fields};
+use crate::spectral_common::{
+    NormalsArg, OperatorArg, boundary, load_surface, operator_kind, solve_with_bar, write_fields,
+};
 use mesh_core::ScalarField;
 use spectral::operator::eigenproblem;
 use std::io::Write;
@@ -62,7 +64,8 @@ pub fn run(args: &ModesArgs) -> Result<()> {
         v
     };
     if let Some(out) = &args.output {
-        let fields: Vec<ScalarField> = (0..r).map(|j| ScalarField { name: format!("mode_{j}"), values: field(j) }).collect();
+        let fields: Vec<ScalarField> =
+            (0..r).map(|j| ScalarField { name: format!("mode_{j}"), values: field(j) }).collect();
         let default = if args.dirichlet || r < 2 { 0 } else { 1 };
         let c = args.color.unwrap_or(default);
         if c >= r {
@@ -90,11 +93,13 @@ pub fn run(args: &ModesArgs) -> Result<()> {
         serde_json::to_writer_pretty(&mut out, &report).map_err(CliError::Json)?;
         writeln!(out).map_err(CliError::Stdout)?;
     } else {
-        writeln!(out, "{:>5}  {:>22}  {:>10}", "j", "eigenvalue", "residual").map_err(CliError::Stdout)?;
+        writeln!(out, "{:>5}  {:>22}  {:>10}", "j", "eigenvalue", "residual")
+            .map_err(CliError::Stdout)?;
         for (j, (l, res)) in report.eigenvalues.iter().zip(&report.residuals).enumerate() {
             writeln!(out, "{j:>5}  {l:>22.15e}  {res:>10.2e}").map_err(CliError::Stdout)?;
         }
-        writeln!(out, "{} pairs, {} unknowns, {:.3} s", r, report.unknowns, report.seconds).map_err(CliError::Stdout)?;
+        writeln!(out, "{} pairs, {} unknowns, {:.3} s", r, report.unknowns, report.seconds)
+            .map_err(CliError::Stdout)?;
     }
     out.flush().map_err(CliError::Stdout)
 }

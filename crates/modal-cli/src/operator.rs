@@ -61,10 +61,14 @@ pub fn run(args: &OperatorArgs) -> Result<()> {
         KindArg::ConsistentMass => mesh_core::mass::consistent_mass(&mesh)?,
         KindArg::Modified => operator_matrix(&mesh, OperatorKind::Modified(w))?,
         KindArg::Extended => {
-            let t = args.t.ok_or_else(|| crate::error::CliError::Usage("--kind extended needs --t T".into()))?;
+            let t = args.t.ok_or_else(|| {
+                crate::error::CliError::Usage("--kind extended needs --t T".into())
+            })?;
             operator_matrix(&mesh, OperatorKind::Extended { t, weighting: w })?
         }
-        KindArg::Jacobi => operator_matrix(&mesh, OperatorKind::Extended { t: -1.0, weighting: w })?,
+        KindArg::Jacobi => {
+            operator_matrix(&mesh, OperatorKind::Extended { t: -1.0, weighting: w })?
+        }
     };
     let on_boundary = mesh_core::Topology::new(&mesh).vertex_on_boundary();
     let r = restrict(&k, &mass, &on_boundary, boundary(args.dirichlet))?;

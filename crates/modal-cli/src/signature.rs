@@ -2,7 +2,7 @@
 
 use crate::error::{CliError, Result};
 use crate::output::SignatureOutput;
-use crate::spectral_common::{solve_with_bar, NormalsArg, load_surface, write_fields};
+use crate::spectral_common::{NormalsArg, load_surface, solve_with_bar, write_fields};
 use mesh_core::ScalarField;
 use spectral::Boundary;
 use spectral::operator::{OperatorKind, eigenproblem};
@@ -76,7 +76,11 @@ pub fn run(args: &SignatureArgs) -> Result<()> {
     if let Some(out) = &args.output {
         let mid = values.len() / 2;
         let colors = mesh_core::color::sequential(&values[mid]);
-        let fields = values.iter().enumerate().map(|(s, v)| ScalarField { name: format!("sig_{s}"), values: v.clone() }).collect();
+        let fields = values
+            .iter()
+            .enumerate()
+            .map(|(s, v)| ScalarField { name: format!("sig_{s}"), values: v.clone() })
+            .collect();
         write_fields(out, &mesh, fields, colors)?;
     }
     let report = SignatureOutput {
@@ -97,8 +101,11 @@ pub fn run(args: &SignatureArgs) -> Result<()> {
         writeln!(out).map_err(CliError::Stdout)?;
     } else {
         for (t, v) in report.times.iter().zip(&report.values) {
-            let (lo, hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
-            writeln!(out, "t = {t:<12.6e} min {lo:<12.6e} max {hi:<12.6e}").map_err(CliError::Stdout)?;
+            let (lo, hi) = v
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+            writeln!(out, "t = {t:<12.6e} min {lo:<12.6e} max {hi:<12.6e}")
+                .map_err(CliError::Stdout)?;
         }
     }
     out.flush().map_err(CliError::Stdout)

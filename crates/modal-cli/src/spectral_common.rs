@@ -77,7 +77,12 @@ pub fn load_surface(path: &Path, repair: bool) -> Result<TriMesh> {
 }
 
 /// Write `fields` on `mesh` to `out` (PLY or glTF keep scalars; colours from `colors`).
-pub fn write_fields(out: &Path, mesh: &TriMesh, fields: Vec<ScalarField>, colors: Vec<[u8; 4]>) -> Result<()> {
+pub fn write_fields(
+    out: &Path,
+    mesh: &TriMesh,
+    fields: Vec<ScalarField>,
+    colors: Vec<[u8; 4]>,
+) -> Result<()> {
     let attrs = VertexAttributes { normals: None, colors: Some(colors), scalars: fields };
     io::write_tri(out, mesh, &attrs)?;
     Ok(())
@@ -116,7 +121,13 @@ impl mesh_core::Progress for Bar {
 /// progress bar while the solver runs.
 pub fn solve_with_bar(p: &Restricted, k: usize) -> Result<EigenInfo> {
     let bar = Bar::new("eigenpairs");
-    let info = lowest_eigenpairs_with_progress(&p.k, Mass::Diagonal(&p.mass), k, &EigenOptions::default(), &bar);
+    let info = lowest_eigenpairs_with_progress(
+        &p.k,
+        Mass::Diagonal(&p.mass),
+        k,
+        &EigenOptions::default(),
+        &bar,
+    );
     bar.finish();
     Ok(info?)
 }

@@ -36,10 +36,13 @@ fn modes_of_the_plate_are_the_exact_discrete_spectrum() {
     let j = ok_json(&["modes", p, "--k", "5", "--dirichlet", "--json"]);
     let ev = floats(&j["eigenvalues"]);
     let h = 1.0 / 16.0;
-    let exact = |m: f64, n: f64| 4.0 / (h * h) * ((m * PI * h / 2.0).sin().powi(2) + (n * PI * h / 2.0).sin().powi(2));
+    let exact = |m: f64, n: f64| {
+        4.0 / (h * h) * ((m * PI * h / 2.0).sin().powi(2) + (n * PI * h / 2.0).sin().powi(2))
+    };
     // oracles.md §1: (1,1), (1,2)×2, (2,2), (1,3)×2 — k = 5 ends inside the (1,3) pair, so whole
     // clusters give 6.
-    let want = [exact(1., 1.), exact(1., 2.), exact(1., 2.), exact(2., 2.), exact(1., 3.), exact(1., 3.)];
+    let want =
+        [exact(1., 1.), exact(1., 2.), exact(1., 2.), exact(2., 2.), exact(1., 3.), exact(1., 3.)];
     assert_eq!(ev.len(), 6, "{j}");
     for (a, b) in ev.iter().zip(&want) {
         assert!(((a - b) / b).abs() < 1e-10, "{a} vs {b}");
@@ -51,7 +54,11 @@ fn modes_of_the_plate_are_the_exact_discrete_spectrum() {
     assert!(floats(&j["residuals"]).iter().all(|&r| r < 1e-12));
     // Coloured output: one scalar per mode.
     let out = dir.join("modes.ply");
-    assert!(modal(&["modes", p, "--k", "5", "--dirichlet", "-o", out.to_str().unwrap()]).status.success());
+    assert!(
+        modal(&["modes", p, "--k", "5", "--dirichlet", "-o", out.to_str().unwrap()])
+            .status
+            .success()
+    );
     let info = ok_json(&["info", out.to_str().unwrap(), "--json"]);
     assert_eq!(info["vertices"], 17 * 17);
 }
@@ -71,7 +78,11 @@ fn operator_files_round_trip_and_are_symmetric() {
         assert_eq!(mesh_core::sparse::symmetry_error(&a), 0.0, "{kind}");
     }
     let f = dir.join("e.mtx");
-    assert!(modal(&["operator", m, "--kind", "extended", "--t", "-0.5", "-o", f.to_str().unwrap()]).status.success());
+    assert!(
+        modal(&["operator", m, "--kind", "extended", "--t", "-0.5", "-o", f.to_str().unwrap()])
+            .status
+            .success()
+    );
     // Usage errors exit 2 with one line.
     let out = modal(&["operator", m, "--kind", "extended", "-o", f.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2));
@@ -93,7 +104,8 @@ fn signature_and_distance_contracts() {
     let d = floats(&j["distances"]);
     assert_eq!(d.len(), 642);
     assert_eq!(d[0], 0.0);
-    let similar: Vec<u64> = j["similar"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap()).collect();
+    let similar: Vec<u64> =
+        j["similar"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap()).collect();
     assert!(similar.contains(&0));
     let out = modal(&["distance", m, "--from", "100000", "--json"]);
     assert_eq!(out.status.code(), Some(2));
@@ -103,7 +115,11 @@ fn signature_and_distance_contracts() {
 fn repair_makes_a_degenerate_file_usable() {
     let dir = scratch("repair");
     let f = dir.join("deg.obj");
-    std::fs::write(&f, "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 0 0\nv 1 1 0\nf 1 2 3\nf 1 2 4\nf 2 5 3\nf 2 5 3\n").unwrap();
+    std::fs::write(
+        &f,
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 0 0\nv 1 1 0\nf 1 2 3\nf 1 2 4\nf 2 5 3\nf 2 5 3\n",
+    )
+    .unwrap();
     let p = f.to_str().unwrap();
     let out = modal(&["info", p, "--json"]);
     assert_eq!(out.status.code(), Some(1));

@@ -25,7 +25,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let m = mesh_modes(&g.mesh, OperatorKind::Laplace, Boundary::Dirichlet, k, &opts)?;
     let h = 1.0 / n as f64;
     let s = |q: usize| (q as f64 * PI * h / 2.0).sin().powi(2);
-    let mut exact: Vec<f64> = (1..n).flat_map(|a| (1..n).map(move |b| 4.0 / (h * h) * (s(a) + s(b)))).collect();
+    let mut exact: Vec<f64> =
+        (1..n).flat_map(|a| (1..n).map(move |b| 4.0 / (h * h) * (s(a) + s(b)))).collect();
     exact.sort_by(f64::total_cmp);
     let rel = m.values.iter().zip(&exact).map(|(a, b)| ((a - b) / b).abs()).fold(0.0, f64::max);
     println!(

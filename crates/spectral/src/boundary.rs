@@ -27,9 +27,16 @@ pub struct Restricted {
 }
 
 /// Restrict `(K, mass)` to the vertices where `free[v]` is true (Dirichlet), or keep all.
-pub fn restrict(k: &SparseMatrix, mass: &[f64], on_boundary: &[bool], boundary: Boundary) -> Result<Restricted> {
+pub fn restrict(
+    k: &SparseMatrix,
+    mass: &[f64],
+    on_boundary: &[bool],
+    boundary: Boundary,
+) -> Result<Restricted> {
     match boundary {
-        Boundary::Free => Ok(Restricted { k: k.clone(), mass: mass.to_vec(), index: (0..mass.len()).collect() }),
+        Boundary::Free => {
+            Ok(Restricted { k: k.clone(), mass: mass.to_vec(), index: (0..mass.len()).collect() })
+        }
         Boundary::Dirichlet => {
             let keep: Vec<bool> = on_boundary.iter().map(|b| !b).collect();
             if !keep.iter().any(|&x| x) {

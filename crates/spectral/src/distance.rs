@@ -15,20 +15,36 @@ use faer::MatRef;
 /// Midpoint samples and the common weight of the log-uniform quadrature on `[t1, t2]`.
 pub fn log_quadrature(t1: f64, t2: f64, n: usize) -> Result<(Vec<f64>, f64)> {
     if !(t1 > 0.0 && t2 > t1 && t2.is_finite()) {
-        return Err(Error::InvalidParameter { name: "t1, t2", reason: format!("need 0 < t1 < t2 < ∞, got [{t1}, {t2}]") });
+        return Err(Error::InvalidParameter {
+            name: "t1, t2",
+            reason: format!("need 0 < t1 < t2 < ∞, got [{t1}, {t2}]"),
+        });
     }
     if n == 0 {
-        return Err(Error::InvalidParameter { name: "samples", reason: "need at least one sample".into() });
+        return Err(Error::InvalidParameter {
+            name: "samples",
+            reason: "need at least one sample".into(),
+        });
     }
     let d = (t2 / t1).ln() / n as f64;
     Ok(((0..n).map(|s| t1 * ((s as f64 + 0.5) * d).exp()).collect(), d))
 }
 
 /// `δ(from, q)` for every vertex q, from eigenpairs (`vectors` is `n × r`).
-pub fn feature_distance(values: &[f64], vectors: MatRef<'_, f64>, from: usize, t1: f64, t2: f64, samples: usize) -> Result<Vec<f64>> {
+pub fn feature_distance(
+    values: &[f64],
+    vectors: MatRef<'_, f64>,
+    from: usize,
+    t1: f64,
+    t2: f64,
+    samples: usize,
+) -> Result<Vec<f64>> {
     let n = vectors.nrows();
     if from >= n {
-        return Err(Error::InvalidParameter { name: "from", reason: format!("vertex {from} does not exist (the mesh has {n} vertices)") });
+        return Err(Error::InvalidParameter {
+            name: "from",
+            reason: format!("vertex {from} does not exist (the mesh has {n} vertices)"),
+        });
     }
     let (times, w) = log_quadrature(t1, t2, samples)?;
     let sig = diffusion_signature(values, vectors, &times, true)?;
@@ -59,7 +75,9 @@ mod tests {
         let n = 7;
         let vals = [0.0, 1.0, 2.5, 4.0];
         let v = Mat::<f64>::from_fn(n, 4, |i, j| ((i * 7 + j * 3) as f64).sin());
-        let all: Vec<Vec<f64>> = (0..n).map(|p| feature_distance(&vals, v.as_ref(), p, 0.1, 10.0, 32).unwrap()).collect();
+        let all: Vec<Vec<f64>> = (0..n)
+            .map(|p| feature_distance(&vals, v.as_ref(), p, 0.1, 10.0, 32).unwrap())
+            .collect();
         for p in 0..n {
             assert_eq!(all[p][p], 0.0);
             for q in 0..n {

@@ -14,9 +14,13 @@ pub fn extended_dirichlet(s: &SparseMatrix, a: &SparseMatrix, t: f64) -> Result<
         return Err(Error::Shape { what: "A and S sizes", expected: s.nrows(), got: a.nrows() });
     }
     if !t.is_finite() {
-        return Err(Error::InvalidParameter { name: "t", reason: format!("must be finite, got {t}") });
+        return Err(Error::InvalidParameter {
+            name: "t",
+            reason: format!("must be finite, got {t}"),
+        });
     }
-    let mut trips: Vec<_> = to_triplets(s).into_iter().map(|x| Triplet::new(x.row, x.col, (1.0 - t) * x.val)).collect();
+    let mut trips: Vec<_> =
+        to_triplets(s).into_iter().map(|x| Triplet::new(x.row, x.col, (1.0 - t) * x.val)).collect();
     trips.extend(to_triplets(a).into_iter().map(|x| Triplet::new(x.row, x.col, t * x.val)));
     Ok(from_triplets(s.nrows(), s.ncols(), &trips)?)
 }

@@ -20,7 +20,11 @@ use mesh_core::{TriMesh, Vec3};
 /// `A` from a stiffness matrix `S` and unit vertex normals.
 pub fn modified_dirichlet_from(s: &SparseMatrix, normals: &[Vec3]) -> Result<SparseMatrix> {
     if normals.len() != s.nrows() {
-        return Err(Error::Shape { what: "vertex normals", expected: s.nrows(), got: normals.len() });
+        return Err(Error::Shape {
+            what: "vertex normals",
+            expected: s.nrows(),
+            got: normals.len(),
+        });
     }
     let t: Vec<_> = to_triplets(s)
         .into_iter()

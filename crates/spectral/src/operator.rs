@@ -62,7 +62,13 @@ pub struct MeshModes {
 }
 
 /// The lowest `k` modes (whole clusters) of `kind` on `mesh`.
-pub fn mesh_modes(mesh: &TriMesh, kind: OperatorKind, boundary: Boundary, k: usize, opts: &EigenOptions) -> Result<MeshModes> {
+pub fn mesh_modes(
+    mesh: &TriMesh,
+    kind: OperatorKind,
+    boundary: Boundary,
+    k: usize,
+    opts: &EigenOptions,
+) -> Result<MeshModes> {
     let p = eigenproblem(mesh, kind, boundary)?;
     let info = lowest_eigenpairs(&p.k, Mass::Diagonal(&p.mass), k, opts)?;
     let n = mesh.n_vertices();

@@ -12,10 +12,16 @@ use faer::MatRef;
 /// `n` times log-uniformly spaced in `[t1, t2]`, endpoints included (`n = 1` gives `t1`).
 pub fn log_times(t1: f64, t2: f64, n: usize) -> Result<Vec<f64>> {
     if !(t1 > 0.0 && t2 >= t1 && t2.is_finite()) {
-        return Err(Error::InvalidParameter { name: "times", reason: format!("need 0 < t1 <= t2 < ∞, got [{t1}, {t2}]") });
+        return Err(Error::InvalidParameter {
+            name: "times",
+            reason: format!("need 0 < t1 <= t2 < ∞, got [{t1}, {t2}]"),
+        });
     }
     if n == 0 {
-        return Err(Error::InvalidParameter { name: "times", reason: "need at least one time sample".into() });
+        return Err(Error::InvalidParameter {
+            name: "times",
+            reason: "need at least one time sample".into(),
+        });
     }
     if n == 1 {
         return Ok(vec![t1]);
@@ -33,7 +39,10 @@ pub fn default_time_range(values: &[f64]) -> Result<(f64, f64)> {
     let lmax = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let lmin = values.iter().copied().filter(|&l| l > 1e-8 * lmax).fold(f64::INFINITY, f64::min);
     if !(lmax > 0.0 && lmin.is_finite()) {
-        return Err(Error::InvalidParameter { name: "eigenvalues", reason: "need at least one positive eigenvalue".into() });
+        return Err(Error::InvalidParameter {
+            name: "eigenvalues",
+            reason: "need at least one positive eigenvalue".into(),
+        });
     }
     let c = 4.0 * std::f64::consts::LN_10;
     Ok((c / lmax, c / lmin))
@@ -41,15 +50,27 @@ pub fn default_time_range(values: &[f64]) -> Result<(f64, f64)> {
 
 /// The signature at each time: `out[s][p] = Σ_j e^{−λ_j t_s} φ_j(p)²`, divided by
 /// `Σ_j e^{−λ_j t_s}` when `scaled`. `vectors` is `n × r` with one mode per column.
-pub fn diffusion_signature(values: &[f64], vectors: MatRef<'_, f64>, times: &[f64], scaled: bool) -> Result<Vec<Vec<f64>>> {
+pub fn diffusion_signature(
+    values: &[f64],
+    vectors: MatRef<'_, f64>,
+    times: &[f64],
+    scaled: bool,
+) -> Result<Vec<Vec<f64>>> {
     if vectors.ncols() != values.len() {
-        return Err(Error::Shape { what: "eigenvector columns", expected: values.len(), got: vectors.ncols() });
+        return Err(Error::Shape {
+            what: "eigenvector columns",
+            expected: values.len(),
+            got: vectors.ncols(),
+        });
     }
     let n = vectors.nrows();
     let mut out = Vec::with_capacity(times.len());
     for &t in times {
         if !(t > 0.0 && t.is_finite()) {
-            return Err(Error::InvalidParameter { name: "times", reason: format!("time {t} is not positive") });
+            return Err(Error::InvalidParameter {
+                name: "times",
+                reason: format!("time {t} is not positive"),
+            });
         }
         let w: Vec<f64> = values.iter().map(|&l| (-l * t).exp()).collect();
         let trace: f64 = w.iter().sum();
@@ -71,12 +92,22 @@ pub fn diffusion_signature(values: &[f64], vectors: MatRef<'_, f64>, times: &[f6
 
 /// Heat kernel signature `HKS_t(p)` from Laplacian eigenpairs (alias of
 /// [`diffusion_signature`], named for the concept).
-pub fn heat_kernel_signature(values: &[f64], vectors: MatRef<'_, f64>, times: &[f64], scaled: bool) -> Result<Vec<Vec<f64>>> {
+pub fn heat_kernel_signature(
+    values: &[f64],
+    vectors: MatRef<'_, f64>,
+    times: &[f64],
+    scaled: bool,
+) -> Result<Vec<Vec<f64>>> {
     diffusion_signature(values, vectors, times, scaled)
 }
 
 /// Feature signature `SF_t(p)` (eq. 3.18) from eigenpairs of the modified Dirichlet energy A
 /// (alias of [`diffusion_signature`], named for the concept).
-pub fn feature_signature(values: &[f64], vectors: MatRef<'_, f64>, times: &[f64], scaled: bool) -> Result<Vec<Vec<f64>>> {
+pub fn feature_signature(
+    values: &[f64],
+    vectors: MatRef<'_, f64>,
+    times: &[f64],
+    scaled: bool,
+) -> Result<Vec<Vec<f64>>> {
     diffusion_signature(values, vectors, times, scaled)
 }

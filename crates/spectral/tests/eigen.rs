@@ -65,8 +65,20 @@ fn lanczos_matches_exact_plate_spectrum() {
 fn lanczos_agrees_with_dense_as_a_multiset() {
     let nn = 30;
     let (k, m) = grid(nn);
-    let dense = lowest_eigenpairs(&k, Mass::Diagonal(&m), 40, &EigenOptions { method: Method::Dense, ..Default::default() }).unwrap();
-    let lan = lowest_eigenpairs(&k, Mass::Diagonal(&m), 40, &EigenOptions { method: Method::Lanczos, ..Default::default() }).unwrap();
+    let dense = lowest_eigenpairs(
+        &k,
+        Mass::Diagonal(&m),
+        40,
+        &EigenOptions { method: Method::Dense, ..Default::default() },
+    )
+    .unwrap();
+    let lan = lowest_eigenpairs(
+        &k,
+        Mass::Diagonal(&m),
+        40,
+        &EigenOptions { method: Method::Lanczos, ..Default::default() },
+    )
+    .unwrap();
     assert_eq!(dense.values.len(), lan.values.len());
     for (a, b) in dense.values.iter().zip(&lan.values) {
         assert!((a - b).abs() < 1e-9 * a.abs(), "{a} vs {b}");
@@ -94,7 +106,13 @@ fn kernel_of_free_problem_is_found() {
     }
     let k = from_triplets(2 * n, 2 * n, &t).unwrap();
     let m = vec![1.0; 2 * n];
-    let info = lowest_eigenpairs(&k, Mass::Diagonal(&m), 4, &EigenOptions { method: Method::Lanczos, ..Default::default() }).unwrap();
+    let info = lowest_eigenpairs(
+        &k,
+        Mass::Diagonal(&m),
+        4,
+        &EigenOptions { method: Method::Lanczos, ..Default::default() },
+    )
+    .unwrap();
     assert!(info.values[0].abs() < 1e-10 && info.values[1].abs() < 1e-10, "{:?}", info.values);
     assert!(info.values[2] > 1e-6);
     assert!(info.shift < 0.0);
@@ -104,12 +122,21 @@ fn kernel_of_free_problem_is_found() {
 fn indefinite_matrix_gets_a_shift_below_the_spectrum() {
     let (k, m) = grid(40);
     // K − 60 M: eigenvalues shift down by 60, so the lowest are negative.
-    let t: Vec<_> = mesh_core::sparse::to_triplets(&k)
-        .into_iter()
-        .map(|x| if x.row == x.col { Triplet::new(x.row, x.col, x.val - 60.0 * m[x.row]) } else { x })
-        .collect();
+    let t: Vec<_> =
+        mesh_core::sparse::to_triplets(&k)
+            .into_iter()
+            .map(|x| {
+                if x.row == x.col { Triplet::new(x.row, x.col, x.val - 60.0 * m[x.row]) } else { x }
+            })
+            .collect();
     let ks = from_triplets(k.nrows(), k.ncols(), &t).unwrap();
-    let info = lowest_eigenpairs(&ks, Mass::Diagonal(&m), 6, &EigenOptions { method: Method::Lanczos, ..Default::default() }).unwrap();
+    let info = lowest_eigenpairs(
+        &ks,
+        Mass::Diagonal(&m),
+        6,
+        &EigenOptions { method: Method::Lanczos, ..Default::default() },
+    )
+    .unwrap();
     let exact = exact_grid(40, info.values.len());
     for (a, b) in info.values.iter().zip(&exact) {
         assert!((a - (b - 60.0)).abs() < 1e-9 * b, "{a} vs {}", b - 60.0);

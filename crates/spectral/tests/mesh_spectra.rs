@@ -1,6 +1,8 @@
 //! Spectra of mesh operators against the oracles of oracles.md §1–2.
 
-use mesh_core::generate::{BentPlateParams, IcosphereParams, PlateParams, bent_plate, icosphere, plate};
+use mesh_core::generate::{
+    BentPlateParams, IcosphereParams, PlateParams, bent_plate, icosphere, plate,
+};
 use spectral::eigen::{EigenOptions, Method};
 use spectral::operator::{OperatorKind, mesh_modes};
 use spectral::{Boundary, Error};
@@ -9,7 +11,8 @@ use std::f64::consts::PI;
 fn exact_plate(n: usize, k: usize) -> Vec<f64> {
     let h = 1.0 / n as f64;
     let s = |q: usize| (q as f64 * PI * h / 2.0).sin().powi(2);
-    let mut v: Vec<f64> = (1..n).flat_map(|a| (1..n).map(move |b| 4.0 / (h * h) * (s(a) + s(b)))).collect();
+    let mut v: Vec<f64> =
+        (1..n).flat_map(|a| (1..n).map(move |b| 4.0 / (h * h) * (s(a) + s(b)))).collect();
     v.sort_by(f64::total_cmp);
     v.truncate(k);
     v
@@ -51,12 +54,21 @@ fn band_counts(values: &[f64], lmax: usize) -> Vec<usize> {
 fn sphere_multiplicities_are_complete() {
     // Level 4: 2562 vertices, above the dense threshold, so the Lanczos path runs.
     let g = icosphere(&IcosphereParams { subdivisions: 4, radius: 1.0 }).unwrap();
-    let m = mesh_modes(&g.mesh, OperatorKind::Laplace, Boundary::Free, 36, &EigenOptions::default()).unwrap();
+    let m =
+        mesh_modes(&g.mesh, OperatorKind::Laplace, Boundary::Free, 36, &EigenOptions::default())
+            .unwrap();
     assert_eq!(m.info.method, Method::Lanczos);
     assert!(m.values[0].abs() < 1e-9, "{}", m.values[0]);
     assert_eq!(band_counts(&m.values, 5), vec![3, 5, 7, 9, 11], "{:?}", m.values);
     // The dense solve of the same problem agrees as a multiset.
-    let d = mesh_modes(&g.mesh, OperatorKind::Laplace, Boundary::Free, 36, &EigenOptions { method: Method::Dense, ..Default::default() }).unwrap();
+    let d = mesh_modes(
+        &g.mesh,
+        OperatorKind::Laplace,
+        Boundary::Free,
+        36,
+        &EigenOptions { method: Method::Dense, ..Default::default() },
+    )
+    .unwrap();
     assert_eq!(d.values.len(), m.values.len());
     for (a, b) in d.values.iter().zip(&m.values) {
         assert!((a - b).abs() < 1e-9 * a.abs().max(1.0), "{a} vs {b}");
@@ -66,7 +78,8 @@ fn sphere_multiplicities_are_complete() {
 #[test]
 fn bending_keeps_the_laplace_spectrum_and_changes_the_modified_one() {
     let flat = plate(&PlateParams { n: 24, ..Default::default() }).unwrap();
-    let bent = bent_plate(&BentPlateParams { n: 24, angle_deg: 90.0, ..Default::default() }).unwrap();
+    let bent =
+        bent_plate(&BentPlateParams { n: 24, angle_deg: 90.0, ..Default::default() }).unwrap();
     let opts = EigenOptions::default();
     let lf = mesh_modes(&flat.mesh, OperatorKind::Laplace, Boundary::Free, 12, &opts).unwrap();
     let lb = mesh_modes(&bent.mesh, OperatorKind::Laplace, Boundary::Free, 12, &opts).unwrap();
@@ -81,7 +94,8 @@ fn bending_keeps_the_laplace_spectrum_and_changes_the_modified_one() {
     for (a, b) in af.values.iter().zip(&lf.values) {
         assert!((a - b).abs() < 1e-10 * a.abs().max(1.0));
     }
-    let changed = af.values.iter().zip(&ab.values).skip(1).any(|(a, b)| (a - b).abs() > 1e-3 * a.abs());
+    let changed =
+        af.values.iter().zip(&ab.values).skip(1).any(|(a, b)| (a - b).abs() > 1e-3 * a.abs());
     assert!(changed, "{:?} vs {:?}", af.values, ab.values);
 }
 
@@ -93,7 +107,8 @@ fn disconnected_mesh_has_one_zero_per_component() {
     p.extend(a.positions().iter().map(|q| q + mesh_core::Vec3::new(5.0, 0.0, 0.0)));
     t.extend(a.triangles().iter().map(|tr| tr.map(|v| v + off)));
     let two = mesh_core::TriMesh::new(p, t).unwrap();
-    let m = mesh_modes(&two, OperatorKind::Laplace, Boundary::Free, 4, &EigenOptions::default()).unwrap();
+    let m = mesh_modes(&two, OperatorKind::Laplace, Boundary::Free, 4, &EigenOptions::default())
+        .unwrap();
     let zeros = m.values.iter().filter(|x| x.abs() < 1e-9).count();
     assert_eq!(zeros, 2, "{:?}", m.values);
 }
@@ -101,11 +116,17 @@ fn disconnected_mesh_has_one_zero_per_component() {
 #[test]
 fn dirichlet_without_interior_is_an_error() {
     let tri = mesh_core::TriMesh::new(
-        vec![mesh_core::Vec3::new(0., 0., 0.), mesh_core::Vec3::new(1., 0., 0.), mesh_core::Vec3::new(0., 1., 0.)],
+        vec![
+            mesh_core::Vec3::new(0., 0., 0.),
+            mesh_core::Vec3::new(1., 0., 0.),
+            mesh_core::Vec3::new(0., 1., 0.),
+        ],
         vec![[0, 1, 2]],
     )
     .unwrap();
-    let e = mesh_modes(&tri, OperatorKind::Laplace, Boundary::Dirichlet, 1, &EigenOptions::default()).unwrap_err();
+    let e =
+        mesh_modes(&tri, OperatorKind::Laplace, Boundary::Dirichlet, 1, &EigenOptions::default())
+            .unwrap_err();
     assert!(matches!(e, Error::NoInteriorVertex), "{e}");
 }
 
@@ -117,10 +138,27 @@ fn torus_and_jittered_plate_agree_with_dense_as_multisets() {
     let t = torus(&TorusParams { nu: 48, nv: 36, ..Default::default() }).unwrap();
     let p = plate(&PlateParams { n: 40, jitter: 0.45, seed: 7, ..Default::default() }).unwrap();
     let s = mesh_core::stiffness::cotan_stiffness(&p.mesh).unwrap();
-    assert!(mesh_core::sparse::to_triplets(&s).iter().any(|x| x.row != x.col && x.val > 0.0), "expected an obtuse pair");
+    assert!(
+        mesh_core::sparse::to_triplets(&s).iter().any(|x| x.row != x.col && x.val > 0.0),
+        "expected an obtuse pair"
+    );
     for (mesh, b) in [(&t.mesh, Boundary::Free), (&p.mesh, Boundary::Dirichlet)] {
-        let lan = mesh_modes(mesh, OperatorKind::Laplace, b, 40, &EigenOptions { method: Method::Lanczos, ..Default::default() }).unwrap();
-        let den = mesh_modes(mesh, OperatorKind::Laplace, b, 40, &EigenOptions { method: Method::Dense, ..Default::default() }).unwrap();
+        let lan = mesh_modes(
+            mesh,
+            OperatorKind::Laplace,
+            b,
+            40,
+            &EigenOptions { method: Method::Lanczos, ..Default::default() },
+        )
+        .unwrap();
+        let den = mesh_modes(
+            mesh,
+            OperatorKind::Laplace,
+            b,
+            40,
+            &EigenOptions { method: Method::Dense, ..Default::default() },
+        )
+        .unwrap();
         assert_eq!(lan.values.len(), den.values.len());
         for (a, d) in lan.values.iter().zip(&den.values) {
             assert!((a - d).abs() < 1e-9 * d.abs().max(1.0), "{a} vs {d}");

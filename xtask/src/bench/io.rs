@@ -3,8 +3,8 @@
 
 use super::BenchRow;
 use super::cpu::{CPU_RESOLUTION_SECONDS, Timing, best_of};
-use crate::fixtures::BoxError;
 use super::peer::{PeerEnv, run_json};
+use crate::fixtures::BoxError;
 use mesh_core::generate::{TorusParams, torus};
 use mesh_core::io::{self, AnyMesh};
 use mesh_core::{Topology, VertexAttributes};
@@ -122,7 +122,8 @@ fn run_peer(file: &Path, requested: bool) -> Result<Option<PeerTimes>, BoxError>
     let Some(env) = PeerEnv::get(requested)? else { return Ok(None) };
     eprintln!("bench io: running the peer (trimesh, libigl)");
     let repeat = REPEAT.to_string();
-    let json = run_json(&env, "load_peer.py", &[file.as_os_str(), "--repeat".as_ref(), repeat.as_ref()])?;
+    let json =
+        run_json(&env, "load_peer.py", &[file.as_os_str(), "--repeat".as_ref(), repeat.as_ref()])?;
     let get = |k: &str| {
         json.get(k).and_then(serde_json::Value::as_f64).ok_or(format!("peer output lacks `{k}`"))
     };

@@ -35,7 +35,11 @@ impl PeerEnv {
 /// Run `script` (a file of `../shared/peers/`) with one BLAS/OpenMP thread and parse its JSON.
 /// `OPENBLAS_CORETYPE` and `OPENBLAS_L2_SIZE` are removed for this command only, as the
 /// machine notes advise for benchmarking a current numpy.
-pub fn run_json(env: &PeerEnv, script: &str, args: &[&OsStr]) -> Result<serde_json::Value, BoxError> {
+pub fn run_json(
+    env: &PeerEnv,
+    script: &str,
+    args: &[&OsStr],
+) -> Result<serde_json::Value, BoxError> {
     let output = Command::new(&env.python)
         .arg(paths::peers_dir().join(script))
         .args(args)

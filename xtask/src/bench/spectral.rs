@@ -36,7 +36,12 @@ struct Ours {
     relres: f64,
 }
 
-fn solve(k: &mesh_core::sparse::SparseMatrix, m: &[f64], count: usize, par: faer::Par) -> Result<Ours, BoxError> {
+fn solve(
+    k: &mesh_core::sparse::SparseMatrix,
+    m: &[f64],
+    count: usize,
+    par: faer::Par,
+) -> Result<Ours, BoxError> {
     faer::set_global_parallelism(par);
     let t = Instant::now();
     let info = lowest_eigenpairs(k, Mass::Diagonal(m), count, &EigenOptions::default());
@@ -68,7 +73,11 @@ fn breakdown(info: &EigenInfo) -> String {
 
 /// One factorisation plus `k` single-threaded solves (in blocks of 8): the floor of any
 /// shift-and-invert method.
-fn lower_bound(k: &mesh_core::sparse::SparseMatrix, m: &[f64], count: usize) -> Result<f64, BoxError> {
+fn lower_bound(
+    k: &mesh_core::sparse::SparseMatrix,
+    m: &[f64],
+    count: usize,
+) -> Result<f64, BoxError> {
     use faer::linalg::solvers::SolveCore;
     faer::set_global_parallelism(faer::Par::Seq);
     let t = Instant::now();
@@ -87,8 +96,18 @@ pub fn run(dir: &Path, peer: bool) -> Result<Vec<BenchRow>, BoxError> {
     let env = PeerEnv::get(peer)?;
     let mut rows = Vec::new();
     let cases: [(&str, TriMesh, &[usize], bool); 2] = [
-        ("icosphere6", icosphere(&IcosphereParams { subdivisions: 6, radius: 1.0 })?.mesh, &[100, 300], true),
-        ("torus252k", torus(&TorusParams { nu: 720, nv: 350, ..Default::default() })?.mesh, &[300], false),
+        (
+            "icosphere6",
+            icosphere(&IcosphereParams { subdivisions: 6, radius: 1.0 })?.mesh,
+            &[100, 300],
+            true,
+        ),
+        (
+            "torus252k",
+            torus(&TorusParams { nu: 720, nv: 350, ..Default::default() })?.mesh,
+            &[300],
+            false,
+        ),
     ];
     for (label, mesh, ks, with_peer) in cases {
         let n = mesh.n_vertices();
@@ -102,9 +121,20 @@ pub fn run(dir: &Path, peer: bool) -> Result<Vec<BenchRow>, BoxError> {
             write_mtx(&kfile, &s)?;
             write_mtx(&mfile, &diagonal(&m)?)?;
             let obj = dir.join(format!("{label}.obj"));
-            io::write(&obj, &AnyMesh::Tri(mesh.clone()), &VertexAttributes::default(), &Default::default())?;
-            let igl = env.as_ref().and_then(|e| run_json(e, "cotan_peer.py", &[obj.as_os_str(), "--repeat".as_ref(), "3".as_ref()]).ok());
-            let igl_s = igl.as_ref().and_then(|j| j.get("cotmatrix_seconds")).and_then(serde_json::Value::as_f64);
+            io::write(
+                &obj,
+                &AnyMesh::Tri(mesh.clone()),
+                &VertexAttributes::default(),
+                &Default::default(),
+            )?;
+            let igl = env.as_ref().and_then(|e| {
+                run_json(e, "cotan_peer.py", &[obj.as_os_str(), "--repeat".as_ref(), "3".as_ref()])
+                    .ok()
+            });
+            let igl_s = igl
+                .as_ref()
+                .and_then(|j| j.get("cotmatrix_seconds"))
+                .and_then(serde_json::Value::as_f64);
             rows.push(BenchRow {
                 name: format!("assembly_{label}"),
                 value: ta.wall,
@@ -166,7 +196,11 @@ pub fn run(dir: &Path, peer: bool) -> Result<Vec<BenchRow>, BoxError> {
                 peer: None,
                 peer_value: None,
                 ratio: None,
-                notes: format!("ours two threads (faer rayon), max_relres {:.1e}; {}", mt.relres, breakdown(&mt.info)),
+                notes: format!(
+                    "ours two threads (faer rayon), max_relres {:.1e}; {}",
+                    mt.relres,
+                    breakdown(&mt.info)
+                ),
             });
         }
     }

@@ -5,7 +5,9 @@
 
 use super::mass::Mass;
 use crate::error::{Error, Result};
-use faer::linalg::triangular_solve::{solve_lower_triangular_in_place, solve_upper_triangular_in_place};
+use faer::linalg::triangular_solve::{
+    solve_lower_triangular_in_place, solve_upper_triangular_in_place,
+};
 use faer::{Mat, Par, Side};
 use mesh_core::sparse::{SparseMatrix, to_triplets};
 
@@ -25,9 +27,10 @@ pub fn full_spectrum(k: &SparseMatrix, m: &Mass<'_>) -> Result<(Vec<f64>, Mat<f6
         Mass::Diagonal(d) => {
             let s: Vec<f64> = d.iter().map(|x| 1.0 / x.sqrt()).collect();
             let c = Mat::<f64>::from_fn(n, n, |i, j| s[i] * kd[(i, j)] * s[j]);
-            let evd = c
-                .self_adjoint_eigen(Side::Lower)
-                .map_err(|e| Error::Factorization { what: "dense eigen".into(), reason: format!("{e:?}") })?;
+            let evd = c.self_adjoint_eigen(Side::Lower).map_err(|e| Error::Factorization {
+                what: "dense eigen".into(),
+                reason: format!("{e:?}"),
+            })?;
             let vals: Vec<f64> = (0..n).map(|i| evd.S().column_vector()[i]).collect();
             let u = evd.U();
             let x = Mat::<f64>::from_fn(n, n, |i, j| s[i] * u[(i, j)]);
@@ -44,9 +47,10 @@ pub fn full_spectrum(k: &SparseMatrix, m: &Mass<'_>) -> Result<(Vec<f64>, Mat<f6
             solve_lower_triangular_in_place(lm, c.as_mut(), Par::Seq);
             let mut ct = c.transpose().to_owned();
             solve_lower_triangular_in_place(lm, ct.as_mut(), Par::Seq);
-            let evd = ct
-                .self_adjoint_eigen(Side::Lower)
-                .map_err(|e| Error::Factorization { what: "dense eigen".into(), reason: format!("{e:?}") })?;
+            let evd = ct.self_adjoint_eigen(Side::Lower).map_err(|e| Error::Factorization {
+                what: "dense eigen".into(),
+                reason: format!("{e:?}"),
+            })?;
             let vals: Vec<f64> = (0..n).map(|i| evd.S().column_vector()[i]).collect();
             let mut x = evd.U().to_owned();
             solve_upper_triangular_in_place(lm.transpose(), x.as_mut(), Par::Seq);

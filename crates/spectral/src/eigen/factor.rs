@@ -12,11 +12,11 @@ use crate::error::{Error, Result};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
 use faer::sparse::Triplet;
-use faer::sparse::linalg::cholesky::{
-    CholeskySymbolicParams, LdltRef, LltRef, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering,
-    factorize_symbolic_cholesky,
-};
 use faer::sparse::linalg::SupernodalThreshold;
+use faer::sparse::linalg::cholesky::{
+    CholeskySymbolicParams, LdltRef, LltRef, SymbolicCholesky, SymbolicCholeskyRaw,
+    SymmetricOrdering, factorize_symbolic_cholesky,
+};
 use faer::{Conj, Mat, MatMut, Par, Side};
 use mesh_core::sparse::{SparseMatrix, from_triplets, to_triplets};
 
@@ -50,8 +50,12 @@ fn symbolic(a: &SparseMatrix) -> Result<SymbolicCholesky<usize>> {
     symbolic_with(a, SupernodalThreshold::AUTO)
 }
 
-fn symbolic_with(a: &SparseMatrix, threshold: SupernodalThreshold) -> Result<SymbolicCholesky<usize>> {
-    let params = CholeskySymbolicParams { supernodal_flop_ratio_threshold: threshold, ..Default::default() };
+fn symbolic_with(
+    a: &SparseMatrix,
+    threshold: SupernodalThreshold,
+) -> Result<SymbolicCholesky<usize>> {
+    let params =
+        CholeskySymbolicParams { supernodal_flop_ratio_threshold: threshold, ..Default::default() };
     factorize_symbolic_cholesky(a.symbolic(), Side::Lower, SymmetricOrdering::Amd, params)
         .map_err(|e| fail("K − σM (symbolic)", e))
 }
@@ -63,7 +67,8 @@ impl Factor {
         let symbolic = symbolic(a)?;
         let mut values = vec![0.0f64; symbolic.len_val()];
         let par = faer::get_global_parallelism();
-        let mut mem = MemBuffer::new(symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()));
+        let mut mem =
+            MemBuffer::new(symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()));
         let r = symbolic.factorize_numeric_llt(
             &mut values,
             a.as_ref(),
@@ -85,7 +90,8 @@ impl Factor {
     fn ldlt_from(a: &SparseMatrix, symbolic: SymbolicCholesky<usize>) -> Result<Factor> {
         let mut values = vec![0.0f64; symbolic.len_val()];
         let par = faer::get_global_parallelism();
-        let mut mem = MemBuffer::new(symbolic.factorize_numeric_ldlt_scratch::<f64>(par, Default::default()));
+        let mut mem =
+            MemBuffer::new(symbolic.factorize_numeric_ldlt_scratch::<f64>(par, Default::default()));
         symbolic
             .factorize_numeric_ldlt(
                 &mut values,
@@ -105,8 +111,18 @@ impl Factor {
         let mut mem = MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(rhs.ncols(), par));
         let stack = MemStack::new(&mut mem);
         match self.kind {
-            Kind::Llt => LltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(Conj::No, rhs, par, stack),
-            Kind::Ldlt => LdltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(Conj::No, rhs, par, stack),
+            Kind::Llt => LltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(
+                Conj::No,
+                rhs,
+                par,
+                stack,
+            ),
+            Kind::Ldlt => LdltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(
+                Conj::No,
+                rhs,
+                par,
+                stack,
+            ),
         }
     }
 
@@ -152,7 +168,8 @@ impl Factor {
                 for k in 0..s.n_supernodes() {
                     let (b, e) = (s.supernode_begin()[k], s.supernode_end()[k]);
                     let ncols = e - b;
-                    let nrows = ncols + (s.col_ptr_for_row_idx()[k + 1] - s.col_ptr_for_row_idx()[k]);
+                    let nrows =
+                        ncols + (s.col_ptr_for_row_idx()[k + 1] - s.col_ptr_for_row_idx()[k]);
                     let base = s.col_ptr_for_val()[k];
                     for j in 0..ncols {
                         d.push(self.values[base + j * nrows + j]);
@@ -200,7 +217,11 @@ mod tests {
         let ones = vec![1.0; n];
         let m = Mass::Diagonal(&ones);
         for tau in [0.001, 0.5, 1.7, 3.2] {
-            let exact = (1..=n).filter(|&j| 2.0 - 2.0 * (j as f64 * std::f64::consts::PI / (n + 1) as f64).cos() < tau).count();
+            let exact = (1..=n)
+                .filter(|&j| {
+                    2.0 - 2.0 * (j as f64 * std::f64::consts::PI / (n + 1) as f64).cos() < tau
+                })
+                .count();
             assert_eq!(count_below(&k, &m, tau).unwrap(), exact, "tau = {tau}");
         }
         assert!(Factor::cholesky(&shifted(&k, &m, 0.5).unwrap()).unwrap().is_none());
@@ -228,7 +249,8 @@ mod tests {
         let f = Factor::ldlt_from(&a2, sym).unwrap();
         assert!(matches!(f.symbolic.raw(), SymbolicCholeskyRaw::Supernodal(_)));
         let e = |a: usize| 2.0 - 2.0 * (a as f64 * std::f64::consts::PI / (g + 1) as f64).cos();
-        let exact = (1..=g).flat_map(|a| (1..=g).map(move |b| e(a) + e(b))).filter(|&l| l < 0.3).count();
+        let exact =
+            (1..=g).flat_map(|a| (1..=g).map(move |b| e(a) + e(b))).filter(|&l| l < 0.3).count();
         assert_eq!(f.negative_pivots(), Some(exact));
         assert!(Factor::cholesky(&shifted(&k, &m, -0.5).unwrap()).unwrap().is_some());
     }

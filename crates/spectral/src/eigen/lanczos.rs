@@ -16,9 +16,9 @@
 //! certified afterwards by an LDLᵀ inertia count (see `super::lowest_eigenpairs`).
 
 use super::mass::{Mass, col, col_mut};
-use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
 use crate::error::{Error, Result};
 use faer::linalg::matmul::matmul;
+use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
 use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
 use mesh_core::Progress;
 use std::time::Instant;
@@ -103,7 +103,8 @@ pub(crate) fn run(
             let basis = act + b;
             let local = if fresh { None } else { Some(act - b) };
             fresh = false;
-            let h = orthogonalize_against(v.as_ref().subcols(0, basis), &mut w, m, &mut mw, par, local);
+            let h =
+                orthogonalize_against(v.as_ref().subcols(0, basis), &mut w, m, &mut mw, par, local);
             for j in 0..b {
                 for i in 0..basis {
                     t[(i, act + j)] = h[(i, j)];
@@ -123,9 +124,10 @@ pub(crate) fn run(
         // Rayleigh–Ritz on the upper triangle of T[0..act, 0..act].
         let t3 = Instant::now();
         let s = Mat::<f64>::from_fn(act, act, |i, j| if i <= j { t[(i, j)] } else { t[(j, i)] });
-        let evd = s
-            .self_adjoint_eigen(Side::Lower)
-            .map_err(|e| Error::Factorization { what: "Rayleigh–Ritz".into(), reason: format!("{e:?}") })?;
+        let evd = s.self_adjoint_eigen(Side::Lower).map_err(|e| Error::Factorization {
+            what: "Rayleigh–Ritz".into(),
+            reason: format!("{e:?}"),
+        })?;
         // Order by decreasing |θ| (nearest to σ first; for σ below the spectrum, lowest λ first).
         let mut order: Vec<usize> = (0..act).collect();
         let ev = evd.S().column_vector();
@@ -150,15 +152,29 @@ pub(crate) fn run(
 
         let theta_max = theta[0].abs().max(f64::MIN_POSITIVE);
         // Converged: Ritz residual below tol relative to |θ| (floored at 10⁻³ of the largest |θ|).
-        let converged = (0..p.wanted).filter(|&i| res[i] <= p.tol * theta[i].abs().max(1e-3 * theta_max)).count();
+        let converged = (0..p.wanted)
+            .filter(|&i| res[i] <= p.tol * theta[i].abs().max(1e-3 * theta_max))
+            .count();
         progress.report("eigenpairs", converged as u64, p.wanted as u64);
         if converged == p.wanted || restarts >= p.max_restarts {
             if converged < p.wanted {
                 let worst = (0..p.wanted).map(|i| res[i] / theta[i].abs()).fold(0.0, f64::max);
-                return Err(Error::NotConverged { converged, wanted: p.wanted, iterations: restarts, worst_residual: worst });
+                return Err(Error::NotConverged {
+                    converged,
+                    wanted: p.wanted,
+                    iterations: restarts,
+                    worst_residual: worst,
+                });
             }
             let mut x = Mat::<f64>::zeros(n, p.wanted);
-            matmul(x.as_mut(), Accum::Replace, v.as_ref().subcols(0, act), y.as_ref().subcols(0, p.wanted), 1.0, par);
+            matmul(
+                x.as_mut(),
+                Accum::Replace,
+                v.as_ref().subcols(0, act),
+                y.as_ref().subcols(0, p.wanted),
+                1.0,
+                par,
+            );
             return Ok(LanczosOut {
                 theta: theta[..p.wanted].to_vec(),
                 vectors: x,
@@ -171,7 +187,14 @@ pub(crate) fn run(
         let t4 = Instant::now();
         let keep = (p.wanted + (p.m_max - p.wanted) / 2).min(p.m_max - b).max(p.wanted);
         let mut kept = Mat::<f64>::zeros(n, keep);
-        matmul(kept.as_mut(), Accum::Replace, v.as_ref().subcols(0, act), y.as_ref().subcols(0, keep), 1.0, par);
+        matmul(
+            kept.as_mut(),
+            Accum::Replace,
+            v.as_ref().subcols(0, act),
+            y.as_ref().subcols(0, keep),
+            1.0,
+            par,
+        );
         let resid = v.as_ref().subcols(act, b).to_owned();
         v.as_mut().subcols_mut(0, keep).copy_from(&kept);
         v.as_mut().subcols_mut(keep, b).copy_from(&resid);
@@ -216,7 +239,9 @@ fn orthogonalize_against(
             }
         }
     };
-    let norms = |w: &Mat<f64>, mw: &Mat<f64>| -> Vec<f64> { (0..b).map(|j| dot(col(w.as_ref(), j), col(mw.as_ref(), j))).collect() };
+    let norms = |w: &Mat<f64>, mw: &Mat<f64>| -> Vec<f64> {
+        (0..b).map(|j| dot(col(w.as_ref(), j), col(mw.as_ref(), j))).collect()
+    };
     match local {
         Some(start) if start < nb => {
             m.apply(w.as_ref(), mw.as_mut());
@@ -249,7 +274,13 @@ fn orthogonalize_against(
 /// column that keeps less than `10⁻¹⁰` of its M-norm is dependent and is replaced by a random
 /// vector orthogonal to `V` and the block, with a zero diagonal entry in `R` (deflation: the
 /// Krylov space is exhausted).
-fn orthonormalize_block(v: MatRef<'_, f64>, w: &mut Mat<f64>, m: &Mass<'_>, rng: &mut Rng, par: Par) -> Mat<f64> {
+fn orthonormalize_block(
+    v: MatRef<'_, f64>,
+    w: &mut Mat<f64>,
+    m: &Mass<'_>,
+    rng: &mut Rng,
+    par: Par,
+) -> Mat<f64> {
     if let Some(r) = chol_qr2(w, m, par) {
         return r;
     }
@@ -286,7 +317,13 @@ fn chol_qr2(w: &mut Mat<f64>, m: &Mass<'_>, par: Par) -> Option<Mat<f64>> {
     Some(r_total)
 }
 
-fn mgs_with_deflation(v: MatRef<'_, f64>, w: &mut Mat<f64>, m: &Mass<'_>, rng: &mut Rng, par: Par) -> Mat<f64> {
+fn mgs_with_deflation(
+    v: MatRef<'_, f64>,
+    w: &mut Mat<f64>,
+    m: &Mass<'_>,
+    rng: &mut Rng,
+    par: Par,
+) -> Mat<f64> {
     let b = w.ncols();
     let n = w.nrows();
     let mut r = Mat::<f64>::zeros(b, b);

@@ -30,18 +30,28 @@ impl Mass<'_> {
             Mass::Diagonal(d) => {
                 for (i, &m) in d.iter().enumerate() {
                     if !(m.is_finite() && m > 0.0) {
-                        return Err(Error::SingularMass { row: i, reason: format!("diagonal mass {m}") });
+                        return Err(Error::SingularMass {
+                            row: i,
+                            reason: format!("diagonal mass {m}"),
+                        });
                     }
                 }
             }
             Mass::Sparse(m) => {
                 if m.nrows() != m.ncols() {
-                    return Err(Error::Shape { what: "mass matrix columns", expected: m.nrows(), got: m.ncols() });
+                    return Err(Error::Shape {
+                        what: "mass matrix columns",
+                        expected: m.nrows(),
+                        got: m.ncols(),
+                    });
                 }
                 let d = diagonal_of(m);
                 for (i, &x) in d.iter().enumerate() {
                     if !(x.is_finite() && x > 0.0) {
-                        return Err(Error::SingularMass { row: i, reason: format!("diagonal entry {x}") });
+                        return Err(Error::SingularMass {
+                            row: i,
+                            reason: format!("diagonal entry {x}"),
+                        });
                     }
                 }
             }
@@ -56,7 +66,8 @@ impl Mass<'_> {
                 let mut out = out;
                 for c in 0..x.ncols() {
                     let xc = col(x, c);
-                    for ((o, &xi), &di) in col_mut(out.as_mut(), c).iter_mut().zip(xc).zip(d.iter()) {
+                    for ((o, &xi), &di) in col_mut(out.as_mut(), c).iter_mut().zip(xc).zip(d.iter())
+                    {
                         *o = di * xi;
                     }
                 }
@@ -68,7 +79,9 @@ impl Mass<'_> {
     /// Entries `M_ij` as triplets (for building `K − σM`).
     pub fn triplets(&self) -> Vec<faer::sparse::Triplet<usize, usize, f64>> {
         match self {
-            Mass::Diagonal(d) => d.iter().enumerate().map(|(i, &v)| faer::sparse::Triplet::new(i, i, v)).collect(),
+            Mass::Diagonal(d) => {
+                d.iter().enumerate().map(|(i, &v)| faer::sparse::Triplet::new(i, i, v)).collect()
+            }
             Mass::Sparse(m) => mesh_core::sparse::to_triplets(m),
         }
     }

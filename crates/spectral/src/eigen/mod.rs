@@ -171,7 +171,12 @@ pub struct EigenInfo {
 }
 
 /// The lowest `k` eigenpairs of `K φ = λ M φ` (whole clusters: possibly more than `k`).
-pub fn lowest_eigenpairs(k_mat: &SparseMatrix, m: Mass<'_>, k: usize, opts: &EigenOptions) -> Result<EigenInfo> {
+pub fn lowest_eigenpairs(
+    k_mat: &SparseMatrix,
+    m: Mass<'_>,
+    k: usize,
+    opts: &EigenOptions,
+) -> Result<EigenInfo> {
     lowest_eigenpairs_with_progress(k_mat, m, k, opts, &NoProgress)
 }
 
@@ -202,7 +207,10 @@ pub fn lowest_eigenpairs_with_progress(
     let kscale = k_mat.val().iter().fold(0.0f64, |a, &x| a.max(x.abs()));
     let asym = symmetry_error(k_mat);
     if asym > 1e-12 * kscale {
-        return Err(Error::InvalidParameter { name: "K", reason: format!("not symmetric (max |k_ij − k_ji| = {asym:e})") });
+        return Err(Error::InvalidParameter {
+            name: "K",
+            reason: format!("not symmetric (max |k_ij − k_ji| = {asym:e})"),
+        });
     }
     let dense = match opts.method {
         Method::Dense => true,
@@ -267,7 +275,13 @@ fn whole_clusters(values: &[f64], k: usize, tol: f64, scale: f64) -> (usize, boo
     (r, r == values.len() && r < usize::MAX)
 }
 
-fn solve_dense(k_mat: &SparseMatrix, m: &Mass<'_>, k: usize, opts: &EigenOptions, scale: f64) -> Result<EigenInfo> {
+fn solve_dense(
+    k_mat: &SparseMatrix,
+    m: &Mass<'_>,
+    k: usize,
+    opts: &EigenOptions,
+    scale: f64,
+) -> Result<EigenInfo> {
     let (vals, vecs) = dense::full_spectrum(k_mat, m)?;
     let (r, _) = whole_clusters(&vals, k, opts.cluster_tol, scale);
     let n = vals.len();
@@ -308,10 +322,19 @@ fn solve_lanczos(
         if m_max + b > n || wanted <= k {
             return Err(Error::InvalidParameter {
                 name: "k",
-                reason: format!("k = {k} is too large for the Lanczos path at n = {n}; use the dense method"),
+                reason: format!(
+                    "k = {k} is too large for the Lanczos path at n = {n}; use the dense method"
+                ),
             });
         }
-        let params = lanczos::LanczosParams { wanted, block: b, m_max, tol: opts.tol, max_restarts: opts.max_restarts, seed };
+        let params = lanczos::LanczosParams {
+            wanted,
+            block: b,
+            m_max,
+            tol: opts.tol,
+            max_restarts: opts.max_restarts,
+            seed,
+        };
         let solve = |x: faer::MatMut<'_, f64>| llt.solve_in_place(x);
         let out = lanczos::run(&solve, m, &params, par, progress)?;
         stats.add(&out.stats);
@@ -444,7 +467,14 @@ fn finish(k_mat: &SparseMatrix, m: &Mass<'_>, info: &mut EigenInfo) {
         })
         .collect();
     let mut g = Mat::<f64>::zeros(r, r);
-    faer::linalg::matmul::matmul(g.as_mut(), faer::Accum::Replace, info.vectors.transpose(), mx.as_ref(), 1.0, Par::Seq);
+    faer::linalg::matmul::matmul(
+        g.as_mut(),
+        faer::Accum::Replace,
+        info.vectors.transpose(),
+        mx.as_ref(),
+        1.0,
+        Par::Seq,
+    );
     let mut err = 0.0f64;
     for i in 0..r {
         for j in 0..r {
@@ -458,7 +488,12 @@ fn finish(k_mat: &SparseMatrix, m: &Mass<'_>, info: &mut EigenInfo) {
 /// Per-pair relative residual `‖Kφ − λMφ‖₂ / ‖Kφ‖₂`, the measure `eigsh_peer.py` reports for
 /// scipy (pairs with `|λ| ≤ 10⁻⁸ max(1, |λ_max|)` get 0: the ratio is meaningless for a kernel
 /// vector). Used to compare solvers at the same accuracy.
-pub fn relative_residuals(k_mat: &SparseMatrix, m: &Mass<'_>, values: &[f64], vectors: faer::MatRef<'_, f64>) -> Vec<f64> {
+pub fn relative_residuals(
+    k_mat: &SparseMatrix,
+    m: &Mass<'_>,
+    values: &[f64],
+    vectors: faer::MatRef<'_, f64>,
+) -> Vec<f64> {
     let (n, r) = (vectors.nrows(), vectors.ncols());
     let mut kx = Mat::<f64>::zeros(n, r);
     let mut mx = Mat::<f64>::zeros(n, r);

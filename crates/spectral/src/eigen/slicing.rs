@@ -50,9 +50,19 @@ fn run_slice(
     let mut m_max = (2 * wanted).max(wanted + 3 * block).div_ceil(block) * block;
     m_max = m_max.min(n - block);
     if m_max < wanted + block {
-        return Err(Error::InvalidParameter { name: "k", reason: "slice too large for the problem size".into() });
+        return Err(Error::InvalidParameter {
+            name: "k",
+            reason: "slice too large for the problem size".into(),
+        });
     }
-    let params = LanczosParams { wanted, block, m_max, tol: opts.tol, max_restarts: opts.max_restarts, seed };
+    let params = LanczosParams {
+        wanted,
+        block,
+        m_max,
+        tol: opts.tol,
+        max_restarts: opts.max_restarts,
+        seed,
+    };
     let par = faer::get_global_parallelism();
     let out = lanczos::run(solve, m, &params, par, progress)?;
     stats.add(&out.stats);
@@ -80,7 +90,12 @@ fn widest_gap(values: &[f64], lo: usize, hi: usize, floor: f64) -> (usize, f64) 
     best
 }
 
-fn count_below(k_mat: &SparseMatrix, m: &Mass<'_>, tau: f64, stats: &mut SolverStats) -> Result<usize> {
+fn count_below(
+    k_mat: &SparseMatrix,
+    m: &Mass<'_>,
+    tau: f64,
+    stats: &mut SolverStats,
+) -> Result<usize> {
     let t = Instant::now();
     let neg = factor::count_below(k_mat, m, tau)?;
     stats.certify_seconds += t.elapsed().as_secs_f64();
@@ -107,9 +122,11 @@ pub(super) fn solve_sliced(
     // Slice 0, from below the spectrum.
     let (sigma0, llt) = find_shift(k_mat, m, opts.shift, scale, &mut stats)?;
     let solve = |x: MatMut<'_, f64>| llt.solve_in_place(x);
-    let (vals, vecs, mut restarts) = run_slice(&solve, m, sigma0, p + guard, b, opts, opts.seed, n, &mut stats, progress)?;
+    let (vals, vecs, mut restarts) =
+        run_slice(&solve, m, sigma0, p + guard, b, opts, opts.seed, n, &mut stats, progress)?;
     drop(llt);
-    let (j, mut last_gap) = widest_gap(&vals, p.saturating_sub(guard).max(1) - 1, vals.len() - 2, floor);
+    let (j, mut last_gap) =
+        widest_gap(&vals, p.saturating_sub(guard).max(1) - 1, vals.len() - 2, floor);
     let mut lo = 0.5 * (vals[j] + vals[j + 1]);
     let mut nu_lo = count_below(k_mat, m, lo, &mut stats)?;
     if nu_lo != j + 1 {
@@ -132,7 +149,18 @@ pub(super) fn solve_sliced(
             stats.factorizations += 1;
             stats.factor_seconds += t.elapsed().as_secs_f64();
             let solve = |x: MatMut<'_, f64>| ldlt.solve_in_place(x);
-            let (vals, vecs, r) = run_slice(&solve, m, sigma, want + 2 * guard, b, opts, seed, n, &mut stats, progress)?;
+            let (vals, vecs, r) = run_slice(
+                &solve,
+                m,
+                sigma,
+                want + 2 * guard,
+                b,
+                opts,
+                seed,
+                n,
+                &mut stats,
+                progress,
+            )?;
             restarts += r;
             let radius = vals.iter().map(|l| (l - sigma).abs()).fold(0.0, f64::max);
             if sigma - radius > lo {
@@ -141,7 +169,8 @@ pub(super) fn solve_sliced(
                 continue;
             }
             let top = sigma + radius;
-            let cand: Vec<usize> = (0..vals.len()).filter(|&i| vals[i] > lo && vals[i] < top).collect();
+            let cand: Vec<usize> =
+                (0..vals.len()).filter(|&i| vals[i] > lo && vals[i] < top).collect();
             if cand.len() < 2 {
                 width *= 2.0;
                 continue;
@@ -154,7 +183,11 @@ pub(super) fn solve_sliced(
             let nu = count_below(k_mat, m, bound, &mut stats)?;
             if nu != nu_lo + i + 1 {
                 if attempt == 3 {
-                    return Err(Error::Incomplete { tau: bound, inertia: nu, found: nu_lo + i + 1 });
+                    return Err(Error::Incomplete {
+                        tau: bound,
+                        inertia: nu,
+                        found: nu_lo + i + 1,
+                    });
                 }
                 width *= 0.5;
                 continue;
@@ -172,7 +205,12 @@ pub(super) fn solve_sliced(
             break;
         }
         if !accepted {
-            return Err(Error::NotConverged { converged: values.len(), wanted: k, iterations: restarts, worst_residual: f64::NAN });
+            return Err(Error::NotConverged {
+                converged: values.len(),
+                wanted: k,
+                iterations: restarts,
+                worst_residual: f64::NAN,
+            });
         }
     }
     let _ = Par::Seq;
