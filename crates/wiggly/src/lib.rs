@@ -69,7 +69,7 @@
 //!
 //! Stiffness scaling ([`ModeParams::scaled`]): `(λ, g) → (sλ, sg)` keeps the rest position; the
 //! exact law is that `(σ²λ, σδ, σ²g)` on knots `t_k/σ` with end velocities `σv` gives
-//! `t ↦ ω(σt)`. See `MATH.md` in the crate for the derivations.
+//! `t ↦ ω(σt)`. See `docs/wiggly.md` in the workspace for the derivations.
 //!
 //! ```
 //! use wiggly::{EndCondition, ModeParams, WigglyProblem};
