@@ -1,21 +1,11 @@
 //! Integration tests of the `modal` binary: every generator through `gen` and `info --json`,
 //! conversions, and the exit-code contract (0 ok, 1 bad input with one `error:` line, 2 usage).
 
+mod common;
+
+use common::modal;
 use serde_json::Value;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-/// A fresh folder under the system temp dir, unique to this test process and test.
-fn scratch(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("modal-cli-{}-{test}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn modal(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_modal")).args(args).output().unwrap()
-}
+use std::path::Path;
 
 fn ok(args: &[&str]) -> String {
     let out = modal(args);
@@ -59,7 +49,7 @@ fn check(j: &Value, vertices: Option<u64>, faces: Option<u64>, chi: i64, genus: 
 
 #[test]
 fn every_shape_generates_with_defaults() {
-    let dir = scratch("defaults");
+    let dir = common::scratch("cli", "defaults");
     let expect: &[(&str, i64, Option<i64>, u64, &str)] = &[
         // shape, χ, genus, boundary loops, kind
         ("plate", 1, None, 1, "triangle"),
@@ -94,7 +84,7 @@ fn every_shape_generates_with_defaults() {
 
 #[test]
 fn closed_form_counts() {
-    let dir = scratch("counts");
+    let dir = common::scratch("cli", "counts");
     for s in 0..4u32 {
         let j = gen_info(&dir, "ico.ply", &["icosphere", "--subdivisions", &s.to_string()]);
         let v = 10 * 4u64.pow(s) + 2;
@@ -121,7 +111,7 @@ fn closed_form_counts() {
 
 #[test]
 fn tet_mesh_info_describes_the_boundary() {
-    let dir = scratch("tet");
+    let dir = common::scratch("cli", "tet");
     let msh = gen_info(&dir, "box.msh", &["tet-box"]);
     assert_eq!(msh["kind"], "tetrahedral");
     let volume = msh["volume"].as_f64().unwrap();
@@ -142,7 +132,7 @@ fn tet_mesh_info_describes_the_boundary() {
 
 #[test]
 fn convert_round_trips() {
-    let dir = scratch("convert");
+    let dir = common::scratch("cli", "convert");
     let src = dir.join("t.obj");
     ok(&["gen", "torus", "--nu", "10", "--nv", "6", "-o", src.to_str().unwrap()]);
     let reference = info(&src);
@@ -191,7 +181,7 @@ fn convert_round_trips() {
 
 #[test]
 fn human_readable_table() {
-    let dir = scratch("table");
+    let dir = common::scratch("cli", "table");
     let path = dir.join("ico.obj");
     ok(&["gen", "icosphere", "--subdivisions", "1", "-o", path.to_str().unwrap()]);
     let text = ok(&["info", path.to_str().unwrap()]);
@@ -216,7 +206,7 @@ fn assert_bad_input(args: &[&str], needle: &str) {
 
 #[test]
 fn bad_input_exits_1_with_one_error_line() {
-    let dir = scratch("bad");
+    let dir = common::scratch("cli", "bad");
     let missing = dir.join("missing.obj");
     assert_bad_input(&["info", missing.to_str().unwrap()], "missing.obj");
     let garbage = dir.join("garbage.obj");

@@ -1,27 +1,11 @@
 //! Integration tests of the spectral commands (`operator`, `modes`, `signature`, `distance`) and
 //! of `--repair`, against closed-form answers.
 
+mod common;
+
+use common::{modal, ok_json};
 use serde_json::Value;
 use std::f64::consts::PI;
-use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn scratch(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("modal-spectral-{}-{test}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn modal(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_modal")).args(args).output().unwrap()
-}
-
-fn ok_json(args: &[&str]) -> Value {
-    let out = modal(args);
-    assert!(out.status.success(), "modal {args:?}: {}", String::from_utf8_lossy(&out.stderr));
-    serde_json::from_slice(&out.stdout).unwrap()
-}
 
 fn floats(v: &Value) -> Vec<f64> {
     v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
@@ -29,7 +13,7 @@ fn floats(v: &Value) -> Vec<f64> {
 
 #[test]
 fn modes_of_the_plate_are_the_exact_discrete_spectrum() {
-    let dir = scratch("plate");
+    let dir = common::scratch("spectral", "plate");
     let plate = dir.join("plate.obj");
     let p = plate.to_str().unwrap();
     assert!(modal(&["gen", "plate", "--n", "16", "-o", p]).status.success());
@@ -65,7 +49,7 @@ fn modes_of_the_plate_are_the_exact_discrete_spectrum() {
 
 #[test]
 fn operator_files_round_trip_and_are_symmetric() {
-    let dir = scratch("operator");
+    let dir = common::scratch("spectral", "operator");
     let mesh = dir.join("s.obj");
     let m = mesh.to_str().unwrap();
     assert!(modal(&["gen", "icosphere", "--subdivisions", "2", "-o", m]).status.success());
@@ -91,7 +75,7 @@ fn operator_files_round_trip_and_are_symmetric() {
 
 #[test]
 fn signature_and_distance_contracts() {
-    let dir = scratch("sig");
+    let dir = common::scratch("spectral", "sig");
     let mesh = dir.join("s.obj");
     let m = mesh.to_str().unwrap();
     assert!(modal(&["gen", "icosphere", "--subdivisions", "3", "-o", m]).status.success());
@@ -113,7 +97,7 @@ fn signature_and_distance_contracts() {
 
 #[test]
 fn repair_makes_a_degenerate_file_usable() {
-    let dir = scratch("repair");
+    let dir = common::scratch("spectral", "repair");
     let f = dir.join("deg.obj");
     std::fs::write(
         &f,

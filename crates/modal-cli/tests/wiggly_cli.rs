@@ -2,26 +2,10 @@
 //! codes (1 for bad values with one `error:` line, 2 for usage), and that docs/cli.md documents
 //! every flag and JSON field.
 
+mod common;
+
+use common::{modal, ok_json};
 use serde_json::Value;
-use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn scratch(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("modal-wiggly-{}-{test}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn modal(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_modal")).args(args).output().unwrap()
-}
-
-fn ok_json(args: &[&str]) -> Value {
-    let out = modal(args);
-    assert!(out.status.success(), "modal {args:?}: {}", String::from_utf8_lossy(&out.stderr));
-    serde_json::from_slice(&out.stdout).unwrap()
-}
 
 fn f(v: &Value) -> f64 {
     v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
@@ -213,7 +197,7 @@ fn csv_table_without_json() {
 
 #[test]
 fn svg_plot_is_written_and_well_formed() {
-    let dir = scratch("plot");
+    let dir = common::scratch("wiggly", "plot");
     let svg = dir.join("spline.svg");
     let mut args = BASE.to_vec();
     args.extend_from_slice(&[
