@@ -35,6 +35,83 @@ pub fn from_triplets(
         .map_err(|e| Error::Sparse { reason: format!("{e:?}") })
 }
 
+/// Assemble a symmetric `n × n` matrix from off-diagonal pairs and a diagonal: each `(i, j, v)`
+/// (with `i ≠ j`) adds `v` at `(i, j)` and at `(j, i)`, and `diag[i]` is the diagonal (stored
+/// even when 0). Duplicates are summed in input order, so the result is bit-identical for a fixed
+/// input. Runs in `O(nnz)` by a counting sort over columns and a small stable sort inside each
+/// column, several times faster than [`from_triplets`] for mesh operators.
+pub fn symmetric_from_pairs(
+    n: usize,
+    pairs: &[(usize, usize, f64)],
+    diag: &[f64],
+) -> Result<SparseMatrix> {
+    if diag.len() != n {
+        return Err(Error::LengthMismatch { what: "diagonal", expected: n, got: diag.len() });
+    }
+    for (k, &(i, j, v)) in pairs.iter().enumerate() {
+        if i >= n || j >= n || i == j || !v.is_finite() {
+            return Err(Error::Sparse {
+                reason: format!(
+                    "pair {k} ({i}, {j}, {v}) must be off-diagonal, finite and inside {n}×{n}"
+                ),
+            });
+        }
+    }
+    if let Some(i) = diag.iter().position(|d| !d.is_finite()) {
+        return Err(Error::Sparse { reason: format!("diagonal entry {i} is not finite") });
+    }
+    // Column counts: one per pair per endpoint, plus the diagonal.
+    let mut start = vec![0usize; n + 1];
+    for &(i, j, _) in pairs {
+        start[i + 1] += 1;
+        start[j + 1] += 1;
+    }
+    for c in 0..n {
+        start[c + 1] += start[c] + 1;
+    }
+    let total = start[n];
+    let mut fill = start.clone();
+    let mut rows = vec![0usize; total];
+    let mut vals = vec![0.0f64; total];
+    for (c, &d) in diag.iter().enumerate() {
+        rows[fill[c]] = c;
+        vals[fill[c]] = d;
+        fill[c] += 1;
+    }
+    for &(i, j, v) in pairs {
+        rows[fill[j]] = i;
+        vals[fill[j]] = v;
+        fill[j] += 1;
+        rows[fill[i]] = j;
+        vals[fill[i]] = v;
+        fill[i] += 1;
+    }
+    // Sort each column by row (stable: duplicates keep input order) and merge duplicates.
+    let mut col_ptr = Vec::with_capacity(n + 1);
+    let mut out_rows = Vec::with_capacity(total);
+    let mut out_vals = Vec::with_capacity(total);
+    let mut buf: Vec<(usize, f64)> = Vec::new();
+    col_ptr.push(0usize);
+    for c in 0..n {
+        buf.clear();
+        buf.extend((start[c]..start[c + 1]).map(|p| (rows[p], vals[p])));
+        buf.sort_by_key(|e| e.0);
+        for &(r, v) in &buf {
+            if out_rows.len() > col_ptr[c] && out_rows.last() == Some(&r) {
+                if let Some(last) = out_vals.last_mut() {
+                    *last += v;
+                }
+            } else {
+                out_rows.push(r);
+                out_vals.push(v);
+            }
+        }
+        col_ptr.push(out_rows.len());
+    }
+    let symbolic = faer::sparse::SymbolicSparseColMat::new_checked(n, n, col_ptr, None, out_rows);
+    Ok(SparseColMat::new(symbolic, out_vals))
+}
+
 /// A diagonal matrix with the given entries (for lumped masses).
 pub fn diagonal(values: &[f64]) -> Result<SparseMatrix> {
     let t: Vec<_> = values.iter().enumerate().map(|(i, &v)| Triplet::new(i, i, v)).collect();
@@ -136,6 +213,25 @@ mod tests {
     fn rejects_out_of_shape_and_nan() {
         assert!(from_triplets(2, 2, &[Triplet::new(2, 0, 1.0)]).is_err());
         assert!(from_triplets(2, 2, &[Triplet::new(0, 0, f64::NAN)]).is_err());
+    }
+
+    #[test]
+    fn symmetric_pairs_match_triplets() {
+        let pairs = [(0, 1, 1.5), (2, 0, -0.5), (1, 0, 0.25), (2, 1, 3.0)];
+        let diag = [1.0, 2.0, 0.0];
+        let a = symmetric_from_pairs(3, &pairs, &diag).unwrap();
+        let mut t: Vec<_> = diag.iter().enumerate().map(|(i, &d)| Triplet::new(i, i, d)).collect();
+        for &(i, j, v) in &pairs {
+            t.push(Triplet::new(i, j, v));
+            t.push(Triplet::new(j, i, v));
+        }
+        let b = from_triplets(3, 3, &t).unwrap();
+        let key = |m: &SparseMatrix| {
+            to_triplets(m).into_iter().map(|x| (x.row, x.col, x.val.to_bits())).collect::<Vec<_>>()
+        };
+        assert_eq!(key(&a), key(&b));
+        assert!(symmetric_from_pairs(3, &[(1, 1, 1.0)], &diag).is_err());
+        assert!(symmetric_from_pairs(3, &[(0, 3, 1.0)], &diag).is_err());
     }
 
     #[test]

@@ -9,9 +9,8 @@
 
 use crate::error::Result;
 use crate::geometry::{cot_at, map_range};
-use crate::sparse::{SparseMatrix, from_triplets};
+use crate::sparse::{SparseMatrix, symmetric_from_pairs};
 use crate::trimesh::TriMesh;
-use faer::sparse::Triplet;
 
 /// Per-triangle element stiffness: for corner `k` with opposite edge `(i, j)`, the weight
 /// `½ cot θ_k` (returned as `[(i, j, w); 3]`).
@@ -30,16 +29,16 @@ pub fn element_cotan_weights(mesh: &TriMesh, t: usize) -> [(usize, usize, f64); 
 /// Assembly is parallel over triangles and bit-identical for any thread count.
 pub fn cotan_stiffness(mesh: &TriMesh) -> Result<SparseMatrix> {
     let local = map_range(mesh.n_triangles(), |t| element_cotan_weights(mesh, t));
-    let mut trips = Vec::with_capacity(12 * local.len());
+    let mut pairs = Vec::with_capacity(3 * local.len());
+    let mut diag = vec![0.0; mesh.n_vertices()];
     for elem in &local {
         for &(i, j, w) in elem {
-            trips.push(Triplet::new(i, j, -w));
-            trips.push(Triplet::new(j, i, -w));
-            trips.push(Triplet::new(i, i, w));
-            trips.push(Triplet::new(j, j, w));
+            pairs.push((i, j, -w));
+            diag[i] += w;
+            diag[j] += w;
         }
     }
-    from_triplets(mesh.n_vertices(), mesh.n_vertices(), &trips)
+    symmetric_from_pairs(mesh.n_vertices(), &pairs, &diag)
 }
 
 #[cfg(test)]
