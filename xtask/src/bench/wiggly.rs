@@ -101,6 +101,25 @@ fn threads() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
+/// Milliseconds of one batch BC solve (end velocities) into `out`, then of evaluating `out`
+/// on `plan` (the values are returned for checks); shared by the wiggly and the cubic rows.
+fn time_bc_and_eval(
+    solver: &BatchSolver,
+    inp: &Inputs,
+    plan: &EvalPlan,
+    par: Parallelism,
+    out: &mut SplineBatch,
+) -> Result<(f64, f64, Vec<f64>), BoxError> {
+    let (t_bc, r) = ms(|| {
+        solver.solve_bc(&inp.params, &inp.values, Ends::Each(&inp.v0), Ends::Each(&inp.v1), out)
+    });
+    r?;
+    let mut vals = vec![0.0; D * plan.len()];
+    let (t_eval, r) = ms(|| out.values_into(plan, &mut vals, par));
+    r?;
+    Ok((t_bc, t_eval, vals))
+}
+
 /// Times the three batch operations on one knot set; returns rows named `wiggly_*{suffix}`.
 fn wiggly_rows(knots: &[f64], suffix: &str, label: &str) -> Result<Vec<BenchRow>, BoxError> {
     let m = knots.len();
@@ -128,19 +147,7 @@ fn wiggly_rows(knots: &[f64], suffix: &str, label: &str) -> Result<Vec<BenchRow>
         };
         let solver = BatchSolver::new(knots)?.with_parallelism(par);
         let mut out = SplineBatch::new();
-        let (t_bc, r) = ms(|| {
-            solver.solve_bc(
-                &inp.params,
-                &inp.values,
-                Ends::Each(&inp.v0),
-                Ends::Each(&inp.v1),
-                &mut out,
-            )
-        });
-        r?;
-        let mut vals = vec![0.0; D * plan.len()];
-        let (t_eval, r) = ms(|| out.values_into(&plan, &mut vals, par));
-        r?;
+        let (t_bc, t_eval, vals) = time_bc_and_eval(&solver, &inp, &plan, par, &mut out)?;
         let zero = Sample { t: 0.0, value: 0.0, velocity: 0.0, acceleration: 0.0, force: 0.0 };
         let mut samples = vec![zero; D * plan.len()];
         let (t_samp, r) = ms(|| out.samples_into(&plan, &mut samples, par));
@@ -282,19 +289,7 @@ fn cubic_rows(env: Option<&PeerEnv>, dir: &Path) -> Result<Vec<BenchRow>, BoxErr
         let seq = par == Parallelism::Sequential;
         let solver = BatchSolver::new(&knots)?.with_parallelism(par);
         let mut out = SplineBatch::new();
-        let (t_bc, r) = ms(|| {
-            solver.solve_bc(
-                &inp.params,
-                &inp.values,
-                Ends::Each(&inp.v0),
-                Ends::Each(&inp.v1),
-                &mut out,
-            )
-        });
-        r?;
-        let mut vals = vec![0.0; D * plan.len()];
-        let (t_eval, r) = ms(|| out.values_into(&plan, &mut vals, par));
-        r?;
+        let (t_bc, t_eval, _) = time_bc_and_eval(&solver, &inp, &plan, par, &mut out)?;
         let how = if seq {
             "one thread (Sequential)".to_string()
         } else {
