@@ -3,10 +3,9 @@
 
 use crate::error::{Error, Result};
 use crate::geometry::{map_range, triangle_areas};
-use crate::sparse::{SparseMatrix, from_triplets};
+use crate::sparse::{SparseMatrix, symmetric_from_pairs};
 use crate::tetmesh::{TetMesh, signed_volume_of};
 use crate::trimesh::TriMesh;
-use faer::sparse::Triplet;
 
 /// Lumped (barycentric) vertex masses: a third of the area of every incident triangle,
 /// `m_i = Σ_{t ∋ i} |t| / 3`. Sums to the total area. Unreferenced vertices get mass 0.
@@ -25,16 +24,17 @@ pub fn lumped_mass(mesh: &TriMesh) -> Vec<f64> {
 /// Symmetric positive definite on referenced vertices; its row sums equal [`lumped_mass`].
 pub fn consistent_mass(mesh: &TriMesh) -> Result<SparseMatrix> {
     let areas = triangle_areas(mesh);
-    let mut trips = Vec::with_capacity(9 * mesh.n_triangles());
-    for (t, tri) in mesh.triangles().iter().enumerate() {
-        for &i in tri {
-            for &j in tri {
-                let w = if i == j { areas[t] / 6.0 } else { areas[t] / 12.0 };
-                trips.push(Triplet::new(i, j, w));
-            }
+    let mut pairs = Vec::with_capacity(3 * mesh.n_triangles());
+    let mut diag = vec![0.0; mesh.n_vertices()];
+    for (t, &[a, b, c]) in mesh.triangles().iter().enumerate() {
+        for (i, j) in [(a, b), (b, c), (c, a)] {
+            pairs.push((i, j, areas[t] / 12.0));
+        }
+        for v in [a, b, c] {
+            diag[v] += areas[t] / 6.0;
         }
     }
-    from_triplets(mesh.n_vertices(), mesh.n_vertices(), &trips)
+    symmetric_from_pairs(mesh.n_vertices(), &pairs, &diag)
 }
 
 /// Unsigned volume of every tetrahedron, `|(b−a)·((c−a)×(d−a))| / 6`.
