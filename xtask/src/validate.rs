@@ -206,7 +206,7 @@ mod tests {
         let n = names.len();
         names.dedup();
         assert_eq!(names.len(), n, "duplicate fixture names");
-        for area in ["chi/", "loops/", "area/", "cotan/", "mass/", "roundtrip/"] {
+        for area in ["chi/", "loops/", "area/", "cotan/", "mass/", "roundtrip/", "cmc/"] {
             assert!(all.iter().any(|f| f.quick && f.name.starts_with(area)), "{area}");
         }
         assert!(all.iter().all(|f| !f.source.is_empty() && !f.input.is_empty()));

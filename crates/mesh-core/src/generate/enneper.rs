@@ -99,7 +99,7 @@ fn ring_counts(nr: usize, ntheta: usize) -> Vec<usize> {
 
 /// Triangles of the polar disk mesh: centre 0, then the rings with `counts[k]` vertices each,
 /// ring `k + 1` (1-based) at the angles `(l + s_k) 2π / counts[k]` with `s_k = ½` for even rings.
-fn disk_triangles(counts: &[usize]) -> Vec<[usize; 3]> {
+pub(super) fn disk_triangles(counts: &[usize]) -> Vec<[usize; 3]> {
     let mut tris = Vec::new();
     let m1 = counts[0];
     for l in 0..m1 {

@@ -15,7 +15,7 @@
 //!   never panic;
 //! - the generators are deterministic: the same parameters (and seed) give bit-identical meshes.
 //!
-//! Surfaces: [`plate`], [`bent_plate`], [`icosphere`], [`uv_sphere`], [`torus`], [`catenoid`],
+//! Surfaces: [`plate`], [`bent_plate`], [`icosphere`], [`uv_sphere`], [`spherical_cap`], [`torus`], [`catenoid`],
 //! [`discrete_catenoid`], [`enneper`], [`trinoid`], [`rounded_box`], [`block`].
 //! Solids: [`tet_box`], [`tet_bar`], [`tet_dumbbell`].
 //!
@@ -43,6 +43,7 @@ mod plate;
 mod rng;
 mod rounded_box;
 mod sphere;
+mod spherical_cap;
 mod tet;
 mod torus;
 mod trinoid;
@@ -55,6 +56,7 @@ pub use enneper::{EnneperParams, enneper};
 pub use plate::{PlateParams, plate};
 pub use rounded_box::{RoundedBoxParams, rounded_box};
 pub use sphere::{IcosphereParams, UvSphereParams, icosphere, uv_sphere};
+pub use spherical_cap::{SphericalCapParams, spherical_cap};
 pub use tet::{TetBarParams, TetBoxParams, TetDumbbellParams, tet_bar, tet_box, tet_dumbbell};
 pub use torus::{TorusParams, torus};
 pub use trinoid::{TrinoidParams, trinoid};

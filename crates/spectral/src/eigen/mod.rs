@@ -26,6 +26,7 @@ mod lanczos;
 mod mass;
 mod slicing;
 
+pub use dense::full_spectrum;
 pub use factor::{Factor, count_below, shifted};
 pub use mass::{Mass, diagonal_of, sparse_apply};
 
