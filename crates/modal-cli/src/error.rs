@@ -12,6 +12,9 @@ pub enum CliError {
     /// An operator or eigensolver error.
     #[error(transparent)]
     Spectral(#[from] spectral::Error),
+    /// A Jacobi-operator or index error (non-manifold mesh, methods that disagree, …).
+    #[error(transparent)]
+    Cmc(#[from] cmc::Error),
     /// A wiggly-spline input or solve error (bad knots, values, parameters, soft constraints).
     #[error(transparent)]
     Wiggly(#[from] wiggly::Error),

@@ -117,6 +117,16 @@ shape_args! {
         radius: f64,
     }
 
+    /// Parameters of `modal gen spherical-cap`.
+    SphericalCapArgs for generate::SphericalCapParams {
+        /// Polar radius θ₀ of the cap in radians, 0 < θ₀ < π (π/2: the hemisphere).
+        theta: f64,
+        /// Rings from the pole to the boundary circle.
+        nr: usize,
+        /// Sphere radius.
+        radius: f64,
+    }
+
     /// Parameters of `modal gen torus`.
     TorusArgs for generate::TorusParams {
         /// Distance R from the axis to the centre of the tube.
@@ -263,6 +273,8 @@ pub enum Shape {
     Icosphere(IcosphereArgs),
     /// Latitude–longitude sphere with poles (χ = 2).
     UvSphere(UvSphereArgs),
+    /// Geodesic cap θ ≤ θ₀ of the sphere, a polar grid (a disk: χ = 1; the hemisphere by default).
+    SphericalCap(SphericalCapArgs),
     /// Torus of revolution (χ = 0, genus 1).
     Torus(TorusArgs),
     /// Catenoid piece x = (cosh u cos v, cosh u sin v, u), u_min < u < u_max (an annulus).
@@ -293,6 +305,7 @@ pub fn run(args: &GenArgs) -> Result<()> {
         S::BentPlate(a) => write_tri(&a.output.path, generate::bent_plate(&a.params())?),
         S::Icosphere(a) => write_tri(&a.output.path, generate::icosphere(&a.params())?),
         S::UvSphere(a) => write_tri(&a.output.path, generate::uv_sphere(&a.params())?),
+        S::SphericalCap(a) => write_tri(&a.output.path, generate::spherical_cap(&a.params())?),
         S::Torus(a) => write_tri(&a.output.path, generate::torus(&a.params())?),
         S::Catenoid(a) => write_tri(&a.output.path, generate::catenoid(&a.params())?),
         S::DiscreteCatenoid(a) => {

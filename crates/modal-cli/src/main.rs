@@ -9,6 +9,7 @@ mod convert;
 mod distance;
 mod error;
 mod r#gen;
+mod index;
 mod info;
 mod load;
 mod modes;
@@ -48,6 +49,8 @@ enum Command {
     Signature(signature::SignatureArgs),
     /// Feature distance from one vertex to all, and its similar points.
     Distance(distance::DistanceArgs),
+    /// Stability index and nullity of a minimal or cmc surface (Jacobi operator 2S − A).
+    Index(index::IndexArgs),
     /// One wiggly spline (a mode's keyframe curve): solve, sample, plot (JSON with --json).
     Wiggly(wiggly::WigglyArgs),
 }
@@ -68,6 +71,7 @@ fn main() -> ExitCode {
         Command::Signature(args) => signature::run(&args),
         Command::Distance(args) => distance::run(&args),
         Command::Wiggly(args) => wiggly::run(&args),
+        Command::Index(args) => index::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
