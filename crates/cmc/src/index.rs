@@ -164,8 +164,17 @@ pub fn stability_index_checked(
 /// Eigenvalues of `op` below τ from the negative pivots of `B − τM = LDLᵀ`, after the factor's
 /// accuracy check.
 pub fn count_below(op: &JacobiOperator, tau: f64) -> Result<usize> {
+    Ok(checked_ldlt(op, tau, None)?.1)
+}
+
+/// The LDLᵀ factor of `B − τM` (reusing the symbolic analysis of `like`) and its negative-pivot
+/// count, refused when a test solve is inaccurate ([`FACTOR_CHECK`]).
+fn checked_ldlt(op: &JacobiOperator, tau: f64, like: Option<&Factor>) -> Result<(Factor, usize)> {
     let a = shifted(&op.b, &Mass::Diagonal(&op.mass), tau)?;
-    let f = Factor::ldlt(&a)?;
+    let f = match like {
+        Some(l) => Factor::ldlt_like(&a, l)?,
+        None => Factor::ldlt(&a)?,
+    };
     let n = a.nrows();
     // A deterministic test vector with entries of both signs and no structure.
     let x0 = Mat::<f64>::from_fn(n, 1, |i, _| ((i as f64 + 1.0) * 0.754_877_666).fract() - 0.5);
@@ -181,12 +190,13 @@ pub fn count_below(op: &JacobiOperator, tau: f64) -> Result<usize> {
     if res.is_nan() || res > FACTOR_CHECK {
         return Err(Error::UnreliableFactor { tau, residual: res });
     }
-    Ok(f.negative_pivots().unwrap_or(0))
+    let neg = f.negative_pivots().unwrap_or(0);
+    Ok((f, neg))
 }
 
 fn by_inertia(op: &JacobiOperator, eps: f64) -> Result<StabilityIndex> {
-    let below_minus = count_below(op, -eps)?;
-    let below_plus = count_below(op, eps)?;
+    let (first, below_minus) = checked_ldlt(op, -eps, None)?;
+    let (_, below_plus) = checked_ldlt(op, eps, Some(&first))?;
     Ok(StabilityIndex {
         index: below_minus,
         nullity: below_plus.saturating_sub(below_minus),

@@ -19,6 +19,14 @@ pub fn extended_dirichlet(s: &SparseMatrix, a: &SparseMatrix, t: f64) -> Result<
             reason: format!("must be finite, got {t}"),
         });
     }
+    // A is assembled on S's pattern (a_ij = ⟨N_i, N_j⟩ s_ij): combine the values directly.
+    if s.col_ptr() == a.col_ptr() && s.row_idx() == a.row_idx() {
+        let mut out = s.clone();
+        for (e, &x) in out.val_mut().iter_mut().zip(a.val()) {
+            *e = t * x + (1.0 - t) * *e;
+        }
+        return Ok(out);
+    }
     let mut trips: Vec<_> =
         to_triplets(s).into_iter().map(|x| Triplet::new(x.row, x.col, (1.0 - t) * x.val)).collect();
     trips.extend(to_triplets(a).into_iter().map(|x| Triplet::new(x.row, x.col, t * x.val)));

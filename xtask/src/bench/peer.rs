@@ -40,8 +40,18 @@ pub fn run_json(
     script: &str,
     args: &[&OsStr],
 ) -> Result<serde_json::Value, BoxError> {
+    run_script_json(env, &paths::peers_dir().join(script), args)
+}
+
+/// [`run_json`] for a script given by its path (the project's own peers live in `xtask/peers/`).
+pub fn run_script_json(
+    env: &PeerEnv,
+    path: &std::path::Path,
+    args: &[&OsStr],
+) -> Result<serde_json::Value, BoxError> {
+    let script = path.display();
     let output = Command::new(&env.python)
-        .arg(paths::peers_dir().join(script))
+        .arg(path)
         .args(args)
         .env("OMP_NUM_THREADS", "1")
         .env("OPENBLAS_NUM_THREADS", "1")

@@ -20,8 +20,28 @@ use faer::sparse::linalg::cholesky::{
 use faer::{Conj, Mat, MatMut, Par, Side};
 use mesh_core::sparse::{SparseMatrix, from_triplets, to_triplets};
 
-/// `K − σM` assembled as a sparse matrix.
+/// `K − σM` assembled as a sparse matrix. With a diagonal `M` and a `K` that stores its whole
+/// diagonal (every assembled stiffness does), the values are copied and the diagonal shifted in
+/// place, `O(nnz)` without re-sorting; otherwise through triplets.
 pub fn shifted(k: &SparseMatrix, m: &Mass<'_>, sigma: f64) -> Result<SparseMatrix> {
+    if let Mass::Diagonal(d) = m {
+        let mut diag_at = Vec::with_capacity(k.ncols());
+        for j in 0..k.ncols() {
+            let start = k.col_ptr()[j];
+            match k.row_idx_of_col_raw(j).iter().position(|&i| i == j) {
+                Some(p) => diag_at.push(start + p),
+                None => break,
+            }
+        }
+        if diag_at.len() == k.ncols() && d.len() == k.ncols() {
+            let mut out = k.clone();
+            let vals = out.val_mut();
+            for (j, &p) in diag_at.iter().enumerate() {
+                vals[p] -= sigma * d[j];
+            }
+            return Ok(out);
+        }
+    }
     let mut t = to_triplets(k);
     t.extend(m.triplets().into_iter().map(|x| Triplet::new(x.row, x.col, -sigma * x.val)));
     Ok(from_triplets(k.nrows(), k.ncols(), &t)?)
@@ -35,7 +55,7 @@ enum Kind {
 
 /// A numeric factorisation of a symmetric sparse matrix, owning its symbolic structure.
 pub struct Factor {
-    symbolic: SymbolicCholesky<usize>,
+    symbolic: std::sync::Arc<SymbolicCholesky<usize>>,
     values: Vec<f64>,
     kind: Kind,
     /// The factored matrix, kept for iterative refinement of LDLᵀ solves.
@@ -79,15 +99,37 @@ impl Factor {
             Default::default(),
         );
         // The numeric factorisation fails only on a non-positive pivot.
-        Ok(r.is_ok().then_some(Factor { symbolic, values, kind: Kind::Llt, matrix: None }))
+        Ok(r.is_ok().then(|| Factor {
+            symbolic: std::sync::Arc::new(symbolic),
+            values,
+            kind: Kind::Llt,
+            matrix: None,
+        }))
     }
 
     /// `a = LDLᵀ` without pivoting (symmetric indefinite `a`).
     pub fn ldlt(a: &SparseMatrix) -> Result<Factor> {
-        Factor::ldlt_from(a, symbolic(a)?)
+        Factor::ldlt_from(a, std::sync::Arc::new(symbolic(a)?))
     }
 
-    fn ldlt_from(a: &SparseMatrix, symbolic: SymbolicCholesky<usize>) -> Result<Factor> {
+    /// `a = LDLᵀ` reusing the symbolic analysis (ordering, elimination tree, supernodes) of
+    /// `like`, which must have been factored from a matrix with the same sparsity pattern (for
+    /// example `K − σ₁M` and `K − σ₂M`): the analysis is done once for several shifts.
+    pub fn ldlt_like(a: &SparseMatrix, like: &Factor) -> Result<Factor> {
+        if a.nrows() != like.symbolic.nrows() {
+            return Err(Error::Shape {
+                what: "matrix reusing a symbolic factorisation",
+                expected: like.symbolic.nrows(),
+                got: a.nrows(),
+            });
+        }
+        Factor::ldlt_from(a, std::sync::Arc::clone(&like.symbolic))
+    }
+
+    fn ldlt_from(
+        a: &SparseMatrix,
+        symbolic: std::sync::Arc<SymbolicCholesky<usize>>,
+    ) -> Result<Factor> {
         let mut values = vec![0.0f64; symbolic.len_val()];
         let par = faer::get_global_parallelism();
         let mut mem =
@@ -246,12 +288,34 @@ mod tests {
         let ones2 = vec![1.0; g * g];
         let a2 = shifted(&k2, &Mass::Diagonal(&ones2), 0.3).unwrap();
         let sym = symbolic_with(&a2, SupernodalThreshold::FORCE_SUPERNODAL).unwrap();
-        let f = Factor::ldlt_from(&a2, sym).unwrap();
+        let f = Factor::ldlt_from(&a2, std::sync::Arc::new(sym)).unwrap();
         assert!(matches!(f.symbolic.raw(), SymbolicCholeskyRaw::Supernodal(_)));
         let e = |a: usize| 2.0 - 2.0 * (a as f64 * std::f64::consts::PI / (g + 1) as f64).cos();
         let exact =
             (1..=g).flat_map(|a| (1..=g).map(move |b| e(a) + e(b))).filter(|&l| l < 0.3).count();
         assert_eq!(f.negative_pivots(), Some(exact));
         assert!(Factor::cholesky(&shifted(&k, &m, -0.5).unwrap()).unwrap().is_some());
+    }
+
+    #[test]
+    fn diagonal_shift_fast_path_matches_triplets_and_symbolic_reuse_counts_the_same() {
+        let n = 500;
+        let k = path(n);
+        let d: Vec<f64> = (0..n).map(|i| 1.0 + (i % 7) as f64 * 0.1).collect();
+        let fast = shifted(&k, &Mass::Diagonal(&d), 0.7).unwrap();
+        let mut t = to_triplets(&k);
+        t.extend(d.iter().enumerate().map(|(i, &v)| Triplet::new(i, i, -0.7 * v)));
+        let slow = from_triplets(n, n, &t).unwrap();
+        assert_eq!(fast.col_ptr(), slow.col_ptr());
+        assert_eq!(fast.row_idx(), slow.row_idx());
+        // Same sums in the same order: bit-identical.
+        assert_eq!(fast.val(), slow.val());
+        let first = Factor::ldlt(&fast).unwrap();
+        for tau in [0.1, 1.3, 2.9] {
+            let a = shifted(&k, &Mass::Diagonal(&d), tau).unwrap();
+            let reused = Factor::ldlt_like(&a, &first).unwrap().negative_pivots();
+            assert_eq!(reused, Factor::ldlt(&a).unwrap().negative_pivots(), "tau = {tau}");
+        }
+        assert!(Factor::ldlt_like(&path(10), &first).is_err());
     }
 }
