@@ -4,7 +4,7 @@
 //! - **Inertia** ([`Method::Inertia`]): Sylvester's law of inertia. For SPD `M`, the number of
 //!   generalized eigenvalues below τ equals the number of negative pivots of any congruence
 //!   `B − τM = L D Lᵀ` with non-singular `L`. faer's sparse LDLᵀ is unpivoted (a fill-reducing
-//!   AMD ordering, then plain Gaussian elimination, 1×1 pivots), so its pivots are exact only
+//!   AMD ordering, then plain Gaussian elimination, 1×1 pivots), so its pivot signs are exact only
 //!   when no leading principal minor of the reordered matrix vanishes. We therefore never factor
 //!   at τ = 0 (where a kernel makes `B` singular) but at `τ = ±ε` away from every eigenvalue the
 //!   tolerance classifies, and we check every factor by a test solve (relative residual after one
@@ -25,9 +25,11 @@
 
 use crate::error::{Error, Result};
 use crate::jacobi::JacobiOperator;
-use faer::Mat;
+use faer::{Mat, Par};
+use mesh_core::sparse::SparseMatrix;
 use spectral::eigen::{
-    EigenOptions, Factor, Mass, full_spectrum, lowest_eigenpairs, shifted, sparse_apply,
+    Analysis, EigenOptions, Factor, Mass, Shift, full_spectrum, lowest_eigenpairs, shifted,
+    sparse_apply,
 };
 use std::time::Instant;
 
@@ -164,39 +166,43 @@ pub fn stability_index_checked(
 /// Eigenvalues of `op` below τ from the negative pivots of `B − τM = LDLᵀ`, after the factor's
 /// accuracy check.
 pub fn count_below(op: &JacobiOperator, tau: f64) -> Result<usize> {
-    Ok(checked_ldlt(op, tau, None)?.1)
+    let a = shifted(&op.b, &Mass::Diagonal(&op.mass), tau)?;
+    checked_ldlt(&a, tau, &Analysis::new(&a)?, faer::get_global_parallelism())
 }
 
-/// The LDLᵀ factor of `B − τM` (reusing the symbolic analysis of `like`) and its negative-pivot
-/// count, refused when a test solve is inaccurate ([`FACTOR_CHECK`]).
-fn checked_ldlt(op: &JacobiOperator, tau: f64, like: Option<&Factor>) -> Result<(Factor, usize)> {
-    let a = shifted(&op.b, &Mass::Diagonal(&op.mass), tau)?;
-    let f = match like {
-        Some(l) => Factor::ldlt_like(&a, l)?,
-        None => Factor::ldlt(&a)?,
-    };
+/// The negative-pivot count of the LDLᵀ factor of `a = B − τM` on the symbolic `analysis`,
+/// refused when a test solve is inaccurate ([`FACTOR_CHECK`]).
+fn checked_ldlt(a: &SparseMatrix, tau: f64, analysis: &Analysis, par: Par) -> Result<usize> {
+    let f = Factor::ldlt_analysed(a, analysis, par)?;
     let n = a.nrows();
     // A deterministic test vector with entries of both signs and no structure.
     let x0 = Mat::<f64>::from_fn(n, 1, |i, _| ((i as f64 + 1.0) * 0.754_877_666).fract() - 0.5);
     let mut b = Mat::<f64>::zeros(n, 1);
-    sparse_apply(&a, x0.as_ref(), b.as_mut());
+    sparse_apply(a, x0.as_ref(), b.as_mut());
     let mut x = b.clone();
     f.solve_in_place(x.as_mut());
     let mut r = Mat::<f64>::zeros(n, 1);
-    sparse_apply(&a, x.as_ref(), r.as_mut());
+    sparse_apply(a, x.as_ref(), r.as_mut());
     let norm1 =
         (0..n).map(|j| a.val_of_col(j).iter().map(|v| v.abs()).sum::<f64>()).fold(0.0f64, f64::max);
     let res = (&r - &b).norm_max() / (norm1 * x.norm_max() + b.norm_max());
     if res.is_nan() || res > FACTOR_CHECK {
         return Err(Error::UnreliableFactor { tau, residual: res });
     }
-    let neg = f.negative_pivots().unwrap_or(0);
-    Ok((f, neg))
+    Ok(f.negative_pivots().unwrap_or(0))
 }
 
 fn by_inertia(op: &JacobiOperator, eps: f64) -> Result<StabilityIndex> {
-    let (first, below_minus) = checked_ldlt(op, -eps, None)?;
-    let (_, below_plus) = checked_ldlt(op, eps, Some(&first))?;
+    // One symbolic analysis; the two numeric factorisations run side by side, each on one thread
+    // (each is sequential and deterministic, so the counts do not depend on the thread count).
+    let m = Mass::Diagonal(&op.mass);
+    let (lo, hi) = (shifted(&op.b, &m, -eps)?, shifted(&op.b, &m, eps)?);
+    let analysis = Analysis::new(&lo)?;
+    let (below_minus, below_plus) = rayon::join(
+        || checked_ldlt(&lo, -eps, &analysis, Par::Seq),
+        || checked_ldlt(&hi, eps, &analysis, Par::Seq),
+    );
+    let (below_minus, below_plus) = (below_minus?, below_plus?);
     Ok(StabilityIndex {
         index: below_minus,
         nullity: below_plus.saturating_sub(below_minus),
@@ -246,9 +252,13 @@ fn by_eigen(op: &JacobiOperator, eps: f64, opts: &IndexOptions) -> Result<Stabil
     if n < 2 {
         return by_dense(op, eps, opts);
     }
+    let mut eigen = opts.eigen.clone();
+    if eigen.shift == Shift::Auto {
+        eigen.shift = Shift::Below(shift_below(op)?);
+    }
     let mut k = 8.min(n - 1);
     loop {
-        let info = lowest_eigenpairs(&op.b, Mass::Diagonal(&op.mass), k, &opts.eigen)?;
+        let info = lowest_eigenpairs(&op.b, Mass::Diagonal(&op.mass), k, &eigen)?;
         let done = info.values.last().is_some_and(|&l| l > eps);
         if done || info.values.len() >= n - 1 {
             let worst = info.residuals.iter().copied().fold(0.0, f64::max);
@@ -257,6 +267,25 @@ fn by_eigen(op: &JacobiOperator, eps: f64, opts: &IndexOptions) -> Result<Stabil
         }
         k = (2 * k).min(n - 1);
     }
+}
+
+/// A shift just below the spectrum, on the scale of the eigenvalues near zero: the first
+/// `σ = −2ʲ · 4π/area` (j = 0, 1, …) at which `B − σM` is positive definite (one Cholesky
+/// attempt each). The solver's own search starts at `−10⁻⁴ tr B / tr M`, which is right for
+/// Laplacians but, for the index, lies far below the few negative eigenvalues; the wanted
+/// `θ = 1/(λ − σ)` are then nearly equal and Lanczos needs many restarts (measured on the
+/// 250k-vertex catenoid: 59 s with the solver's shift).
+fn shift_below(op: &JacobiOperator) -> Result<f64> {
+    let unit = 4.0 * std::f64::consts::PI / op.area;
+    let m = Mass::Diagonal(&op.mass);
+    let mut sigma = -unit;
+    for _ in 0..80 {
+        if Factor::cholesky(&shifted(&op.b, &m, sigma)?)?.is_some() {
+            return Ok(sigma);
+        }
+        sigma *= 2.0;
+    }
+    Err(spectral::Error::NoShift { sigma }.into())
 }
 
 fn by_dense(op: &JacobiOperator, eps: f64, opts: &IndexOptions) -> Result<StabilityIndex> {

@@ -53,6 +53,24 @@ enum Kind {
     Ldlt,
 }
 
+/// The symbolic analysis (AMD ordering, elimination tree, supernodes) of a symmetric sparsity
+/// pattern, shared by every numeric factorisation of a matrix with that pattern.
+#[derive(Clone)]
+pub struct Analysis(std::sync::Arc<SymbolicCholesky<usize>>);
+
+impl Analysis {
+    /// Analyse the pattern of `a` (its lower triangle is used).
+    pub fn new(a: &SparseMatrix) -> Result<Analysis> {
+        Ok(Analysis(std::sync::Arc::new(symbolic(a)?)))
+    }
+}
+
+impl std::fmt::Debug for Analysis {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Analysis {{ n: {} }}", self.0.nrows())
+    }
+}
+
 /// A numeric factorisation of a symmetric sparse matrix, owning its symbolic structure.
 pub struct Factor {
     symbolic: std::sync::Arc<SymbolicCholesky<usize>>,
@@ -112,26 +130,33 @@ impl Factor {
         Factor::ldlt_from(a, std::sync::Arc::new(symbolic(a)?))
     }
 
-    /// `a = LDLᵀ` reusing the symbolic analysis (ordering, elimination tree, supernodes) of
-    /// `like`, which must have been factored from a matrix with the same sparsity pattern (for
-    /// example `K − σ₁M` and `K − σ₂M`): the analysis is done once for several shifts.
-    pub fn ldlt_like(a: &SparseMatrix, like: &Factor) -> Result<Factor> {
-        if a.nrows() != like.symbolic.nrows() {
+    /// `a = LDLᵀ` on a precomputed symbolic [`Analysis`] of `a`'s sparsity pattern (for example
+    /// one analysis for `K − σ₁M` and `K − σ₂M`), with the numeric factorisation run at `par`
+    /// (several factorisations can then run side by side, each on one thread).
+    pub fn ldlt_analysed(a: &SparseMatrix, analysis: &Analysis, par: Par) -> Result<Factor> {
+        if a.nrows() != analysis.0.nrows() {
             return Err(Error::Shape {
-                what: "matrix reusing a symbolic factorisation",
-                expected: like.symbolic.nrows(),
+                what: "matrix of a symbolic analysis",
+                expected: analysis.0.nrows(),
                 got: a.nrows(),
             });
         }
-        Factor::ldlt_from(a, std::sync::Arc::clone(&like.symbolic))
+        Factor::ldlt_from_par(a, std::sync::Arc::clone(&analysis.0), par)
     }
 
     fn ldlt_from(
         a: &SparseMatrix,
         symbolic: std::sync::Arc<SymbolicCholesky<usize>>,
     ) -> Result<Factor> {
+        Factor::ldlt_from_par(a, symbolic, faer::get_global_parallelism())
+    }
+
+    fn ldlt_from_par(
+        a: &SparseMatrix,
+        symbolic: std::sync::Arc<SymbolicCholesky<usize>>,
+        par: Par,
+    ) -> Result<Factor> {
         let mut values = vec![0.0f64; symbolic.len_val()];
-        let par = faer::get_global_parallelism();
         let mut mem =
             MemBuffer::new(symbolic.factorize_numeric_ldlt_scratch::<f64>(par, Default::default()));
         symbolic
@@ -310,12 +335,12 @@ mod tests {
         assert_eq!(fast.row_idx(), slow.row_idx());
         // Same sums in the same order: bit-identical.
         assert_eq!(fast.val(), slow.val());
-        let first = Factor::ldlt(&fast).unwrap();
+        let analysis = Analysis::new(&fast).unwrap();
         for tau in [0.1, 1.3, 2.9] {
             let a = shifted(&k, &Mass::Diagonal(&d), tau).unwrap();
-            let reused = Factor::ldlt_like(&a, &first).unwrap().negative_pivots();
+            let reused = Factor::ldlt_analysed(&a, &analysis, Par::Seq).unwrap().negative_pivots();
             assert_eq!(reused, Factor::ldlt(&a).unwrap().negative_pivots(), "tau = {tau}");
         }
-        assert!(Factor::ldlt_like(&path(10), &first).is_err());
+        assert!(Factor::ldlt_analysed(&path(10), &analysis, Par::Seq).is_err());
     }
 }

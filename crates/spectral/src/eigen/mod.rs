@@ -27,7 +27,7 @@ mod mass;
 mod slicing;
 
 pub use dense::full_spectrum;
-pub use factor::{Factor, count_below, shifted};
+pub use factor::{Analysis, Factor, count_below, shifted};
 pub use mass::{Mass, diagonal_of, sparse_apply};
 
 use crate::error::{Error, Result};
