@@ -67,9 +67,12 @@ pub struct IndexArgs {
     #[arg(long)]
     pub json: bool,
     /// Write the negative (then zero) eigenfunctions as scalars `negative_0`, …, `zero_0`, … on
-    /// the mesh (.ply or .glb/.gltf), coloured by the first one (blue positive, orange negative).
+    /// the mesh (.ply or .glb/.gltf), coloured by the one `--color` picks (blue positive, orange negative).
     #[arg(short = 'o', long = "output")]
     pub output: Option<PathBuf>,
+    /// Which written eigenfunction colours the output (0: the lowest).
+    #[arg(long, default_value_t = 0)]
+    pub color: usize,
 }
 
 /// One method's count in the JSON output.
@@ -171,7 +174,7 @@ pub fn run(args: &IndexArgs) -> Result<()> {
     let best: &StabilityIndex =
         counts.iter().rev().find(|c| c.negative_eigenvalues.is_some()).unwrap_or(&counts[0]);
     if let Some(out) = &args.output {
-        write_modes(out, &mesh, &op, best)?;
+        write_modes(out, &mesh, &op, best, args.color)?;
     }
     let report = IndexOutput {
         index: best.index,
@@ -244,6 +247,7 @@ fn write_modes(
     mesh: &TriMesh,
     op: &cmc::JacobiOperator,
     c: &StabilityIndex,
+    color: usize,
 ) -> Result<()> {
     let Some(v) = &c.vectors else {
         return Err(CliError::Usage(
@@ -257,9 +261,15 @@ fn write_modes(
             if j < c.index { format!("negative_{j}") } else { format!("zero_{}", j - c.index) };
         fields.push(ScalarField { name, values: op.scatter(&col) });
     }
-    let colors = match fields.first() {
+    let colors = match fields.get(color) {
         Some(f) => mesh_core::color::diverging(&f.values),
-        None => vec![[255, 255, 255, 255]; mesh.n_vertices()],
+        None if fields.is_empty() && color == 0 => vec![[255, 255, 255, 255]; mesh.n_vertices()],
+        None => {
+            return Err(CliError::Usage(format!(
+                "--color {color}: only {} eigenfunctions (negative and zero) were written",
+                fields.len()
+            )));
+        }
     };
     write_fields(out, mesh, fields, colors)
 }

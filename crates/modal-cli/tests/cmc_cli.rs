@@ -61,6 +61,9 @@ fn catenoid_pieces_switch_at_the_threshold_and_modes_are_written() {
     let text = std::fs::read(&out).unwrap();
     let head = String::from_utf8_lossy(&text[..400.min(text.len())]).to_string();
     assert!(head.contains("negative_0"), "{head}");
+    // Only one negative eigenfunction: --color 1 is a usage error.
+    let r = modal(&["index", p.to_str().unwrap(), "--method", "eigen", "-o", o, "--color", "1"]);
+    assert_eq!(r.status.code(), Some(2));
     // The printed t = −2 reports a wrong index (errata §1) and is flagged.
     let j = ok_json(&["index", dir.join("c1.0.obj").to_str().unwrap(), "--t", "-2", "--json"]);
     assert_eq!(j["index"], 3, "{j}");
