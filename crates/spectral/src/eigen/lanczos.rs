@@ -209,6 +209,35 @@ pub(crate) fn run(
     }
 }
 
+/// Columns of `V` per product in the Gram–Schmidt kernels. faer's GEMM on the tall-skinny shapes
+/// `VᵀW` and `W −= VC` (V: n × m with m in the hundreds, W: n × b with b = 8) ran at 2–3.5 GB/s
+/// of V; split into panels of 32 columns it ran at 4.4–7.7 GB/s (n = 40k and 250k, m = 600, one
+/// thread). The panels change the summation order of `VᵀW` only by their grouping, which is fixed.
+const PANEL: usize = 32;
+
+/// `C = Vᵀ W`, by panels of [`PANEL`] columns of `V`.
+fn tall_skinny_t(mut c: MatMut<'_, f64>, v: MatRef<'_, f64>, w: MatRef<'_, f64>, par: Par) {
+    let m = v.ncols();
+    let mut p0 = 0;
+    while p0 < m {
+        let pw = PANEL.min(m - p0);
+        let (vp, cp) = (v.subcols(p0, pw), c.as_mut().subrows_mut(p0, pw));
+        matmul(cp, Accum::Replace, vp.transpose(), w, 1.0, par);
+        p0 += pw;
+    }
+}
+
+/// `W −= V C`, by panels of [`PANEL`] columns of `V`.
+fn tall_skinny_sub(mut w: MatMut<'_, f64>, v: MatRef<'_, f64>, c: MatRef<'_, f64>, par: Par) {
+    let m = v.ncols();
+    let mut p0 = 0;
+    while p0 < m {
+        let pw = PANEL.min(m - p0);
+        matmul(w.as_mut(), Accum::Add, v.subcols(p0, pw), c.subrows(p0, pw), -1.0, par);
+        p0 += pw;
+    }
+}
+
 /// Block classical Gram–Schmidt in the M-inner product, `W −= V (Vᵀ M W)`, returning the
 /// accumulated coefficients `Vᵀ M W` (the new column block of `T`).
 ///
@@ -231,8 +260,8 @@ fn orthogonalize_against(
     let pass = |h: &mut Mat<f64>, w: &mut Mat<f64>, mw: &mut Mat<f64>, start: usize| {
         let vs = v.subcols(start, nb - start);
         let mut c = Mat::<f64>::zeros(nb - start, b);
-        matmul(c.as_mut(), Accum::Replace, vs.transpose(), mw.as_ref(), 1.0, par);
-        matmul(w.as_mut(), Accum::Add, vs, c.as_ref(), -1.0, par);
+        tall_skinny_t(c.as_mut(), vs, mw.as_ref(), par);
+        tall_skinny_sub(w.as_mut(), vs, c.as_ref(), par);
         for j in 0..b {
             for i in 0..nb - start {
                 h[(start + i, j)] += c[(i, j)];
