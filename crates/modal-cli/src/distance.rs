@@ -3,13 +3,13 @@
 
 use crate::error::{CliError, Result};
 use crate::output::DistanceOutput;
+use crate::output::{JsonStyle, print_report};
 use crate::spectral_common::{NormalsArg, load_surface, solve_with_bar, write_fields};
 use mesh_core::ScalarField;
 use spectral::Boundary;
 use spectral::distance::{feature_distance, similar_points};
 use spectral::operator::{OperatorKind, eigenproblem};
 use spectral::signature::default_time_range;
-use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -95,11 +95,8 @@ pub fn run(args: &DistanceArgs) -> Result<()> {
         distances,
         seconds: start.elapsed().as_secs_f64(),
     };
-    let mut out = std::io::stdout().lock();
-    if args.json {
-        serde_json::to_writer(&mut out, &report).map_err(CliError::Json)?;
-        writeln!(out).map_err(CliError::Stdout)?;
-    } else {
+    let json = args.json.then_some(JsonStyle::Compact);
+    print_report(&report, json, |out| {
         writeln!(
             out,
             "{} similar vertices within {:.6e} of vertex {} (t in [{:.3e}, {:.3e}])",
@@ -108,8 +105,7 @@ pub fn run(args: &DistanceArgs) -> Result<()> {
             args.from,
             t1,
             t2
-        )
-        .map_err(CliError::Stdout)?;
-    }
-    out.flush().map_err(CliError::Stdout)
+        )?;
+        Ok(())
+    })
 }

@@ -2,6 +2,7 @@
 //! minimal or cmc surface (crate `cmc`).
 
 use crate::error::{CliError, Result};
+use crate::output::{JsonStyle, print_report};
 use crate::spectral_common::write_fields;
 use cmc::{
     IndexOptions, JACOBI_T, MeanCurvatureSpread, Method, Normals, StabilityIndex, jacobi_operator,
@@ -10,7 +11,6 @@ use cmc::{
 use mesh_core::io::AnyMesh;
 use mesh_core::{ScalarField, TriMesh};
 use serde::Serialize;
-use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -207,11 +207,8 @@ pub fn run(args: &IndexArgs) -> Result<()> {
         warnings,
         seconds: start.elapsed().as_secs_f64(),
     };
-    let mut out = std::io::stdout().lock();
-    if args.json {
-        serde_json::to_writer_pretty(&mut out, &report).map_err(CliError::Json)?;
-        writeln!(out).map_err(CliError::Stdout)?;
-    } else {
+    let json = args.json.then_some(JsonStyle::Pretty);
+    print_report(&report, json, |out| {
         let names: Vec<&str> = counts.iter().map(|c| c.method.name()).collect();
         writeln!(
             out,
@@ -223,10 +220,9 @@ pub fn run(args: &IndexArgs) -> Result<()> {
             report.t,
             report.normals,
             report.seconds
-        )
-        .map_err(CliError::Stdout)?;
+        )?;
         if let Some(neg) = &report.negative_eigenvalues {
-            writeln!(out, "negative eigenvalues: {neg:?}").map_err(CliError::Stdout)?;
+            writeln!(out, "negative eigenvalues: {neg:?}")?;
         }
         let show = |x: Option<f64>| x.map_or("—".to_string(), |v| format!("{v:.6e}"));
         writeln!(
@@ -235,10 +231,9 @@ pub fn run(args: &IndexArgs) -> Result<()> {
             show(report.largest_negative),
             show(report.smallest_positive),
             report.zero_threshold
-        )
-        .map_err(CliError::Stdout)?;
-    }
-    out.flush().map_err(CliError::Stdout)
+        )?;
+        Ok(())
+    })
 }
 
 /// Write the negative and zero eigenfunctions on the mesh.

@@ -1,10 +1,10 @@
 //! `modal info MESH [--json]`: counts, topology and geometry of a mesh file.
 
-use crate::error::{CliError, Result};
+use crate::error::Result;
+use crate::output::{JsonStyle, print_report};
 use crate::output::{MeshInfo, MeshKind};
 use mesh_core::io::AnyMesh;
 use mesh_core::{Topology, TriMesh, Vec3, geometry, mass};
-use std::io::Write;
 use std::path::PathBuf;
 
 /// Arguments of `modal info`.
@@ -35,14 +35,11 @@ pub fn run(args: &InfoArgs) -> Result<()> {
     if let Some(r) = &repaired {
         eprintln!("{}", r.line(&args.mesh));
     }
-    let mut out = std::io::stdout().lock();
-    if args.json {
-        serde_json::to_writer_pretty(&mut out, &info).map_err(CliError::Json)?;
-        writeln!(out).map_err(CliError::Stdout)?;
-    } else {
-        out.write_all(table(&info).as_bytes()).map_err(CliError::Stdout)?;
-    }
-    out.flush().map_err(CliError::Stdout)
+    let json = args.json.then_some(JsonStyle::Pretty);
+    print_report(&info, json, |out| {
+        out.write_all(table(&info).as_bytes())?;
+        Ok(())
+    })
 }
 
 /// Gather the report for a surface (the mesh itself, or a tet mesh's boundary surface, which

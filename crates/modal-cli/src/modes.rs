@@ -2,12 +2,12 @@
 
 use crate::error::{CliError, Result};
 use crate::output::ModesOutput;
+use crate::output::{JsonStyle, print_report};
 use crate::spectral_common::{
     NormalsArg, OperatorArg, boundary, load_surface, operator_kind, solve_with_bar, write_fields,
 };
 use mesh_core::ScalarField;
 use spectral::operator::eigenproblem;
-use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -88,18 +88,13 @@ pub fn run(args: &ModesArgs) -> Result<()> {
         orthogonality_error: info.orthogonality_error,
         seconds: start.elapsed().as_secs_f64(),
     };
-    let mut out = std::io::stdout().lock();
-    if args.json {
-        serde_json::to_writer_pretty(&mut out, &report).map_err(CliError::Json)?;
-        writeln!(out).map_err(CliError::Stdout)?;
-    } else {
-        writeln!(out, "{:>5}  {:>22}  {:>10}", "j", "eigenvalue", "residual")
-            .map_err(CliError::Stdout)?;
+    let json = args.json.then_some(JsonStyle::Pretty);
+    print_report(&report, json, |out| {
+        writeln!(out, "{:>5}  {:>22}  {:>10}", "j", "eigenvalue", "residual")?;
         for (j, (l, res)) in report.eigenvalues.iter().zip(&report.residuals).enumerate() {
-            writeln!(out, "{j:>5}  {l:>22.15e}  {res:>10.2e}").map_err(CliError::Stdout)?;
+            writeln!(out, "{j:>5}  {l:>22.15e}  {res:>10.2e}")?;
         }
-        writeln!(out, "{} pairs, {} unknowns, {:.3} s", r, report.unknowns, report.seconds)
-            .map_err(CliError::Stdout)?;
-    }
-    out.flush().map_err(CliError::Stdout)
+        writeln!(out, "{} pairs, {} unknowns, {:.3} s", r, report.unknowns, report.seconds)?;
+        Ok(())
+    })
 }

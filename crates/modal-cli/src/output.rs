@@ -1,7 +1,9 @@
 //! The JSON documents printed by the CLI. Field names are a public contract, documented in
 //! `docs/cli.md`: add fields, never rename or remove one.
 
+use crate::error::{CliError, Result};
 use serde::Serialize;
+use std::io::Write;
 
 /// What kind of mesh a file held.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -179,4 +181,35 @@ pub struct WigglyOutput {
     pub knots: Vec<wiggly::Sample>,
     /// `--samples` uniform samples on `[t1, tm]` (both ends included).
     pub samples: Vec<wiggly::Sample>,
+}
+
+/// How a report is printed as JSON.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JsonStyle {
+    /// Indented (small reports).
+    Pretty,
+    /// One line (reports with one value per vertex).
+    Compact,
+}
+
+/// Print a command's report on stdout: as JSON in `json` style, or else as the text `text`
+/// writes; then flush. Every command that has `--json` ends with this.
+pub fn print_report<T: Serialize>(
+    report: &T,
+    json: Option<JsonStyle>,
+    text: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<()> {
+    let mut out = std::io::stdout().lock();
+    match json {
+        Some(JsonStyle::Pretty) => {
+            serde_json::to_writer_pretty(&mut out, report).map_err(CliError::Json)?;
+            writeln!(out).map_err(CliError::Stdout)?;
+        }
+        Some(JsonStyle::Compact) => {
+            serde_json::to_writer(&mut out, report).map_err(CliError::Json)?;
+            writeln!(out).map_err(CliError::Stdout)?;
+        }
+        None => text(&mut out).map_err(CliError::Stdout)?,
+    }
+    out.flush().map_err(CliError::Stdout)
 }

@@ -1,13 +1,13 @@
 //! `modal signature MESH --kind hks|feature`: heat kernel or feature signatures.
 
-use crate::error::{CliError, Result};
+use crate::error::Result;
 use crate::output::SignatureOutput;
+use crate::output::{JsonStyle, print_report};
 use crate::spectral_common::{NormalsArg, load_surface, solve_with_bar, write_fields};
 use mesh_core::ScalarField;
 use spectral::Boundary;
 use spectral::operator::{OperatorKind, eigenproblem};
 use spectral::signature::{default_time_range, diffusion_signature, log_times};
-use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -95,18 +95,14 @@ pub fn run(args: &SignatureArgs) -> Result<()> {
         values,
         seconds: start.elapsed().as_secs_f64(),
     };
-    let mut out = std::io::stdout().lock();
-    if args.json {
-        serde_json::to_writer(&mut out, &report).map_err(CliError::Json)?;
-        writeln!(out).map_err(CliError::Stdout)?;
-    } else {
+    let json = args.json.then_some(JsonStyle::Compact);
+    print_report(&report, json, |out| {
         for (t, v) in report.times.iter().zip(&report.values) {
             let (lo, hi) = v
                 .iter()
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
-            writeln!(out, "t = {t:<12.6e} min {lo:<12.6e} max {hi:<12.6e}")
-                .map_err(CliError::Stdout)?;
+            writeln!(out, "t = {t:<12.6e} min {lo:<12.6e} max {hi:<12.6e}")?;
         }
-    }
-    out.flush().map_err(CliError::Stdout)
+        Ok(())
+    })
 }
