@@ -1,0 +1,68 @@
+//! The crate's single error type.
+
+/// Result alias of `dynamics`.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Errors of energy assembly, constraints, linearisation and reduction.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// An error from mesh-core (invalid mesh, sparse assembly, I/O).
+    #[error(transparent)]
+    Mesh(#[from] mesh_core::Error),
+    /// An error from the eigensolver (includes non-convergence, which is never ignored).
+    #[error(transparent)]
+    Spectral(#[from] spectral::Error),
+    /// An element is inverted or degenerate at the rest state.
+    #[error("{kind} {element} is {reason} at the rest state")]
+    DegenerateElement {
+        /// Element kind ("tetrahedron", "triangle", "edge", "hinge", "link").
+        kind: &'static str,
+        /// Element index.
+        element: usize,
+        /// What is wrong (with the offending value).
+        reason: String,
+    },
+    /// A material or model parameter is invalid.
+    #[error("invalid parameter {name}: {reason}")]
+    InvalidParameter {
+        /// Parameter name.
+        name: &'static str,
+        /// Why.
+        reason: String,
+    },
+    /// A state vector or pose has the wrong length.
+    #[error("{what}: expected {expected} values, got {got}")]
+    Shape {
+        /// Which quantity (e.g. "pose 3").
+        what: String,
+        /// Expected length.
+        expected: usize,
+        /// Actual length.
+        got: usize,
+    },
+    /// A constraint names a vertex or coordinate that does not exist.
+    #[error("constraint {what} index {index} is out of range (there are {count})")]
+    IndexOutOfRange {
+        /// "vertex" or "coordinate".
+        what: &'static str,
+        /// The offending index.
+        index: usize,
+        /// The number of vertices or coordinates.
+        count: usize,
+    },
+    /// The constraints leave no (or too few) degrees of freedom.
+    #[error("over-constrained: {reason}")]
+    OverConstrained {
+        /// What happened.
+        reason: String,
+    },
+    /// A value that must be finite is not.
+    #[error("non-finite value in {what} at index {index}")]
+    NonFinite {
+        /// Which quantity.
+        what: String,
+        /// First offending index.
+        index: usize,
+    },
+}

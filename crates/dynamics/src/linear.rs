@@ -1,0 +1,165 @@
+//! The linearised model and its vibration modes (thesis §2.2.3–2.2.4): at a base state `x_b`,
+//! `G = dV(x_b)`, `K = d²V(x_b)`, `M`; the decoupled system `λ_i M φ_i = K φ_i` with
+//! M-orthonormal `Φ`, `Λ = diag(λ_i)` and `g = ΦᵀG`. Constraints enter through the subspace
+//! `P` ([`crate::constraints`]): the problem solved is `PᵀKP y = λ PᵀMP y`, `φ = P y`.
+
+use crate::constraints::Subspace;
+use crate::error::{Error, Result};
+use crate::model::MeshModel;
+use mesh_core::sparse::SparseMatrix;
+use spectral::eigen::{EigenOptions, Mass, lowest_eigenpairs};
+use std::time::Instant;
+
+/// Options of [`linearise`].
+#[derive(Debug, Clone)]
+pub struct LinearOptions {
+    /// Number of modes wanted (the solver may return a whole cluster, so possibly more).
+    pub k: usize,
+    /// Eigenvalues with `|λ| ≤ kernel_tol · s`, `s = max_i |K_ii| / M_ii` (a bound on the order
+    /// of `λ_max`), count as kernel. Default `10⁻⁹`: the solver's backward errors (~10⁻¹⁴) put
+    /// the computed kernel values near `10⁻¹⁴ s`, five orders below.
+    pub kernel_tol: f64,
+    /// Eigensolver options.
+    pub eigen: EigenOptions,
+}
+
+impl Default for LinearOptions {
+    fn default() -> Self {
+        LinearOptions { k: 20, kernel_tol: 1e-9, eigen: EigenOptions::default() }
+    }
+}
+
+/// Where the preprocessing time went (seconds).
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
+pub struct Timing {
+    /// Gradient and Hessian assembly (and constraint projection).
+    pub assembly: f64,
+    /// The eigensolve.
+    pub eigensolve: f64,
+    /// Total preprocessing time.
+    pub total: f64,
+}
+
+/// The linearised, decoupled model: what the animation issues consume (serde).
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct LinearModel {
+    /// Full coordinates of the state.
+    pub n_full: usize,
+    /// Free coordinates after constraints.
+    pub dofs: usize,
+    /// The base state `x_b` (full coordinates).
+    pub base: Vec<f64>,
+    /// `G = dV(x_b)`, full coordinates.
+    pub gradient: Vec<f64>,
+    /// Eigenvalues `λ_i`, ascending.
+    pub eigenvalues: Vec<f64>,
+    /// Modes `φ_i` in full coordinates (`P y_i`), M-orthonormal, deterministic sign.
+    pub modes: Vec<Vec<f64>>,
+    /// `g_i = φ_iᵀ G`.
+    pub modal_gradient: Vec<f64>,
+    /// Number of (near-)zero eigenvalues among those computed.
+    pub kernel_dim: usize,
+    /// Per-pair backward errors reported by the solver (empty on the dense path).
+    pub residuals: Vec<f64>,
+    /// Eigensolver restarts (0 on the dense path).
+    pub iterations: usize,
+    /// The preprocessing cost.
+    pub timing: Timing,
+}
+
+impl LinearModel {
+    /// `x = x_b + Σ_i q_i φ_i`.
+    pub fn state(&self, q: &[f64]) -> Vec<f64> {
+        let mut x = self.base.clone();
+        for (qi, phi) in q.iter().zip(&self.modes) {
+            x.iter_mut().zip(phi).for_each(|(a, b)| *a += qi * b);
+        }
+        x
+    }
+
+    /// Serialise to JSON.
+    pub fn to_json(&self) -> Result<String> {
+        serde_json::to_string(self)
+            .map_err(|e| Error::InvalidParameter { name: "model", reason: e.to_string() })
+    }
+}
+
+/// `s = max_i |K_ii| / M_ii`.
+fn kernel_scale(k: &SparseMatrix, m: &Mass<'_>) -> f64 {
+    let kd = spectral::eigen::diagonal_of(k);
+    let md = match m {
+        Mass::Diagonal(d) => d.to_vec(),
+        Mass::Sparse(s) => spectral::eigen::diagonal_of(s),
+    };
+    kd.iter().zip(&md).map(|(a, b)| a.abs() / b).fold(0.0, f64::max)
+}
+
+/// Solve `K y = λ M y` (constrained coordinates) and assemble the [`LinearModel`].
+#[allow(clippy::too_many_arguments)]
+pub fn decouple(
+    k_c: &SparseMatrix,
+    m_c: Mass<'_>,
+    subspace: &Subspace,
+    base: Vec<f64>,
+    gradient: Vec<f64>,
+    opts: &LinearOptions,
+    start: Instant,
+    assembly: f64,
+) -> Result<LinearModel> {
+    let te = Instant::now();
+    let k = opts.k.min(subspace.dim().saturating_sub(1)).max(1);
+    let info = lowest_eigenpairs(k_c, m_c, k, &opts.eigen)?;
+    let eigensolve = te.elapsed().as_secs_f64();
+    let s = kernel_scale(k_c, &m_c);
+    let kernel_dim = info.values.iter().filter(|l| l.abs() <= opts.kernel_tol * s).count();
+    let gc = subspace.restrict(&gradient);
+    let r = info.values.len();
+    let mut modes = Vec::with_capacity(r);
+    let mut g = Vec::with_capacity(r);
+    for j in 0..r {
+        let y: Vec<f64> = (0..subspace.dim()).map(|i| info.vectors[(i, j)]).collect();
+        g.push(y.iter().zip(&gc).map(|(a, b)| a * b).sum());
+        modes.push(subspace.expand(&y));
+    }
+    Ok(LinearModel {
+        n_full: subspace.n_full,
+        dofs: subspace.dim(),
+        base,
+        gradient,
+        eigenvalues: info.values,
+        modes,
+        modal_gradient: g,
+        kernel_dim,
+        residuals: info.residuals,
+        iterations: info.iterations,
+        timing: Timing { assembly, eigensolve, total: start.elapsed().as_secs_f64() },
+    })
+}
+
+/// The linearised model of a mesh model at `base` (Lemma 1 fast path when `base` is the rest
+/// state, bit for bit), constrained to `subspace`.
+pub fn linearise(
+    model: &MeshModel,
+    base: &[f64],
+    subspace: &Subspace,
+    opts: &LinearOptions,
+) -> Result<LinearModel> {
+    let start = Instant::now();
+    if subspace.n_full != model.rest.len() {
+        return Err(Error::Shape {
+            what: "constraint subspace".into(),
+            expected: model.rest.len(),
+            got: subspace.n_full,
+        });
+    }
+    let gradient = model.potential.gradient(base)?;
+    let k = if base == model.rest.as_slice() {
+        model.potential.rest_hessian()?
+    } else {
+        model.potential.hessian(base)?
+    };
+    let k_c = subspace.project(&k)?;
+    let m_c = subspace.project_diagonal(&model.mass);
+    let assembly = start.elapsed().as_secs_f64();
+    decouple(&k_c, Mass::Diagonal(&m_c), subspace, base.to_vec(), gradient, opts, start, assembly)
+}
