@@ -13,7 +13,9 @@
 
 pub mod assembly;
 pub mod cell;
+pub mod chain;
 pub mod constraints;
+pub mod dense_modes;
 pub mod error;
 pub mod linear;
 pub mod model;
