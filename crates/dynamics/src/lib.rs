@@ -20,6 +20,7 @@ pub mod error;
 pub mod linear;
 pub mod model;
 pub mod potential;
+pub mod reduction;
 pub mod shell;
 pub mod stvk;
 
