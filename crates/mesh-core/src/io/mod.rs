@@ -39,6 +39,7 @@
 //! ```
 
 pub mod gltf;
+pub mod gltf_morph;
 pub mod msh;
 pub mod obj;
 pub mod off;
