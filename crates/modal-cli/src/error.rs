@@ -15,6 +15,9 @@ pub enum CliError {
     /// A wiggly-spline input or solve error (bad knots, values, parameters, soft constraints).
     #[error(transparent)]
     Wiggly(#[from] wiggly::Error),
+    /// A deformation-energy, constraint or vibration-mode error.
+    #[error(transparent)]
+    Dynamics(#[from] dynamics::Error),
     /// Arguments that parse but do not fit together (exit code 2, like clap's usage errors).
     #[error("{0}")]
     Usage(String),

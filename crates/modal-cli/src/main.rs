@@ -17,6 +17,7 @@ mod output;
 mod plot;
 mod signature;
 mod spectral_common;
+mod vib;
 mod wiggly;
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
@@ -50,6 +51,8 @@ enum Command {
     Distance(distance::DistanceArgs),
     /// One wiggly spline (a mode's keyframe curve): solve, sample, plot (JSON with --json).
     Wiggly(wiggly::WigglyArgs),
+    /// Vibration modes of a shell, StVK solid or planar rod (JSON, table, or animated glTF).
+    Vib(vib::VibArgs),
 }
 
 fn main() -> ExitCode {
@@ -68,6 +71,7 @@ fn main() -> ExitCode {
         Command::Signature(args) => signature::run(&args),
         Command::Distance(args) => distance::run(&args),
         Command::Wiggly(args) => wiggly::run(&args),
+        Command::Vib(args) => vib::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
