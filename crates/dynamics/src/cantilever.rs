@@ -38,8 +38,22 @@ pub struct CantileverRun {
 
 /// Clamp the `x = 0` face of a `length × side × side` StVK bar (`n_length × n_side × n_side`
 /// cells, `ν = 0`) and compute its lowest bending eigenvalues.
-pub fn cantilever(length: f64, side: f64, n_length: usize, n_side: usize, young: f64, density: f64) -> Result<CantileverRun> {
-    let bar = tet_bar(&TetBarParams { length, width: side, height: side, n_length, n_width: n_side, n_height: n_side })?;
+pub fn cantilever(
+    length: f64,
+    side: f64,
+    n_length: usize,
+    n_side: usize,
+    young: f64,
+    density: f64,
+) -> Result<CantileverRun> {
+    let bar = tet_bar(&TetBarParams {
+        length,
+        width: side,
+        height: side,
+        n_length,
+        n_width: n_side,
+        n_height: n_side,
+    })?;
     let p = StvkParams { material: Material::Young { young, poisson: 0.0 }, density };
     let model = MeshModel::stvk(&bar.mesh, &p, 0.0)?;
     let mut c = Constraints::new(model.n_vertices(), 3);
@@ -48,7 +62,12 @@ pub fn cantilever(length: f64, side: f64, n_length: usize, n_side: usize, young:
             c.fix_point(v)?;
         }
     }
-    let lin = linearise(&model, &model.rest, &c.subspace()?, &LinearOptions { k: 4, ..Default::default() })?;
+    let lin = linearise(
+        &model,
+        &model.rest,
+        &c.subspace()?,
+        &LinearOptions { k: 4, ..Default::default() },
+    )?;
     Ok(CantileverRun {
         cells: [n_length, n_side],
         tets: bar.mesh.n_tets(),

@@ -17,7 +17,7 @@
 use crate::assembly::LocalHessians;
 use crate::error::{Error, Result};
 use nalgebra::{SMatrix, SVector};
-use num_dual::{DualNum, DualSVec64, Dual2SVec64};
+use num_dual::{Dual2SVec64, DualNum, DualSVec64};
 
 /// The component functions of one cell family (thesis eq. 2.13: `f_σ = h_σ ∘ π_σ`).
 ///
@@ -65,7 +65,10 @@ impl<F: CellFunctions<N, R>, const N: usize, const R: usize> CellEnergy<F, N, R>
             let x: [f64; N] = std::array::from_fn(|a| rest_state[idx[a]]);
             let f = functions.components(c, &x);
             if let Some(k) = f.iter().chain(weights[c].iter()).position(|v| !v.is_finite()) {
-                return Err(Error::NonFinite { what: format!("cell {c} rest value or weight"), index: k });
+                return Err(Error::NonFinite {
+                    what: format!("cell {c} rest value or weight"),
+                    index: k,
+                });
             }
             rest.push(f);
         }

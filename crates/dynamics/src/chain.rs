@@ -35,7 +35,14 @@ pub struct Rod {
 impl Rod {
     /// `n` equal links of length `length / n`, unit point masses `mass` at `p₁ … p_n` (and at the
     /// root), straight rest shape hanging down (`θ̄ = −π/2`).
-    pub fn uniform(n: usize, length: f64, mass: f64, bending: f64, gravity: f64, free_root: bool) -> Result<Self> {
+    pub fn uniform(
+        n: usize,
+        length: f64,
+        mass: f64,
+        bending: f64,
+        gravity: f64,
+        free_root: bool,
+    ) -> Result<Self> {
         let rod = Rod {
             lengths: vec![length / n as f64; n],
             masses: vec![mass; n + 1],
@@ -52,20 +59,42 @@ impl Rod {
     pub fn validate(&self) -> Result<()> {
         let n = self.lengths.len();
         if n == 0 {
-            return Err(Error::InvalidParameter { name: "links", reason: "need at least one link".into() });
+            return Err(Error::InvalidParameter {
+                name: "links",
+                reason: "need at least one link".into(),
+            });
         }
         if self.masses.len() != n + 1 || self.rest_angles.len() != n {
-            return Err(Error::Shape { what: "rod masses (n + 1)".into(), expected: n + 1, got: self.masses.len() });
+            return Err(Error::Shape {
+                what: "rod masses (n + 1)".into(),
+                expected: n + 1,
+                got: self.masses.len(),
+            });
         }
         if let Some(i) = self.lengths.iter().position(|l| !(l.is_finite() && *l > 0.0)) {
-            return Err(Error::DegenerateElement { kind: "link", element: i, reason: format!("of length {}", self.lengths[i]) });
+            return Err(Error::DegenerateElement {
+                kind: "link",
+                element: i,
+                reason: format!("of length {}", self.lengths[i]),
+            });
         }
-        if let Some(i) = self.masses.iter().enumerate().position(|(i, m)| !(m.is_finite() && (*m > 0.0 || (i == 0 && *m == 0.0)))) {
-            return Err(Error::InvalidParameter { name: "mass", reason: format!("point {i} has mass {}", self.masses[i]) });
+        if let Some(i) = self
+            .masses
+            .iter()
+            .enumerate()
+            .position(|(i, m)| !(m.is_finite() && (*m > 0.0 || (i == 0 && *m == 0.0))))
+        {
+            return Err(Error::InvalidParameter {
+                name: "mass",
+                reason: format!("point {i} has mass {}", self.masses[i]),
+            });
         }
         for (name, v) in [("bending", self.bending), ("gravity", self.gravity)] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(Error::InvalidParameter { name, reason: format!("must be ≥ 0, got {v}") });
+                return Err(Error::InvalidParameter {
+                    name,
+                    reason: format!("must be ≥ 0, got {v}"),
+                });
             }
         }
         Ok(())
@@ -90,7 +119,11 @@ impl Rod {
     /// Point positions `p₀ … p_n` (generic in the number type).
     pub fn points<D: DualNum<Primitive = f64>>(&self, x: &[D]) -> Vec<[D; 2]> {
         let o = self.offset();
-        let mut p = if self.free_root { [x[0].clone(), x[1].clone()] } else { [D::from(0.0), D::from(0.0)] };
+        let mut p = if self.free_root {
+            [x[0].clone(), x[1].clone()]
+        } else {
+            [D::from(0.0), D::from(0.0)]
+        };
         let mut out = vec![p.clone()];
         for (j, &l) in self.lengths.iter().enumerate() {
             p = [p[0].clone() + x[o + j].cos() * l, p[1].clone() + x[o + j].sin() * l];
@@ -110,7 +143,10 @@ impl Rod {
                 }
                 (x[o].clone(), self.rest_angles[0])
             } else {
-                (x[o + i].clone() - x[o + i - 1].clone(), self.rest_angles[i] - self.rest_angles[i - 1])
+                (
+                    x[o + i].clone() - x[o + i - 1].clone(),
+                    self.rest_angles[i] - self.rest_angles[i - 1],
+                )
             };
             let d = f - fbar;
             v += d.clone() * d * (0.5 * self.bending);
@@ -123,7 +159,11 @@ impl Rod {
 
     fn check(&self, x: &[f64]) -> Result<()> {
         if x.len() != self.dim() {
-            return Err(Error::Shape { what: "rod state".into(), expected: self.dim(), got: x.len() });
+            return Err(Error::Shape {
+                what: "rod state".into(),
+                expected: self.dim(),
+                got: x.len(),
+            });
         }
         if let Some(i) = x.iter().position(|v| !v.is_finite()) {
             return Err(Error::NonFinite { what: "rod state".into(), index: i });
@@ -140,14 +180,20 @@ impl Rod {
     /// `dV(x)` (num-dual, first order).
     pub fn gradient(&self, x: &[f64]) -> Result<Vec<f64>> {
         self.check(x)?;
-        let (_, g) = num_dual::gradient(|v: DVector<DualDVec64>| self.potential(v.as_slice()), &DVector::from_column_slice(x));
+        let (_, g) = num_dual::gradient(
+            |v: DVector<DualDVec64>| self.potential(v.as_slice()),
+            &DVector::from_column_slice(x),
+        );
         Ok(g.iter().copied().collect())
     }
 
     /// `d²V(x)` (num-dual, second order), dense.
     pub fn hessian(&self, x: &[f64]) -> Result<DMatrix<f64>> {
         self.check(x)?;
-        let (_, _, h) = num_dual::hessian(|v: DVector<Dual2DVec64>| self.potential(v.as_slice()), &DVector::from_column_slice(x));
+        let (_, _, h) = num_dual::hessian(
+            |v: DVector<Dual2DVec64>| self.potential(v.as_slice()),
+            &DVector::from_column_slice(x),
+        );
         Ok(h)
     }
 

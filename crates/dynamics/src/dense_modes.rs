@@ -11,17 +11,26 @@ use std::time::Instant;
 /// All eigenpairs of `K φ = λ M φ`, ascending, M-orthonormal, sign normalised like
 /// `spectral::eigen` (largest-magnitude entry positive, lowest index among ties), with
 /// backward errors `‖Kφ − λMφ‖ / ((‖K‖_F + |λ| ‖M‖_F) ‖φ‖)`.
-pub fn dense_generalized(k: &DMatrix<f64>, m: &DMatrix<f64>) -> Result<(Vec<f64>, DMatrix<f64>, Vec<f64>)> {
+pub fn dense_generalized(
+    k: &DMatrix<f64>,
+    m: &DMatrix<f64>,
+) -> Result<(Vec<f64>, DMatrix<f64>, Vec<f64>)> {
     let n = k.nrows();
     let asym = (k - k.transpose()).abs().max();
     if asym > 1e-12 * k.abs().max().max(1e-300) {
-        return Err(Error::InvalidParameter { name: "K", reason: format!("not symmetric ({asym:e})") });
+        return Err(Error::InvalidParameter {
+            name: "K",
+            reason: format!("not symmetric ({asym:e})"),
+        });
     }
     let Some(chol) = m.clone().cholesky() else {
         return Err(Error::InvalidParameter { name: "M", reason: "not positive definite".into() });
     };
     let l = chol.l();
-    let linv = l.clone().try_inverse().ok_or_else(|| Error::InvalidParameter { name: "M", reason: "singular".into() })?;
+    let linv = l
+        .clone()
+        .try_inverse()
+        .ok_or_else(|| Error::InvalidParameter { name: "M", reason: "singular".into() })?;
     let c = &linv * k * linv.transpose();
     let c = (&c + c.transpose()) * 0.5;
     let eig = nalgebra::SymmetricEigen::new(c);
@@ -80,12 +89,20 @@ pub fn dense_linear_model(
         modal_gradient: g,
         residuals,
         iterations: 0,
-        timing: Timing { assembly, eigensolve: te.elapsed().as_secs_f64(), total: start.elapsed().as_secs_f64() },
+        timing: Timing {
+            assembly,
+            eigensolve: te.elapsed().as_secs_f64(),
+            total: start.elapsed().as_secs_f64(),
+        },
     })
 }
 
 /// The linearised rod at `base`: `G = dV`, `K = d²V`, `M(x_b)` and all its modes.
-pub fn rod_linear_model(rod: &crate::chain::Rod, base: &[f64], kernel_tol: f64) -> Result<LinearModel> {
+pub fn rod_linear_model(
+    rod: &crate::chain::Rod,
+    base: &[f64],
+    kernel_tol: f64,
+) -> Result<LinearModel> {
     let start = Instant::now();
     rod.validate()?;
     let g = rod.gradient(base)?;

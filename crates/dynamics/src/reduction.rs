@@ -85,7 +85,11 @@ where
         cols.push(x.iter().zip(base).map(|(a, b)| a - b).collect());
         for (j, phi) in modes_at(i, x)?.into_iter().enumerate() {
             if phi.len() != n {
-                return Err(Error::Shape { what: format!("mode {j} of pose {i}"), expected: n, got: phi.len() });
+                return Err(Error::Shape {
+                    what: format!("mode {j} of pose {i}"),
+                    expected: n,
+                    got: phi.len(),
+                });
             }
             cols.push(phi);
         }
@@ -95,15 +99,21 @@ where
         .into_iter()
         .filter_map(|c| {
             let norm = c.iter().zip(mass).map(|(v, m)| v * v * m).sum::<f64>().sqrt();
-            (norm > 0.0 && norm.is_finite()).then(|| c.iter().zip(&sq).map(|(v, s)| v * s / norm).collect())
+            (norm > 0.0 && norm.is_finite())
+                .then(|| c.iter().zip(&sq).map(|(v, s)| v * s / norm).collect())
         })
         .collect();
     if cols.is_empty() {
-        return Err(Error::InvalidParameter { name: "poses", reason: "no non-zero direction collected".into() });
+        return Err(Error::InvalidParameter {
+            name: "poses",
+            reason: "no non-zero direction collected".into(),
+        });
     }
     let collected = cols.len();
     let a = Mat::<f64>::from_fn(n, collected, |i, j| cols[j][i]);
-    let svd = a.thin_svd().map_err(|e| Error::InvalidParameter { name: "svd", reason: format!("{e:?}") })?;
+    let svd = a
+        .thin_svd()
+        .map_err(|e| Error::InvalidParameter { name: "svd", reason: format!("{e:?}") })?;
     let s = svd.S().column_vector();
     let sv: Vec<f64> = (0..s.nrows()).map(|i| s[i]).collect();
     let rank = sv.iter().filter(|&&v| v > opts.rank_tol * sv[0]).count();
@@ -112,7 +122,8 @@ where
     for j in 0..rank {
         let mut v: Vec<f64> = (0..n).map(|i| u[(i, j)] / sq[i]).collect();
         // Deterministic sign: the largest-magnitude entry is positive.
-        let best = (0..n).fold(0, |b, i| if v[i].abs() > v[b].abs() * (1.0 + 1e-12) { i } else { b });
+        let best =
+            (0..n).fold(0, |b, i| if v[i].abs() > v[b].abs() * (1.0 + 1e-12) { i } else { b });
         if v[best] < 0.0 {
             v.iter_mut().for_each(|x| *x = -*x);
         }
@@ -140,20 +151,38 @@ impl ReducedSpace {
     pub fn coordinates(&self, x: &[f64], mass: &[f64]) -> Vec<f64> {
         self.basis
             .iter()
-            .map(|v| v.iter().zip(x).zip(&self.base).zip(mass).map(|(((v, x), b), m)| v * m * (x - b)).sum())
+            .map(|v| {
+                v.iter()
+                    .zip(x)
+                    .zip(&self.base)
+                    .zip(mass)
+                    .map(|(((v, x), b), m)| v * m * (x - b))
+                    .sum()
+            })
             .collect()
     }
 
     /// Project `K`, `M` (diagonal) and `G` and decouple the reduced system.
-    pub fn project(&self, k: &SparseMatrix, mass: &[f64], gradient: &[f64]) -> Result<ReducedModel> {
+    pub fn project(
+        &self,
+        k: &SparseMatrix,
+        mass: &[f64],
+        gradient: &[f64],
+    ) -> Result<ReducedModel> {
         let (n, d) = (self.base.len(), self.dim());
         if k.nrows() != n || gradient.len() != n || mass.len() != n {
-            return Err(Error::Shape { what: "operators of the reduced space".into(), expected: n, got: k.nrows() });
+            return Err(Error::Shape {
+                what: "operators of the reduced space".into(),
+                expected: n,
+                got: k.nrows(),
+            });
         }
         let v = Mat::<f64>::from_fn(n, d, |i, j| self.basis[j][i]);
         let mut kv = Mat::<f64>::zeros(n, d);
         spectral::eigen::sparse_apply(k, v.as_ref(), kv.as_mut());
-        let dot = |a: &dyn Fn(usize) -> f64, b: &dyn Fn(usize) -> f64| (0..n).map(|i| a(i) * b(i)).sum::<f64>();
+        let dot = |a: &dyn Fn(usize) -> f64, b: &dyn Fn(usize) -> f64| {
+            (0..n).map(|i| a(i) * b(i)).sum::<f64>()
+        };
         let kr = DMatrix::from_fn(d, d, |a, b| {
             let x = dot(&|i| v[(i, a)], &|i| kv[(i, b)]);
             let y = dot(&|i| v[(i, b)], &|i| kv[(i, a)]);
@@ -162,7 +191,8 @@ impl ReducedSpace {
         let mr = DMatrix::from_fn(d, d, |a, b| dot(&|i| v[(i, a)] * mass[i], &|i| v[(i, b)]));
         let gr: Vec<f64> = (0..d).map(|a| dot(&|i| v[(i, a)], &|i| gradient[i])).collect();
         let (values, phi, _) = dense_generalized(&kr, &mr)?;
-        let modes: Vec<Vec<f64>> = (0..d).map(|j| phi.column(j).iter().copied().collect()).collect();
+        let modes: Vec<Vec<f64>> =
+            (0..d).map(|j| phi.column(j).iter().copied().collect()).collect();
         let g = modes.iter().map(|c| c.iter().zip(&gr).map(|(a, b)| a * b).sum()).collect();
         Ok(ReducedModel {
             mass: mr.transpose().iter().copied().collect(),

@@ -152,7 +152,9 @@ pub fn hinges(mesh: &TriMesh, topo: &Topology) -> Vec<[usize; 4]> {
 pub fn shell_energies(mesh: &TriMesh, p: &ShellParams) -> Result<Vec<Box<dyn Energy>>> {
     for (name, v) in [("bending", p.bending), ("stretch", p.stretch)] {
         if !(v.is_finite() && v >= 0.0) {
-            return Err(Error::InvalidParameter { name, reason: format!("must be ≥ 0, got {v}") });
+            return Err(Error::InvalidParameter {
+                name, reason: format!("must be ≥ 0, got {v}")
+            });
         }
     }
     let topo = Topology::new(mesh);
@@ -186,7 +188,9 @@ pub fn shell_energies(mesh: &TriMesh, p: &ShellParams) -> Result<Vec<Box<dyn Ene
         .iter()
         .map(|h| {
             let l = (pos[h[1]] - pos[h[0]]).norm();
-            let area = |a: usize, b: usize, c: usize| (pos[b] - pos[a]).cross(&(pos[c] - pos[a])).norm() / 2.0;
+            let area = |a: usize, b: usize, c: usize| {
+                (pos[b] - pos[a]).cross(&(pos[c] - pos[a])).norm() / 2.0
+            };
             let abar = area(h[0], h[1], h[2]) + area(h[1], h[0], h[3]);
             [p.bending * 3.0 * l * l / abar]
         })

@@ -99,7 +99,9 @@ impl CellFunctions<12, 7> for GreenStrain {
         // D_s[i][j] = x_{j+1,i} − x_{0,i}; F = D_s B.
         let ds = |i: usize, j: usize| x[3 * (j + 1) + i] - x[i];
         let f: [[D; 3]; 3] = std::array::from_fn(|i| {
-            std::array::from_fn(|j| ds(i, 0) * b[(0, j)] + ds(i, 1) * b[(1, j)] + ds(i, 2) * b[(2, j)])
+            std::array::from_fn(|j| {
+                ds(i, 0) * b[(0, j)] + ds(i, 1) * b[(1, j)] + ds(i, 2) * b[(2, j)]
+            })
         });
         // E = ½ (FᵀF − I)
         let e = |i: usize, j: usize| {
@@ -161,7 +163,17 @@ pub fn stvk_energy(mesh: &TetMesh, p: &StvkParams) -> Result<Box<dyn Energy>> {
     let (dm_inv, vol) = rest_geometry(mesh)?;
     let w = vol
         .iter()
-        .map(|&v| [2.0 * mu * v, 2.0 * mu * v, 2.0 * mu * v, 4.0 * mu * v, 4.0 * mu * v, 4.0 * mu * v, lambda * v])
+        .map(|&v| {
+            [
+                2.0 * mu * v,
+                2.0 * mu * v,
+                2.0 * mu * v,
+                4.0 * mu * v,
+                4.0 * mu * v,
+                4.0 * mu * v,
+                lambda * v,
+            ]
+        })
         .collect();
     let cells = GreenStrain { tets: mesh.tets().to_vec(), dm_inv };
     Ok(Box::new(RestedCells::new(cells, w, flatten(mesh.positions()))?))

@@ -18,7 +18,8 @@ fn pendulum_eigenvalue_is_g_over_l() {
 #[test]
 fn double_pendulum_eigenvalues() {
     let (l, m) = (0.7, 1.3);
-    let rod = Rod { masses: vec![0.0, m, m], ..Rod::uniform(2, 2.0 * l, m, 0.0, G, false).unwrap() };
+    let rod =
+        Rod { masses: vec![0.0, m, m], ..Rod::uniform(2, 2.0 * l, m, 0.0, G, false).unwrap() };
     let lin = rod_linear_model(&rod, &rod.rest_state(), 1e-9).unwrap();
     let s2 = 2f64.sqrt();
     let want = [G / l * (2.0 - s2), G / l * (2.0 + s2)];
@@ -39,8 +40,18 @@ fn rod_kernels() {
     let lin = rod_linear_model(&rod, &rod.rest_state(), 1e-9).unwrap();
     assert_eq!(lin.kernel_dim, 2, "{:?}", lin.eigenvalues);
     // Gravity stiffens the hanging rod: every eigenvalue grows (thesis fig. 2.2).
-    let a = rod_linear_model(&Rod::uniform(4, 4.0, 1.0, 0.5, 0.0, false).unwrap(), &rod.rest_state()[2..], 1e-9).unwrap();
-    let b = rod_linear_model(&Rod::uniform(4, 4.0, 1.0, 0.5, G, false).unwrap(), &rod.rest_state()[2..], 1e-9).unwrap();
+    let a = rod_linear_model(
+        &Rod::uniform(4, 4.0, 1.0, 0.5, 0.0, false).unwrap(),
+        &rod.rest_state()[2..],
+        1e-9,
+    )
+    .unwrap();
+    let b = rod_linear_model(
+        &Rod::uniform(4, 4.0, 1.0, 0.5, G, false).unwrap(),
+        &rod.rest_state()[2..],
+        1e-9,
+    )
+    .unwrap();
     assert!(a.eigenvalues.iter().zip(&b.eigenvalues).all(|(x, y)| y > x));
 }
 

@@ -19,7 +19,8 @@ fn cube() -> mesh_core::TetMesh {
     generate::tet_box(&TetBoxParams { size: [1.0, 0.7, 0.5], n: [2, 1, 1] }).unwrap().mesh
 }
 
-const STVK: StvkParams = StvkParams { material: Material::Young { young: 10.0, poisson: 0.3 }, density: 2.0 };
+const STVK: StvkParams =
+    StvkParams { material: Material::Young { young: 10.0, poisson: 0.3 }, density: 2.0 };
 const SHELL: ShellParams = ShellParams { bending: 0.5, stretch: 3.0, density: 1.5 };
 
 /// Rest state plus a deterministic perturbation of relative size `amp` driven by `seed`.
@@ -70,7 +71,10 @@ proptest! {
 
 #[test]
 fn lemma1_rest_hessian_equals_full_hessian() {
-    for m in [MeshModel::shell(&sphere(), &SHELL, 1.0).unwrap(), MeshModel::stvk(&cube(), &STVK, 1.0).unwrap()] {
+    for m in [
+        MeshModel::shell(&sphere(), &SHELL, 1.0).unwrap(),
+        MeshModel::stvk(&cube(), &STVK, 1.0).unwrap(),
+    ] {
         let full = dense(&m.potential.hessian(&m.rest).unwrap());
         let rest = dense(&m.potential.rest_hessian().unwrap());
         // The full Hessian adds Σ ω (f − f̄) ∂²f, which vanishes up to rounding of f − f̄ (≈1e-16).
@@ -82,7 +86,8 @@ fn lemma1_rest_hessian_equals_full_hessian() {
 
 #[test]
 fn stvk_rest_hessian_is_linear_elasticity() {
-    let mesh = generate::tet_box(&TetBoxParams { size: [1.0, 2.0, 0.5], n: [2, 2, 1] }).unwrap().mesh;
+    let mesh =
+        generate::tet_box(&TetBoxParams { size: [1.0, 2.0, 0.5], n: [2, 2, 1] }).unwrap().mesh;
     let mat = Material::Lame { lambda: 3.0, mu: 1.7 };
     let m = MeshModel::stvk(&mesh, &StvkParams { material: mat, density: 1.0 }, 0.0).unwrap();
     let k = dense(&m.potential.rest_hessian().unwrap());
@@ -109,6 +114,8 @@ fn results_do_not_depend_on_thread_count() {
     let a = m.potential.hessian(&x).unwrap();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
     let b = pool.install(|| m.potential.hessian(&x).unwrap());
-    let key = |s: &mesh_core::sparse::SparseMatrix| s.val().iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    let key = |s: &mesh_core::sparse::SparseMatrix| {
+        s.val().iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+    };
     assert_eq!(key(&a), key(&b));
 }

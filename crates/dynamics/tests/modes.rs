@@ -8,7 +8,8 @@ use dynamics::shell::ShellParams;
 use dynamics::stvk::{Material, StvkParams};
 use mesh_core::generate::{self, IcosphereParams, TetBarParams, TetBoxParams};
 
-const STVK: StvkParams = StvkParams { material: Material::Young { young: 100.0, poisson: 0.3 }, density: 1.0 };
+const STVK: StvkParams =
+    StvkParams { material: Material::Young { young: 100.0, poisson: 0.3 }, density: 1.0 };
 
 fn opts(k: usize) -> LinearOptions {
     LinearOptions { k, ..Default::default() }
@@ -25,7 +26,8 @@ fn free_shell_has_six_rigid_modes() {
     // M-orthonormal modes: φᵢᵀ M φⱼ = δᵢⱼ to solver accuracy (1e-10, the solver's own bound).
     for i in 0..lin.modes.len() {
         for j in 0..=i {
-            let d: f64 = (0..lin.n_full).map(|a| lin.modes[i][a] * m.mass[a] * lin.modes[j][a]).sum();
+            let d: f64 =
+                (0..lin.n_full).map(|a| lin.modes[i][a] * m.mass[a] * lin.modes[j][a]).sum();
             assert!((d - if i == j { 1.0 } else { 0.0 }).abs() < 1e-10);
         }
     }
@@ -33,7 +35,8 @@ fn free_shell_has_six_rigid_modes() {
 
 #[test]
 fn free_stvk_has_six_rigid_modes() {
-    let mesh = generate::tet_box(&TetBoxParams { size: [1.0, 1.0, 1.0], n: [3, 3, 3] }).unwrap().mesh;
+    let mesh =
+        generate::tet_box(&TetBoxParams { size: [1.0, 1.0, 1.0], n: [3, 3, 3] }).unwrap().mesh;
     let m = MeshModel::stvk(&mesh, &STVK, 9.81).unwrap();
     let lin = linearise(&m, &m.rest, &Subspace::full(m.n_vertices(), 3), &opts(10)).unwrap();
     assert_eq!(lin.kernel_dim, 6, "{:?}", &lin.eigenvalues[..8]);
@@ -46,7 +49,13 @@ fn free_stvk_has_six_rigid_modes() {
 
 #[test]
 fn clamped_bar_has_no_kernel_and_sliding_keeps_one_translation() {
-    let bar = generate::tet_bar(&TetBarParams { n_length: 8, n_width: 1, n_height: 1, ..Default::default() }).unwrap();
+    let bar = generate::tet_bar(&TetBarParams {
+        n_length: 8,
+        n_width: 1,
+        n_height: 1,
+        ..Default::default()
+    })
+    .unwrap();
     let m = MeshModel::stvk(&bar.mesh, &STVK, 0.0).unwrap();
     let mut c = Constraints::new(m.n_vertices(), 3);
     for (v, &cl) in bar.clamped.iter().enumerate() {
@@ -70,19 +79,34 @@ fn clamped_bar_has_no_kernel_and_sliding_keeps_one_translation() {
 
 #[test]
 fn typed_errors() {
-    let mesh = generate::tet_box(&TetBoxParams { size: [1.0, 1.0, 1.0], n: [1, 1, 1] }).unwrap().mesh;
-    let bad_nu = StvkParams { material: Material::Young { young: 1.0, poisson: 0.5 }, density: 1.0 };
-    assert!(matches!(MeshModel::stvk(&mesh, &bad_nu, 0.0), Err(Error::InvalidParameter { name: "poisson", .. })));
+    let mesh =
+        generate::tet_box(&TetBoxParams { size: [1.0, 1.0, 1.0], n: [1, 1, 1] }).unwrap().mesh;
+    let bad_nu =
+        StvkParams { material: Material::Young { young: 1.0, poisson: 0.5 }, density: 1.0 };
+    assert!(matches!(
+        MeshModel::stvk(&mesh, &bad_nu, 0.0),
+        Err(Error::InvalidParameter { name: "poisson", .. })
+    ));
     let bad_rho = StvkParams { density: 0.0, ..STVK };
-    assert!(matches!(MeshModel::stvk(&mesh, &bad_rho, 0.0), Err(Error::InvalidParameter { name: "density", .. })));
-    let sphere = generate::icosphere(&IcosphereParams { subdivisions: 0, radius: 1.0 }).unwrap().mesh;
+    assert!(matches!(
+        MeshModel::stvk(&mesh, &bad_rho, 0.0),
+        Err(Error::InvalidParameter { name: "density", .. })
+    ));
+    let sphere =
+        generate::icosphere(&IcosphereParams { subdivisions: 0, radius: 1.0 }).unwrap().mesh;
     let bad = ShellParams { density: -1.0, ..Default::default() };
-    assert!(matches!(MeshModel::shell(&sphere, &bad, 0.0), Err(Error::InvalidParameter { name: "density", .. })));
+    assert!(matches!(
+        MeshModel::shell(&sphere, &bad, 0.0),
+        Err(Error::InvalidParameter { name: "density", .. })
+    ));
     // An inverted tetrahedron: swap two vertices of one tet.
     let (p, mut t) = mesh.clone().into_parts();
     t[2].swap(0, 1);
     let inv = mesh_core::TetMesh::new(p, t).unwrap();
-    assert!(matches!(MeshModel::stvk(&inv, &STVK, 0.0), Err(Error::DegenerateElement { element: 2, .. })));
+    assert!(matches!(
+        MeshModel::stvk(&inv, &STVK, 0.0),
+        Err(Error::DegenerateElement { element: 2, .. })
+    ));
     let mut c = Constraints::new(8, 3);
     assert!(matches!(c.fix_point(8), Err(Error::IndexOutOfRange { index: 8, .. })));
     assert!(matches!(c.fix_coordinate(24), Err(Error::IndexOutOfRange { index: 24, .. })));
@@ -96,17 +120,23 @@ fn typed_errors() {
 
 #[test]
 fn linear_model_round_trips_through_json() {
-    let mesh = generate::tet_box(&TetBoxParams { size: [1.0, 1.0, 1.0], n: [1, 1, 2] }).unwrap().mesh;
+    let mesh =
+        generate::tet_box(&TetBoxParams { size: [1.0, 1.0, 1.0], n: [1, 1, 2] }).unwrap().mesh;
     let m = MeshModel::stvk(&mesh, &STVK, 1.0).unwrap();
     let lin = linearise(&m, &m.rest, &Subspace::full(m.n_vertices(), 3), &opts(8)).unwrap();
-    let back: dynamics::linear::LinearModel = serde_json::from_str(&lin.to_json().unwrap()).unwrap();
+    let back: dynamics::linear::LinearModel =
+        serde_json::from_str(&lin.to_json().unwrap()).unwrap();
     // serde_json's default float parser may be off by one ulp (no `float_roundtrip` feature).
-    let close = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 4e-16 * x.abs().max(y.abs()));
+    let close = |a: &[f64], b: &[f64]| {
+        a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 4e-16 * x.abs().max(y.abs()))
+    };
     assert!(close(&back.eigenvalues, &lin.eigenvalues));
     assert!(back.modes.iter().zip(&lin.modes).all(|(a, b)| close(a, b)));
     assert_eq!(back.kernel_dim, lin.kernel_dim);
     assert!(lin.timing.total >= lin.timing.eigensolve);
     // x = x_b + Σ qᵢ φᵢ
     let x = lin.state(&[1.0]);
-    assert!(x.iter().zip(&lin.base).zip(&lin.modes[0]).all(|((x, b), p)| (x - b - p).abs() < 1e-15));
+    assert!(
+        x.iter().zip(&lin.base).zip(&lin.modes[0]).all(|((x, b), p)| (x - b - p).abs() < 1e-15)
+    );
 }

@@ -52,7 +52,9 @@ fn algorithm2_span_orthonormality_and_rayleigh_ritz() {
     // M-orthonormal basis (thin SVD of unit columns: orthonormal to ~1e-14; 1e-11 margin).
     for a in 0..space.dim() {
         for b in 0..=a {
-            let d: f64 = (0..model.mass.len()).map(|i| space.basis[a][i] * model.mass[i] * space.basis[b][i]).sum();
+            let d: f64 = (0..model.mass.len())
+                .map(|i| space.basis[a][i] * model.mass[i] * space.basis[b][i])
+                .sum();
             assert!((d - if a == b { 1.0 } else { 0.0 }).abs() < 1e-11);
         }
     }
@@ -67,7 +69,13 @@ fn algorithm2_span_orthonormality_and_rayleigh_ritz() {
     let k = model.potential.rest_hessian().unwrap();
     let g = model.potential.gradient(&model.rest).unwrap();
     let red = space.project(&k, &model.mass, &g).unwrap();
-    let full = linearise(&model, &model.rest, &sub, &LinearOptions { k: space.dim(), ..Default::default() }).unwrap();
+    let full = linearise(
+        &model,
+        &model.rest,
+        &sub,
+        &LinearOptions { k: space.dim(), ..Default::default() },
+    )
+    .unwrap();
     let scale = full.eigenvalues.iter().fold(1.0f64, |a, l| a.max(l.abs()));
     for (i, (r, f)) in red.eigenvalues.iter().zip(&full.eigenvalues).enumerate() {
         // Kernel values are ±1e-12 noise on both sides: allow 1e-9 of the largest eigenvalue.
@@ -87,6 +95,12 @@ fn mismatched_pose_is_rejected() {
     let m = mesh();
     let model = MeshModel::shell(&m, &P, 0.0).unwrap();
     let bad = vec![vec![0.0; model.rest.len() - 3]];
-    let r = reduced_space(&bad, &model.rest, &model.mass, |_, _| Ok(vec![]), &ReductionOptions::default());
+    let r = reduced_space(
+        &bad,
+        &model.rest,
+        &model.mass,
+        |_, _| Ok(vec![]),
+        &ReductionOptions::default(),
+    );
     assert!(matches!(r, Err(Error::Shape { .. })));
 }

@@ -101,7 +101,8 @@ struct VibOutput {
 }
 
 fn plane(spec: &str) -> Result<(usize, f64)> {
-    let bad = || CliError::Usage(format!("plane `{spec}`: expected AXIS=VALUE with AXIS one of x, y, z"));
+    let bad =
+        || CliError::Usage(format!("plane `{spec}`: expected AXIS=VALUE with AXIS one of x, y, z"));
     let (a, v) = spec.split_once('=').ok_or_else(bad)?;
     let axis = match a.trim() {
         "x" | "X" => 0,
@@ -130,7 +131,9 @@ fn constraints(args: &VibArgs, points: &[Vec3]) -> Result<Constraints> {
         let (axis, value) = plane(spec)?;
         let vs = on_plane(points, axis, value);
         if vs.is_empty() {
-            return Err(CliError::Usage(format!("--fix-plane {spec}: no vertex lies on that plane")));
+            return Err(CliError::Usage(format!(
+                "--fix-plane {spec}: no vertex lies on that plane"
+            )));
         }
         for v in vs {
             c.fix_point(v)?;
@@ -140,7 +143,9 @@ fn constraints(args: &VibArgs, points: &[Vec3]) -> Result<Constraints> {
         let (axis, value) = plane(spec)?;
         let vs = on_plane(points, axis, value);
         if vs.is_empty() {
-            return Err(CliError::Usage(format!("--slide-plane {spec}: no vertex lies on that plane")));
+            return Err(CliError::Usage(format!(
+                "--slide-plane {spec}: no vertex lies on that plane"
+            )));
         }
         let mut n = [0.0; 3];
         n[axis] = 1.0;
@@ -152,7 +157,9 @@ fn constraints(args: &VibArgs, points: &[Vec3]) -> Result<Constraints> {
 }
 
 fn need_mesh(args: &VibArgs) -> Result<&Path> {
-    args.mesh.as_deref().ok_or_else(|| CliError::Usage(format!("--model {:?} needs a MESH", args.model).to_lowercase()))
+    args.mesh.as_deref().ok_or_else(|| {
+        CliError::Usage(format!("--model {:?} needs a MESH", args.model).to_lowercase())
+    })
 }
 
 /// Write the modes as morph targets, each scaled so its largest vertex displacement is 10% of
@@ -186,7 +193,8 @@ pub fn run(args: &VibArgs) -> Result<()> {
         VibModel::Shell => {
             let path = need_mesh(args)?;
             let (mesh, _) = mesh_core::io::read_tri(path)?;
-            let p = ShellParams { bending: args.bending, stretch: args.stretch, density: args.density };
+            let p =
+                ShellParams { bending: args.bending, stretch: args.stretch, density: args.density };
             let model = MeshModel::shell(&mesh, &p, args.gravity)?;
             let sub = constraints(args, mesh.positions())?.subspace()?;
             let lin = linearise(&model, &model.rest, &sub, &opts)?;
@@ -199,7 +207,11 @@ pub fn run(args: &VibArgs) -> Result<()> {
             let path = need_mesh(args)?;
             let mesh = mesh_core::io::read_tet(path)?;
             let material = Material::Young { young: args.young, poisson: args.poisson };
-            let model = MeshModel::stvk(&mesh, &StvkParams { material, density: args.density }, args.gravity)?;
+            let model = MeshModel::stvk(
+                &mesh,
+                &StvkParams { material, density: args.density },
+                args.gravity,
+            )?;
             let sub = constraints(args, mesh.positions())?.subspace()?;
             let lin = linearise(&model, &model.rest, &sub, &opts)?;
             if let Some(out) = &args.output {
@@ -211,7 +223,14 @@ pub fn run(args: &VibArgs) -> Result<()> {
             if args.mesh.is_some() || args.output.is_some() {
                 return Err(CliError::Usage("--model rod takes no MESH and no -o".into()));
             }
-            let rod = Rod::uniform(args.links, args.length, args.mass, args.bending, args.gravity, !args.fix_root)?;
+            let rod = Rod::uniform(
+                args.links,
+                args.length,
+                args.mass,
+                args.bending,
+                args.gravity,
+                !args.fix_root,
+            )?;
             let mut lin = rod_linear_model(&rod, &rod.rest_state(), opts.kernel_tol)?;
             let r = lin.eigenvalues.len().min(args.k);
             lin.eigenvalues.truncate(r);

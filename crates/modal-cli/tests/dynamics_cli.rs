@@ -18,7 +18,8 @@ fn free_solid_and_shell_have_six_rigid_modes_and_write_glb() {
     let g = modal(&["gen", "tet-box", "--n", "3,3,3", "-o", t]);
     assert!(g.status.success(), "{}", String::from_utf8_lossy(&g.stderr));
     let glb = dir.join("modes.glb");
-    let j = ok_json(&["vib", t, "--model", "stvk", "--k", "10", "--json", "-o", glb.to_str().unwrap()]);
+    let j =
+        ok_json(&["vib", t, "--model", "stvk", "--k", "10", "--json", "-o", glb.to_str().unwrap()]);
     assert_eq!(j["kernel_dim"], 6, "{j}");
     assert_eq!(j["dofs"], 3 * 64);
     assert!(floats(&j["eigenvalues"]).len() >= 10);
@@ -38,7 +39,21 @@ fn free_solid_and_shell_have_six_rigid_modes_and_write_glb() {
 
 #[test]
 fn pendulum_and_rod() {
-    let j = ok_json(&["vib", "--model", "rod", "--links", "1", "--length", "2", "--fix-root", "--bending", "0", "--gravity", "9.81", "--json"]);
+    let j = ok_json(&[
+        "vib",
+        "--model",
+        "rod",
+        "--links",
+        "1",
+        "--length",
+        "2",
+        "--fix-root",
+        "--bending",
+        "0",
+        "--gravity",
+        "9.81",
+        "--json",
+    ]);
     let ev = floats(&j["eigenvalues"]);
     // oracles.md §7: λ = g / l, exact to rounding.
     assert!((ev[0] - 9.81 / 2.0).abs() < 1e-12, "{ev:?}");

@@ -38,7 +38,10 @@ fn to_f32(points: &[Vec3], what: &str) -> Result<Vec<[f32; 3]>> {
 pub fn morph_glb(mesh: &TriMesh, displacements: &[Vec<Vec3>], period: f64) -> Result<Vec<u8>> {
     let n = mesh.n_vertices();
     if u32::try_from(n).is_err() {
-        return Err(Error::InvalidParameter { name: "mesh", reason: "more than 2^32 vertices".into() });
+        return Err(Error::InvalidParameter {
+            name: "mesh",
+            reason: "more than 2^32 vertices".into(),
+        });
     }
     if !(period.is_finite() && period > 0.0) {
         return Err(Error::InvalidParameter { name: "period", reason: format!("{period}") });
@@ -60,14 +63,24 @@ pub fn morph_glb(mesh: &TriMesh, displacements: &[Vec<Vec3>], period: f64) -> Re
         accessors.push(acc);
         accessors.len() - 1
     };
-    let vec3 = |v: &[[f32; 3]]| v.iter().flatten().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>();
+    let vec3 =
+        |v: &[[f32; 3]]| v.iter().flatten().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>();
     let pos = to_f32(mesh.positions(), "positions")?;
     let (lo, hi) = min_max(&pos);
-    let p_acc = push(vec3(&pos), Some(34962), json!({
-        "componentType": FLOAT, "count": n, "type": "VEC3", "min": lo, "max": hi }));
-    let idx: Vec<u8> = mesh.triangles().iter().flatten().flat_map(|&i| (i as u32).to_le_bytes()).collect();
-    let i_acc = push(idx, Some(34963), json!({
-        "componentType": UNSIGNED_INT, "count": 3 * mesh.n_triangles(), "type": "SCALAR" }));
+    let p_acc = push(
+        vec3(&pos),
+        Some(34962),
+        json!({
+        "componentType": FLOAT, "count": n, "type": "VEC3", "min": lo, "max": hi }),
+    );
+    let idx: Vec<u8> =
+        mesh.triangles().iter().flatten().flat_map(|&i| (i as u32).to_le_bytes()).collect();
+    let i_acc = push(
+        idx,
+        Some(34963),
+        json!({
+        "componentType": UNSIGNED_INT, "count": 3 * mesh.n_triangles(), "type": "SCALAR" }),
+    );
     let mut targets = Vec::new();
     for (j, d) in displacements.iter().enumerate() {
         if d.len() != n {
@@ -75,8 +88,12 @@ pub fn morph_glb(mesh: &TriMesh, displacements: &[Vec<Vec3>], period: f64) -> Re
         }
         let d = to_f32(d, &format!("target {j}"))?;
         let (lo, hi) = min_max(&d);
-        let a = push(vec3(&d), Some(34962), json!({
-            "componentType": FLOAT, "count": n, "type": "VEC3", "min": lo, "max": hi }));
+        let a = push(
+            vec3(&d),
+            Some(34962),
+            json!({
+            "componentType": FLOAT, "count": n, "type": "VEC3", "min": lo, "max": hi }),
+        );
         targets.push(json!({ "POSITION": a }));
     }
     let m = displacements.len();
@@ -99,11 +116,19 @@ pub fn morph_glb(mesh: &TriMesh, displacements: &[Vec<Vec3>], period: f64) -> Re
         }
         times.push((m as f64 * period) as f32);
         weights.extend(std::iter::repeat_n(0.0f32, m));
-        let t_acc = push(times.iter().flat_map(|t| t.to_le_bytes()).collect(), None, json!({
+        let t_acc = push(
+            times.iter().flat_map(|t| t.to_le_bytes()).collect(),
+            None,
+            json!({
             "componentType": FLOAT, "count": times.len(), "type": "SCALAR",
-            "min": [times[0]], "max": [times[times.len() - 1]] }));
-        let w_acc = push(weights.iter().flat_map(|t| t.to_le_bytes()).collect(), None, json!({
-            "componentType": FLOAT, "count": weights.len(), "type": "SCALAR" }));
+            "min": [times[0]], "max": [times[times.len() - 1]] }),
+        );
+        let w_acc = push(
+            weights.iter().flat_map(|t| t.to_le_bytes()).collect(),
+            None,
+            json!({
+            "componentType": FLOAT, "count": weights.len(), "type": "SCALAR" }),
+        );
         doc["animations"] = json!([{
             "name": "modes",
             "samplers": [{ "input": t_acc, "output": w_acc, "interpolation": "LINEAR" }],
@@ -148,7 +173,8 @@ mod tests {
     fn morph_targets_and_animation_read_back() {
         let p = vec![Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0)];
         let mesh = TriMesh::new(p, vec![[0, 1, 2]]).unwrap();
-        let d: Vec<Vec<Vec3>> = (0..3).map(|j| vec![Vec3::new(0.0, 0.0, j as f64 + 1.0); 3]).collect();
+        let d: Vec<Vec<Vec3>> =
+            (0..3).map(|j| vec![Vec3::new(0.0, 0.0, j as f64 + 1.0); 3]).collect();
         let bytes = morph_glb(&mesh, &d, 2.0).unwrap();
         let g = ::gltf::Gltf::from_slice(&bytes).unwrap();
         let blob = g.blob.as_deref().unwrap();
