@@ -57,14 +57,14 @@ impl<F: CellFunctions<N, R>, const N: usize, const R: usize> CellEnergy<F, N, R>
         }
         let dim = rest_state.len();
         let mut rest = Vec::with_capacity(n);
-        for c in 0..n {
+        for (c, w) in weights.iter().enumerate() {
             let idx = functions.coords(c);
             if let Some(&bad) = idx.iter().find(|&&i| i >= dim) {
                 return Err(Error::IndexOutOfRange { what: "coordinate", index: bad, count: dim });
             }
             let x: [f64; N] = std::array::from_fn(|a| rest_state[idx[a]]);
             let f = functions.components(c, &x);
-            if let Some(k) = f.iter().chain(weights[c].iter()).position(|v| !v.is_finite()) {
+            if let Some(k) = f.iter().chain(w.iter()).position(|v| !v.is_finite()) {
                 return Err(Error::NonFinite {
                     what: format!("cell {c} rest value or weight"),
                     index: k,
@@ -94,8 +94,8 @@ impl<F: CellFunctions<N, R>, const N: usize, const R: usize> CellEnergy<F, N, R>
     fn cell_energy<D: DualNum<Primitive = f64> + Copy>(&self, c: usize, x: &[D; N]) -> D {
         let f = self.functions.components(c, x);
         let mut e = D::from(0.0);
-        for k in 0..R {
-            let d = f[k] - self.rest[c][k];
+        for (k, &fk) in f.iter().enumerate() {
+            let d = fk - self.rest[c][k];
             e += d * d * (0.5 * self.weights[c][k]);
         }
         e

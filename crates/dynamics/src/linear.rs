@@ -21,11 +21,24 @@ pub struct LinearOptions {
     pub kernel_tol: f64,
     /// Eigensolver options.
     pub eigen: EigenOptions,
+    /// At a rest state `K` is positive semi-definite, so any σ < 0 lies below the spectrum. The
+    /// automatic shift starts at `σ = −10⁻⁴ tr K / tr M`, far below the lowest non-rigid modes of
+    /// a stiff membrane, and Lanczos then needs over three times the solves (28k-vertex torus
+    /// shell: 672 against 200). `Some(c)` uses `σ = −c · tr K / tr M` at rest states (default
+    /// `c = 10⁻⁸`: the computed kernel eigenvalues are about `10⁻¹⁷ tr K / tr M`, so `K − σM`
+    /// stays definite); a failed factorisation falls back to the automatic shift. `None`: always
+    /// the solver's own choice ([`LinearOptions::eigen`]).
+    pub rest_shift: Option<f64>,
 }
 
 impl Default for LinearOptions {
     fn default() -> Self {
-        LinearOptions { k: 20, kernel_tol: 1e-9, eigen: EigenOptions::default() }
+        LinearOptions {
+            k: 20,
+            kernel_tol: 1e-9,
+            eigen: EigenOptions::default(),
+            rest_shift: Some(1e-8),
+        }
     }
 }
 
@@ -94,6 +107,24 @@ fn kernel_scale(k: &SparseMatrix, m: &Mass<'_>) -> f64 {
     kd.iter().zip(&md).map(|(a, b)| a.abs() / b).fold(0.0, f64::max)
 }
 
+/// Eigensolver options with the rest shift of [`LinearOptions::rest_shift`], if it applies.
+fn rest_shift(k: &SparseMatrix, m: &Mass<'_>, opts: &LinearOptions) -> Option<EigenOptions> {
+    let c = opts.rest_shift?;
+    if !matches!(opts.eigen.shift, spectral::eigen::Shift::Auto) {
+        return None;
+    }
+    let kd: f64 = spectral::eigen::diagonal_of(k).iter().sum();
+    let md: f64 = match m {
+        Mass::Diagonal(d) => d.iter().sum(),
+        Mass::Sparse(s) => spectral::eigen::diagonal_of(s).iter().sum(),
+    };
+    let s = kd / md;
+    (s.is_finite() && s > 0.0).then(|| EigenOptions {
+        shift: spectral::eigen::Shift::Below(-c * s),
+        ..opts.eigen.clone()
+    })
+}
+
 /// Solve `K y = λ M y` (constrained coordinates) and assemble the [`LinearModel`].
 #[allow(clippy::too_many_arguments)]
 pub fn decouple(
@@ -105,10 +136,17 @@ pub fn decouple(
     opts: &LinearOptions,
     start: Instant,
     assembly: f64,
+    at_rest: bool,
 ) -> Result<LinearModel> {
     let te = Instant::now();
     let k = opts.k.min(subspace.dim().saturating_sub(1)).max(1);
-    let info = lowest_eigenpairs(k_c, m_c, k, &opts.eigen)?;
+    let info = match rest_shift(k_c, &m_c, opts).filter(|_| at_rest) {
+        Some(eigen) => match lowest_eigenpairs(k_c, m_c, k, &eigen) {
+            Err(spectral::Error::NoShift { .. }) => lowest_eigenpairs(k_c, m_c, k, &opts.eigen)?,
+            r => r?,
+        },
+        None => lowest_eigenpairs(k_c, m_c, k, &opts.eigen)?,
+    };
     let eigensolve = te.elapsed().as_secs_f64();
     let s = kernel_scale(k_c, &m_c);
     let kernel_dim = info.values.iter().filter(|l| l.abs() <= opts.kernel_tol * s).count();
@@ -153,13 +191,21 @@ pub fn linearise(
         });
     }
     let gradient = model.potential.gradient(base)?;
-    let k = if base == model.rest.as_slice() {
-        model.potential.rest_hessian()?
-    } else {
-        model.potential.hessian(base)?
-    };
+    let at_rest = base == model.rest.as_slice();
+    let k =
+        if at_rest { model.potential.rest_hessian()? } else { model.potential.hessian(base)? };
     let k_c = subspace.project(&k)?;
     let m_c = subspace.project_diagonal(&model.mass);
     let assembly = start.elapsed().as_secs_f64();
-    decouple(&k_c, Mass::Diagonal(&m_c), subspace, base.to_vec(), gradient, opts, start, assembly)
+    decouple(
+        &k_c,
+        Mass::Diagonal(&m_c),
+        subspace,
+        base.to_vec(),
+        gradient,
+        opts,
+        start,
+        assembly,
+        at_rest,
+    )
 }

@@ -56,8 +56,8 @@ impl Potential {
             return Err(Error::InvalidParameter { name: "gravity", reason: format!("{g}") });
         }
         for (v, &m) in masses.iter().enumerate() {
-            for d in 0..3 {
-                self.external[3 * v + d] -= m * g * direction[d];
+            for (d, &dir) in direction.iter().enumerate() {
+                self.external[3 * v + d] -= m * g * dir;
             }
         }
         Ok(())

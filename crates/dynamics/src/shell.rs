@@ -162,7 +162,7 @@ pub fn shell_energies(mesh: &TriMesh, p: &ShellParams) -> Result<Vec<Box<dyn Ene
     let pos = mesh.positions();
     let areas = mesh_core::geometry::triangle_areas(mesh);
     for (t, &a) in areas.iter().enumerate() {
-        if !(a > 0.0) {
+        if !(a.is_finite() && a > 0.0) {
             return Err(Error::DegenerateElement {
                 kind: "triangle",
                 element: t,
@@ -174,7 +174,7 @@ pub fn shell_energies(mesh: &TriMesh, p: &ShellParams) -> Result<Vec<Box<dyn Ene
     let mut lengths = Vec::with_capacity(edges.len());
     for (e, &[a, b]) in edges.iter().enumerate() {
         let l = (pos[b] - pos[a]).norm();
-        if !(l > 0.0) {
+        if !(l.is_finite() && l > 0.0) {
             return Err(Error::DegenerateElement {
                 kind: "edge",
                 element: e,

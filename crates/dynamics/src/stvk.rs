@@ -130,7 +130,7 @@ fn rest_geometry(mesh: &TetMesh) -> Result<(Vec<Matrix3<f64>>, Vec<f64>)> {
     for e in 0..mesh.n_tets() {
         let (dm, v) = rest_shape(mesh, e);
         let l = dm.column_iter().map(|c| c.norm()).fold(0.0, f64::max);
-        if !(v.abs() > 1e-14 * l * l * l) {
+        if !(v.is_finite() && v.abs() > 1e-14 * l * l * l) {
             return Err(Error::DegenerateElement {
                 kind: "tetrahedron",
                 element: e,

@@ -57,14 +57,22 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(4))]
 
     #[test]
-    fn shell_derivatives_match_finite_differences(seed in 0u64..1000, amp in 0.01f64..0.2) {
-        let m = MeshModel::shell(&sphere(), &SHELL, 9.81).unwrap();
+    fn shell_derivatives_match_finite_differences(seed in 0u64..1000, amp in 0.01f64..0.2, mesh_seed in 0u64..1000) {
+        // A random rest mesh: the icosphere with jittered vertices (10% of the radius).
+        let s = sphere();
+        let p = perturbed(&dynamics::shell::flatten(s.positions()), mesh_seed, 0.1);
+        let pts = p.chunks(3).map(|c| mesh_core::Vec3::new(c[0], c[1], c[2])).collect();
+        let m = MeshModel::shell(&s.with_positions(pts).unwrap(), &SHELL, 9.81).unwrap();
         check_derivatives(&m, &perturbed(&m.rest, seed, amp));
     }
 
     #[test]
-    fn stvk_derivatives_match_finite_differences(seed in 0u64..1000, amp in 0.01f64..0.2) {
-        let m = MeshModel::stvk(&cube(), &STVK, 9.81).unwrap();
+    fn stvk_derivatives_match_finite_differences(seed in 0u64..1000, amp in 0.01f64..0.2, mesh_seed in 0u64..1000) {
+        // A random rest mesh: the box with vertices jittered by ±0.01 (2% of the 0.5 cell size: no inversion).
+        let (pos, tets) = cube().into_parts();
+        let p = perturbed(&dynamics::shell::flatten(&pos), mesh_seed, 0.02);
+        let pts = p.chunks(3).map(|c| mesh_core::Vec3::new(c[0], c[1], c[2])).collect();
+        let m = MeshModel::stvk(&mesh_core::TetMesh::new(pts, tets).unwrap(), &STVK, 9.81).unwrap();
         check_derivatives(&m, &perturbed(&m.rest, seed, amp));
     }
 }

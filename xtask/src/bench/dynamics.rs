@@ -115,7 +115,7 @@ fn case(
         peer: peer_s.map(|_| "scipy eigsh (1 thread)".into()),
         peer_value: peer_s,
         ratio: peer_s.map(|p| p / lin.timing.eigensolve),
-        notes: format!("ours: spectral::eigen (faer default threads); {peer_note}"),
+        notes: format!("ours: spectral::eigen with the rest shift σ = −1e-8 tr K/tr M and the inertia certificate (faer default threads); {peer_note}"),
     });
     Ok(())
 }
