@@ -6,7 +6,7 @@
 //!   the Lemma 1 rest-state Hessian, [`assembly`] in parallel and deterministically;
 //! - [`potential`]: sums of energies plus gravity;
 //! - models: [`shell`] (discrete shells), [`stvk`] (St. Venant–Kirchhoff tetrahedra),
-//!   [`chain`] (planar n-chains: the rod), combined in [`model`];
+//!   [`chain`] (the planar rod), [`luxo`] (the Luxo lamp); mesh models in [`model`];
 //! - [`constraints`]: fixed points/coordinates and sliding planes as a subspace basis;
 //! - [`linear`]: the linearised model `G, K, M` and its decoupled modes (serde);
 //! - [`reduction`]: Algorithm 2 (reduced spaces from poses and modes).
@@ -19,6 +19,7 @@ pub mod constraints;
 pub mod dense_modes;
 pub mod error;
 pub mod linear;
+pub mod luxo;
 pub mod model;
 pub mod potential;
 pub mod reduction;

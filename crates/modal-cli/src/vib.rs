@@ -7,6 +7,7 @@ use dynamics::chain::Rod;
 use dynamics::constraints::Constraints;
 use dynamics::dense_modes::rod_linear_model;
 use dynamics::linear::{LinearModel, LinearOptions, linearise};
+use dynamics::luxo::{Luxo, luxo_linear_model};
 use dynamics::model::MeshModel;
 use dynamics::shell::ShellParams;
 use dynamics::stvk::{Material, StvkParams};
@@ -25,6 +26,8 @@ pub enum VibModel {
     Stvk,
     /// Planar rod n-chain (no mesh; --links, --length, --mass, --fix-root).
     Rod,
+    /// The Luxo lamp: 6 rigid links of uniform density --density (no mesh; --bending, --gravity).
+    Luxo,
 }
 
 /// Arguments of `modal vib`.
@@ -238,6 +241,19 @@ pub fn run(args: &VibArgs) -> Result<()> {
             lin.modal_gradient.truncate(r);
             lin.modes.truncate(r);
             (lin, args.links + 1)
+        }
+        VibModel::Luxo => {
+            if args.mesh.is_some() || args.output.is_some() {
+                return Err(CliError::Usage("--model luxo takes no MESH and no -o".into()));
+            }
+            let lamp = Luxo::standard(args.density, args.bending, args.gravity)?;
+            let mut lin = luxo_linear_model(&lamp, &lamp.rest_state(), opts.kernel_tol)?;
+            let r = lin.eigenvalues.len().min(args.k);
+            lin.eigenvalues.truncate(r);
+            lin.residuals.truncate(r);
+            lin.modal_gradient.truncate(r);
+            lin.modes.truncate(r);
+            (lin, 7)
         }
     };
     let report = VibOutput {

@@ -60,6 +60,10 @@ fn pendulum_and_rod() {
     let j = ok_json(&["vib", "--model", "rod", "--links", "4", "--gravity", "9.81", "--json"]);
     assert_eq!(j["kernel_dim"], 2);
     assert_eq!(j["dofs"], 6);
+    // oracles.md §7: the Luxo lamp keeps the two planar translations.
+    let j = ok_json(&["vib", "--model", "luxo", "--gravity", "9.81", "--json"]);
+    assert_eq!(j["kernel_dim"], 2, "{j}");
+    assert_eq!(floats(&j["eigenvalues"]).len(), 6);
 }
 
 #[test]

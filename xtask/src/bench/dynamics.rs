@@ -57,23 +57,16 @@ fn case(
         write_mtx(&mf, &diagonal(&model.mass)?)?;
         eprintln!("bench dynamics: {label}, scipy eigsh (one thread)");
         let ks = K.to_string();
-        let sigma = format!(
-            "{:e}",
-            -1e-4 * lin.eigenvalues[lin.kernel_dim.min(vals.len() - 1)].abs().max(1e-8)
-        );
-        let args = [
-            kf.as_os_str(),
-            mf.as_os_str(),
-            "--k".as_ref(),
-            ks.as_ref(),
-            "--sigma".as_ref(),
-            sigma.as_ref(),
-        ];
+        // The same shift as ours, σ = −1e-8 tr K / tr M ("--sigma=…": the value is negative).
+        let tr =
+            spectral::eigen::diagonal_of(&k).iter().sum::<f64>() / model.mass.iter().sum::<f64>();
+        let sigma = format!("--sigma={:e}", -1e-8 * tr);
+        let args = [kf.as_os_str(), mf.as_os_str(), "--k".as_ref(), ks.as_ref(), sigma.as_ref()];
         match run_json(e, "eigsh_peer.py", &args) {
             Ok(j) => {
                 peer_s = j.get("seconds").and_then(serde_json::Value::as_f64);
                 let r = j.get("max_relres").and_then(serde_json::Value::as_f64).unwrap_or(f64::NAN);
-                peer_note = format!("scipy eigsh sigma={sigma}, max_relres {r:.1e}");
+                peer_note = format!("scipy eigsh {sigma}, max_relres {r:.1e}");
             }
             Err(err) => peer_note = format!("peer failed: {err}"),
         }
