@@ -33,9 +33,9 @@ fn panel(svg: &mut String, rod: &Rod, x0: f64, title: &str) -> Result<Vec<f64>, 
             r##"<polyline points="{}" fill="none" stroke="#bbb" stroke-width="3"/>"##,
             poly(&rest)
         );
-        // Amplitude: the largest angle change 0.5 rad.
+        // Amplitude: the largest angle change 0.3 rad.
         let m = phi.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-        for (s, colour) in [(0.5, "#1f5fbf"), (-0.5, "#e07b00")] {
+        for (s, colour) in [(0.3, "#1f5fbf"), (-0.3, "#e07b00")] {
             let x: Vec<f64> = rest.iter().zip(phi).map(|(r, p)| r + s * p / m).collect();
             let _ = writeln!(
                 svg,
