@@ -116,9 +116,10 @@ impl Constraints {
 }
 
 impl Subspace {
-    /// The unconstrained subspace (`P = I`).
-    pub fn full(n_points: usize, block: usize) -> Self {
-        Constraints::new(n_points, block).subspace().expect("a non-empty unconstrained space")
+    /// The unconstrained subspace (`P = I`); [`Error::OverConstrained`] when there are no
+    /// coordinates at all.
+    pub fn full(n_points: usize, block: usize) -> Result<Self> {
+        Constraints::new(n_points, block).subspace()
     }
 
     /// Number of free coordinates `r` (columns of `P`).
@@ -126,27 +127,39 @@ impl Subspace {
         self.columns.len()
     }
 
+    fn check_len(&self, what: &str, expected: usize, got: usize) -> Result<()> {
+        if expected != got {
+            return Err(Error::Shape { what: what.into(), expected, got });
+        }
+        Ok(())
+    }
+
     /// `P y` (length `n_full`).
-    pub fn expand(&self, y: &[f64]) -> Vec<f64> {
+    pub fn expand(&self, y: &[f64]) -> Result<Vec<f64>> {
+        self.check_len("reduced vector", self.dim(), y.len())?;
         let mut x = vec![0.0; self.n_full];
         for ((p, t), &yc) in self.columns.iter().zip(y) {
             for d in 0..self.block {
                 x[p * self.block + d] += t[d] * yc;
             }
         }
-        x
+        Ok(x)
     }
 
     /// `Pᵀ x` (length `r`).
-    pub fn restrict(&self, x: &[f64]) -> Vec<f64> {
-        self.columns
+    pub fn restrict(&self, x: &[f64]) -> Result<Vec<f64>> {
+        self.check_len("full vector", self.n_full, x.len())?;
+        Ok(self
+            .columns
             .iter()
             .map(|(p, t)| (0..self.block).map(|d| t[d] * x[p * self.block + d]).sum())
-            .collect()
+            .collect())
     }
 
     /// `PᵀAP` for a sparse `n_full × n_full` matrix.
     pub fn project(&self, a: &SparseMatrix) -> Result<SparseMatrix> {
+        self.check_len("matrix rows", self.n_full, a.nrows())?;
+        self.check_len("matrix columns", self.n_full, a.ncols())?;
         let b = self.block;
         let mut t = Vec::new();
         for e in to_triplets(a) {
@@ -169,10 +182,12 @@ impl Subspace {
 
     /// The diagonal of `PᵀMP` for a diagonal `M` (exact when `M` is isotropic per point, as for
     /// lumped vertex masses: then `PᵀMP` is diagonal because each point's columns are orthonormal).
-    pub fn project_diagonal(&self, m: &[f64]) -> Vec<f64> {
-        self.columns
+    pub fn project_diagonal(&self, m: &[f64]) -> Result<Vec<f64>> {
+        self.check_len("mass diagonal", self.n_full, m.len())?;
+        Ok(self
+            .columns
             .iter()
             .map(|(p, t)| (0..self.block).map(|d| t[d] * t[d] * m[p * self.block + d]).sum())
-            .collect()
+            .collect())
     }
 }

@@ -16,6 +16,11 @@ pub fn dense_generalized(
     m: &DMatrix<f64>,
 ) -> Result<(Vec<f64>, DMatrix<f64>, Vec<f64>)> {
     let n = k.nrows();
+    for (what, got) in [("K columns", k.ncols()), ("M rows", m.nrows()), ("M columns", m.ncols())] {
+        if got != n {
+            return Err(Error::Shape { what: what.into(), expected: n, got });
+        }
+    }
     let asym = (k - k.transpose()).abs().max();
     if asym > 1e-12 * k.abs().max().max(1e-300) {
         return Err(Error::InvalidParameter {
@@ -72,9 +77,12 @@ pub fn dense_linear_model(
     start: Instant,
 ) -> Result<LinearModel> {
     let assembly = start.elapsed().as_secs_f64();
+    let n = base.len();
+    if gradient.len() != n || k.nrows() != n {
+        return Err(Error::Shape { what: "dense model".into(), expected: n, got: k.nrows() });
+    }
     let te = Instant::now();
     let (values, phi, residuals) = dense_generalized(k, m)?;
-    let n = base.len();
     let s = (0..n).map(|i| k[(i, i)].abs() / m[(i, i)]).fold(0.0, f64::max);
     let modes: Vec<Vec<f64>> = (0..n).map(|j| phi.column(j).iter().copied().collect()).collect();
     let g = modes.iter().map(|p| p.iter().zip(&gradient).map(|(a, b)| a * b).sum()).collect();

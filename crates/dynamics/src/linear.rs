@@ -150,14 +150,14 @@ pub fn decouple(
     let eigensolve = te.elapsed().as_secs_f64();
     let s = kernel_scale(k_c, &m_c);
     let kernel_dim = info.values.iter().filter(|l| l.abs() <= opts.kernel_tol * s).count();
-    let gc = subspace.restrict(&gradient);
+    let gc = subspace.restrict(&gradient)?;
     let r = info.values.len();
     let mut modes = Vec::with_capacity(r);
     let mut g = Vec::with_capacity(r);
     for j in 0..r {
         let y: Vec<f64> = (0..subspace.dim()).map(|i| info.vectors[(i, j)]).collect();
         g.push(y.iter().zip(&gc).map(|(a, b)| a * b).sum());
-        modes.push(subspace.expand(&y));
+        modes.push(subspace.expand(&y)?);
     }
     Ok(LinearModel {
         n_full: subspace.n_full,
@@ -195,7 +195,7 @@ pub fn linearise(
     let k =
         if at_rest { model.potential.rest_hessian()? } else { model.potential.hessian(base)? };
     let k_c = subspace.project(&k)?;
-    let m_c = subspace.project_diagonal(&model.mass);
+    let m_c = subspace.project_diagonal(&model.mass)?;
     let assembly = start.elapsed().as_secs_f64();
     decouple(
         &k_c,

@@ -18,7 +18,8 @@ fn kernel_is_the_two_translations() {
     // The kernel modes move only x₁, y₁ (the angles are untouched, to rounding). The rest state
     // of the bending is not an equilibrium under gravity, so K may also have negative values.
     let scale = lin.eigenvalues.iter().fold(0.0f64, |a, l| a.max(l.abs()));
-    let kernel: Vec<_> = lin.modes.iter().zip(&lin.eigenvalues).filter(|(_, l)| l.abs() <= 1e-9 * scale).collect();
+    let kernel: Vec<_> =
+        lin.modes.iter().zip(&lin.eigenvalues).filter(|(_, l)| l.abs() <= 1e-9 * scale).collect();
     assert_eq!(kernel.len(), 2);
     for (phi, _) in kernel {
         assert!(phi[2..].iter().all(|v| v.abs() < 1e-10), "{phi:?}");

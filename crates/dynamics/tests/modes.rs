@@ -19,7 +19,7 @@ fn opts(k: usize) -> LinearOptions {
 fn free_shell_has_six_rigid_modes() {
     let mesh = generate::icosphere(&IcosphereParams { subdivisions: 2, radius: 1.0 }).unwrap().mesh;
     let m = MeshModel::shell(&mesh, &ShellParams::default(), 0.0).unwrap();
-    let sub = Subspace::full(m.n_vertices(), 3);
+    let sub = Subspace::full(m.n_vertices(), 3).unwrap();
     let lin = linearise(&m, &m.rest, &sub, &opts(10)).unwrap();
     assert_eq!(lin.kernel_dim, 6, "{:?}", &lin.eigenvalues[..8]);
     assert!(lin.eigenvalues[6] > 1e-3, "first elastic mode clearly non-zero");
@@ -38,7 +38,8 @@ fn free_stvk_has_six_rigid_modes() {
     let mesh =
         generate::tet_box(&TetBoxParams { size: [1.0, 1.0, 1.0], n: [3, 3, 3] }).unwrap().mesh;
     let m = MeshModel::stvk(&mesh, &STVK, 9.81).unwrap();
-    let lin = linearise(&m, &m.rest, &Subspace::full(m.n_vertices(), 3), &opts(10)).unwrap();
+    let lin =
+        linearise(&m, &m.rest, &Subspace::full(m.n_vertices(), 3).unwrap(), &opts(10)).unwrap();
     assert_eq!(lin.kernel_dim, 6, "{:?}", &lin.eigenvalues[..8]);
     // Gravity enters G only: g = ΦᵀG is the weight projected on the modes; for the rigid
     // y-translation mode (a multiple of e_y) |g| = total weight / sqrt(total mass).
@@ -116,6 +117,16 @@ fn typed_errors() {
     assert!(matches!(c.subspace(), Err(Error::OverConstrained { .. })));
     let m = MeshModel::stvk(&mesh, &STVK, 0.0).unwrap();
     assert!(matches!(m.potential.gradient(&[0.0; 3]), Err(Error::Shape { .. })));
+    assert!(matches!(Subspace::full(0, 3), Err(Error::OverConstrained { .. })));
+    let sub = Subspace::full(8, 3).unwrap();
+    assert!(matches!(sub.expand(&[0.0]), Err(Error::Shape { .. })));
+    assert!(matches!(sub.restrict(&[0.0]), Err(Error::Shape { .. })));
+    let k = m.potential.rest_hessian().unwrap();
+    assert!(matches!(Subspace::full(7, 3).unwrap().project(&k), Err(Error::Shape { .. })));
+    assert!(matches!(
+        Constraints::new(2, 3).slide(0, &[0.0, 0.0, 0.0]),
+        Err(Error::InvalidParameter { .. })
+    ));
 }
 
 #[test]
@@ -123,7 +134,8 @@ fn linear_model_round_trips_through_json() {
     let mesh =
         generate::tet_box(&TetBoxParams { size: [1.0, 1.0, 1.0], n: [1, 1, 2] }).unwrap().mesh;
     let m = MeshModel::stvk(&mesh, &STVK, 1.0).unwrap();
-    let lin = linearise(&m, &m.rest, &Subspace::full(m.n_vertices(), 3), &opts(8)).unwrap();
+    let lin =
+        linearise(&m, &m.rest, &Subspace::full(m.n_vertices(), 3).unwrap(), &opts(8)).unwrap();
     let back: dynamics::linear::LinearModel =
         serde_json::from_str(&lin.to_json().unwrap()).unwrap();
     // serde_json's default float parser may be off by one ulp (no `float_roundtrip` feature).

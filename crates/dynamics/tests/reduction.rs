@@ -33,7 +33,7 @@ const P: ShellParams = ShellParams { bending: 1.0, stretch: 10.0, density: 1.0 }
 fn algorithm2_span_orthonormality_and_rayleigh_ritz() {
     let m = mesh();
     let model = MeshModel::shell(&m, &P, 0.0).unwrap();
-    let sub = Subspace::full(model.n_vertices(), 3);
+    let sub = Subspace::full(model.n_vertices(), 3).unwrap();
     let opts = LinearOptions { k: 10, ..Default::default() };
     let ps = poses(&m);
     let space = reduced_space(

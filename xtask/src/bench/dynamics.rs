@@ -28,7 +28,7 @@ fn case(
     rows: &mut Vec<BenchRow>,
 ) -> Result<(), BoxError> {
     let n = model.rest.len();
-    let sub = Subspace::full(model.n_vertices(), 3);
+    let sub = Subspace::full(model.n_vertices(), 3)?;
     let opts = LinearOptions { k: K, ..Default::default() };
     eprintln!("bench dynamics: {label} ({n} dofs), rest Hessian + {K} modes");
     let (t, lin) = best_of(1, || linearise(model, &model.rest, &sub, &opts));
