@@ -26,6 +26,13 @@ fn free_solid_and_shell_have_six_rigid_modes_and_write_glb() {
     assert!(j["seconds"].as_f64().unwrap() >= 0.0);
     let bytes = std::fs::read(&glb).unwrap();
     assert_eq!(&bytes[..4], b"glTF");
+    // The JSON chunk: one morph target per mode and the swing animation (4 keys per mode + 1).
+    let len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+    let doc: Value = serde_json::from_slice(&bytes[20..20 + len]).unwrap();
+    let modes = floats(&j["eigenvalues"]).len();
+    assert_eq!(doc["meshes"][0]["primitives"][0]["targets"].as_array().unwrap().len(), modes);
+    let input = doc["animations"][0]["samplers"][0]["input"].as_u64().unwrap() as usize;
+    assert_eq!(doc["accessors"][input]["count"], 4 * modes + 1);
     let sphere = dir.join("s.obj");
     let s = sphere.to_str().unwrap();
     assert!(modal(&["gen", "icosphere", "--subdivisions", "2", "-o", s]).status.success());
