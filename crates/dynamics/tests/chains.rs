@@ -39,6 +39,16 @@ fn rod_kernels() {
     let rod = Rod::uniform(4, 4.0, 1.0, 0.5, G, true).unwrap();
     let lin = rod_linear_model(&rod, &rod.rest_state(), 1e-9).unwrap();
     assert_eq!(lin.kernel_dim, 2, "{:?}", lin.eigenvalues);
+    // M(x_b)-orthonormal modes (Cholesky reduction: rounding-level, 1e-12).
+    let m = rod.mass_matrix(&rod.rest_state()).unwrap();
+    for (i, a) in lin.modes.iter().enumerate() {
+        for (j, b) in lin.modes.iter().enumerate() {
+            let (a, b) =
+                (nalgebra::DVector::from_column_slice(a), nalgebra::DVector::from_column_slice(b));
+            let d = a.dot(&(&m * &b));
+            assert!((d - if i == j { 1.0 } else { 0.0 }).abs() < 1e-12, "{i} {j} {d}");
+        }
+    }
     // Gravity stiffens the hanging rod: every eigenvalue grows (thesis fig. 2.2).
     let a = rod_linear_model(
         &Rod::uniform(4, 4.0, 1.0, 0.5, 0.0, false).unwrap(),
