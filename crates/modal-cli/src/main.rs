@@ -18,6 +18,7 @@ mod output;
 mod plot;
 mod signature;
 mod spectral_common;
+mod vib;
 mod wiggly;
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
@@ -53,6 +54,8 @@ enum Command {
     Index(index::IndexArgs),
     /// One wiggly spline (a mode's keyframe curve): solve, sample, plot (JSON with --json).
     Wiggly(wiggly::WigglyArgs),
+    /// Vibration modes of a shell, StVK solid or planar rod (JSON, table, or animated glTF).
+    Vib(vib::VibArgs),
 }
 
 fn main() -> ExitCode {
@@ -72,6 +75,7 @@ fn main() -> ExitCode {
         Command::Distance(args) => distance::run(&args),
         Command::Wiggly(args) => wiggly::run(&args),
         Command::Index(args) => index::run(&args),
+        Command::Vib(args) => vib::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

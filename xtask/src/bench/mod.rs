@@ -7,6 +7,7 @@
 
 mod cmc;
 mod cpu;
+mod dynamics;
 mod io;
 mod peer;
 mod spectral;
@@ -21,7 +22,7 @@ use std::process::Command;
 /// Arguments of `cargo xtask bench`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct BenchArgs {
-    /// The benchmark to run (all when omitted). Known: `io`, `spectral`, `wiggly`, `cmc`.
+    /// The benchmark to run (all when omitted). Known: `io`, `spectral`, `wiggly`, `cmc`, `dynamics`.
     pub name: Option<String>,
     /// Also run the peer scripts, creating their Python environment under target/peer-venv
     /// if needed (needs PyPI access the first time).
@@ -49,7 +50,7 @@ pub struct BenchRow {
 }
 
 /// Names of the benchmarks, in the order `bench` without NAME runs them.
-const BENCHES: &[&str] = &["io", "spectral", "wiggly", "cmc"];
+const BENCHES: &[&str] = &["io", "spectral", "wiggly", "cmc", "dynamics"];
 
 /// `cargo xtask bench`: run in release mode (re-invoking cargo when this is a debug build).
 pub fn run(args: &BenchArgs) -> Result<bool, BoxError> {
@@ -92,6 +93,7 @@ pub fn run_inner(args: &BenchArgs) -> Result<bool, BoxError> {
             "spectral" => spectral::run(&dir, args.peer)?,
             "wiggly" => wiggly::run(&dir, args.peer)?,
             "cmc" => cmc::run(&dir, args.peer)?,
+            "dynamics" => dynamics::run(&dir, args.peer)?,
             _ => unreachable!("checked against BENCHES"),
         };
         let path = write_rows(&dir, name, &rows)?;
