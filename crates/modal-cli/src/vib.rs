@@ -3,6 +3,7 @@
 //! per mode and an animation swinging through them.
 
 use crate::error::{CliError, Result};
+use crate::output::{JsonStyle, print_report};
 use dynamics::chain::Rod;
 use dynamics::constraints::Constraints;
 use dynamics::dense_modes::rod_linear_model;
@@ -12,7 +13,6 @@ use dynamics::model::MeshModel;
 use dynamics::shell::ShellParams;
 use dynamics::stvk::{Material, StvkParams};
 use mesh_core::{TriMesh, Vec3};
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -268,14 +268,11 @@ pub fn run(args: &VibArgs) -> Result<()> {
         eigensolve_seconds: lin.timing.eigensolve,
         seconds: start.elapsed().as_secs_f64(),
     };
-    let mut out = std::io::stdout().lock();
-    if args.json {
-        serde_json::to_writer_pretty(&mut out, &report).map_err(CliError::Json)?;
-        writeln!(out).map_err(CliError::Stdout)?;
-    } else {
-        writeln!(out, "{:>5}  {:>22}", "j", "eigenvalue").map_err(CliError::Stdout)?;
+    let json = args.json.then_some(JsonStyle::Pretty);
+    print_report(&report, json, |out| {
+        writeln!(out, "{:>5}  {:>22}", "j", "eigenvalue")?;
         for (j, l) in report.eigenvalues.iter().enumerate() {
-            writeln!(out, "{j:>5}  {l:>22.15e}").map_err(CliError::Stdout)?;
+            writeln!(out, "{j:>5}  {l:>22.15e}")?;
         }
         writeln!(
             out,
@@ -285,7 +282,5 @@ pub fn run(args: &VibArgs) -> Result<()> {
             report.dofs,
             report.seconds
         )
-        .map_err(CliError::Stdout)?;
-    }
-    out.flush().map_err(CliError::Stdout)
+    })
 }
