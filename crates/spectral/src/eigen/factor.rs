@@ -102,7 +102,20 @@ impl Factor {
     /// Cholesky `a = LLᵀ`; `Ok(None)` when `a` is not positive definite (σ is not below the
     /// spectrum).
     pub fn cholesky(a: &SparseMatrix) -> Result<Option<Factor>> {
-        let symbolic = symbolic(a)?;
+        Factor::cholesky_analysed(a, &Analysis::new(a)?)
+    }
+
+    /// [`Factor::cholesky`] on a precomputed symbolic [`Analysis`] of `a`'s pattern (the shift
+    /// search factors `K − σM` for several σ with one analysis).
+    pub fn cholesky_analysed(a: &SparseMatrix, analysis: &Analysis) -> Result<Option<Factor>> {
+        if a.nrows() != analysis.0.nrows() {
+            return Err(Error::Shape {
+                what: "matrix of a symbolic analysis",
+                expected: analysis.0.nrows(),
+                got: a.nrows(),
+            });
+        }
+        let symbolic = &*analysis.0;
         let mut values = vec![0.0f64; symbolic.len_val()];
         let par = faer::get_global_parallelism();
         let mut mem =
@@ -118,7 +131,7 @@ impl Factor {
         );
         // The numeric factorisation fails only on a non-positive pivot.
         Ok(r.is_ok().then(|| Factor {
-            symbolic: std::sync::Arc::new(symbolic),
+            symbolic: std::sync::Arc::clone(&analysis.0),
             values,
             kind: Kind::Llt,
             matrix: None,
@@ -247,6 +260,12 @@ impl Factor {
         }
     }
 
+    /// The symbolic analysis this factor was computed on (to factor other shifts of the same
+    /// pattern without analysing it again).
+    pub fn analysis(&self) -> Analysis {
+        Analysis(std::sync::Arc::clone(&self.symbolic))
+    }
+
     /// Number of negative pivots of an LDLᵀ factor: for `a = K − τM` with SPD `M`, the number of
     /// eigenvalues of `K φ = λ M φ` below τ. `None` for a Cholesky factor.
     pub fn negative_pivots(&self) -> Option<usize> {
@@ -256,7 +275,14 @@ impl Factor {
 
 /// Number of eigenvalues of `K φ = λ M φ` below τ, from the negative pivots of `K − τM = LDLᵀ`.
 pub fn count_below(k: &SparseMatrix, m: &Mass<'_>, tau: f64) -> Result<usize> {
-    let f = Factor::ldlt(&shifted(k, m, tau)?)?;
+    let a = shifted(k, m, tau)?;
+    count_below_analysed(&a, &Analysis::new(&a)?)
+}
+
+/// [`count_below`] for an already shifted `a = K − τM`, on a precomputed [`Analysis`] of its
+/// pattern.
+pub fn count_below_analysed(a: &SparseMatrix, analysis: &Analysis) -> Result<usize> {
+    let f = Factor::ldlt_analysed(a, analysis, faer::get_global_parallelism())?;
     Ok(f.negative_pivots().unwrap_or(0))
 }
 

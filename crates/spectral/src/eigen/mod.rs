@@ -27,7 +27,7 @@ mod mass;
 mod slicing;
 
 pub use dense::full_spectrum;
-pub use factor::{Analysis, Factor, count_below, shifted};
+pub use factor::{Analysis, Factor, count_below, count_below_analysed, shifted};
 pub use mass::{Mass, diagonal_of, sparse_apply};
 
 use crate::error::{Error, Result};
@@ -349,7 +349,7 @@ fn solve_lanczos(
         if opts.certify && !cut {
             let tc = Instant::now();
             let tau = 0.5 * (values[r - 1] + values[r]);
-            let neg = count_below(k_mat, m, tau)?;
+            let neg = count_below_analysed(&shifted(k_mat, m, tau)?, &llt.analysis())?;
             stats.certify_seconds += tc.elapsed().as_secs_f64();
             stats.inertia = Some((tau, neg));
             if neg != r {
@@ -388,9 +388,17 @@ pub(super) fn find_shift(
     scale: f64,
     stats: &mut SolverStats,
 ) -> Result<(f64, Factor)> {
+    // Every K − σM has the same pattern: one symbolic analysis serves all attempts.
+    let mut analysis: Option<Analysis> = None;
     let mut try_factor = |sigma: f64| -> Result<Option<Factor>> {
         let t = Instant::now();
-        let r = Factor::cholesky(&shifted(k_mat, m, sigma)?);
+        let a = shifted(k_mat, m, sigma)?;
+        let an = match analysis.take() {
+            Some(an) => an,
+            None => Analysis::new(&a)?,
+        };
+        let r = Factor::cholesky_analysed(&a, &an);
+        analysis = Some(an);
         stats.factorizations += 1;
         stats.factor_seconds += t.elapsed().as_secs_f64();
         r

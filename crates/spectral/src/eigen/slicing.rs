@@ -94,10 +94,11 @@ fn count_below(
     k_mat: &SparseMatrix,
     m: &Mass<'_>,
     tau: f64,
+    analysis: &factor::Analysis,
     stats: &mut SolverStats,
 ) -> Result<usize> {
     let t = Instant::now();
-    let neg = factor::count_below(k_mat, m, tau)?;
+    let neg = factor::count_below_analysed(&factor::shifted(k_mat, m, tau)?, analysis)?;
     stats.certify_seconds += t.elapsed().as_secs_f64();
     stats.inertia = Some((tau, neg));
     Ok(neg)
@@ -121,6 +122,8 @@ pub(super) fn solve_sliced(
 
     // Slice 0, from below the spectrum.
     let (sigma0, llt) = find_shift(k_mat, m, opts.shift, scale, &mut stats)?;
+    // Every shifted matrix of the slices has the pattern of the first factor.
+    let analysis = llt.analysis();
     let solve = |x: MatMut<'_, f64>| llt.solve_in_place(x);
     let (vals, vecs, mut restarts) =
         run_slice(&solve, m, sigma0, p + guard, b, opts, opts.seed, n, &mut stats, progress)?;
@@ -128,7 +131,7 @@ pub(super) fn solve_sliced(
     let (j, mut last_gap) =
         widest_gap(&vals, p.saturating_sub(guard).max(1) - 1, vals.len() - 2, floor);
     let mut lo = 0.5 * (vals[j] + vals[j + 1]);
-    let mut nu_lo = count_below(k_mat, m, lo, &mut stats)?;
+    let mut nu_lo = count_below(k_mat, m, lo, &analysis, &mut stats)?;
     if nu_lo != j + 1 {
         return Err(Error::Incomplete { tau: lo, inertia: nu_lo, found: j + 1 });
     }
@@ -145,7 +148,11 @@ pub(super) fn solve_sliced(
             seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             let sigma = lo + 0.5 * width;
             let t = Instant::now();
-            let ldlt = factor::Factor::ldlt(&factor::shifted(k_mat, m, sigma)?)?;
+            let ldlt = factor::Factor::ldlt_analysed(
+                &factor::shifted(k_mat, m, sigma)?,
+                &analysis,
+                faer::get_global_parallelism(),
+            )?;
             stats.factorizations += 1;
             stats.factor_seconds += t.elapsed().as_secs_f64();
             let solve = |x: MatMut<'_, f64>| ldlt.solve_in_place(x);
@@ -180,7 +187,7 @@ pub(super) fn solve_sliced(
             let lo_i = hi_i.saturating_sub(guard);
             let (i, gap) = widest_gap(&cv, lo_i, hi_i, floor);
             let bound = 0.5 * (cv[i] + cv[i + 1]);
-            let nu = count_below(k_mat, m, bound, &mut stats)?;
+            let nu = count_below(k_mat, m, bound, &analysis, &mut stats)?;
             if nu != nu_lo + i + 1 {
                 if attempt == 3 {
                     return Err(Error::Incomplete {
