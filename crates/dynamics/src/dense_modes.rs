@@ -1,16 +1,19 @@
-//! The decoupled model of a small dense system (chains): `K φ = λ M φ` with `M` SPD, all pairs,
-//! via the Cholesky reduction `C = L⁻¹ K L⁻ᵀ` (`M = L Lᵀ`), `φ = L⁻ᵀ y` (nalgebra). The
-//! workspace solver (`spectral::eigen`) asks for `k < n` pairs; chains need the whole spectrum,
-//! including the one-coordinate pendulum.
+//! The decoupled model of a small dense system (chains, reduced systems): `K φ = λ M φ` with
+//! `M` SPD, all pairs, by the dense path of the workspace solver (`spectral::eigen`,
+//! `Method::Dense`: the Cholesky reduction `C = L⁻¹ K L⁻ᵀ` and a self-adjoint eigensolver).
 
 use crate::error::{Error, Result};
 use crate::linear::{LinearModel, Timing};
+use faer::sparse::Triplet;
+use mesh_core::sparse::from_triplets;
 use nalgebra::DMatrix;
+use spectral::eigen::{EigenOptions, Mass, Method, lowest_eigenpairs};
 use std::time::Instant;
 
 /// All eigenpairs of `K φ = λ M φ`, ascending, M-orthonormal, sign normalised like
 /// `spectral::eigen` (largest-magnitude entry positive, lowest index among ties), with
-/// backward errors `‖Kφ − λMφ‖ / ((‖K‖_F + |λ| ‖M‖_F) ‖φ‖)`.
+/// backward errors `‖Kφ − λMφ‖ / ((‖K‖_F + |λ| ‖M‖_F) ‖φ‖)` — `spectral::eigen`'s dense path on
+/// the matrices converted once at this boundary.
 pub fn dense_generalized(
     k: &DMatrix<f64>,
     m: &DMatrix<f64>,
@@ -21,49 +24,19 @@ pub fn dense_generalized(
             return Err(Error::Shape { what: what.into(), expected: n, got });
         }
     }
-    let asym = (k - k.transpose()).abs().max();
-    if asym > 1e-12 * k.abs().max().max(1e-300) {
-        return Err(Error::InvalidParameter {
-            name: "K",
-            reason: format!("not symmetric ({asym:e})"),
-        });
-    }
-    let Some(chol) = m.clone().cholesky() else {
-        return Err(Error::InvalidParameter { name: "M", reason: "not positive definite".into() });
+    let sparse = |a: &DMatrix<f64>| {
+        let t: Vec<_> = (0..n)
+            .flat_map(|j| (0..n).map(move |i| (i, j)))
+            .filter(|&(i, j)| a[(i, j)] != 0.0 || i == j)
+            .map(|(i, j)| Triplet::new(i, j, a[(i, j)]))
+            .collect();
+        from_triplets(n, n, &t)
     };
-    let l = chol.l();
-    let linv = l
-        .clone()
-        .try_inverse()
-        .ok_or_else(|| Error::InvalidParameter { name: "M", reason: "singular".into() })?;
-    let c = &linv * k * linv.transpose();
-    let c = (&c + c.transpose()) * 0.5;
-    let eig = nalgebra::SymmetricEigen::new(c);
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
-    let values: Vec<f64> = order.iter().map(|&i| eig.eigenvalues[i]).collect();
-    let mut phi = DMatrix::zeros(n, n);
-    for (j, &i) in order.iter().enumerate() {
-        let mut v = linv.transpose() * eig.eigenvectors.column(i);
-        let mut best = 0;
-        for r in 0..n {
-            if v[r].abs() > v[best].abs() * (1.0 + 1e-12) {
-                best = r;
-            }
-        }
-        if v[best] < 0.0 {
-            v = -v;
-        }
-        phi.set_column(j, &v);
-    }
-    let (kf, mf) = (k.norm(), m.norm());
-    let res = (0..n)
-        .map(|j| {
-            let p = phi.column(j);
-            (k * p - m * p * values[j]).norm() / ((kf + values[j].abs() * mf) * p.norm())
-        })
-        .collect();
-    Ok((values, phi, res))
+    let (ks, ms) = (sparse(k)?, sparse(m)?);
+    let opts = EigenOptions { method: Method::Dense, ..Default::default() };
+    let info = lowest_eigenpairs(&ks, Mass::Sparse(&ms), n, &opts)?;
+    let phi = DMatrix::from_fn(n, n, |i, j| info.vectors[(i, j)]);
+    Ok((info.values, phi, info.residuals))
 }
 
 /// The [`LinearModel`] of a dense system at `base` with gradient `gradient`, all `n` modes;

@@ -21,7 +21,9 @@ pub enum Error {
         got: usize,
     },
     /// More eigenpairs were requested than the problem can give.
-    #[error("asked for {k} eigenpairs of a problem of size {n}: k must be below n")]
+    #[error(
+        "asked for {k} eigenpairs of a problem of size {n}: k must be at most n (below n for the Lanczos method)"
+    )]
     TooManyPairs {
         /// Requested count.
         k: usize,

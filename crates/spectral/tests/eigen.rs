@@ -149,9 +149,17 @@ fn bad_requests_are_typed_errors() {
     let (k, m) = grid(10);
     let n = m.len();
     assert!(matches!(
-        lowest_eigenpairs(&k, Mass::Diagonal(&m), n, &EigenOptions::default()),
+        lowest_eigenpairs(&k, Mass::Diagonal(&m), n + 1, &EigenOptions::default()),
         Err(spectral::Error::TooManyPairs { .. })
     ));
+    let lanczos = EigenOptions { method: Method::Lanczos, ..Default::default() };
+    assert!(matches!(
+        lowest_eigenpairs(&k, Mass::Diagonal(&m), n, &lanczos),
+        Err(spectral::Error::TooManyPairs { .. })
+    ));
+    // The dense path gives the whole spectrum.
+    let all = lowest_eigenpairs(&k, Mass::Diagonal(&m), n, &EigenOptions::default()).unwrap();
+    assert_eq!(all.values.len(), n);
     let mut bad = m.clone();
     bad[3] = 0.0;
     assert!(matches!(

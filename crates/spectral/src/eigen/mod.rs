@@ -203,7 +203,13 @@ pub fn lowest_eigenpairs_with_progress(
     if k == 0 {
         return Err(Error::InvalidParameter { name: "k", reason: "must be at least 1".into() });
     }
-    if k >= n {
+    // The dense path returns the whole spectrum (k = n); Lanczos needs k < n.
+    let dense = match opts.method {
+        Method::Dense => true,
+        Method::Lanczos => false,
+        Method::Auto => n <= DENSE_MAX || 3 * k >= n,
+    };
+    if k > n || (k == n && !dense) {
         return Err(Error::TooManyPairs { k, n });
     }
     m.check()?;
@@ -215,11 +221,6 @@ pub fn lowest_eigenpairs_with_progress(
             reason: format!("not symmetric (max |k_ij − k_ji| = {asym:e})"),
         });
     }
-    let dense = match opts.method {
-        Method::Dense => true,
-        Method::Lanczos => false,
-        Method::Auto => n <= DENSE_MAX || 3 * k >= n,
-    };
     let scale = spectral_scale(k_mat, &m);
     let sliced = opts.slice > 0 && 2 * k > 3 * opts.slice;
     let mut info = if dense {
