@@ -16,7 +16,8 @@
 //! - the generators are deterministic: the same parameters (and seed) give bit-identical meshes.
 //!
 //! Surfaces: [`plate`], [`bent_plate`], [`icosphere`], [`uv_sphere`], [`torus`], [`catenoid`],
-//! [`discrete_catenoid`], [`enneper`], [`trinoid`], [`rounded_box`], [`block`].
+//! [`discrete_catenoid`], [`enneper`], [`trinoid`], [`rounded_box`] (with ground-truth patch
+//! labels from [`rounded_box_labels`]), [`block`].
 //! Solids: [`tet_box`], [`tet_bar`], [`tet_dumbbell`].
 //!
 //! ```
@@ -42,6 +43,7 @@ mod enneper;
 mod plate;
 mod rng;
 mod rounded_box;
+mod rounded_box_labels;
 mod sphere;
 mod tet;
 mod torus;
@@ -54,6 +56,7 @@ pub use discrete_catenoid::{DiscreteCatenoidParams, discrete_catenoid};
 pub use enneper::{EnneperParams, enneper};
 pub use plate::{PlateParams, plate};
 pub use rounded_box::{RoundedBoxParams, rounded_box};
+pub use rounded_box_labels::{BoxPatch, BoxPatchKind, rounded_box_labels};
 pub use sphere::{IcosphereParams, UvSphereParams, icosphere, uv_sphere};
 pub use tet::{TetBarParams, TetBoxParams, TetDumbbellParams, tet_bar, tet_box, tet_dumbbell};
 pub use torus::{TorusParams, torus};

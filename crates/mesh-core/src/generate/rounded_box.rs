@@ -49,46 +49,10 @@ impl Default for RoundedBoxParams {
 ///   counter-clockwise seen from outside, numbered as in [`super::block`].
 /// - Closed, genus 0. Normals: exact, `τ/|τ|`, for `r > 0`; `None` for the sharp box.
 pub fn rounded_box(p: &RoundedBoxParams) -> Result<Generated> {
-    for a in 0..3 {
-        check_positive("size", p.size[a])?;
-    }
-    check_finite("radius", p.radius)?;
+    let (half, cells) = grid_layout(p)?;
     let r = p.radius;
-    let min_size = p.size.iter().copied().fold(f64::INFINITY, f64::min);
-    if r < 0.0 || 2.0 * r >= min_size {
-        return Err(invalid(
-            "radius",
-            format!("{r} must lie in [0, min(size) / 2) = [0, {})", 0.5 * min_size),
-        ));
-    }
-    let half = if r > 0.0 {
-        check_count("segments", p.segments, 2, MAX_RESOLUTION)?;
-        if !p.segments.is_multiple_of(2) {
-            return Err(invalid(
-                "segments",
-                format!("{} must be even (each face carries half of a fillet)", p.segments),
-            ));
-        }
-        p.segments / 2
-    } else {
-        0
-    };
-    check_count("resolution", p.resolution, 1, MAX_RESOLUTION)?;
     let flat = p.size.map(|s| s - 2.0 * r);
-    let min_flat = flat.iter().copied().fold(f64::INFINITY, f64::min);
-    let mut cells = [0usize; 3];
-    for a in 0..3 {
-        let c = (p.resolution as f64 * flat[a] / min_flat).round().max(1.0);
-        if c.is_nan() || c > MAX_RESOLUTION as f64 {
-            return Err(invalid(
-                "resolution",
-                format!("{} gives {c} cells along axis {a}, more than 4096", p.resolution),
-            ));
-        }
-        cells[a] = c as usize;
-    }
     let n = cells.map(|c| c + 2 * half);
-    check_elements("resolution", surface_triangle_count(n))?;
 
     // Knots (c, τ) per axis.
     let knots: Vec<Vec<(f64, f64)>> = (0..3)
@@ -136,3 +100,50 @@ pub fn rounded_box(p: &RoundedBoxParams) -> Result<Generated> {
         normals,
     })
 }
+
+/// Validate `p` and return `(segments / 2, flat cells per axis)` (0 fillet knots for `r = 0`),
+/// the grid layout shared by [`rounded_box`] and [`super::rounded_box_labels`].
+pub(crate) fn grid_layout(p: &RoundedBoxParams) -> Result<(usize, [usize; 3])> {
+    for a in 0..3 {
+        check_positive("size", p.size[a])?;
+    }
+    check_finite("radius", p.radius)?;
+    let r = p.radius;
+    let min_size = p.size.iter().copied().fold(f64::INFINITY, f64::min);
+    if r < 0.0 || 2.0 * r >= min_size {
+        return Err(invalid(
+            "radius",
+            format!("{r} must lie in [0, min(size) / 2) = [0, {})", 0.5 * min_size),
+        ));
+    }
+    let half = if r > 0.0 {
+        check_count("segments", p.segments, 2, MAX_RESOLUTION)?;
+        if !p.segments.is_multiple_of(2) {
+            return Err(invalid(
+                "segments",
+                format!("{} must be even (each face carries half of a fillet)", p.segments),
+            ));
+        }
+        p.segments / 2
+    } else {
+        0
+    };
+    check_count("resolution", p.resolution, 1, MAX_RESOLUTION)?;
+    let flat = p.size.map(|s| s - 2.0 * r);
+    let min_flat = flat.iter().copied().fold(f64::INFINITY, f64::min);
+    let mut cells = [0usize; 3];
+    for a in 0..3 {
+        let c = (p.resolution as f64 * flat[a] / min_flat).round().max(1.0);
+        if c.is_nan() || c > MAX_RESOLUTION as f64 {
+            return Err(invalid(
+                "resolution",
+                format!("{} gives {c} cells along axis {a}, more than 4096", p.resolution),
+            ));
+        }
+        cells[a] = c as usize;
+    }
+    let n = cells.map(|c| c + 2 * half);
+    check_elements("resolution", surface_triangle_count(n))?;
+    Ok((half, cells))
+}
+
