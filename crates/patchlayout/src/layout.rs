@@ -1,0 +1,259 @@
+//! The patch layout (thesis §4.4): every triangle labelled as face, fillet or node patch.
+//!
+//! From the feature graph of [`crate::feature_graph`]:
+//! 1. **Face patches** are the flat primitives.
+//! 2. **Offset nodes**: for each node point `N` and each region `i` around it, the vertex of
+//!    primitive `P_i` closest to `N` ([`crate::nearest`]).
+//! 3. **Node curves**: for each feature edge `(i, j)` ending at `N`, with offset nodes `A ∈ P_i`,
+//!    `B ∈ P_j` and vertex normals `n_A, n_B`, the normal-section plane through `A` and `B` with
+//!    normal `(B − A) × (n_A + n_B)`, oriented so that `N` lies on its positive side.
+//! 4. **Node patches**: from the non-face triangles at `N`, a flood over non-face triangles of
+//!    the regions around `N` whose centroids lie on the positive side of all of `N`'s node-curve
+//!    planes (first node in vertex order wins where two patches would overlap).
+//! 5. **Fillet patches**: the connected components of the remaining triangles.
+//!
+//! Patch ids: face patches `0..P` (the primitive ids), then fillet patches, then node patches.
+
+use crate::curves::{Curve, CurveKind, chain_edges, chain_points};
+use crate::feature_graph::FeatureGraph;
+use crate::nearest::{nearest_primitive_vertices, vertex_primitives};
+use crate::primitives::{NONE, face_neighbours};
+use crate::slice::plane_slice;
+use mesh_core::geometry::{NormalWeighting, vertex_normals};
+use mesh_core::{Topology, TriMesh, Vec3};
+
+/// The kind of a patch.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum PatchKind {
+    /// A flat face patch (a primitive).
+    Face,
+    /// A fillet patch along a feature edge.
+    Fillet,
+    /// A node patch around a node point.
+    Node,
+}
+
+impl PatchKind {
+    /// Lower-case name (`"face"`, `"fillet"`, `"node"`), the JSON spelling.
+    pub fn name(self) -> &'static str {
+        match self {
+            PatchKind::Face => "face",
+            PatchKind::Fillet => "fillet",
+            PatchKind::Node => "node",
+        }
+    }
+}
+
+/// The closest vertex of a primitive to a node point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OffsetNode {
+    /// Index into [`FeatureGraph::nodes`].
+    pub node: usize,
+    /// The region (= primitive) id.
+    pub region: usize,
+    /// The mesh vertex.
+    pub vertex: usize,
+    /// Edge-path distance from the node point.
+    pub distance: f64,
+}
+
+/// The labelled patches and the layout curves.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Patches {
+    /// Kind of every triangle's patch.
+    pub kind: Vec<PatchKind>,
+    /// Patch id of every triangle.
+    pub patch: Vec<usize>,
+    /// Kind of every patch (indexed by patch id).
+    pub patch_kind: Vec<PatchKind>,
+    /// Number of face, fillet and node patches.
+    pub counts: [usize; 3],
+    /// The offset nodes, by node.
+    pub offset_nodes: Vec<OffsetNode>,
+    /// Feature edges, offset curves and node curves.
+    pub curves: Vec<Curve>,
+}
+
+/// A node-curve plane: a point on it, its unit normal (positive side = the node), the feature
+/// edge it cuts and its offset nodes.
+struct CutPlane {
+    point: Vec3,
+    normal: Vec3,
+}
+
+/// Build the patch layout from the primitives (per triangle, [`NONE`] outside) and the feature
+/// graph whose regions grew from them (see the module documentation).
+pub fn patch_layout_from_graph(
+    mesh: &TriMesh,
+    topo: &Topology,
+    primitive: &[usize],
+    n_primitives: usize,
+    graph: &FeatureGraph,
+) -> Patches {
+    let nf = mesh.n_triangles();
+    let p = mesh.positions();
+    let tris = mesh.triangles();
+    let centroid = |f: usize| (p[tris[f][0]] + p[tris[f][1]] + p[tris[f][2]]) / 3.0;
+    let vnorm = vertex_normals(mesh, NormalWeighting::Area);
+    let vprims = vertex_primitives(topo, primitive);
+
+    let mut offset_nodes = Vec::new();
+    let mut offset_of = std::collections::HashMap::new();
+    for (k, node) in graph.nodes.iter().enumerate() {
+        let found = nearest_primitive_vertices(mesh, topo, &vprims, node.vertex, &node.regions);
+        for (&region, hit) in node.regions.iter().zip(found) {
+            if let Some((vertex, distance)) = hit {
+                offset_of.insert((k, region), vertex);
+                offset_nodes.push(OffsetNode { node: k, region, vertex, distance });
+            }
+        }
+    }
+
+    let mut patch = primitive.to_vec();
+    let mut kind: Vec<PatchKind> =
+        primitive.iter().map(|&q| if q == NONE { PatchKind::Fillet } else { PatchKind::Face }).collect();
+    let mut patch_kind = vec![PatchKind::Face; n_primitives];
+    let mut node_patches = Vec::new(); // (node, patch id, planes)
+    let mut curves = Vec::new();
+
+    // Node patches.
+    let mut queue = Vec::new();
+    let mut node_patch_faces: Vec<Vec<usize>> = Vec::new();
+    for (k, node) in graph.nodes.iter().enumerate() {
+        let mut planes = Vec::new();
+        for fe in &graph.edges {
+            let Some([s, t]) = fe.ends else { continue };
+            if s != k && t != k {
+                continue;
+            }
+            let [i, j] = fe.regions;
+            let (Some(&a), Some(&b)) = (offset_of.get(&(k, i)), offset_of.get(&(k, j))) else {
+                continue;
+            };
+            let ab = p[b] - p[a];
+            let normal = ab.cross(&(vnorm[a] + vnorm[b]));
+            let len = ab.norm();
+            if a == b || normal.norm() <= 1e-9 * len {
+                continue;
+            }
+            let mut normal = normal.normalize();
+            let side = normal.dot(&(p[node.vertex] - p[a]));
+            if side.abs() <= 1e-9 * len {
+                continue;
+            }
+            if side < 0.0 {
+                normal = -normal;
+            }
+            planes.push(CutPlane { point: p[a], normal });
+        }
+        let inside = |f: usize| {
+            let c = centroid(f);
+            planes.iter().all(|pl| pl.normal.dot(&(c - pl.point)) >= 0.0)
+        };
+        let id = patch_kind.len();
+        let allowed = |f: usize, patch: &[usize]| {
+            primitive[f] == NONE
+                && patch[f] == NONE
+                && node.regions.binary_search(&graph.region[f]).is_ok()
+                && inside(f)
+        };
+        let mut members = Vec::new();
+        for &f in topo.vertex_faces(node.vertex) {
+            if allowed(f, &patch) {
+                patch[f] = id;
+                queue.push(f);
+            }
+        }
+        while let Some(f) = queue.pop() {
+            members.push(f);
+            for g in face_neighbours(topo, f) {
+                if allowed(g, &patch) {
+                    patch[g] = id;
+                    queue.push(g);
+                }
+            }
+        }
+        if !members.is_empty() {
+            for &f in &members {
+                kind[f] = PatchKind::Node;
+            }
+            patch_kind.push(PatchKind::Node);
+            node_patches.push((k, id, planes));
+            node_patch_faces.push(members);
+        }
+    }
+
+    // Fillet patches: components of what is left (ids after the node patches, renumbered below).
+    let mut fillet_of = vec![NONE; nf];
+    let mut n_fillets = 0;
+    for seed in 0..nf {
+        if patch[seed] != NONE || fillet_of[seed] != NONE {
+            continue;
+        }
+        fillet_of[seed] = n_fillets;
+        queue.push(seed);
+        while let Some(f) = queue.pop() {
+            for g in face_neighbours(topo, f) {
+                if patch[g] == NONE && fillet_of[g] == NONE {
+                    fillet_of[g] = n_fillets;
+                    queue.push(g);
+                }
+            }
+        }
+        n_fillets += 1;
+    }
+    // Order the ids face, fillet, node.
+    let n_nodes = node_patches.len();
+    for f in 0..nf {
+        if fillet_of[f] != NONE {
+            patch[f] = n_primitives + fillet_of[f];
+        } else if kind[f] == PatchKind::Node {
+            patch[f] += n_fillets;
+        }
+    }
+    patch_kind = [
+        vec![PatchKind::Face; n_primitives],
+        vec![PatchKind::Fillet; n_fillets],
+        vec![PatchKind::Node; n_nodes],
+    ]
+    .concat();
+
+    // Curves: feature edges, face-patch boundaries, node-curve cuts.
+    for fe in &graph.edges {
+        curves.push(Curve { kind: CurveKind::Feature, points: chain_points(mesh, &fe.vertices) });
+    }
+    let offset_edges: Vec<bool> = (0..topo.n_edges())
+        .map(|e| {
+            let fs = topo.edge_faces(e);
+            fs.len() == 2
+                && patch[fs[0]] != patch[fs[1]]
+                && (kind[fs[0]] == PatchKind::Face || kind[fs[1]] == PatchKind::Face)
+        })
+        .collect();
+    for chain in chain_edges(topo, &offset_edges) {
+        curves.push(Curve { kind: CurveKind::Offset, points: chain_points(mesh, &chain) });
+    }
+    for ((_, _, planes), members) in node_patches.iter().zip(&node_patch_faces) {
+        let mut candidates: Vec<usize> = members.clone();
+        for &f in members {
+            candidates.extend(face_neighbours(topo, f).filter(|&g| kind[g] == PatchKind::Fillet));
+        }
+        candidates.sort_unstable();
+        candidates.dedup();
+        for pl in planes {
+            let lines = plane_slice(mesh, topo, &candidates, &pl.point, &pl.normal);
+            if let Some(longest) = lines.into_iter().max_by_key(|l| l.len()) {
+                curves.push(Curve { kind: CurveKind::Node, points: longest });
+            }
+        }
+    }
+
+    Patches {
+        kind,
+        patch,
+        patch_kind,
+        counts: [n_primitives, n_fillets, n_nodes],
+        offset_nodes,
+        curves,
+    }
+}

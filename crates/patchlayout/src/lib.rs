@@ -1,0 +1,44 @@
+//! # patchlayout
+//!
+//! Principal curvature, the feature graph and the patch layout of CAD meshes (thesis chapter 4,
+//! Algorithm 3 and §4.3–4.4).
+//!
+//! Pipeline ([`patch_layout`]):
+//! 1. [`curvature`]: per-triangle principal curvatures from the Hildebrandt–Polthier shape
+//!    operator (§4.3.1);
+//! 2. [`primitives`]: flat primitives `|κmax| < τ`;
+//! 3. [`region_growing`]: priority-queue region growing over the whole mesh;
+//! 4. [`feature_graph`]: node points and feature edges (region boundaries);
+//! 5. [`layout`]: offset nodes ([`nearest`]), node curves ([`slice`]), face / fillet / node
+//!    patches and the layout [`curves`].
+//!
+//! Thresholds default to multiples of a reference curvature measured on the mesh
+//! ([`thresholds`]). Not implemented (see `docs/patchlayout.md`): feature-curve smoothing
+//! (eq. 4.2), sign matching of the direction field, the distance-function offset curves with
+//! straightest geodesics, and the 180° offset-node split.
+//!
+//! ```
+//! use mesh_core::generate::{rounded_box, RoundedBoxParams};
+//! let mesh = rounded_box(&RoundedBoxParams::default())?.mesh;
+//! let layout = patchlayout::patch_layout(&mesh, &patchlayout::LayoutOptions::default(),
+//!     &mesh_core::NoProgress)?;
+//! assert_eq!(layout.patches.counts, [6, 12, 8]);
+//! # Ok::<(), patchlayout::Error>(())
+//! ```
+
+pub mod curvature;
+pub mod curves;
+pub mod error;
+pub mod feature_graph;
+pub mod layout;
+pub mod nearest;
+pub mod pipeline;
+pub mod primitives;
+pub mod region_growing;
+pub mod slice;
+pub mod thresholds;
+
+pub use curvature::{Principal, face_curvature, vertex_curvature};
+pub use error::{Error, Result};
+pub use layout::{PatchKind, Patches};
+pub use pipeline::{Layout, LayoutOptions, patch_layout};

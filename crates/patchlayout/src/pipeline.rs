@@ -1,0 +1,112 @@
+//! The whole pipeline of Algorithm 3 and §4.4: curvature → primitives → region growing → feature
+//! graph → patch layout, with mesh-scaled default thresholds.
+
+use crate::curvature::{Principal, face_curvature};
+use crate::error::{Error, Result};
+use crate::feature_graph::{FeatureGraph, feature_graph};
+use crate::layout::{Patches, patch_layout_from_graph};
+use crate::primitives::{NONE, flat_primitives};
+use crate::region_growing::grow_regions;
+use crate::thresholds::{default_stability, default_tau, reference_curvature};
+use mesh_core::{Progress, Topology, TriMesh};
+
+/// Options of [`patch_layout`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct LayoutOptions {
+    /// Flatness threshold τ on `|κmax|` (default: [`default_tau`] of the reference curvature).
+    pub tau: Option<f64>,
+    /// Stability threshold `t` on `|κmax| − |κmin|` (default: [`default_stability`]).
+    pub stability: Option<f64>,
+    /// Flat components with fewer triangles are not primitives (default 4: a component smaller
+    /// than two grid quads is noise, not a CAD face).
+    pub min_primitive_faces: usize,
+}
+
+impl Default for LayoutOptions {
+    fn default() -> Self {
+        LayoutOptions { tau: None, stability: None, min_primitive_faces: 4 }
+    }
+}
+
+/// Everything the pipeline computed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Layout {
+    /// Per-triangle principal curvatures.
+    pub curvature: Vec<Principal>,
+    /// The reference curvature `κ_ref` the defaults scale with.
+    pub kappa_ref: f64,
+    /// The flatness threshold used.
+    pub tau: f64,
+    /// The stability threshold used.
+    pub stability: f64,
+    /// Per triangle: its flat primitive, or [`NONE`].
+    pub primitive: Vec<usize>,
+    /// Regions, nodes and feature edges.
+    pub graph: FeatureGraph,
+    /// The labelled patches and curves.
+    pub patches: Patches,
+}
+
+/// Check a threshold is finite and positive.
+fn check_threshold(name: &'static str, value: f64) -> Result<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(Error::InvalidParameter { name, value, reason: "must be finite and > 0" })
+    }
+}
+
+/// The feature graph (Algorithm 3) from per-triangle curvatures: flat primitives at `tau`,
+/// region growing with stability threshold `stability`, nodes and feature edges. Returns the
+/// primitive of every triangle, their number and the graph.
+///
+/// Errors: [`Error::NoFlatRegion`] (with the curvature range found),
+/// [`Error::UnreachedComponent`].
+pub fn build_feature_graph(
+    topo: &Topology,
+    curvature: &[Principal],
+    tau: f64,
+    stability: f64,
+    min_primitive_faces: usize,
+) -> Result<(Vec<usize>, usize, FeatureGraph)> {
+    let (primitive, n) = flat_primitives(topo, curvature, tau, min_primitive_faces);
+    if n == 0 {
+        let (min, max) = curvature
+            .iter()
+            .map(|p| p.kmax.abs())
+            .fold((f64::INFINITY, 0.0f64), |(a, b), k| (a.min(k), b.max(k)));
+        return Err(Error::NoFlatRegion { tau, min, max });
+    }
+    let region = grow_regions(topo, curvature, &primitive, stability);
+    if let Some(face) = region.iter().position(|&r| r == NONE) {
+        return Err(Error::UnreachedComponent { face, tau });
+    }
+    Ok((primitive, n, feature_graph(topo, region, n)))
+}
+
+/// Run the whole pipeline on `mesh`. Progress stages: `"curvature"`, `"feature graph"`,
+/// `"patches"` (each reported as 1 of 1 when done).
+///
+/// Errors: those of [`face_curvature`] and [`build_feature_graph`], and
+/// [`Error::InvalidParameter`] for a non-positive τ or stability.
+pub fn patch_layout(
+    mesh: &TriMesh,
+    options: &LayoutOptions,
+    progress: &dyn Progress,
+) -> Result<Layout> {
+    let topo = Topology::new(mesh);
+    let curvature = face_curvature(mesh, &topo)?;
+    progress.report("curvature", 1, 1);
+    let kappa_ref = reference_curvature(mesh, &curvature);
+    let tau = check_threshold("tau", options.tau.unwrap_or_else(|| default_tau(kappa_ref)))?;
+    let stability = check_threshold(
+        "stability",
+        options.stability.unwrap_or_else(|| default_stability(kappa_ref)),
+    )?;
+    let (primitive, n, graph) =
+        build_feature_graph(&topo, &curvature, tau, stability, options.min_primitive_faces)?;
+    progress.report("feature graph", 1, 1);
+    let patches = patch_layout_from_graph(mesh, &topo, &primitive, n, &graph);
+    progress.report("patches", 1, 1);
+    Ok(Layout { curvature, kappa_ref, tau, stability, primitive, graph, patches })
+}
