@@ -1,0 +1,156 @@
+//! The feature graph and patch layout on rounded boxes against the generator's ground truth
+//! (`mesh_core::generate::rounded_box_labels`), plus bad-input behaviour.
+
+use mesh_core::generate::{
+    BoxPatchKind, IcosphereParams, PlateParams, RoundedBoxParams, icosphere, plate, rounded_box,
+    rounded_box_labels,
+};
+use mesh_core::{NoProgress, TriMesh, Vec3};
+use patchlayout::{Error, Layout, LayoutOptions, PatchKind, patch_layout};
+
+fn agreement(layout: &Layout, params: &RoundedBoxParams) -> f64 {
+    let truth = rounded_box_labels(params).unwrap();
+    let ok = layout
+        .patches
+        .kind
+        .iter()
+        .zip(&truth)
+        .filter(|(k, t)| {
+            matches!(
+                (k, t.kind),
+                (PatchKind::Face, BoxPatchKind::Face)
+                    | (PatchKind::Fillet, BoxPatchKind::Fillet)
+                    | (PatchKind::Node, BoxPatchKind::Corner)
+            )
+        })
+        .count();
+    ok as f64 / truth.len() as f64
+}
+
+/// Every patch id maps to exactly one ground-truth patch for most of its triangles, and the map
+/// is one-to-one: the layout has the generator's patches, not just the right counts.
+fn patches_match_one_to_one(layout: &Layout, params: &RoundedBoxParams) {
+    let truth = rounded_box_labels(params).unwrap();
+    let n = layout.patches.patch_kind.len();
+    let mut votes = vec![std::collections::BTreeMap::<usize, usize>::new(); n];
+    for (&p, t) in layout.patches.patch.iter().zip(&truth) {
+        *votes[p].entry(t.patch).or_default() += 1;
+    }
+    let mut image: Vec<usize> = votes
+        .iter()
+        .map(|v| *v.iter().max_by_key(|(_, c)| **c).map(|(k, _)| k).unwrap())
+        .collect();
+    image.sort_unstable();
+    image.dedup();
+    assert_eq!(image.len(), n, "two layout patches map onto the same true patch");
+}
+
+fn jitter(mesh: &TriMesh, amount: f64, seed: u64) -> TriMesh {
+    let mut s = seed;
+    let mut next = || {
+        s = s.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = s;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        2.0 * (((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64) - 1.0
+    };
+    let q = mesh.positions().iter().map(|x| x + amount * Vec3::new(next(), next(), next())).collect();
+    mesh.with_positions(q).unwrap()
+}
+
+#[test]
+fn rounded_box_has_6_12_8_patches_matching_the_ground_truth() {
+    for (resolution, segments) in [(8, 4), (16, 8)] {
+        let params = RoundedBoxParams { resolution, segments, ..Default::default() };
+        let mesh = rounded_box(&params).unwrap().mesh;
+        let layout = patch_layout(&mesh, &LayoutOptions::default(), &NoProgress).unwrap();
+        assert_eq!(layout.patches.counts, [6, 12, 8]);
+        // The feature graph of a box: 8 nodes with 3 regions each, 12 feature edges between
+        // distinct nodes.
+        assert_eq!(layout.graph.n_regions, 6);
+        assert_eq!(layout.graph.nodes.len(), 8);
+        assert!(layout.graph.nodes.iter().all(|n| n.regions.len() == 3));
+        assert_eq!(layout.graph.edges.len(), 12);
+        assert!(layout.graph.edges.iter().all(|e| matches!(e.ends, Some([a, b]) if a != b)));
+        // Issue #7: ≥ 95 % of the labels agree with the construction.
+        let a = agreement(&layout, &params);
+        assert!(a >= 0.95, "res {resolution}: agreement {a}");
+        patches_match_one_to_one(&layout, &params);
+        // 3 offset nodes per node, each a vertex of the right primitive.
+        assert_eq!(layout.patches.offset_nodes.len(), 24);
+        // Curves: 12 feature edges, 6 face boundaries, 8 × 3 node curves.
+        let count = |k| layout.patches.curves.iter().filter(|c| c.kind == k).count();
+        use patchlayout::curves::CurveKind;
+        assert_eq!(count(CurveKind::Feature), 12);
+        assert_eq!(count(CurveKind::Node), 24);
+        assert!(count(CurveKind::Offset) >= 6);
+    }
+}
+
+#[test]
+fn unequal_box_and_deterministic_growth() {
+    let params = RoundedBoxParams { size: [3.0, 2.0, 1.0], radius: 0.25, segments: 6, resolution: 6 };
+    let mesh = rounded_box(&params).unwrap().mesh;
+    let a = patch_layout(&mesh, &LayoutOptions::default(), &NoProgress).unwrap();
+    assert_eq!(a.patches.counts, [6, 12, 8]);
+    assert!(agreement(&a, &params) >= 0.95);
+    patches_match_one_to_one(&a, &params);
+    // Bit-identical on a second run (priority queue ties broken by insertion order).
+    let b = patch_layout(&mesh, &LayoutOptions::default(), &NoProgress).unwrap();
+    assert_eq!(a, b);
+}
+
+#[test]
+fn noisy_box_keeps_the_layout() {
+    // Jitter of 1 % of the fillet radius (0.002 with r = 0.2; the flat grid spacing is 0.075):
+    // flat triangles then read |κmax| up to ≈ 2·jitter/h² ≈ 0.7, below τ ≈ 2; the layout must
+    // keep its 6/12/8 patches and ≥ 90 % of the labels (the jitter moves the tangency lines by
+    // up to one triangle row, ≈ 5 % of the triangles).
+    let params = RoundedBoxParams { resolution: 8, segments: 4, ..Default::default() };
+    let mesh = jitter(&rounded_box(&params).unwrap().mesh, 0.002, 1);
+    let layout = patch_layout(&mesh, &LayoutOptions::default(), &NoProgress).unwrap();
+    let a = agreement(&layout, &params);
+    eprintln!("noisy: counts {:?} agreement {a:.4} tau {:.3}", layout.patches.counts, layout.tau);
+    assert_eq!(layout.patches.counts, [6, 12, 8]);
+    assert!(a >= 0.90, "agreement {a}");
+}
+
+#[test]
+fn no_flat_region_reports_the_curvature_range() {
+    let sphere = icosphere(&IcosphereParams { subdivisions: 2, radius: 1.0 }).unwrap().mesh;
+    let opts = LayoutOptions { tau: Some(0.1), ..Default::default() };
+    let e = patch_layout(&sphere, &opts, &NoProgress).unwrap_err();
+    match &e {
+        // The sphere's per-triangle curvature is 1 ± 0.05 (curvature tests).
+        Error::NoFlatRegion { tau, min, max } => {
+            assert_eq!(*tau, 0.1);
+            assert!(*min > 0.9 && *max < 1.1, "{min} {max}");
+        }
+        e => panic!("unexpected {e}"),
+    }
+    assert!(e.to_string().contains("no flat region"), "{e}");
+    let bad = LayoutOptions { tau: Some(-1.0), ..Default::default() };
+    assert!(matches!(
+        patch_layout(&sphere, &bad, &NoProgress),
+        Err(Error::InvalidParameter { name: "tau", .. })
+    ));
+}
+
+#[test]
+fn open_and_non_manifold_meshes() {
+    // An open flat plate: one primitive, no feature, everything a face patch.
+    let m = plate(&PlateParams::default()).unwrap().mesh;
+    let layout = patch_layout(&m, &LayoutOptions::default(), &NoProgress).unwrap();
+    assert_eq!(layout.patches.counts, [1, 0, 0]);
+    // Three triangles on one edge: a typed error naming the edge.
+    let p = vec![
+        Vec3::new(0.0, 0.0, 0.0),
+        Vec3::new(1.0, 0.0, 0.0),
+        Vec3::new(0.5, 1.0, 0.0),
+        Vec3::new(0.5, -1.0, 0.0),
+        Vec3::new(0.5, 0.0, 1.0),
+    ];
+    let m = TriMesh::new(p, vec![[0, 1, 2], [1, 0, 3], [0, 1, 4]]).unwrap();
+    let e = patch_layout(&m, &LayoutOptions::default(), &NoProgress).unwrap_err();
+    assert!(matches!(e, Error::NonManifoldEdge { a: 0, b: 1, faces: 3, .. }), "{e}");
+}
