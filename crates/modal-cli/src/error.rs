@@ -15,6 +15,9 @@ pub enum CliError {
     /// A wiggly-spline input or solve error (bad knots, values, parameters, soft constraints).
     #[error(transparent)]
     Wiggly(#[from] wiggly::Error),
+    /// A curvature, feature-graph or patch-layout error (non-manifold, no flat region, …).
+    #[error(transparent)]
+    Patchlayout(#[from] patchlayout::Error),
     /// Arguments that parse but do not fit together (exit code 2, like clap's usage errors).
     #[error("{0}")]
     Usage(String),

@@ -6,10 +6,12 @@
 //! `mesh-core` and write files. See `docs/cli.md` for the full reference.
 
 mod convert;
+mod curvature;
 mod distance;
 mod error;
 mod r#gen;
 mod info;
+mod layout;
 mod load;
 mod modes;
 mod operator;
@@ -50,6 +52,10 @@ enum Command {
     Distance(distance::DistanceArgs),
     /// One wiggly spline (a mode's keyframe curve): solve, sample, plot (JSON with --json).
     Wiggly(wiggly::WigglyArgs),
+    /// Principal curvatures (Hildebrandt–Polthier shape operator), per vertex or per face.
+    Curvature(curvature::CurvatureArgs),
+    /// Feature graph and face/fillet/node patch layout of a CAD mesh.
+    Layout(layout::LayoutArgs),
 }
 
 fn main() -> ExitCode {
@@ -68,6 +74,8 @@ fn main() -> ExitCode {
         Command::Signature(args) => signature::run(&args),
         Command::Distance(args) => distance::run(&args),
         Command::Wiggly(args) => wiggly::run(&args),
+        Command::Curvature(args) => curvature::run(&args),
+        Command::Layout(args) => layout::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

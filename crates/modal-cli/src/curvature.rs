@@ -1,0 +1,116 @@
+//! `modal curvature MESH [--per-face] [--json] [-o OUT.ply]`: principal curvatures from the
+//! Hildebrandt–Polthier shape operator (`patchlayout::curvature`).
+
+use crate::error::{CliError, Result};
+use crate::spectral_common::load_surface;
+use mesh_core::{ScalarField, Topology, TriMesh, VertexAttributes, Vec3};
+use patchlayout::curvature::{Principal, face_curvature, vertex_curvature};
+use serde::Serialize;
+use std::io::Write;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Arguments of `modal curvature`.
+#[derive(Debug, clap::Args)]
+pub struct CurvatureArgs {
+    /// The triangle mesh.
+    pub mesh: PathBuf,
+    /// Repair the mesh first (see `modal convert --repair`; summary on stderr).
+    #[arg(long)]
+    pub repair: bool,
+    /// One value per triangle (the average ⅓ Σ S(p)/A(p) of its corners) instead of per vertex.
+    #[arg(long)]
+    pub per_face: bool,
+    /// Print JSON (`kmax`, `kmin`, `dir_min`, …; see docs/cli.md).
+    #[arg(long)]
+    pub json: bool,
+    /// Write the mesh with scalars `kmax`, `kmin` (.ply/.glb), coloured by `kmax` (diverging
+    /// map). With `--per-face` every triangle gets its own three vertices.
+    #[arg(short = 'o', long = "output")]
+    pub output: Option<PathBuf>,
+}
+
+/// `modal curvature --json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct CurvatureOutput {
+    /// `"vertex"` or `"face"`.
+    pub per: &'static str,
+    /// Principal curvature of larger magnitude, one per vertex (or triangle).
+    pub kmax: Vec<f64>,
+    /// Principal curvature of smaller magnitude.
+    pub kmin: Vec<f64>,
+    /// Unit direction of `kmin` (a line field: sign by convention, largest component positive).
+    pub dir_min: Vec<[f64; 3]>,
+    /// Wall time of the command.
+    pub seconds: f64,
+}
+
+/// Split `mesh` so every triangle has its own vertices (for per-face colours and scalars).
+pub fn unweld(mesh: &TriMesh) -> Result<TriMesh> {
+    let mut pos = Vec::with_capacity(3 * mesh.n_triangles());
+    let mut tris = Vec::with_capacity(mesh.n_triangles());
+    for t in 0..mesh.n_triangles() {
+        pos.extend(mesh.corners(t));
+        tris.push([3 * t, 3 * t + 1, 3 * t + 2]);
+    }
+    Ok(TriMesh::new(pos, tris)?)
+}
+
+/// Repeat each per-face value for its three unwelded vertices.
+pub fn per_corner<T: Copy>(values: &[T]) -> Vec<T> {
+    values.iter().flat_map(|&v| [v, v, v]).collect()
+}
+
+/// Run `modal curvature`.
+pub fn run(args: &CurvatureArgs) -> Result<()> {
+    let start = Instant::now();
+    let mesh = load_surface(&args.mesh, args.repair)?;
+    let topo = Topology::new(&mesh);
+    let values: Vec<Principal> = if args.per_face {
+        face_curvature(&mesh, &topo)?
+    } else {
+        vertex_curvature(&mesh, &topo)?
+    };
+    let kmax: Vec<f64> = values.iter().map(|p| p.kmax).collect();
+    let kmin: Vec<f64> = values.iter().map(|p| p.kmin).collect();
+    if let Some(out) = &args.output {
+        let (m, kx, kn) = if args.per_face {
+            (unweld(&mesh)?, per_corner(&kmax), per_corner(&kmin))
+        } else {
+            (mesh.clone(), kmax.clone(), kmin.clone())
+        };
+        let attrs = VertexAttributes {
+            normals: None,
+            colors: Some(mesh_core::color::diverging(&kx)),
+            scalars: vec![
+                ScalarField { name: "kmax".into(), values: kx },
+                ScalarField { name: "kmin".into(), values: kn },
+            ],
+        };
+        mesh_core::io::write_tri(out, &m, &attrs)?;
+    }
+    let dir = |d: &Vec3| [d.x, d.y, d.z];
+    let report = CurvatureOutput {
+        per: if args.per_face { "face" } else { "vertex" },
+        dir_min: values.iter().map(|p| dir(&p.dir_min)).collect(),
+        kmax,
+        kmin,
+        seconds: start.elapsed().as_secs_f64(),
+    };
+    let mut out = std::io::stdout().lock();
+    if args.json {
+        // Serialise first so that a closed pipe is reported as `Stdout` (exit 0), not `Json`.
+        let text = serde_json::to_string(&report).map_err(CliError::Json)?;
+        writeln!(out, "{text}").map_err(CliError::Stdout)?;
+    } else {
+        let range = |v: &[f64]| {
+            v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)))
+        };
+        let (a, b) = range(&report.kmax);
+        let (c, d) = range(&report.kmin);
+        writeln!(out, "{} values per {}", report.kmax.len(), report.per).map_err(CliError::Stdout)?;
+        writeln!(out, "kmax in [{a:.6e}, {b:.6e}]").map_err(CliError::Stdout)?;
+        writeln!(out, "kmin in [{c:.6e}, {d:.6e}]").map_err(CliError::Stdout)?;
+    }
+    out.flush().map_err(CliError::Stdout)
+}
