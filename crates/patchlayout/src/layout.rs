@@ -3,7 +3,8 @@
 //! From the feature graph of [`crate::feature_graph`]:
 //! 1. **Face patches** are the flat primitives.
 //! 2. **Offset nodes**: for each node point `N` and each region `i` around it, the vertex of
-//!    primitive `P_i` closest to `N` ([`crate::nearest`]).
+//!    primitive `P_i` closest to `N`, split per feature edge where the region's two feature
+//!    edges meet at more than 120° ([`crate::offset_nodes`]).
 //! 3. **Node curves**: for each feature edge `(i, j)` ending at `N`, with offset nodes `A ∈ P_i`,
 //!    `B ∈ P_j` and vertex normals `n_A, n_B`, the normal-section plane through `A` and `B` with
 //!    normal `(B − A) × (n_A + n_B)`, oriented so that `N` lies on its positive side.
@@ -16,7 +17,7 @@
 
 use crate::curves::{Curve, CurveKind, chain_edges, chain_points};
 use crate::feature_graph::FeatureGraph;
-use crate::nearest::{nearest_primitive_vertices, vertex_primitives};
+use crate::offset_nodes::{OffsetNode, offset_nodes};
 use crate::primitives::{NONE, face_neighbours};
 use crate::slice::plane_slice;
 use mesh_core::geometry::{NormalWeighting, vertex_normals};
@@ -42,19 +43,6 @@ impl PatchKind {
             PatchKind::Node => "node",
         }
     }
-}
-
-/// The closest vertex of a primitive to a node point.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct OffsetNode {
-    /// Index into [`FeatureGraph::nodes`].
-    pub node: usize,
-    /// The region (= primitive) id.
-    pub region: usize,
-    /// The mesh vertex.
-    pub vertex: usize,
-    /// Edge-path distance from the node point.
-    pub distance: f64,
 }
 
 /// The labelled patches and the layout curves.
@@ -95,19 +83,7 @@ pub fn patch_layout_from_graph(
     let tris = mesh.triangles();
     let centroid = |f: usize| (p[tris[f][0]] + p[tris[f][1]] + p[tris[f][2]]) / 3.0;
     let vnorm = vertex_normals(mesh, NormalWeighting::Area);
-    let vprims = vertex_primitives(topo, primitive);
-
-    let mut offset_nodes = Vec::new();
-    let mut offset_of = std::collections::HashMap::new();
-    for (k, node) in graph.nodes.iter().enumerate() {
-        let found = nearest_primitive_vertices(mesh, topo, &vprims, node.vertex, &node.regions);
-        for (&region, hit) in node.regions.iter().zip(found) {
-            if let Some((vertex, distance)) = hit {
-                offset_of.insert((k, region), vertex);
-                offset_nodes.push(OffsetNode { node: k, region, vertex, distance });
-            }
-        }
-    }
+    let offsets = offset_nodes(mesh, topo, primitive, graph);
 
     let mut patch = primitive.to_vec();
     let mut kind: Vec<PatchKind> =
@@ -121,15 +97,8 @@ pub fn patch_layout_from_graph(
     let mut node_patch_faces: Vec<Vec<usize>> = Vec::new();
     for (k, node) in graph.nodes.iter().enumerate() {
         let mut planes = Vec::new();
-        for fe in &graph.edges {
-            let Some([s, t]) = fe.ends else { continue };
-            if s != k && t != k {
-                continue;
-            }
-            let [i, j] = fe.regions;
-            let (Some(&a), Some(&b)) = (offset_of.get(&(k, i)), offset_of.get(&(k, j))) else {
-                continue;
-            };
+        for e in 0..graph.edges.len() {
+            let Some(&(a, b)) = offsets.ends.get(&(k, e)) else { continue };
             let ab = p[b] - p[a];
             let normal = ab.cross(&(vnorm[a] + vnorm[b]));
             let len = ab.norm();
@@ -253,7 +222,7 @@ pub fn patch_layout_from_graph(
         patch,
         patch_kind,
         counts: [n_primitives, n_fillets, n_nodes],
-        offset_nodes,
+        offset_nodes: offsets.nodes,
         curves,
     }
 }

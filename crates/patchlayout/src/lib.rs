@@ -15,7 +15,7 @@
 //! Thresholds default to multiples of a reference curvature measured on the mesh
 //! ([`thresholds`]). Not implemented (see `docs/patchlayout.md`): feature-curve smoothing
 //! (eq. 4.2), sign matching of the direction field, the distance-function offset curves with
-//! straightest geodesics, and the 180° offset-node split.
+//! straightest geodesics, and skipped offsets for very short feature edges.
 //!
 //! ```
 //! use mesh_core::generate::{rounded_box, RoundedBoxParams};
@@ -32,6 +32,7 @@ pub mod error;
 pub mod feature_graph;
 pub mod layout;
 pub mod nearest;
+pub mod offset_nodes;
 pub mod pipeline;
 pub mod primitives;
 pub mod region_growing;

@@ -57,7 +57,8 @@ fn check_threshold(name: &'static str, value: f64) -> Result<f64> {
 }
 
 /// The feature graph (Algorithm 3) from per-triangle curvatures: flat primitives at `tau`,
-/// region growing with stability threshold `stability`, nodes and feature edges. Returns the
+/// region growing with stability threshold `stability` (keys in octaves of `kappa_ref`), nodes
+/// and feature edges. Returns the
 /// primitive of every triangle, their number and the graph.
 ///
 /// Errors: [`Error::NoFlatRegion`] (with the curvature range found),
@@ -67,6 +68,7 @@ pub fn build_feature_graph(
     curvature: &[Principal],
     tau: f64,
     stability: f64,
+    kappa_ref: f64,
     min_primitive_faces: usize,
 ) -> Result<(Vec<usize>, usize, FeatureGraph)> {
     let (primitive, n) = flat_primitives(topo, curvature, tau, min_primitive_faces);
@@ -77,7 +79,7 @@ pub fn build_feature_graph(
             .fold((f64::INFINITY, 0.0f64), |(a, b), k| (a.min(k), b.max(k)));
         return Err(Error::NoFlatRegion { tau, min, max });
     }
-    let region = grow_regions(topo, curvature, &primitive, stability);
+    let region = grow_regions(topo, curvature, &primitive, stability, kappa_ref);
     if let Some(face) = region.iter().position(|&r| r == NONE) {
         return Err(Error::UnreachedComponent { face, tau });
     }
@@ -104,7 +106,7 @@ pub fn patch_layout(
         options.stability.unwrap_or_else(|| default_stability(kappa_ref)),
     )?;
     let (primitive, n, graph) =
-        build_feature_graph(&topo, &curvature, tau, stability, options.min_primitive_faces)?;
+        build_feature_graph(&topo, &curvature, tau, stability, kappa_ref, options.min_primitive_faces)?;
     progress.report("feature graph", 1, 1);
     let patches = patch_layout_from_graph(mesh, &topo, &primitive, n, &graph);
     progress.report("patches", 1, 1);

@@ -2,12 +2,19 @@
 //! ("priority flood") over the triangle adjacency.
 //!
 //! Every unlabelled neighbour of a labelled triangle is pushed onto a min-heap keyed by
-//! `(key(f), insertion counter)`; the popped triangle takes the label of the triangle that pushed
-//! it. The key is `|κmax|` for stable triangles (`|κmax| − |κmin| ≥ t`) and `√|K| = √|κmax κmin|`
-//! for unstable ones (the square root keeps the key in units of 1/length, comparable with
-//! `|κmax|`). The counter breaks ties first-in first-out, so on a constant-curvature fillet the two
-//! fronts advance in lock-step and meet in the middle; with the fixed seed order the result is
-//! deterministic.
+//! `(octave(key(f)), insertion counter)`; the popped triangle takes the label of the triangle that
+//! pushed it. The key is `|κmax|` for stable triangles (`|κmax| − |κmin| ≥ t`) and
+//! `√|K| = √|κmax κmin|` for unstable ones (the square root keeps the key in units of 1/length,
+//! comparable with `|κmax|`).
+//!
+//! Keys are compared in octaves centred on the reference curvature,
+//! `octave(k) = round(log₂(k / κ_ref))`: triangles of one fillet (curvature noise of ±10 % on an
+//! irregular mesh) share an octave, and the counter then breaks the tie first-in first-out, so the
+//! two fronts on a fillet advance in lock-step and meet in the middle, and three fronts meet at
+//! the centre of a corner. Comparing raw keys instead lets a front race along the
+//! lowest-curvature triangles of a fillet and the regions meet far from the middle (observed on
+//! the gmsh box: node points 0.5 away from their corner). Lower-curvature octaves are still
+//! absorbed first. With the fixed seed order the result is deterministic.
 
 use crate::curvature::Principal;
 use crate::primitives::{NONE, face_neighbours};
@@ -32,8 +39,9 @@ pub fn grow_regions(
     faces: &[Principal],
     primitive: &[usize],
     stability: f64,
+    kappa_ref: f64,
 ) -> Vec<usize> {
-    let key: Vec<u64> = faces.iter().map(|p| ordered_bits(growth_key(p, stability))).collect();
+    let key: Vec<i32> = faces.iter().map(|p| octave(growth_key(p, stability), kappa_ref)).collect();
     let mut region = primitive.to_vec();
     let mut heap = BinaryHeap::new();
     let mut counter = 0u64;
@@ -63,7 +71,8 @@ pub fn grow_regions(
     region
 }
 
-/// Order-preserving map of a non-negative finite `f64` (NaN and negatives sort first) to `u64`.
-fn ordered_bits(x: f64) -> u64 {
-    if x.is_nan() || x <= 0.0 { 0 } else { x.to_bits() }
+/// `round(log₂(key / κ_ref))`, clamped to `−64..=64` (zero, negative and NaN keys give −64).
+pub fn octave(key: f64, kappa_ref: f64) -> i32 {
+    let o = (key / kappa_ref).log2().round();
+    if o.is_nan() { -64 } else { o.clamp(-64.0, 64.0) as i32 }
 }
