@@ -32,6 +32,9 @@ pub struct LayoutArgs {
     /// Flat components with fewer triangles are not primitives.
     #[arg(long, default_value_t = 4)]
     pub min_primitive_faces: usize,
+    /// Keep the feature edges as mesh-edge chains (skip the eq. 4.2 smoothing).
+    #[arg(long)]
+    pub no_smoothing: bool,
     /// Print JSON (`counts`, `labels`, `patch`, `nodes`, `feature_edges`, `seconds`, …).
     #[arg(long)]
     pub json: bool,
@@ -142,6 +145,7 @@ pub fn run(args: &LayoutArgs) -> Result<()> {
         tau: args.tau,
         stability: args.stability,
         min_primitive_faces: args.min_primitive_faces,
+        smoothing: (!args.no_smoothing).then(patchlayout::smoothing::SmoothingOptions::default),
     };
     let layout = patch_layout(&mesh, &options, &mesh_core::NoProgress)?;
     let p = &layout.patches;

@@ -13,9 +13,10 @@
 //!    patches and the layout [`curves`].
 //!
 //! Thresholds default to multiples of a reference curvature measured on the mesh
-//! ([`thresholds`]). Not implemented (see `docs/patchlayout.md`): feature-curve smoothing
-//! (eq. 4.2), sign matching of the direction field, the distance-function offset curves with
-//! straightest geodesics, and skipped offsets for very short feature edges.
+//! ([`thresholds`]). Feature edges are smoothed by descent on the alignment energy (eq. 4.2,
+//! [`smoothing`]). Not implemented (see `docs/patchlayout.md`): the distance-function offset
+//! curves with straightest geodesics (offset curves are the face-patch boundaries), geodesic
+//! connections between smoothed samples, and skipped offsets for very short feature edges.
 //!
 //! ```
 //! use mesh_core::generate::{rounded_box, RoundedBoxParams};
@@ -37,6 +38,7 @@ pub mod pipeline;
 pub mod primitives;
 pub mod region_growing;
 pub mod slice;
+pub mod smoothing;
 pub mod thresholds;
 
 pub use curvature::{Principal, face_curvature, vertex_curvature};

@@ -7,6 +7,7 @@ use crate::feature_graph::{FeatureGraph, feature_graph};
 use crate::layout::{Patches, patch_layout_from_graph};
 use crate::primitives::{NONE, flat_primitives};
 use crate::region_growing::grow_regions;
+use crate::smoothing::{Field, SmoothedCurve, SmoothingOptions, smooth_feature_curve};
 use crate::thresholds::{default_stability, default_tau, reference_curvature};
 use mesh_core::{Progress, Topology, TriMesh};
 
@@ -20,11 +21,18 @@ pub struct LayoutOptions {
     /// Flat components with fewer triangles are not primitives (default 4: a component smaller
     /// than two grid quads is noise, not a CAD face).
     pub min_primitive_faces: usize,
+    /// Feature-curve smoothing (eq. 4.2); `None` keeps the feature edges as mesh-edge chains.
+    pub smoothing: Option<SmoothingOptions>,
 }
 
 impl Default for LayoutOptions {
     fn default() -> Self {
-        LayoutOptions { tau: None, stability: None, min_primitive_faces: 4 }
+        LayoutOptions {
+            tau: None,
+            stability: None,
+            min_primitive_faces: 4,
+            smoothing: Some(SmoothingOptions::default()),
+        }
     }
 }
 
@@ -43,8 +51,11 @@ pub struct Layout {
     pub primitive: Vec<usize>,
     /// Regions, nodes and feature edges.
     pub graph: FeatureGraph,
-    /// The labelled patches and curves.
+    /// The labelled patches and curves (feature curves smoothed when asked for).
     pub patches: Patches,
+    /// The smoothed feature edges, one per [`FeatureGraph::edges`] entry (empty without
+    /// smoothing).
+    pub smoothed: Vec<SmoothedCurve>,
 }
 
 /// Check a threshold is finite and positive.
@@ -87,7 +98,7 @@ pub fn build_feature_graph(
 }
 
 /// Run the whole pipeline on `mesh`. Progress stages: `"curvature"`, `"feature graph"`,
-/// `"patches"` (each reported as 1 of 1 when done).
+/// `"patches"` (each reported as 1 of 1 when done) and `"smoothing"` (one unit per feature edge).
 ///
 /// Errors: those of [`face_curvature`] and [`build_feature_graph`], and
 /// [`Error::InvalidParameter`] for a non-positive τ or stability.
@@ -108,7 +119,39 @@ pub fn patch_layout(
     let (primitive, n, graph) =
         build_feature_graph(&topo, &curvature, tau, stability, kappa_ref, options.min_primitive_faces)?;
     progress.report("feature graph", 1, 1);
-    let patches = patch_layout_from_graph(mesh, &topo, &primitive, n, &graph);
+    let mut patches = patch_layout_from_graph(mesh, &topo, &primitive, n, &graph);
     progress.report("patches", 1, 1);
-    Ok(Layout { curvature, kappa_ref, tau, stability, primitive, graph, patches })
+    let smoothed = match &options.smoothing {
+        Some(opts) => smooth_feature_edges(mesh, &topo, &curvature, stability, &graph, opts, progress),
+        None => Vec::new(),
+    };
+    // The feature curves come first in `patches.curves`, in graph order.
+    for (c, s) in patches.curves.iter_mut().zip(&smoothed) {
+        c.points.clone_from(&s.points);
+    }
+    Ok(Layout { curvature, kappa_ref, tau, stability, primitive, graph, patches, smoothed })
+}
+
+/// Smooth every feature edge of `graph` ([`smooth_feature_curve`]).
+pub fn smooth_feature_edges(
+    mesh: &TriMesh,
+    topo: &Topology,
+    curvature: &[Principal],
+    stability: f64,
+    graph: &FeatureGraph,
+    options: &SmoothingOptions,
+    progress: &dyn Progress,
+) -> Vec<SmoothedCurve> {
+    let field = Field::new(mesh, topo, curvature, stability);
+    let total = graph.edges.len() as u64;
+    graph
+        .edges
+        .iter()
+        .enumerate()
+        .map(|(k, e)| {
+            let s = smooth_feature_curve(&field, &e.vertices, options);
+            progress.report("smoothing", k as u64 + 1, total);
+            s
+        })
+        .collect()
 }

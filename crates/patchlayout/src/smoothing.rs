@@ -1,0 +1,284 @@
+//! Feature-curve smoothing (thesis §4.3.3, eq. 4.2): gradient descent of the alignment energy of a
+//! feature edge with respect to the κmin direction field, node points fixed, with equidistant
+//! resampling and projection back onto the surface after every step.
+//!
+//! For a polyline `p_0 … p_m` with segments `e_i = p_{i+1} − p_i`, lying in triangles with
+//! normals `n_i` and unit κmin directions `X_i`, and `Y_i = n_i × X_i` (the direction across the
+//! field):
+//!
+//! `E = ½ Σ_i w_i ⟨e_i, Y_i⟩² / ‖e_i‖`, `a_i = ⟨ê_i, Y_i⟩`,
+//! `∂E/∂e_i = w_i (a_i Y_i − ½ a_i² ê_i)`, `∂E/∂p_j = g_{j−1} − g_j`.
+//!
+//! `E` vanishes when every segment runs along `X`. It is invariant under `X → −X`, and `X` is
+//! sampled per triangle (piecewise constant, never interpolated), so the line field needs no sign
+//! matching here. The weight `w_i = min(1, (|κmax| − |κmin|) / t)` (stability threshold `t`)
+//! switches the field off where it is unstable (spherical corners near the nodes, where `X` is
+//! arbitrary); there the resampling alone keeps the curve regular.
+//!
+//! Each iteration: gradient projected onto the triangles' tangent planes, a step of at most
+//! `step · h` (`h` the resampling spacing) halved until `E` decreases, projection of every point
+//! onto the closest point of the triangles within two rings of its previous triangle, then
+//! resampling to equal arc length with the ends kept. Consecutive points are joined by straight
+//! chords (no geodesic connections: the chords are at most `h` long and stay within `O(h² κ)` of
+//! the surface).
+
+use crate::curvature::Principal;
+use mesh_core::geometry::face_normals;
+use mesh_core::{Topology, TriMesh, Vec3};
+
+/// Options of [`smooth_feature_curve`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SmoothingOptions {
+    /// Gradient steps (default 60).
+    pub iterations: usize,
+    /// Largest point move per step, in units of the spacing `h` (default 0.3).
+    pub step: f64,
+}
+
+impl Default for SmoothingOptions {
+    fn default() -> Self {
+        SmoothingOptions { iterations: 60, step: 0.3 }
+    }
+}
+
+/// A smoothed feature curve.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SmoothedCurve {
+    /// Points on the surface; the first and last are the (fixed) node points.
+    pub points: Vec<Vec3>,
+    /// The triangle of every point.
+    pub faces: Vec<usize>,
+    /// Energy of the resampled input.
+    pub energy_initial: f64,
+    /// Energy at the end.
+    pub energy_final: f64,
+    /// Steps taken (a step is skipped once no decrease is found).
+    pub iterations: usize,
+}
+
+/// The context shared by all curves of a mesh: normals, fields, weights, face adjacency.
+pub struct Field<'a> {
+    mesh: &'a TriMesh,
+    topo: &'a Topology,
+    normal: Vec<Vec3>,
+    across: Vec<Vec3>,
+    weight: Vec<f64>,
+}
+
+impl<'a> Field<'a> {
+    /// Precompute `Y_f = n_f × X_f` and the weights `w_f` from per-triangle curvatures.
+    pub fn new(
+        mesh: &'a TriMesh,
+        topo: &'a Topology,
+        curvature: &[Principal],
+        stability: f64,
+    ) -> Field<'a> {
+        let normal = face_normals(mesh);
+        let across = normal.iter().zip(curvature).map(|(n, c)| n.cross(&c.dir_min)).collect();
+        let weight = curvature
+            .iter()
+            .map(|c| ((c.kmax.abs() - c.kmin.abs()) / stability).clamp(0.0, 1.0))
+            .collect();
+        Field { mesh, topo, normal, across, weight }
+    }
+
+    /// `E` of a polyline whose segment `i` is evaluated in the triangle of its start point.
+    fn energy(&self, p: &[Vec3], f: &[usize]) -> f64 {
+        (0..p.len() - 1)
+            .map(|i| {
+                let e = p[i + 1] - p[i];
+                let l = e.norm();
+                if l == 0.0 {
+                    return 0.0;
+                }
+                let g = self.face_of_segment(f, i);
+                0.5 * self.weight[g] * e.dot(&self.across[g]).powi(2) / l
+            })
+            .sum()
+    }
+
+    /// The triangle used for segment `i` (of its start point, or of its end for the first one,
+    /// whose start is a node in an unstable corner).
+    fn face_of_segment(&self, f: &[usize], i: usize) -> usize {
+        if self.weight[f[i]] >= self.weight[f[i + 1]] { f[i] } else { f[i + 1] }
+    }
+
+    /// `∂E/∂p_j`, projected onto the tangent plane of `p_j`'s triangle.
+    fn gradient(&self, p: &[Vec3], f: &[usize]) -> Vec<Vec3> {
+        let m = p.len();
+        let mut g = vec![Vec3::zeros(); m];
+        for i in 0..m - 1 {
+            let e = p[i + 1] - p[i];
+            let l = e.norm();
+            if l == 0.0 {
+                continue;
+            }
+            let t = self.face_of_segment(f, i);
+            let y = self.across[t];
+            let eh = e / l;
+            let a = eh.dot(&y);
+            let gi = self.weight[t] * (a * y - 0.5 * a * a * eh);
+            g[i + 1] += gi;
+            g[i] -= gi;
+        }
+        for (gj, &fj) in g.iter_mut().zip(f) {
+            let n = self.normal[fj];
+            *gj -= n * n.dot(gj);
+        }
+        g
+    }
+
+    /// The closest point to `x` on the triangles within two vertex rings of `f`.
+    fn project(&self, x: &Vec3, f: usize) -> (Vec3, usize) {
+        let tris = self.mesh.triangles();
+        let mut ring: Vec<usize> = vec![f];
+        for _ in 0..2 {
+            let mut next = ring.clone();
+            for &g in &ring {
+                for &v in &tris[g] {
+                    next.extend_from_slice(self.topo.vertex_faces(v));
+                }
+            }
+            next.sort_unstable();
+            next.dedup();
+            ring = next;
+        }
+        let mut best = (f64::INFINITY, *x, f);
+        for g in ring {
+            let [a, b, c] = self.mesh.corners(g);
+            let q = closest_point_on_triangle(x, &a, &b, &c);
+            let d = (q - x).norm_squared();
+            if d < best.0 {
+                best = (d, q, g);
+            }
+        }
+        (best.1, best.2)
+    }
+}
+
+/// Closest point of triangle `abc` to `x` (Voronoi regions of vertices, edges and interior).
+pub fn closest_point_on_triangle(x: &Vec3, a: &Vec3, b: &Vec3, c: &Vec3) -> Vec3 {
+    let (ab, ac, ax) = (b - a, c - a, x - a);
+    let (d1, d2) = (ab.dot(&ax), ac.dot(&ax));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return *a;
+    }
+    let bx = x - b;
+    let (d3, d4) = (ab.dot(&bx), ac.dot(&bx));
+    if d3 >= 0.0 && d4 <= d3 {
+        return *b;
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        return a + ab * (d1 / (d1 - d3));
+    }
+    let cx = x - c;
+    let (d5, d6) = (ab.dot(&cx), ac.dot(&cx));
+    if d6 >= 0.0 && d5 <= d6 {
+        return *c;
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        return a + ac * (d2 / (d2 - d6));
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+    }
+    let denom = 1.0 / (va + vb + vc);
+    a + ab * (vb * denom) + ac * (vc * denom)
+}
+
+/// Resample a polyline to `n + 1` points at equal arc length (ends kept); each new point takes
+/// the triangle of the input point it falls after.
+fn resample(p: &[Vec3], f: &[usize], n: usize) -> (Vec<Vec3>, Vec<usize>) {
+    let mut s = vec![0.0];
+    for w in p.windows(2) {
+        s.push(s[s.len() - 1] + (w[1] - w[0]).norm());
+    }
+    let total = s[s.len() - 1];
+    let mut out = Vec::with_capacity(n + 1);
+    let mut faces = Vec::with_capacity(n + 1);
+    let mut k = 0;
+    for i in 0..=n {
+        let target = total * i as f64 / n as f64;
+        while k + 2 < s.len() && s[k + 1] < target {
+            k += 1;
+        }
+        let len = s[k + 1] - s[k];
+        let t = if len > 0.0 { ((target - s[k]) / len).clamp(0.0, 1.0) } else { 0.0 };
+        out.push(p[k] + (p[k + 1] - p[k]) * t);
+        faces.push(if t < 0.5 { f[k] } else { f[k + 1] });
+    }
+    out[0] = p[0];
+    out[n] = p[p.len() - 1];
+    faces[0] = f[0];
+    faces[n] = f[f.len() - 1];
+    (out, faces)
+}
+
+/// Smooth one feature edge given as a mesh-vertex chain (see the module documentation). The
+/// spacing `h` is the mean length of the chain's edges; chains of fewer than 3 vertices are
+/// returned unchanged.
+pub fn smooth_feature_curve(
+    field: &Field<'_>,
+    chain: &[usize],
+    options: &SmoothingOptions,
+) -> SmoothedCurve {
+    let p0: Vec<Vec3> = chain.iter().map(|&v| field.mesh.positions()[v]).collect();
+    let f0: Vec<usize> = chain.iter().map(|&v| field.topo.vertex_faces(v)[0]).collect();
+    let length: f64 = p0.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+    if chain.len() < 3 || length == 0.0 {
+        let e = if chain.len() >= 2 { field.energy(&p0, &f0) } else { 0.0 };
+        return SmoothedCurve { points: p0, faces: f0, energy_initial: e, energy_final: e, iterations: 0 };
+    }
+    let segments = chain.len() - 1;
+    let h = length / segments as f64;
+    // Equidistant samples at about the chain's own spacing.
+    let (mut p, mut f) = resample(&p0, &f0, segments);
+    let energy_initial = field.energy(&p, &f);
+    let mut energy = energy_initial;
+    let mut iterations = 0;
+    for _ in 0..options.iterations {
+        let g = field.gradient(&p, &f);
+        let gmax = g.iter().map(|v| v.norm()).fold(0.0f64, f64::max);
+        if gmax == 0.0 {
+            break;
+        }
+        let mut step = options.step * h / gmax;
+        let mut accepted = None;
+        for _ in 0..8 {
+            let mut q = p.clone();
+            let mut qf = f.clone();
+            for j in 1..q.len() - 1 {
+                let (x, face) = field.project(&(p[j] - g[j] * step), f[j]);
+                q[j] = x;
+                qf[j] = face;
+            }
+            let (q, qf) = resample(&q, &qf, segments);
+            let e = field.energy(&q, &qf);
+            if e < energy {
+                accepted = Some((q, qf, e));
+                break;
+            }
+            step *= 0.5;
+        }
+        match accepted {
+            Some((q, qf, e)) => {
+                p = q;
+                f = qf;
+                energy = e;
+                iterations += 1;
+            }
+            None => break,
+        }
+    }
+    // Resampling moved points along chords: put them back on the surface.
+    for j in 1..p.len() - 1 {
+        let (x, face) = field.project(&p[j], f[j]);
+        p[j] = x;
+        f[j] = face;
+    }
+    let energy_final = field.energy(&p, &f);
+    SmoothedCurve { points: p, faces: f, energy_initial, energy_final, iterations }
+}

@@ -1,0 +1,101 @@
+//! Feature-curve smoothing (eq. 4.2) on the rounded box: the energy drops, the node points stay,
+//! the points stay on the surface, and the jagged feature curves of an irregular mesh become
+//! straight.
+
+use mesh_core::generate::{RoundedBoxParams, rounded_box};
+use mesh_core::{NoProgress, Vec3};
+use patchlayout::smoothing::closest_point_on_triangle;
+use patchlayout::{LayoutOptions, patch_layout};
+
+/// Distance from the inner box [r, s − r]: exactly r on the smooth rounded box.
+fn dist_inner(x: &Vec3, size: [f64; 3], r: f64) -> f64 {
+    let c = Vec3::from_fn(|a, _| x[a].clamp(r, size[a] - r));
+    (x - c).norm()
+}
+
+/// Largest distance of the points of the middle 60 % of the curve (away from the unstable
+/// corners) from their least-squares line (mean and principal axis).
+fn deviation_from_straight(points: &[Vec3]) -> f64 {
+    let n = points.len();
+    let mid = &points[n / 5..n - n / 5];
+    let mean = mid.iter().sum::<Vec3>() / mid.len() as f64;
+    let cov = mid.iter().fold(nalgebra::Matrix3::zeros(), |c, p| c + (p - mean) * (p - mean).transpose());
+    let eig = cov.symmetric_eigen();
+    let k = eig.eigenvalues.imax();
+    let d: Vec3 = eig.eigenvectors.column(k).into();
+    mid.iter()
+        .map(|p| {
+            let v = p - mean;
+            (v - d * v.dot(&d)).norm()
+        })
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn closest_point_regions() {
+    let (a, b, c) = (Vec3::zeros(), Vec3::x(), Vec3::y());
+    let q = |x: Vec3| closest_point_on_triangle(&x, &a, &b, &c);
+    // Interior: the barycentric formula rounds (1 ulp).
+    assert!((q(Vec3::new(0.2, 0.3, 5.0)) - Vec3::new(0.2, 0.3, 0.0)).norm() < 1e-15);
+    assert_eq!(q(Vec3::new(-1.0, -1.0, 0.0)), a); // vertex
+    assert_eq!(q(Vec3::new(0.5, -2.0, 1.0)), Vec3::new(0.5, 0.0, 0.0)); // edge ab
+    assert_eq!(q(Vec3::new(1.0, 1.0, 0.0)), Vec3::new(0.5, 0.5, 0.0)); // edge bc
+}
+
+#[test]
+fn smoothing_straightens_the_box_feature_edges() {
+    let params = RoundedBoxParams::default();
+    let mesh = rounded_box(&params).unwrap().mesh;
+    let raw = patch_layout(&mesh, &LayoutOptions { smoothing: None, ..Default::default() }, &NoProgress)
+        .unwrap();
+    let layout = patch_layout(&mesh, &LayoutOptions::default(), &NoProgress).unwrap();
+    assert_eq!(layout.smoothed.len(), 12);
+    let r = params.radius;
+    for (k, (s, e)) in layout.smoothed.iter().zip(&raw.graph.edges).enumerate() {
+        assert!(s.energy_initial > 0.0, "edge {k}: the raw chain zig-zags, E > 0");
+        // The descent removes most of the misalignment (measured: to 8–23 % of the start;
+        // half required).
+        assert!(s.energy_final <= 0.5 * s.energy_initial, "edge {k}: {} → {}", s.energy_initial, s.energy_final);
+        let p = mesh.positions();
+        assert_eq!(s.points[0], p[e.vertices[0]]);
+        assert_eq!(*s.points.last().unwrap(), p[*e.vertices.last().unwrap()]);
+        for x in &s.points {
+            // On the mesh (closest triangle by brute force; 1e-12 ≫ round-off of the
+            // projection) and hence within the chordal sag inside the smooth box.
+            let on_mesh = (0..mesh.n_triangles())
+                .map(|t| {
+                    let [a, b, c] = mesh.corners(t);
+                    (closest_point_on_triangle(x, &a, &b, &c) - x).norm()
+                })
+                .fold(f64::INFINITY, f64::min);
+            assert!(on_mesh < 1e-12, "edge {k}: point {x:?} is {on_mesh} off the mesh");
+            assert!(dist_inner(x, params.size, r) <= r + 1e-12);
+        }
+    }
+    // The layout's feature curves are the smoothed ones.
+    assert_eq!(layout.patches.curves[0].points, layout.smoothed[0].points);
+}
+
+#[test]
+fn smoothing_straightens_the_jagged_feature_edges_of_the_gmsh_box() {
+    // The irregular gmsh mesh: region boundaries zig-zag along the whole fillet.
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures/patchlayout/gmsh_box.obj");
+    let (mesh, _) = mesh_core::io::read_tri(&path).unwrap();
+    let layout = patch_layout(&mesh, &LayoutOptions::default(), &NoProgress).unwrap();
+    let p = mesh.positions();
+    let mut ratios = Vec::new();
+    for (k, (s, e)) in layout.smoothed.iter().zip(&layout.graph.edges).enumerate() {
+        let raw: Vec<Vec3> = e.vertices.iter().map(|&v| p[v]).collect();
+        let (before, after) = (deviation_from_straight(&raw), deviation_from_straight(&s.points));
+        eprintln!("gmsh edge {k}: E {:.3e} → {:.3e}, deviation {before:.4} → {after:.4}", s.energy_initial, s.energy_final);
+        // Measured: to ≤ 2 % of the start; half required.
+        assert!(s.energy_final <= 0.5 * s.energy_initial, "edge {k}: energy {} → {}", s.energy_initial, s.energy_final);
+        ratios.push(after / before);
+    }
+    ratios.sort_by(f64::total_cmp);
+    // The median feature edge is at least twice as straight (deviation from its best-fit line
+    // over the middle 60 %).
+    let median = ratios[ratios.len() / 2];
+    assert!(median <= 0.5, "median straightness ratio {median}");
+}
