@@ -16,9 +16,10 @@
 //! arbitrary); there the resampling alone keeps the curve regular.
 //!
 //! Each iteration: gradient projected onto the triangles' tangent planes, a step of at most
-//! `step · h` (`h` the resampling spacing) halved until `E` decreases, projection of every point
-//! onto the closest point of the triangles within two rings of its previous triangle, then
-//! resampling to equal arc length with the ends kept. Consecutive points are joined by straight
+//! `step · h` (`h` the resampling spacing), projection of every point onto the closest point of
+//! the triangles within two rings of its previous triangle, resampling to equal arc length with
+//! the ends kept and projection again; the step is halved until `E` decreases, so `E` is
+//! monotone and every returned point lies on the mesh. Consecutive points are joined by straight
 //! chords (no geodesic connections: the chords are at most `h` long and stay within `O(h² κ)` of
 //! the surface).
 
@@ -255,7 +256,11 @@ pub fn smooth_feature_curve(
                 q[j] = x;
                 qf[j] = face;
             }
-            let (q, qf) = resample(&q, &qf, segments);
+            let (mut q, mut qf) = resample(&q, &qf, segments);
+            // Resampled points lie on chords: put them back on the surface.
+            for j in 1..q.len() - 1 {
+                (q[j], qf[j]) = field.project(&q[j], qf[j]);
+            }
             let e = field.energy(&q, &qf);
             if e < energy {
                 accepted = Some((q, qf, e));
@@ -273,12 +278,5 @@ pub fn smooth_feature_curve(
             None => break,
         }
     }
-    // Resampling moved points along chords: put them back on the surface.
-    for j in 1..p.len() - 1 {
-        let (x, face) = field.project(&p[j], f[j]);
-        p[j] = x;
-        f[j] = face;
-    }
-    let energy_final = field.energy(&p, &f);
-    SmoothedCurve { points: p, faces: f, energy_initial, energy_final, iterations }
+    SmoothedCurve { points: p, faces: f, energy_initial, energy_final: energy, iterations }
 }
