@@ -7,6 +7,7 @@
 
 mod cpu;
 mod io;
+mod patchlayout;
 mod peer;
 mod spectral;
 mod wiggly;
@@ -20,7 +21,7 @@ use std::process::Command;
 /// Arguments of `cargo xtask bench`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct BenchArgs {
-    /// The benchmark to run (all when omitted). Known: `io`, `spectral`, `wiggly`.
+    /// The benchmark to run (all when omitted). Known: `io`, `spectral`, `wiggly`, `patchlayout`.
     pub name: Option<String>,
     /// Also run the peer scripts, creating their Python environment under target/peer-venv
     /// if needed (needs PyPI access the first time).
@@ -48,7 +49,7 @@ pub struct BenchRow {
 }
 
 /// Names of the benchmarks, in the order `bench` without NAME runs them.
-const BENCHES: &[&str] = &["io", "spectral", "wiggly"];
+const BENCHES: &[&str] = &["io", "spectral", "wiggly", "patchlayout"];
 
 /// `cargo xtask bench`: run in release mode (re-invoking cargo when this is a debug build).
 pub fn run(args: &BenchArgs) -> Result<bool, BoxError> {
@@ -90,6 +91,7 @@ pub fn run_inner(args: &BenchArgs) -> Result<bool, BoxError> {
             "io" => io::run(&dir, args.peer)?,
             "spectral" => spectral::run(&dir, args.peer)?,
             "wiggly" => wiggly::run(&dir, args.peer)?,
+            "patchlayout" => patchlayout::run(&dir, args.peer)?,
             _ => unreachable!("checked against BENCHES"),
         };
         let path = write_rows(&dir, name, &rows)?;
