@@ -3,7 +3,7 @@
 
 use crate::error::{CliError, Result};
 use crate::spectral_common::load_surface;
-use mesh_core::{ScalarField, Topology, TriMesh, VertexAttributes, Vec3};
+use mesh_core::{ScalarField, Topology, TriMesh, Vec3, VertexAttributes};
 use patchlayout::curvature::{Principal, face_curvature, vertex_curvature};
 use serde::Serialize;
 use std::io::Write;
@@ -66,11 +66,8 @@ pub fn run(args: &CurvatureArgs) -> Result<()> {
     let start = Instant::now();
     let mesh = load_surface(&args.mesh, args.repair)?;
     let topo = Topology::new(&mesh);
-    let values: Vec<Principal> = if args.per_face {
-        face_curvature(&mesh, &topo)?
-    } else {
-        vertex_curvature(&mesh, &topo)?
-    };
+    let values: Vec<Principal> =
+        if args.per_face { face_curvature(&mesh, &topo)? } else { vertex_curvature(&mesh, &topo)? };
     let kmax: Vec<f64> = values.iter().map(|p| p.kmax).collect();
     let kmin: Vec<f64> = values.iter().map(|p| p.kmin).collect();
     if let Some(out) = &args.output {
@@ -108,7 +105,8 @@ pub fn run(args: &CurvatureArgs) -> Result<()> {
         };
         let (a, b) = range(&report.kmax);
         let (c, d) = range(&report.kmin);
-        writeln!(out, "{} values per {}", report.kmax.len(), report.per).map_err(CliError::Stdout)?;
+        writeln!(out, "{} values per {}", report.kmax.len(), report.per)
+            .map_err(CliError::Stdout)?;
         writeln!(out, "kmax in [{a:.6e}, {b:.6e}]").map_err(CliError::Stdout)?;
         writeln!(out, "kmin in [{c:.6e}, {d:.6e}]").map_err(CliError::Stdout)?;
     }

@@ -186,7 +186,11 @@ pub fn run(args: &LayoutArgs) -> Result<()> {
             .graph
             .edges
             .iter()
-            .map(|e| FeatureEdgeOut { regions: e.regions, nodes: e.ends, vertices: e.vertices.clone() })
+            .map(|e| FeatureEdgeOut {
+                regions: e.regions,
+                nodes: e.ends,
+                vertices: e.vertices.clone(),
+            })
             .collect(),
         tau: layout.tau,
         stability: layout.stability,

@@ -14,7 +14,9 @@ fn curvature_json_per_vertex_and_per_face() {
     assert_eq!(kmax.len(), 642); // 10·4³ + 2 vertices
     // Unit sphere: κ = 1 within the per-vertex max error 0.145 of the curvature tests.
     for (a, b) in kmax.iter().zip(v["kmin"].as_array().unwrap()) {
-        assert!((a.as_f64().unwrap() - 1.0).abs() < 0.16 && (b.as_f64().unwrap() - 1.0).abs() < 0.16);
+        assert!(
+            (a.as_f64().unwrap() - 1.0).abs() < 0.16 && (b.as_f64().unwrap() - 1.0).abs() < 0.16
+        );
     }
     for d in v["dir_min"].as_array().unwrap() {
         let n: f64 = d.as_array().unwrap().iter().map(|x| x.as_f64().unwrap().powi(2)).sum();

@@ -24,7 +24,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         println!("node at vertex {} regions {:?}", n.vertex, n.regions);
     }
     for o in &p.offset_nodes {
-        println!("offset node: node {} region {} edge {:?} vertex {}", o.node, o.region, o.feature_edge, o.vertex);
+        println!(
+            "offset node: node {} region {} edge {:?} vertex {}",
+            o.node, o.region, o.feature_edge, o.vertex
+        );
     }
     let mut sizes = vec![0usize; p.patch_kind.len()];
     for &id in &p.patch {
@@ -34,8 +37,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         println!("patch {id:3} {:6} {n:6} triangles", k.name());
     }
     if let Some(labels) = args.get(1) {
-        let truth: Vec<usize> =
-            std::fs::read_to_string(labels)?.lines().map(|l| l.trim().parse()).collect::<Result<_, _>>()?;
+        let truth: Vec<usize> = std::fs::read_to_string(labels)?
+            .lines()
+            .map(|l| l.trim().parse())
+            .collect::<Result<_, _>>()?;
         let idx = |k: PatchKind| match k {
             PatchKind::Face => 0,
             PatchKind::Fillet => 1,

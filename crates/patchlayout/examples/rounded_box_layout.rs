@@ -40,6 +40,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         layout.graph.nodes.len(),
         layout.graph.edges.len()
     );
-    println!("labels matching the ground truth: {:.2} %", 100.0 * agree as f64 / truth.len() as f64);
+    println!(
+        "labels matching the ground truth: {:.2} %",
+        100.0 * agree as f64 / truth.len() as f64
+    );
     Ok(())
 }

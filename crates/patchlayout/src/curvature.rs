@@ -85,7 +85,13 @@ pub fn vertex_shape_operators(
         let forward = |f: usize| (0..3).any(|k| tris[f][k] == a && tris[f][(k + 1) % 3] == b);
         let (f1, f2) = if forward(faces[0]) { (faces[0], faces[1]) } else { (faces[1], faces[0]) };
         if !forward(f1) || forward(f2) {
-            return Err(Error::InconsistentOrientation { edge: e, a, b, f1: faces[0], f2: faces[1] });
+            return Err(Error::InconsistentOrientation {
+                edge: e,
+                a,
+                b,
+                f1: faces[0],
+                f2: faces[1],
+            });
         }
         let (n1, n2) = (fnorm[f1], fnorm[f2]);
         let sum = n1 + n2;

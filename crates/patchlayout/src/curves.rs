@@ -63,10 +63,12 @@ pub fn chain_edges(topo: &Topology, marked: &[bool]) -> Vec<Vec<usize>> {
         }
         out
     };
-    let ends: Vec<usize> = (0..topo.n_vertices()).filter(|&v| {
-        let d = degree(v);
-        d != 0 && d != 2
-    }).collect();
+    let ends: Vec<usize> = (0..topo.n_vertices())
+        .filter(|&v| {
+            let d = degree(v);
+            d != 0 && d != 2
+        })
+        .collect();
     for v in ends {
         chains.extend(walk(v, &mut used));
     }

@@ -86,8 +86,10 @@ pub fn patch_layout_from_graph(
     let offsets = offset_nodes(mesh, topo, primitive, graph);
 
     let mut patch = primitive.to_vec();
-    let mut kind: Vec<PatchKind> =
-        primitive.iter().map(|&q| if q == NONE { PatchKind::Fillet } else { PatchKind::Face }).collect();
+    let mut kind: Vec<PatchKind> = primitive
+        .iter()
+        .map(|&q| if q == NONE { PatchKind::Fillet } else { PatchKind::Face })
+        .collect();
     let mut patch_kind = vec![PatchKind::Face; n_primitives];
     let mut node_patches = Vec::new(); // (node, patch id, planes)
     let mut curves = Vec::new();

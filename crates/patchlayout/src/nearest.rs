@@ -61,12 +61,8 @@ pub fn nearest_primitive_vertices(
 pub fn vertex_primitives(topo: &Topology, primitive: &[usize]) -> Vec<Vec<usize>> {
     (0..topo.n_vertices())
         .map(|v| {
-            let mut ps: Vec<usize> = topo
-                .vertex_faces(v)
-                .iter()
-                .map(|&f| primitive[f])
-                .filter(|&q| q != NONE)
-                .collect();
+            let mut ps: Vec<usize> =
+                topo.vertex_faces(v).iter().map(|&f| primitive[f]).filter(|&q| q != NONE).collect();
             ps.sort_unstable();
             ps.dedup();
             ps

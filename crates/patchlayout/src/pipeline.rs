@@ -116,13 +116,21 @@ pub fn patch_layout(
         "stability",
         options.stability.unwrap_or_else(|| default_stability(kappa_ref)),
     )?;
-    let (primitive, n, graph) =
-        build_feature_graph(&topo, &curvature, tau, stability, kappa_ref, options.min_primitive_faces)?;
+    let (primitive, n, graph) = build_feature_graph(
+        &topo,
+        &curvature,
+        tau,
+        stability,
+        kappa_ref,
+        options.min_primitive_faces,
+    )?;
     progress.report("feature graph", 1, 1);
     let mut patches = patch_layout_from_graph(mesh, &topo, &primitive, n, &graph);
     progress.report("patches", 1, 1);
     let smoothed = match &options.smoothing {
-        Some(opts) => smooth_feature_edges(mesh, &topo, &curvature, stability, &graph, opts, progress),
+        Some(opts) => {
+            smooth_feature_edges(mesh, &topo, &curvature, stability, &graph, opts, progress)
+        }
         None => Vec::new(),
     };
     // The feature curves come first in `patches.curves`, in graph order.

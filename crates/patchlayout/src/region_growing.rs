@@ -24,11 +24,7 @@ use std::collections::BinaryHeap;
 
 /// The growth key of one triangle (see the module documentation).
 pub fn growth_key(p: &Principal, stability: f64) -> f64 {
-    if p.kmax.abs() - p.kmin.abs() >= stability {
-        p.kmax.abs()
-    } else {
-        p.gaussian().abs().sqrt()
-    }
+    if p.kmax.abs() - p.kmin.abs() >= stability { p.kmax.abs() } else { p.gaussian().abs().sqrt() }
 }
 
 /// Grow the primitive labels `primitive` (per triangle, [`NONE`] outside) over the whole mesh.

@@ -42,9 +42,7 @@ pub fn plane_slice(
     for &f in faces {
         let cut: Vec<usize> = topo.face_edges()[f]
             .into_iter()
-            .filter(|&e| {
-                crossing(e).map(|x| point_of.insert(e, x)).is_some()
-            })
+            .filter(|&e| crossing(e).map(|x| point_of.insert(e, x)).is_some())
             .collect();
         if let [e1, e2] = cut[..] {
             adjacent.entry(e1).or_default().push(e2);

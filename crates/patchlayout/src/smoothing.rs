@@ -231,7 +231,13 @@ pub fn smooth_feature_curve(
     let length: f64 = p0.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
     if chain.len() < 3 || length == 0.0 {
         let e = if chain.len() >= 2 { field.energy(&p0, &f0) } else { 0.0 };
-        return SmoothedCurve { points: p0, faces: f0, energy_initial: e, energy_final: e, iterations: 0 };
+        return SmoothedCurve {
+            points: p0,
+            faces: f0,
+            energy_initial: e,
+            energy_final: e,
+            iterations: 0,
+        };
     }
     let segments = chain.len() - 1;
     let h = length / segments as f64;

@@ -36,10 +36,8 @@ fn patches_match_one_to_one(layout: &Layout, params: &RoundedBoxParams) {
     for (&p, t) in layout.patches.patch.iter().zip(&truth) {
         *votes[p].entry(t.patch).or_default() += 1;
     }
-    let mut image: Vec<usize> = votes
-        .iter()
-        .map(|v| *v.iter().max_by_key(|(_, c)| **c).map(|(k, _)| k).unwrap())
-        .collect();
+    let mut image: Vec<usize> =
+        votes.iter().map(|v| *v.iter().max_by_key(|(_, c)| **c).map(|(k, _)| k).unwrap()).collect();
     image.sort_unstable();
     image.dedup();
     assert_eq!(image.len(), n, "two layout patches map onto the same true patch");
@@ -54,7 +52,8 @@ fn jitter(mesh: &TriMesh, amount: f64, seed: u64) -> TriMesh {
         z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
         2.0 * (((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64) - 1.0
     };
-    let q = mesh.positions().iter().map(|x| x + amount * Vec3::new(next(), next(), next())).collect();
+    let q =
+        mesh.positions().iter().map(|x| x + amount * Vec3::new(next(), next(), next())).collect();
     mesh.with_positions(q).unwrap()
 }
 
@@ -89,7 +88,8 @@ fn rounded_box_has_6_12_8_patches_matching_the_ground_truth() {
 
 #[test]
 fn unequal_box_and_deterministic_growth() {
-    let params = RoundedBoxParams { size: [3.0, 2.0, 1.0], radius: 0.25, segments: 6, resolution: 6 };
+    let params =
+        RoundedBoxParams { size: [3.0, 2.0, 1.0], radius: 0.25, segments: 6, resolution: 6 };
     let mesh = rounded_box(&params).unwrap().mesh;
     let a = patch_layout(&mesh, &LayoutOptions::default(), &NoProgress).unwrap();
     assert_eq!(a.patches.counts, [6, 12, 8]);

@@ -19,7 +19,8 @@ fn deviation_from_straight(points: &[Vec3]) -> f64 {
     let n = points.len();
     let mid = &points[n / 5..n - n / 5];
     let mean = mid.iter().sum::<Vec3>() / mid.len() as f64;
-    let cov = mid.iter().fold(nalgebra::Matrix3::zeros(), |c, p| c + (p - mean) * (p - mean).transpose());
+    let cov =
+        mid.iter().fold(nalgebra::Matrix3::zeros(), |c, p| c + (p - mean) * (p - mean).transpose());
     let eig = cov.symmetric_eigen();
     let k = eig.eigenvalues.imax();
     let d: Vec3 = eig.eigenvectors.column(k).into();
@@ -46,8 +47,9 @@ fn closest_point_regions() {
 fn smoothing_straightens_the_box_feature_edges() {
     let params = RoundedBoxParams::default();
     let mesh = rounded_box(&params).unwrap().mesh;
-    let raw = patch_layout(&mesh, &LayoutOptions { smoothing: None, ..Default::default() }, &NoProgress)
-        .unwrap();
+    let raw =
+        patch_layout(&mesh, &LayoutOptions { smoothing: None, ..Default::default() }, &NoProgress)
+            .unwrap();
     let layout = patch_layout(&mesh, &LayoutOptions::default(), &NoProgress).unwrap();
     assert_eq!(layout.smoothed.len(), 12);
     let r = params.radius;
@@ -57,9 +59,19 @@ fn smoothing_straightens_the_box_feature_edges() {
         // chain zig-zags (the long fillets, E ≈ 5e-2) it removes most of the misalignment
         // (measured: to 7–12 %; half required); the short fillets start nearly aligned
         // (E < 1e-3) and may not move.
-        assert!(s.energy_final <= s.energy_initial, "edge {k}: {} → {}", s.energy_initial, s.energy_final);
+        assert!(
+            s.energy_final <= s.energy_initial,
+            "edge {k}: {} → {}",
+            s.energy_initial,
+            s.energy_final
+        );
         if s.energy_initial > 1e-2 {
-            assert!(s.energy_final <= 0.5 * s.energy_initial, "edge {k}: {} → {}", s.energy_initial, s.energy_final);
+            assert!(
+                s.energy_final <= 0.5 * s.energy_initial,
+                "edge {k}: {} → {}",
+                s.energy_initial,
+                s.energy_final
+            );
         }
         let p = mesh.positions();
         assert_eq!(s.points[0], p[e.vertices[0]]);
@@ -93,9 +105,17 @@ fn smoothing_straightens_the_jagged_feature_edges_of_the_gmsh_box() {
     for (k, (s, e)) in layout.smoothed.iter().zip(&layout.graph.edges).enumerate() {
         let raw: Vec<Vec3> = e.vertices.iter().map(|&v| p[v]).collect();
         let (before, after) = (deviation_from_straight(&raw), deviation_from_straight(&s.points));
-        eprintln!("gmsh edge {k}: E {:.3e} → {:.3e}, deviation {before:.4} → {after:.4}", s.energy_initial, s.energy_final);
+        eprintln!(
+            "gmsh edge {k}: E {:.3e} → {:.3e}, deviation {before:.4} → {after:.4}",
+            s.energy_initial, s.energy_final
+        );
         // Measured: to ≤ 2 % of the start; half required.
-        assert!(s.energy_final <= 0.5 * s.energy_initial, "edge {k}: energy {} → {}", s.energy_initial, s.energy_final);
+        assert!(
+            s.energy_final <= 0.5 * s.energy_initial,
+            "edge {k}: energy {} → {}",
+            s.energy_initial,
+            s.energy_final
+        );
         ratios.push(after / before);
     }
     ratios.sort_by(f64::total_cmp);

@@ -45,7 +45,8 @@ fn jitter(mesh: &TriMesh, amount: f64) -> Result<TriMesh, BoxError> {
         z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
         2.0 * (((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64) - 1.0
     };
-    let q = mesh.positions().iter().map(|x| x + amount * Vec3::new(next(), next(), next())).collect();
+    let q =
+        mesh.positions().iter().map(|x| x + amount * Vec3::new(next(), next(), next())).collect();
     Ok(mesh.with_positions(q)?)
 }
 
@@ -60,7 +61,8 @@ fn stages(mesh: &TriMesh, tag: &str, what: &str) -> Result<Vec<BenchRow>, BoxErr
     let (tau, stab) = (default_tau(kref), default_stability(kref));
     let (t_graph, graph) = seconds(|| build_feature_graph(&topo, &curv, tau, stab, kref, 4));
     let (primitive, n, graph) = graph?;
-    let (t_patch, patches) = seconds(|| patch_layout_from_graph(mesh, &topo, &primitive, n, &graph));
+    let (t_patch, patches) =
+        seconds(|| patch_layout_from_graph(mesh, &topo, &primitive, n, &graph));
     let opts = SmoothingOptions::default();
     let (t_smooth, _) =
         seconds(|| smooth_feature_edges(mesh, &topo, &curv, stab, &graph, &opts, &NoProgress));
@@ -81,17 +83,25 @@ fn stages(mesh: &TriMesh, tag: &str, what: &str) -> Result<Vec<BenchRow>, BoxErr
         row(
             format!("patchlayout_feature_graph{tag}"),
             t_graph,
-            format!("build_feature_graph (primitives, region growing, nodes, feature edges); {common}"),
+            format!(
+                "build_feature_graph (primitives, region growing, nodes, feature edges); {common}"
+            ),
         ),
         row(
             format!("patchlayout_patches{tag}"),
             t_patch,
-            format!("patch_layout_from_graph (offset nodes, node curves, labels, curves); counts {counts:?}; {common}"),
+            format!(
+                "patch_layout_from_graph (offset nodes, node curves, labels, curves); counts {counts:?}; {common}"
+            ),
         ),
         row(
             format!("patchlayout_smoothing{tag}"),
             t_smooth,
-            format!("smooth_feature_edges ({} edges, {} iterations max); {common}", graph.edges.len(), opts.iterations),
+            format!(
+                "smooth_feature_edges ({} edges, {} iterations max); {common}",
+                graph.edges.len(),
+                opts.iterations
+            ),
         ),
         row(
             format!("patchlayout_end_to_end{tag}"),
@@ -117,8 +127,9 @@ pub fn run(dir: &Path, peer: bool) -> Result<Vec<BenchRow>, BoxError> {
                 .join("patchlayout")
                 .join("peer_principal_curvature.py");
             let v = run_json(&env, script.to_str().ok_or("non-UTF-8 path")?, &[file.as_os_str()])?;
-            let peer_value =
-                v["principal_curvature_seconds"].as_f64().ok_or("peer: no principal_curvature_seconds")?;
+            let peer_value = v["principal_curvature_seconds"]
+                .as_f64()
+                .ok_or("peer: no principal_curvature_seconds")?;
             let ours = &mut rows[1];
             ours.peer = Some("libigl principal_curvature (radius 5)".into());
             ours.peer_value = Some(peer_value);

@@ -146,4 +146,3 @@ pub(crate) fn grid_layout(p: &RoundedBoxParams) -> Result<(usize, [usize; 3])> {
     check_elements("resolution", surface_triangle_count(n))?;
     Ok((half, cells))
 }
-
