@@ -8,8 +8,9 @@
 //! 3. **Node curves**: for each feature edge `(i, j)` ending at `N`, with offset nodes `A ∈ P_i`,
 //!    `B ∈ P_j` and vertex normals `n_A, n_B`, the normal-section plane through `A` and `B` with
 //!    normal `(B − A) × (n_A + n_B)`, oriented so that `N` lies on its positive side.
-//! 4. **Node patches**: from the non-face triangles at `N`, a flood over non-face triangles of
-//!    the regions around `N` whose centroids lie on the positive side of all of `N`'s node-curve
+//! 4. **Node patches** (nodes where three or more regions meet; a feature edge that runs into the
+//!    mesh boundary ends without one): from the non-face triangles at `N`, a flood over non-face
+//!    triangles of the regions around `N` whose centroids lie on the positive side of all of `N`'s node-curve
 //!    planes (first node in vertex order wins where two patches would overlap).
 //! 5. **Fillet patches**: the connected components of the remaining triangles.
 //!
@@ -98,6 +99,10 @@ pub fn patch_layout_from_graph(
     let mut queue = Vec::new();
     let mut node_patch_faces: Vec<Vec<usize>> = Vec::new();
     for (k, node) in graph.nodes.iter().enumerate() {
+        if node.regions.len() < 3 {
+            // A feature edge running into the mesh boundary, or a pinch: no corner to cap.
+            continue;
+        }
         let mut planes = Vec::new();
         for e in 0..graph.edges.len() {
             let Some(&(a, b)) = offsets.ends.get(&(k, e)) else { continue };

@@ -142,6 +142,19 @@ fn open_and_non_manifold_meshes() {
     let m = plate(&PlateParams::default()).unwrap().mesh;
     let layout = patch_layout(&m, &LayoutOptions::default(), &NoProgress).unwrap();
     assert_eq!(layout.patches.counts, [1, 0, 0]);
+    // An open plate folded by 90° with a rounded fold (r = 0.1): two faces and one fillet that
+    // runs into the boundary at both ends (boundary nodes get no node patch).
+    let bent = mesh_core::generate::bent_plate(&mesh_core::generate::BentPlateParams {
+        fillet_radius: 0.1,
+        fillet_segments: 6,
+        ..Default::default()
+    })
+    .unwrap()
+    .mesh;
+    let layout = patch_layout(&bent, &LayoutOptions::default(), &NoProgress).unwrap();
+    assert_eq!(layout.patches.counts, [2, 1, 0]);
+    assert_eq!(layout.graph.nodes.len(), 2);
+    assert!(layout.graph.nodes.iter().all(|n| n.regions.len() == 2));
     // Three triangles on one edge: a typed error naming the edge.
     let p = vec![
         Vec3::new(0.0, 0.0, 0.0),
