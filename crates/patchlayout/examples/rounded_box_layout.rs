@@ -10,7 +10,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let resolution = args.first().map_or(Ok(8), |s| s.parse())?;
     let segments = args.get(1).map_or(Ok(4), |s| s.parse())?;
     let params = RoundedBoxParams { resolution, segments, ..Default::default() };
+    let jitter: f64 = args.get(2).map_or(Ok(0.0), |s| s.parse())?;
     let mesh = rounded_box(&params)?.mesh;
+    // Every coordinate moved by up to `jitter` (a fixed-seed xorshift).
+    let mut x = 0x2545_f491_4f6c_dd1du64;
+    let mut next = move || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        2.0 * ((x >> 11) as f64 / (1u64 << 53) as f64) - 1.0
+    };
+    let moved = mesh
+        .positions()
+        .iter()
+        .map(|p| p + jitter * mesh_core::Vec3::new(next(), next(), next()))
+        .collect();
+    let mesh = mesh.with_positions(moved)?;
     let truth = rounded_box_labels(&params)?;
     let layout = patch_layout(&mesh, &LayoutOptions::default(), &mesh_core::NoProgress)?;
     let p = &layout.patches;
@@ -40,6 +55,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         layout.graph.nodes.len(),
         layout.graph.edges.len()
     );
+    let mut sizes = vec![0usize; p.patch_kind.len()];
+    for &id in &p.patch {
+        sizes[id] += 1;
+    }
+    println!("patch sizes {sizes:?}");
+    let split = p.offset_nodes.iter().filter(|o| o.feature_edge.is_some()).count();
+    println!("split offset nodes: {split}");
+    if std::env::var_os("SHOW_NODES").is_some() {
+        let pos = mesh.positions();
+        for (k, n) in layout.graph.nodes.iter().enumerate() {
+            println!("node {k} at {:?} regions {:?}", pos[n.vertex].as_slice(), n.regions);
+            for o in p.offset_nodes.iter().filter(|o| o.node == k) {
+                println!("   region {} vertex at {:?}", o.region, pos[o.vertex].as_slice());
+            }
+        }
+    }
     println!(
         "labels matching the ground truth: {:.2} %",
         100.0 * agree as f64 / truth.len() as f64

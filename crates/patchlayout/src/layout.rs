@@ -7,17 +7,20 @@
 //!    edges meet at more than 120° ([`crate::offset_nodes`]).
 //! 3. **Node curves**: for each feature edge `(i, j)` ending at `N`, with offset nodes `A ∈ P_i`,
 //!    `B ∈ P_j` and vertex normals `n_A, n_B`, the normal-section plane through `A` and `B` with
-//!    normal `(B − A) × (n_A + n_B)`, oriented so that `N` lies on its positive side.
+//!    normal `(B − A) × (n_A + n_B)`, oriented so that the middle of the feature edge lies on
+//!    its negative side (the node side is positive).
 //! 4. **Node patches** (nodes where three or more regions meet; a feature edge that runs into the
 //!    mesh boundary ends without one): from the non-face triangles at `N`, a flood over non-face
 //!    triangles of the regions around `N` whose centroids lie on the positive side of all of `N`'s node-curve
 //!    planes (first node in vertex order wins where two patches would overlap).
-//! 5. **Fillet patches**: the connected components of the remaining triangles.
+//! 5. **Fillet patches**: the remaining triangles, each joined to its nearest feature edge
+//!    ([`crate::fillets`]).
 //!
 //! Patch ids: face patches `0..P` (the primitive ids), then fillet patches, then node patches.
 
 use crate::curves::{Curve, CurveKind, chain_edges, chain_points};
 use crate::feature_graph::FeatureGraph;
+use crate::fillets::fillet_patches;
 use crate::offset_nodes::{OffsetNode, offset_nodes};
 use crate::primitives::{NONE, face_neighbours};
 use crate::slice::plane_slice;
@@ -70,6 +73,19 @@ struct CutPlane {
     normal: Vec3,
 }
 
+/// The vertex of a chain at half its arc length.
+fn chain_middle(p: &[Vec3], chain: &[usize]) -> usize {
+    let total: f64 = chain.windows(2).map(|w| (p[w[1]] - p[w[0]]).norm()).sum();
+    let mut s = 0.0;
+    for w in chain.windows(2) {
+        s += (p[w[1]] - p[w[0]]).norm();
+        if s >= 0.5 * total {
+            return w[1];
+        }
+    }
+    chain[chain.len() - 1]
+}
+
 /// Build the patch layout from the primitives (per triangle, [`NONE`] outside) and the feature
 /// graph whose regions grew from them (see the module documentation).
 pub fn patch_layout_from_graph(
@@ -113,11 +129,15 @@ pub fn patch_layout_from_graph(
                 continue;
             }
             let mut normal = normal.normalize();
-            let side = normal.dot(&(p[node.vertex] - p[a]));
+            // Orientation: the middle of the feature edge lies on the fillet side. (The node
+            // point itself can sit almost on the plane on noisy meshes, so its side is not a
+            // reliable sign.)
+            let middle = chain_middle(p, &graph.edges[e].vertices);
+            let side = normal.dot(&(p[middle] - p[a]));
             if side.abs() <= 1e-9 * len {
                 continue;
             }
-            if side < 0.0 {
+            if side > 0.0 {
                 normal = -normal;
             }
             planes.push(CutPlane { point: p[a], normal });
@@ -159,25 +179,8 @@ pub fn patch_layout_from_graph(
         }
     }
 
-    // Fillet patches: components of what is left (ids after the node patches, renumbered below).
-    let mut fillet_of = vec![NONE; nf];
-    let mut n_fillets = 0;
-    for seed in 0..nf {
-        if patch[seed] != NONE || fillet_of[seed] != NONE {
-            continue;
-        }
-        fillet_of[seed] = n_fillets;
-        queue.push(seed);
-        while let Some(f) = queue.pop() {
-            for g in face_neighbours(topo, f) {
-                if patch[g] == NONE && fillet_of[g] == NONE {
-                    fillet_of[g] = n_fillets;
-                    queue.push(g);
-                }
-            }
-        }
-        n_fillets += 1;
-    }
+    // Fillet patches: one per feature edge (ids after the node patches, renumbered below).
+    let (fillet_of, n_fillets) = fillet_patches(topo, graph, &mut patch, &mut kind);
     // Order the ids face, fillet, node.
     let n_nodes = node_patches.len();
     for f in 0..nf {

@@ -31,6 +31,7 @@ pub mod curvature;
 pub mod curves;
 pub mod error;
 pub mod feature_graph;
+pub mod fillets;
 pub mod layout;
 pub mod nearest;
 pub mod offset_nodes;

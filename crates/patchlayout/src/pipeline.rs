@@ -140,7 +140,8 @@ pub fn patch_layout(
     Ok(Layout { curvature, kappa_ref, tau, stability, primitive, graph, patches, smoothed })
 }
 
-/// Smooth every feature edge of `graph` ([`smooth_feature_curve`]).
+/// Smooth every feature edge of `graph` ([`smooth_feature_curve`]), in parallel over the edges
+/// (results independent of the thread count).
 pub fn smooth_feature_edges(
     mesh: &TriMesh,
     topo: &Topology,
@@ -150,15 +151,19 @@ pub fn smooth_feature_edges(
     options: &SmoothingOptions,
     progress: &dyn Progress,
 ) -> Vec<SmoothedCurve> {
+    use rayon::prelude::*;
+    use std::sync::atomic::{AtomicU64, Ordering};
     let field = Field::new(mesh, topo, curvature, stability);
     let total = graph.edges.len() as u64;
+    let done = AtomicU64::new(0);
+    // Each curve is smoothed on its own; `collect` keeps the order, so the result does not
+    // depend on the thread count.
     graph
         .edges
-        .iter()
-        .enumerate()
-        .map(|(k, e)| {
+        .par_iter()
+        .map(|e| {
             let s = smooth_feature_curve(&field, &e.vertices, options);
-            progress.report("smoothing", k as u64 + 1, total);
+            progress.report("smoothing", done.fetch_add(1, Ordering::Relaxed) + 1, total);
             s
         })
         .collect()

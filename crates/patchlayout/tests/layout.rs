@@ -102,17 +102,23 @@ fn unequal_box_and_deterministic_growth() {
 
 #[test]
 fn noisy_box_keeps_the_layout() {
-    // Jitter of 1 % of the fillet radius (0.002 with r = 0.2; the flat grid spacing is 0.075):
-    // flat triangles then read |κmax| up to ≈ 2·jitter/h² ≈ 0.7, below τ ≈ 2; the layout must
-    // keep its 6/12/8 patches and ≥ 90 % of the labels (the jitter moves the tangency lines by
-    // up to one triangle row, ≈ 5 % of the triangles).
+    // Every coordinate jittered by up to δ (r = 0.2, flat grid spacing h = 0.075). Flat
+    // triangles then read |κmax| ≈ δ/h² (0.36 at δ = 0.002, 0.9 at 0.005) against τ ≈ 2. Four
+    // seeds per level: exact 6/12/8 patches, and labels within one triangle row of the
+    // tangency lines (≈ 5 % of the 2976 triangles per row moved): ≥ 95 % at δ = 0.002,
+    // ≥ 90 % at δ = 0.004 (measured 98.7–99.3 % and 94.2–95.7 %).
     let params = RoundedBoxParams { resolution: 8, segments: 4, ..Default::default() };
-    let mesh = jitter(&rounded_box(&params).unwrap().mesh, 0.002, 1);
-    let layout = patch_layout(&mesh, &LayoutOptions::default(), &NoProgress).unwrap();
-    let a = agreement(&layout, &params);
-    eprintln!("noisy: counts {:?} agreement {a:.4} tau {:.3}", layout.patches.counts, layout.tau);
-    assert_eq!(layout.patches.counts, [6, 12, 8]);
-    assert!(a >= 0.90, "agreement {a}");
+    let clean = rounded_box(&params).unwrap().mesh;
+    for (delta, min) in [(0.002, 0.95), (0.004, 0.90)] {
+        for seed in 1..=4 {
+            let mesh = jitter(&clean, delta, seed);
+            let layout = patch_layout(&mesh, &LayoutOptions::default(), &NoProgress).unwrap();
+            let a = agreement(&layout, &params);
+            eprintln!("noisy δ {delta} seed {seed}: counts {:?} agreement {a:.4}", layout.patches.counts);
+            assert_eq!(layout.patches.counts, [6, 12, 8], "δ {delta} seed {seed}");
+            assert!(a >= min, "δ {delta} seed {seed}: agreement {a}");
+        }
+    }
 }
 
 #[test]
@@ -166,4 +172,19 @@ fn open_and_non_manifold_meshes() {
     let m = TriMesh::new(p, vec![[0, 1, 2], [1, 0, 3], [0, 1, 4]]).unwrap();
     let e = patch_layout(&m, &LayoutOptions::default(), &NoProgress).unwrap_err();
     assert!(matches!(e, Error::NonManifoldEdge { a: 0, b: 1, faces: 3, .. }), "{e}");
+}
+
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures/patchlayout/gmsh_lpart.obj");
+    let (mesh, _) = mesh_core::io::read_tri(&path).unwrap();
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| patch_layout(&mesh, &LayoutOptions::default(), &NoProgress).unwrap())
+    };
+    assert_eq!(run(1), run(3));
 }

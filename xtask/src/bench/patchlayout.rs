@@ -116,8 +116,12 @@ pub fn run(dir: &Path, peer: bool) -> Result<Vec<BenchRow>, BoxError> {
     let mesh = rounded_box(&PARAMS)?.mesh;
     let what = "rounded box 2×1×1, r 0.2, 24 segments, resolution 48";
     let mut rows = stages(&mesh, "", what)?;
-    let noisy = jitter(&mesh, 0.002)?;
-    rows.extend(stages(&noisy, "_jittered", &format!("{what}, jittered ≤ 0.002"))?);
+    // The noise of the `noisy_box` fixture relative to the grid spacing: 0.002 of h = 0.075 there
+    // (2.7 %), here h = 0.6/48 = 0.0125. (Curvature noise grows like δ/h², so a fixed δ would
+    // swamp τ on a finer mesh.)
+    let delta = 0.002 * (0.6 / 48.0) / 0.075;
+    let noisy = jitter(&mesh, delta)?;
+    rows.extend(stages(&noisy, "_jittered", &format!("{what}, jittered ≤ {delta:.2e} (2.7 % of h)"))?);
     match PeerEnv::get(peer)? {
         Some(env) => {
             let file = dir.join("patchlayout_box.obj");

@@ -1,0 +1,111 @@
+//! Fillet patches (thesis §4.4): the triangles outside the face and node patches, one patch per
+//! feature edge.
+//!
+//! A multi-source breadth-first flood over the remaining triangles starts from the triangles on
+//! both sides of every feature edge, each carrying its edge's index (seeds in feature-edge order,
+//! first-in first-out), so every fillet triangle joins the feature edge it is closest to in
+//! triangle steps. This keeps two fillets apart even where a node patch leaves a gap between
+//! them (noisy corners). Remaining triangles that no feature edge reaches are islands: an island
+//! enclosed by a single face patch (a few noisy triangles inside a plane) joins that face patch;
+//! any other island becomes a fillet patch of its own.
+
+use crate::feature_graph::FeatureGraph;
+use crate::layout::PatchKind;
+use crate::primitives::{NONE, face_neighbours};
+use mesh_core::Topology;
+use std::collections::VecDeque;
+
+/// Label the triangles with `patch[f] == NONE`: returns the fillet index of every triangle
+/// ([`NONE`] elsewhere) and the number of fillet patches. Absorbed islands get the face patch's
+/// id in `patch` and [`PatchKind::Face`] in `kind`.
+pub fn fillet_patches(
+    topo: &Topology,
+    graph: &FeatureGraph,
+    patch: &mut [usize],
+    kind: &mut [PatchKind],
+) -> (Vec<usize>, usize) {
+    let nf = patch.len();
+    let mut edge_of = vec![NONE; nf];
+    let mut queue = VecDeque::new();
+    for (e, fe) in graph.edges.iter().enumerate() {
+        for w in fe.vertices.windows(2) {
+            let Some(me) = topo.find_edge(w[0], w[1]) else { continue };
+            for &f in topo.edge_faces(me) {
+                if patch[f] == NONE && edge_of[f] == NONE {
+                    edge_of[f] = e;
+                    queue.push_back(f);
+                }
+            }
+        }
+    }
+    while let Some(f) = queue.pop_front() {
+        for g in face_neighbours(topo, f) {
+            if patch[g] == NONE && edge_of[g] == NONE {
+                edge_of[g] = edge_of[f];
+                queue.push_back(g);
+            }
+        }
+    }
+    // Fillet ids in feature-edge order, for the edges that reached a triangle.
+    let mut id_of_edge = vec![NONE; graph.edges.len()];
+    let mut n_fillets = 0;
+    let mut fillet_of = vec![NONE; nf];
+    for f in 0..nf {
+        let e = edge_of[f];
+        if e != NONE && id_of_edge[e] == NONE {
+            id_of_edge[e] = 0; // mark used; numbered below in edge order
+        }
+    }
+    for id in id_of_edge.iter_mut() {
+        if *id != NONE {
+            *id = n_fillets;
+            n_fillets += 1;
+        }
+    }
+    for f in 0..nf {
+        if edge_of[f] != NONE {
+            fillet_of[f] = id_of_edge[edge_of[f]];
+        }
+    }
+    // Islands.
+    let mut seen = vec![false; nf];
+    let mut stack = Vec::new();
+    for seed in 0..nf {
+        if patch[seed] != NONE || edge_of[seed] != NONE || seen[seed] {
+            continue;
+        }
+        let mut members = Vec::new();
+        let mut around: Vec<usize> = Vec::new();
+        seen[seed] = true;
+        stack.push(seed);
+        while let Some(f) = stack.pop() {
+            members.push(f);
+            for g in face_neighbours(topo, f) {
+                if patch[g] != NONE {
+                    around.push(g);
+                } else if !seen[g] && edge_of[g] == NONE {
+                    seen[g] = true;
+                    stack.push(g);
+                }
+            }
+        }
+        let face = around.first().map(|&g| patch[g]).filter(|&q| {
+            around.iter().all(|&g| kind[g] == PatchKind::Face && patch[g] == q)
+        });
+        match face {
+            Some(q) => {
+                for &f in &members {
+                    patch[f] = q;
+                    kind[f] = PatchKind::Face;
+                }
+            }
+            None => {
+                for &f in &members {
+                    fillet_of[f] = n_fillets;
+                }
+                n_fillets += 1;
+            }
+        }
+    }
+    (fillet_of, n_fillets)
+}
