@@ -89,9 +89,10 @@ pub fn fillet_patches(
                 }
             }
         }
-        let face = around.first().map(|&g| patch[g]).filter(|&q| {
-            around.iter().all(|&g| kind[g] == PatchKind::Face && patch[g] == q)
-        });
+        let face = around
+            .first()
+            .map(|&g| patch[g])
+            .filter(|&q| around.iter().all(|&g| kind[g] == PatchKind::Face && patch[g] == q));
         match face {
             Some(q) => {
                 for &f in &members {

@@ -34,11 +34,14 @@ pub struct SmoothingOptions {
     pub iterations: usize,
     /// Largest point move per step, in units of the spacing `h` (default 0.3).
     pub step: f64,
+    /// Stop when a step lowers `E` by less than this fraction of the initial energy
+    /// (default 1e-4: later steps move points by far less than the mesh spacing).
+    pub tolerance: f64,
 }
 
 impl Default for SmoothingOptions {
     fn default() -> Self {
-        SmoothingOptions { iterations: 60, step: 0.3 }
+        SmoothingOptions { iterations: 60, step: 0.3, tolerance: 1e-4 }
     }
 }
 
@@ -276,10 +279,14 @@ pub fn smooth_feature_curve(
         }
         match accepted {
             Some((q, qf, e)) => {
+                let drop = energy - e;
                 p = q;
                 f = qf;
                 energy = e;
                 iterations += 1;
+                if drop < options.tolerance * energy_initial {
+                    break;
+                }
             }
             None => break,
         }

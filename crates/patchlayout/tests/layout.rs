@@ -114,7 +114,10 @@ fn noisy_box_keeps_the_layout() {
             let mesh = jitter(&clean, delta, seed);
             let layout = patch_layout(&mesh, &LayoutOptions::default(), &NoProgress).unwrap();
             let a = agreement(&layout, &params);
-            eprintln!("noisy δ {delta} seed {seed}: counts {:?} agreement {a:.4}", layout.patches.counts);
+            eprintln!(
+                "noisy δ {delta} seed {seed}: counts {:?} agreement {a:.4}",
+                layout.patches.counts
+            );
             assert_eq!(layout.patches.counts, [6, 12, 8], "δ {delta} seed {seed}");
             assert!(a >= min, "δ {delta} seed {seed}: agreement {a}");
         }

@@ -116,12 +116,14 @@ pub fn run(dir: &Path, peer: bool) -> Result<Vec<BenchRow>, BoxError> {
     let mesh = rounded_box(&PARAMS)?.mesh;
     let what = "rounded box 2×1×1, r 0.2, 24 segments, resolution 48";
     let mut rows = stages(&mesh, "", what)?;
-    // The noise of the `noisy_box` fixture relative to the grid spacing: 0.002 of h = 0.075 there
-    // (2.7 %), here h = 0.6/48 = 0.0125. (Curvature noise grows like δ/h², so a fixed δ would
-    // swamp τ on a finer mesh.)
-    let delta = 0.002 * (0.6 / 48.0) / 0.075;
+    // The curvature noise of the `noisy_box` fixture: jitter δ gives |κ| ≈ δ/h², 0.002/0.075²
+    // there; here h = 0.6/48 = 0.0125, so δ = 0.002 (h/0.075)² = 5.6e-5 (0.44 % of h). (The same
+    // δ/h, 2.7 %, reads as |κ| ≈ 2.2 ≈ τ on this finer grid and breaks the faces apart.)
+    let h = 0.6 / 48.0;
+    let delta = 0.002 * (h / 0.075f64).powi(2);
     let noisy = jitter(&mesh, delta)?;
-    rows.extend(stages(&noisy, "_jittered", &format!("{what}, jittered ≤ {delta:.2e} (2.7 % of h)"))?);
+    let label = format!("{what}, jittered ≤ {delta:.2e} (δ/h² as in the noisy_box fixture)");
+    rows.extend(stages(&noisy, "_jittered", &label)?);
     match PeerEnv::get(peer)? {
         Some(env) => {
             let file = dir.join("patchlayout_box.obj");
