@@ -50,8 +50,7 @@ pub fn fillet_patches(
     let mut id_of_edge = vec![NONE; graph.edges.len()];
     let mut n_fillets = 0;
     let mut fillet_of = vec![NONE; nf];
-    for f in 0..nf {
-        let e = edge_of[f];
+    for &e in &edge_of {
         if e != NONE && id_of_edge[e] == NONE {
             id_of_edge[e] = 0; // mark used; numbered below in edge order
         }
@@ -62,9 +61,9 @@ pub fn fillet_patches(
             n_fillets += 1;
         }
     }
-    for f in 0..nf {
-        if edge_of[f] != NONE {
-            fillet_of[f] = id_of_edge[edge_of[f]];
+    for (fillet, &e) in fillet_of.iter_mut().zip(&edge_of) {
+        if e != NONE {
+            *fillet = id_of_edge[e];
         }
     }
     // Islands.
