@@ -22,8 +22,8 @@ use crate::curves::{Curve, CurveKind, chain_edges, chain_points};
 use crate::feature_graph::FeatureGraph;
 use crate::fillets::fillet_patches;
 use crate::offset_nodes::{OffsetNode, offset_nodes};
+use crate::plane_slice::plane_slice;
 use crate::primitives::{NONE, face_neighbours};
-use crate::slice::plane_slice;
 use mesh_core::geometry::{NormalWeighting, vertex_normals};
 use mesh_core::{Topology, TriMesh, Vec3};
 

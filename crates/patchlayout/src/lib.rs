@@ -9,7 +9,7 @@
 //! 2. [`primitives`]: flat primitives `|κmax| < τ`;
 //! 3. [`region_growing`]: priority-queue region growing over the whole mesh;
 //! 4. [`feature_graph`]: node points and feature edges (region boundaries);
-//! 5. [`layout`]: offset nodes ([`nearest`]), node curves ([`slice`]), face / fillet / node
+//! 5. [`layout`]: offset nodes ([`nearest`]), node curves ([`plane_slice`]), face / fillet / node
 //!    patches and the layout [`curves`].
 //!
 //! Thresholds default to multiples of a reference curvature measured on the mesh
@@ -36,9 +36,9 @@ pub mod layout;
 pub mod nearest;
 pub mod offset_nodes;
 pub mod pipeline;
+pub mod plane_slice;
 pub mod primitives;
 pub mod region_growing;
-pub mod slice;
 pub mod smoothing;
 pub mod thresholds;
 
