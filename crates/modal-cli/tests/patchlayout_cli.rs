@@ -62,6 +62,7 @@ fn layout_of_the_rounded_box() {
     let text = std::fs::read_to_string(&curves).unwrap();
     assert_eq!(text.lines().filter(|l| l.starts_with("g feature_")).count(), 12);
     assert_eq!(text.lines().filter(|l| l.starts_with("g node_")).count(), 24);
+    assert_eq!(text.lines().filter(|l| l.starts_with("g offset_")).count(), 24);
     let info = ok_json(&["info", ply.to_str().unwrap(), "--json"]);
     assert_eq!(info["faces"], 2976);
 }

@@ -1,5 +1,5 @@
-//! The curves of a patch layout as polylines on the surface: feature edges, offset curves (the
-//! boundaries of the face patches) and node curves (plane cuts between offset nodes).
+//! The curves of a patch layout as polylines on the surface: feature edges, offset curves,
+//! face-patch boundaries and node curves (plane cuts between offset nodes).
 
 use mesh_core::{Topology, TriMesh, Vec3};
 
@@ -8,18 +8,23 @@ use mesh_core::{Topology, TriMesh, Vec3};
 pub enum CurveKind {
     /// A feature edge of the feature graph (a region boundary).
     Feature,
-    /// The boundary of a face patch (where a fillet or node patch starts).
+    /// An offset curve: the distance-function curve `d̃(t)` beside a feature edge
+    /// ([`crate::offset_curves`]).
     Offset,
+    /// The boundary of a face patch (where a fillet or node patch starts), a mesh-edge chain.
+    Boundary,
     /// A node curve: the plane cut between two offset nodes that closes a node patch.
     Node,
 }
 
 impl CurveKind {
-    /// Lower-case name (`"feature"`, `"offset"`, `"node"`), used as OBJ group names and in JSON.
+    /// Lower-case name (`"feature"`, `"offset"`, `"boundary"`, `"node"`), used as OBJ group
+    /// names.
     pub fn name(self) -> &'static str {
         match self {
             CurveKind::Feature => "feature",
             CurveKind::Offset => "offset",
+            CurveKind::Boundary => "boundary",
             CurveKind::Node => "node",
         }
     }

@@ -210,7 +210,7 @@ pub fn patch_layout_from_graph(
         })
         .collect();
     for chain in chain_edges(topo, &offset_edges) {
-        curves.push(Curve { kind: CurveKind::Offset, points: chain_points(mesh, &chain) });
+        curves.push(Curve { kind: CurveKind::Boundary, points: chain_points(mesh, &chain) });
     }
     for ((_, _, planes), members) in node_patches.iter().zip(&node_patch_faces) {
         let mut candidates: Vec<usize> = members.clone();

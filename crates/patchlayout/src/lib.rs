@@ -14,9 +14,11 @@
 //!
 //! Thresholds default to multiples of a reference curvature measured on the mesh
 //! ([`thresholds`]). Feature edges are smoothed by descent on the alignment energy (eq. 4.2,
-//! [`smoothing`]). Not implemented (see `docs/patchlayout.md`): the distance-function offset
-//! curves with straightest geodesics (offset curves are the face-patch boundaries), geodesic
-//! connections between smoothed samples, and skipped offsets for very short feature edges.
+//! [`smoothing`]); offset curves come from the distance function along them
+//! ([`offset_curves`], straightest-geodesic rays from [`geodesic_trace`]). Not implemented (see
+//! `docs/patchlayout.md`): labelling by the offset curves (face patches are the primitives), the
+//! geodesic vertex rule, geodesic connections between smoothed samples, fast marching, and skipped
+//! offsets for very short feature edges.
 //!
 //! ```
 //! use mesh_core::generate::{rounded_box, RoundedBoxParams};
@@ -32,8 +34,10 @@ pub mod curves;
 pub mod error;
 pub mod feature_graph;
 pub mod fillets;
+pub mod geodesic_trace;
 pub mod layout;
 pub mod nearest;
+pub mod offset_curves;
 pub mod offset_nodes;
 pub mod pipeline;
 pub mod plane_slice;

@@ -2,9 +2,11 @@
 //! graph → patch layout, with mesh-scaled default thresholds.
 
 use crate::curvature::{Principal, face_curvature};
+use crate::curves::{Curve, CurveKind};
 use crate::error::{Error, Result};
 use crate::feature_graph::{FeatureGraph, feature_graph};
 use crate::layout::{Patches, patch_layout_from_graph};
+use crate::offset_curves::{OffsetCurve, offset_curves};
 use crate::primitives::{NONE, flat_primitives};
 use crate::region_growing::grow_regions;
 use crate::smoothing::{Field, SmoothedCurve, SmoothingOptions, smooth_feature_curve};
@@ -56,6 +58,9 @@ pub struct Layout {
     /// The smoothed feature edges, one per [`FeatureGraph::edges`] entry (empty without
     /// smoothing).
     pub smoothed: Vec<SmoothedCurve>,
+    /// The offset curves `d̃(t)` on both sides of every feature edge (also in
+    /// `patches.curves`, kind [`CurveKind::Offset`]).
+    pub offset_curves: Vec<OffsetCurve>,
 }
 
 /// Check a threshold is finite and positive.
@@ -98,7 +103,8 @@ pub fn build_feature_graph(
 }
 
 /// Run the whole pipeline on `mesh`. Progress stages: `"curvature"`, `"feature graph"`,
-/// `"patches"` (each reported as 1 of 1 when done) and `"smoothing"` (one unit per feature edge).
+/// `"patches"`, `"offset curves"` (each reported as 1 of 1 when done) and `"smoothing"` (one unit
+/// per feature edge).
 ///
 /// Errors: those of [`face_curvature`] and [`build_feature_graph`], and
 /// [`Error::InvalidParameter`] for a non-positive τ or stability.
@@ -137,7 +143,43 @@ pub fn patch_layout(
     for (c, s) in patches.curves.iter_mut().zip(&smoothed) {
         c.points.clone_from(&s.points);
     }
-    Ok(Layout { curvature, kappa_ref, tau, stability, primitive, graph, patches, smoothed })
+    // Offset curves from the smoothed feature curves (or the resampled raw chains). Rays are
+    // capped at 4/κ_ref ≈ 4 r (the offset distance across a fillet is about r π/4); samples
+    // within 1/κ_ref ≈ r of a node are not measured.
+    let samples: Vec<(Vec<_>, Vec<usize>)> = if smoothed.is_empty() {
+        let raw = SmoothingOptions { iterations: 0, ..Default::default() };
+        smooth_feature_edges(
+            mesh,
+            &topo,
+            &curvature,
+            stability,
+            &graph,
+            &raw,
+            &mesh_core::NoProgress,
+        )
+        .into_iter()
+        .map(|s| (s.points, s.faces))
+        .collect()
+    } else {
+        smoothed.iter().map(|s| (s.points.clone(), s.faces.clone())).collect()
+    };
+    let offsets =
+        offset_curves(mesh, &topo, &primitive, &graph, &samples, 4.0 / kappa_ref, 1.0 / kappa_ref);
+    progress.report("offset curves", 1, 1);
+    for o in &offsets {
+        patches.curves.push(Curve { kind: CurveKind::Offset, points: o.points.clone() });
+    }
+    Ok(Layout {
+        curvature,
+        kappa_ref,
+        tau,
+        stability,
+        primitive,
+        graph,
+        patches,
+        smoothed,
+        offset_curves: offsets,
+    })
 }
 
 /// Smooth every feature edge of `graph` ([`smooth_feature_curve`]), in parallel over the edges

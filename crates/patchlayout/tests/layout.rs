@@ -77,12 +77,13 @@ fn rounded_box_has_6_12_8_patches_matching_the_ground_truth() {
         patches_match_one_to_one(&layout, &params);
         // 3 offset nodes per node, each a vertex of the right primitive.
         assert_eq!(layout.patches.offset_nodes.len(), 24);
-        // Curves: 12 feature edges, 6 face boundaries, 8 × 3 node curves.
+        // Curves: 12 feature edges, 6 face boundaries, 8 × 3 node curves, 2 × 12 offset curves.
         let count = |k| layout.patches.curves.iter().filter(|c| c.kind == k).count();
         use patchlayout::curves::CurveKind;
         assert_eq!(count(CurveKind::Feature), 12);
         assert_eq!(count(CurveKind::Node), 24);
-        assert!(count(CurveKind::Offset) >= 6);
+        assert!(count(CurveKind::Boundary) >= 6);
+        assert_eq!(count(CurveKind::Offset), 24);
     }
 }
 

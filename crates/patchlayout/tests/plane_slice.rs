@@ -42,7 +42,10 @@ fn plate_slice_is_an_open_chain_through_a_vertex_row() {
     assert_ne!(l.first(), l.last());
     let (lo, hi) = m.bounding_box();
     let ys: Vec<f64> = [l[0].y, l[l.len() - 1].y].to_vec();
-    assert!(ys.iter().any(|&y| (y - lo.y).abs() < 1e-12) && ys.iter().any(|&y| (y - hi.y).abs() < 1e-12));
+    assert!(
+        ys.iter().any(|&y| (y - lo.y).abs() < 1e-12)
+            && ys.iter().any(|&y| (y - hi.y).abs() < 1e-12)
+    );
     for x in l {
         // The perturbation ε = 1e-12 of the mesh size moves crossings by at most that much.
         assert!((x.x - 0.5).abs() < 1e-11, "{x:?}");

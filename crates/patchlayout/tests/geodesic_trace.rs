@@ -1,0 +1,98 @@
+//! Straightest geodesics on a developable prism: the trace must match the unrolled straight
+//! line (a closed ring around the prism, and a helix whose height grows linearly).
+
+use mesh_core::geometry::face_normals;
+use mesh_core::{Topology, TriMesh, Vec3};
+use patchlayout::geodesic_trace::{Surface, trace_straightest};
+use std::f64::consts::TAU;
+
+/// A 24-sided prism of radius 1, rows of height `h`, quads split along one diagonal.
+fn prism(n: usize, rows: usize, h: f64) -> TriMesh {
+    let mut pos = Vec::new();
+    for j in 0..=rows {
+        for i in 0..n {
+            let t = TAU * i as f64 / n as f64;
+            pos.push(Vec3::new(t.cos(), t.sin(), j as f64 * h));
+        }
+    }
+    let id = |i: usize, j: usize| j * n + i % n;
+    let mut tris = Vec::new();
+    for j in 0..rows {
+        for i in 0..n {
+            tris.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            tris.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    TriMesh::new(pos, tris).unwrap()
+}
+
+/// The face containing the point at angle-fraction 0.5 of side 0 and height z (row `z / h`).
+fn start(m: &TriMesh, z: f64) -> (usize, Vec3) {
+    let p = m.positions();
+    let x = (p[0] + p[1]) * 0.5 + Vec3::new(0.0, 0.0, z);
+    // Faces 2·(row·24) and +1 cover side 0 of that row; pick the one containing x.
+    let row = (z / 0.25) as usize;
+    for f in [2 * row * 24, 2 * row * 24 + 1] {
+        let [a, b, c] = m.corners(f);
+        let n = (b - a).cross(&(c - a));
+        let inside =
+            [(a, b), (b, c), (c, a)].iter().all(|(u, v)| (v - u).cross(&(x - u)).dot(&n) >= 0.0);
+        if inside {
+            return (f, x);
+        }
+    }
+    panic!("no face");
+}
+
+#[test]
+fn ring_around_the_prism_closes() {
+    let (n, h) = (24, 0.25);
+    let m = prism(n, 8, h);
+    let topo = Topology::new(&m);
+    let normals = face_normals(&m);
+    let s = Surface { mesh: &m, topo: &topo, normals: &normals };
+    let (f, x) = start(&m, 1.1);
+    let side = 2.0 * (std::f64::consts::PI / n as f64).sin();
+    let perimeter = n as f64 * side;
+    let dir = Vec3::new(-x.y, x.x, 0.0); // horizontal, around the axis
+    let end = trace_straightest(&s, f, x, dir, perimeter, &|_| false);
+    assert!(!end.stopped);
+    assert!((end.length - perimeter).abs() < 1e-12);
+    // Unrolled, the path is a straight horizontal line of one perimeter: back to the start
+    // (round-off over 24 edge rotations and 48 crossings).
+    assert!((end.point - x).norm() < 1e-12, "{:?} vs {x:?}", end.point);
+}
+
+#[test]
+fn helix_rises_linearly_and_stops_where_asked() {
+    let (n, h) = (24, 0.25);
+    let m = prism(n, 8, h);
+    let topo = Topology::new(&m);
+    let normals = face_normals(&m);
+    let s = Surface { mesh: &m, topo: &topo, normals: &normals };
+    let (f, x) = start(&m, 0.3);
+    let side = 2.0 * (std::f64::consts::PI / n as f64).sin();
+    let alpha = 0.3f64; // angle to the horizontal
+    let tangent = Vec3::new(-x.y, x.x, 0.0).normalize();
+    let dir = tangent * alpha.cos() + Vec3::z() * alpha.sin();
+    let length = 1.5;
+    let end = trace_straightest(&s, f, x, dir, length, &|_| false);
+    // Unrolled: height z0 + L sin α, and L cos α further along the perimeter (the start is
+    // half-way along side 0), on the chord of side k at fraction t. Round-off: 1e-12.
+    assert!((end.point.z - (0.3 + length * alpha.sin())).abs() < 1e-12, "{:?}", end.point);
+    let u = 0.5 * side + length * alpha.cos();
+    let k = (u / side).floor();
+    let t = u / side - k;
+    let a = TAU * k / n as f64;
+    let b = TAU * (k + 1.0) / n as f64;
+    let expected =
+        Vec3::new(a.cos(), a.sin(), 0.0) * (1.0 - t) + Vec3::new(b.cos(), b.sin(), 0.0) * t;
+    let got = Vec3::new(end.point.x, end.point.y, 0.0);
+    assert!((got - expected).norm() < 1e-12, "{got:?} vs {expected:?}");
+    // Stop on entering the top row (z > 1.75): at the unrolled crossing height exactly.
+    let top = |g: usize| g >= 2 * 7 * n;
+    let end = trace_straightest(&s, f, x, dir, 100.0, &top);
+    assert!(end.stopped);
+    assert!((end.point.z - 1.75).abs() < 1e-12);
+    assert!((end.length - (1.75 - 0.3) / alpha.sin()).abs() < 1e-12);
+}
