@@ -65,7 +65,7 @@ def render(name, mesh, extra=()):
         front = n @ view > 0  # back-face culling: matplotlib's painter sort is unreliable
         ax.add_collection3d(Poly3DCollection(P[front], facecolors=col[front],
                                              edgecolors=col[front], linewidths=0.3, zorder=1))
-        for kind, colour, width in [("feature", "black", 1.4), ("node", "red", 1.2)]:
+        for kind, colour, width in [("feature", "black", 1.4), ("node", "red", 1.2), ("offset", "white", 0.9)]:
             # Keep the curve segments whose points lie on the visible side of the part.
             segs = []
             for l, g in zip(lines, groups):
@@ -85,7 +85,7 @@ def render(name, mesh, extra=()):
             pass
         ax.set_proj_type("ortho")
     fig.suptitle(f"{name}: {len(F)} triangles, {c['face']} face / {c['fillet']} fillet / "
-                 f"{c['node']} node patches (black: smoothed feature edges, red: node curves)",
+                 f"{c['node']} node patches (black: smoothed feature edges, white: offset curves, red: node curves)",
                  fontsize=9)
     fig.tight_layout()
     fig.savefig(os.path.join(out, name + ".png"), dpi=90)

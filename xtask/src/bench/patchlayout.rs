@@ -1,7 +1,7 @@
 //! The `patchlayout` benchmark (issue 7): the whole pipeline on a rounded box of about 100k
 //! triangles (regular, and jittered by 1 % of the fillet radius), stage by stage — topology,
 //! curvature, feature graph (primitives + region growing + graph), patches (offset nodes, node
-//! curves, labels), feature-curve smoothing — and end to end; the curvature stage against
+//! curves, labels), feature-curve smoothing, offset curves — and end to end; the curvature stage against
 //! libigl's `principal_curvature` on the same mesh (`fixtures/patchlayout/peer_principal_curvature.py`).
 //!
 //! Seconds, best of 3, default options. Goal: end to end ≤ 3 s for 100k triangles.
@@ -14,6 +14,7 @@ use crate::paths;
 use mesh_core::generate::{RoundedBoxParams, rounded_box};
 use mesh_core::{NoProgress, Topology, TriMesh, Vec3};
 use patchlayout::layout::patch_layout_from_graph;
+use patchlayout::offset_curves::offset_curves;
 use patchlayout::pipeline::{build_feature_graph, smooth_feature_edges};
 use patchlayout::smoothing::SmoothingOptions;
 use patchlayout::thresholds::{default_stability, default_tau, reference_curvature};
@@ -64,8 +65,12 @@ fn stages(mesh: &TriMesh, tag: &str, what: &str) -> Result<Vec<BenchRow>, BoxErr
     let (t_patch, patches) =
         seconds(|| patch_layout_from_graph(mesh, &topo, &primitive, n, &graph));
     let opts = SmoothingOptions::default();
-    let (t_smooth, _) =
+    let (t_smooth, smoothed) =
         seconds(|| smooth_feature_edges(mesh, &topo, &curv, stab, &graph, &opts, &NoProgress));
+    let samples: Vec<_> = smoothed.into_iter().map(|s| (s.points, s.faces)).collect();
+    let (t_offset, offsets) = seconds(|| {
+        offset_curves(mesh, &topo, &primitive, &graph, &samples, 4.0 / kref, 1.0 / kref)
+    });
     let (t_all, layout) = seconds(|| patch_layout(mesh, &LayoutOptions::default(), &NoProgress));
     let layout = layout?;
     let counts = patches.counts;
@@ -101,6 +106,14 @@ fn stages(mesh: &TriMesh, tag: &str, what: &str) -> Result<Vec<BenchRow>, BoxErr
                 "smooth_feature_edges ({} edges, {} iterations max); {common}",
                 graph.edges.len(),
                 opts.iterations
+            ),
+        ),
+        row(
+            format!("patchlayout_offset_curves{tag}"),
+            t_offset,
+            format!(
+                "offset_curves ({} curves: straightest-geodesic rays, hat-kernel d(t)); {common}",
+                offsets.len()
             ),
         ),
         row(
