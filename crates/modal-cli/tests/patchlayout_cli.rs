@@ -83,4 +83,21 @@ fn layout_errors_are_one_line() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("tau = -1"));
     let out = modal(&["layout"]);
     assert_eq!(out.status.code(), Some(2));
+    // A degenerate triangle is rejected with the element named (as everywhere).
+    let bad = dir.join("degenerate.obj");
+    std::fs::write(&bad, "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nf 1 2 4\nf 1 2 3\n").unwrap();
+    for cmd in ["layout", "curvature"] {
+        let out = modal(&[cmd, bad.to_str().unwrap()]);
+        assert_eq!(out.status.code(), Some(1));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains("degenerate.obj") && err.contains("triangle 1"), "{err}");
+    }
+    // Two neighbours with opposite orientation: a typed error naming the shared edge.
+    let flip = dir.join("flipped.obj");
+    std::fs::write(&flip, "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 3 4\n").unwrap();
+    let out = modal(&["curvature", flip.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("oriented inconsistently") && err.contains("vertices 1–2"), "{err}");
 }
