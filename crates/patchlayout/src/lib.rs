@@ -16,9 +16,9 @@
 //! ([`thresholds`]). Feature edges are smoothed by descent on the alignment energy (eq. 4.2,
 //! [`smoothing`]); offset curves come from the distance function along them
 //! ([`offset_curves`], straightest-geodesic rays from [`geodesic_trace`]). Not implemented (see
-//! `docs/patchlayout.md`): labelling by the offset curves (face patches are the primitives), the
-//! geodesic vertex rule, geodesic connections between smoothed samples, fast marching, and skipped
-//! offsets for very short feature edges.
+//! `docs/patchlayout.md`): labelling by the offset curves (face patches are the primitives),
+//! geodesic connections between smoothed samples, fast marching, and skipped offsets for very
+//! short feature edges.
 //!
 //! ```
 //! use mesh_core::generate::{rounded_box, RoundedBoxParams};

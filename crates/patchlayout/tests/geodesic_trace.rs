@@ -96,3 +96,89 @@ fn helix_rises_linearly_and_stops_where_asked() {
     assert!((end.point.z - 1.75).abs() < 1e-12);
     assert!((end.length - (1.75 - 0.3) / alpha.sin()).abs() < 1e-12);
 }
+
+/// The triangle of `m` containing the point `x` (in the plane of the triangle).
+fn face_containing(m: &TriMesh, x: &Vec3) -> usize {
+    (0..m.n_triangles())
+        .find(|&f| {
+            let [a, b, c] = m.corners(f);
+            let n = (b - a).cross(&(c - a));
+            let off = (x - a).dot(&n.normalize()).abs();
+            off < 1e-9
+                && [(a, b), (b, c), (c, a)]
+                    .iter()
+                    .all(|(u, v)| (v - u).cross(&(x - u)).dot(&n) > 0.0)
+        })
+        .unwrap()
+}
+
+#[test]
+fn through_a_flat_vertex_the_path_stays_straight() {
+    // θ = 2π at an interior vertex of a plane: the θ/2 rule continues straight on. (Nudging the
+    // path off the vertex instead would move it by about 1e-9 of an edge.)
+    let m = mesh_core::generate::plate(&Default::default()).unwrap().mesh;
+    let topo = Topology::new(&m);
+    let normals = face_normals(&m);
+    let s = Surface { mesh: &m, topo: &topo, normals: &normals };
+    let x = Vec3::new(0.03, 0.01, 0.0);
+    let through = Vec3::new(0.25, 0.25, 0.0); // a grid vertex (spacing 1/16)
+    let d = (through - x).normalize();
+    let f = face_containing(&m, &x);
+    let end = trace_straightest(&s, f, x, d, 0.6, &|_| false);
+    let expected = x + d * 0.6;
+    assert!((end.point - expected).norm() < 1e-14, "{:?} vs {expected:?}", end.point);
+}
+
+#[test]
+fn through_a_cone_apex_both_sides_get_half_the_angle() {
+    // Apex (0, 0, 0.5) over a ring of 7 vertices at radius 1 and an outer ring at radius 2:
+    // total apex angle θ < 2π. Unfold the fan: fan edge i gets polar angle Φ_i = Σ_{j<i} γ_j,
+    // a direction u in triangle (i, i+1) gets Φ_i + ∠(e_i, u). The outgoing direction must sit
+    // θ/2 from the reversed incoming one (Polthier–Schmies).
+    let n = 7;
+    let mut pos = vec![Vec3::new(0.0, 0.0, 0.5)];
+    for ring in [1.0, 2.0] {
+        for i in 0..n {
+            let t = TAU * (i as f64 + 0.3 * ring) / n as f64;
+            pos.push(Vec3::new(
+                ring * t.cos(),
+                ring * t.sin(),
+                if ring > 1.5 { -0.3 } else { 0.0 },
+            ));
+        }
+    }
+    let inner = |i: usize| 1 + i % n;
+    let outer = |i: usize| 1 + n + i % n;
+    let mut tris = Vec::new();
+    for i in 0..n {
+        tris.push([0, inner(i), inner(i + 1)]);
+        tris.push([inner(i), outer(i), outer(i + 1)]);
+        tris.push([inner(i), outer(i + 1), inner(i + 1)]);
+    }
+    let m = TriMesh::new(pos.clone(), tris).unwrap();
+    let topo = Topology::new(&m);
+    let normals = face_normals(&m);
+    let s = Surface { mesh: &m, topo: &topo, normals: &normals };
+    let apex = pos[0];
+    let e = |i: usize| (pos[inner(i)] - apex).normalize();
+    let angle = |a: Vec3, b: Vec3| a.cross(&b).norm().atan2(a.dot(&b));
+    let gamma: Vec<f64> = (0..n).map(|i| angle(e(i), e(i + 1))).collect();
+    let theta: f64 = gamma.iter().sum();
+    assert!(theta < TAU - 0.5, "the apex is a cone point (θ = {theta})");
+    let polar = |face: usize, u: Vec3| {
+        let i = face / 3; // apex triangles are 0, 3, 6, …
+        gamma[..i].iter().sum::<f64>() + angle(e(i), u)
+    };
+    for i in 0..n {
+        // Start inside apex triangle i, aim at the apex.
+        let x = apex * 0.4 + pos[inner(i)] * 0.35 + pos[inner(i + 1)] * 0.25;
+        let d = (apex - x).normalize();
+        let dist = (apex - x).norm();
+        let end = trace_straightest(&s, 3 * i, x, d, dist + 0.05, &|_| false);
+        assert!(end.face % 3 == 0, "ends in an apex triangle");
+        let out = (end.point - apex).normalize();
+        let diff = (polar(3 * i, -d) - polar(end.face, out)).rem_euclid(theta);
+        // θ/2 to round-off of the angle sums (notes §2: 1e-6 checked; here 1e-12).
+        assert!((diff - 0.5 * theta).abs() < 1e-12, "start {i}: {diff} vs {}", 0.5 * theta);
+    }
+}
