@@ -175,7 +175,7 @@ fn through_a_cone_apex_both_sides_get_half_the_angle() {
         let d = (apex - x).normalize();
         let dist = (apex - x).norm();
         let end = trace_straightest(&s, 3 * i, x, d, dist + 0.05, &|_| false);
-        assert!(end.face % 3 == 0, "ends in an apex triangle");
+        assert!(end.face.is_multiple_of(3), "ends in an apex triangle");
         let out = (end.point - apex).normalize();
         let diff = (polar(3 * i, -d) - polar(end.face, out)).rem_euclid(theta);
         // θ/2 to round-off of the angle sums (notes §2: 1e-6 checked; here 1e-12).
