@@ -112,5 +112,5 @@ with open(noisy, "w") as f:
     f.writelines(f"v {x:.17g} {y:.17g} {z:.17g}\n" for x, y, z in V)
     f.writelines(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in F)
 render("noisy_box", noisy)
-for name in ["gmsh_box", "gmsh_lpart"]:
+for name in ["gmsh_box", "gmsh_lpart", "gmsh_mixed"]:
     render(name, os.path.join(root, "fixtures", "patchlayout", name + ".obj"))

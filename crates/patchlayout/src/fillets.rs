@@ -5,9 +5,10 @@
 //! both sides of every feature edge, each carrying its edge's index (seeds in feature-edge order,
 //! first-in first-out), so every fillet triangle joins the feature edge it is closest to in
 //! triangle steps. This keeps two fillets apart even where a node patch leaves a gap between
-//! them (noisy corners). Remaining triangles that no feature edge reaches are islands: an island
-//! enclosed by a single face patch (a few noisy triangles inside a plane) joins that face patch;
-//! any other island becomes a fillet patch of its own.
+//! them (noisy corners). Remaining triangles that no feature edge reaches are islands inside one
+//! region, bordered only by face and node patches (a few noisy triangles inside a plane, a
+//! sliver between a face and a corner): each joins the neighbouring patch it shares most edges
+//! with.
 
 use crate::feature_graph::FeatureGraph;
 use crate::layout::PatchKind;
@@ -16,8 +17,8 @@ use mesh_core::Topology;
 use std::collections::VecDeque;
 
 /// Label the triangles with `patch[f] == NONE`: returns the fillet index of every triangle
-/// ([`NONE`] elsewhere) and the number of fillet patches. Absorbed islands get the face patch's
-/// id in `patch` and [`PatchKind::Face`] in `kind`.
+/// ([`NONE`] elsewhere) and the number of fillet patches. Absorbed islands get the id and kind of
+/// the patch they join in `patch` and `kind`.
 pub fn fillet_patches(
     topo: &Topology,
     graph: &FeatureGraph,
@@ -66,7 +67,9 @@ pub fn fillet_patches(
             *fillet = id_of_edge[e];
         }
     }
-    // Islands.
+    // Islands: no feature edge reaches them, so they lie inside one region, bordered by face
+    // and node patches only. Each joins the neighbouring patch it shares most edges with
+    // (ties: the smaller patch id).
     let mut seen = vec![false; nf];
     let mut stack = Vec::new();
     for seed in 0..nf {
@@ -74,32 +77,37 @@ pub fn fillet_patches(
             continue;
         }
         let mut members = Vec::new();
-        let mut around: Vec<usize> = Vec::new();
+        let mut around: Vec<(usize, PatchKind)> = Vec::new();
         seen[seed] = true;
         stack.push(seed);
         while let Some(f) = stack.pop() {
             members.push(f);
             for g in face_neighbours(topo, f) {
                 if patch[g] != NONE {
-                    around.push(g);
+                    around.push((patch[g], kind[g]));
                 } else if !seen[g] && edge_of[g] == NONE {
                     seen[g] = true;
                     stack.push(g);
                 }
             }
         }
-        let face = around
-            .first()
-            .map(|&g| patch[g])
-            .filter(|&q| around.iter().all(|&g| kind[g] == PatchKind::Face && patch[g] == q));
-        match face {
-            Some(q) => {
+        around.sort_unstable_by_key(|&(p, k)| (p, k as u8));
+        let mut best: Option<((usize, PatchKind), usize)> = None;
+        for run in around.chunk_by(|a, b| a == b) {
+            if best.is_none_or(|(_, c)| run.len() > c) {
+                best = Some((run[0], run.len()));
+            }
+        }
+        match best {
+            Some(((q, k), _)) => {
                 for &f in &members {
                     patch[f] = q;
-                    kind[f] = PatchKind::Face;
+                    kind[f] = k;
                 }
             }
             None => {
+                // A whole component without primitive or feature edge cannot occur (region
+                // growing reaches every component from a primitive); keep it as a fillet.
                 for &f in &members {
                     fillet_of[f] = n_fillets;
                 }
