@@ -66,8 +66,7 @@ pub struct Patches {
     pub curves: Vec<Curve>,
 }
 
-/// A node-curve plane: a point on it, its unit normal (positive side = the node), the feature
-/// edge it cuts and its offset nodes.
+/// A node-curve plane: a point on it and its unit normal (positive side = the node).
 struct CutPlane {
     point: Vec3,
     normal: Vec3,
