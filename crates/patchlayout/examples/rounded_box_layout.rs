@@ -1,6 +1,6 @@
 //! Patch layout of mesh-core's rounded box, compared with the generator's ground truth.
 //!
-//! `cargo run -p patchlayout --example rounded_box_layout [resolution] [segments] [jitter]`
+//! `cargo run -p patchlayout --example rounded_box_layout [resolution] [segments] [jitter] [sx,sy,sz]`
 
 use mesh_core::generate::{BoxPatchKind, RoundedBoxParams, rounded_box, rounded_box_labels};
 use patchlayout::{LayoutOptions, PatchKind, patch_layout};
@@ -9,7 +9,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let resolution = args.first().map_or(Ok(8), |s| s.parse())?;
     let segments = args.get(1).map_or(Ok(4), |s| s.parse())?;
-    let params = RoundedBoxParams { resolution, segments, ..Default::default() };
+    let mut params = RoundedBoxParams { resolution, segments, ..Default::default() };
+    if let Some(size) = args.get(3) {
+        let v: Vec<f64> = size.split(',').map(str::parse).collect::<Result<_, _>>()?;
+        params.size = [v[0], v[1], v[2]];
+    }
     let jitter: f64 = args.get(2).map_or(Ok(0.0), |s| s.parse())?;
     let mesh = rounded_box(&params)?.mesh;
     // Every coordinate moved by up to `jitter` (a fixed-seed xorshift).

@@ -16,12 +16,14 @@ use crate::primitives::{NONE, face_neighbours};
 use mesh_core::Topology;
 use std::collections::VecDeque;
 
-/// Label the triangles with `patch[f] == NONE`: returns the fillet index of every triangle
+/// Label the triangles with `patch[f] == NONE` (feature edges with `skipped[e]` seed no
+/// fillet): returns the fillet index of every triangle
 /// ([`NONE`] elsewhere) and the number of fillet patches. Absorbed islands get the id and kind of
 /// the patch they join in `patch` and `kind`.
 pub fn fillet_patches(
     topo: &Topology,
     graph: &FeatureGraph,
+    skipped: &[bool],
     patch: &mut [usize],
     kind: &mut [PatchKind],
 ) -> (Vec<usize>, usize) {
@@ -29,6 +31,9 @@ pub fn fillet_patches(
     let mut edge_of = vec![NONE; nf];
     let mut queue = VecDeque::new();
     for (e, fe) in graph.edges.iter().enumerate() {
+        if skipped[e] {
+            continue;
+        }
         for w in fe.vertices.windows(2) {
             let Some(me) = topo.find_edge(w[0], w[1]) else { continue };
             for &f in topo.edge_faces(me) {

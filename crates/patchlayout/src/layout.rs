@@ -16,6 +16,9 @@
 //! 5. **Fillet patches**: the remaining triangles, each joined to its nearest feature edge
 //!    ([`crate::fillets`]).
 //!
+//! Nodes joined by a very short feature edge (one whose two ends have coinciding offset nodes,
+//! [`crate::offset_nodes`]) share one node area: the edge gets no node curves and no fillet.
+//!
 //! Patch ids: face patches `0..P` (the primitive ids), then fillet patches, then node patches.
 
 use crate::curves::{Curve, CurveKind, chain_edges, chain_points};
@@ -62,6 +65,8 @@ pub struct Patches {
     pub counts: [usize; 3],
     /// The offset nodes, by node.
     pub offset_nodes: Vec<OffsetNode>,
+    /// Per feature edge: skipped as very short (no node curves, no fillet, no offset curves).
+    pub skipped: Vec<bool>,
     /// Feature edges, offset curves and node curves.
     pub curves: Vec<Curve>,
 }
@@ -113,13 +118,48 @@ pub fn patch_layout_from_graph(
     // Node patches.
     let mut queue = Vec::new();
     let mut node_patch_faces: Vec<Vec<usize>> = Vec::new();
-    for (k, node) in graph.nodes.iter().enumerate() {
-        if node.regions.len() < 3 {
-            // A feature edge running into the mesh boundary, or a pinch: no corner to cap.
+    // Node areas: nodes joined by a skipped (very short) feature edge share one (§4.4.1).
+    let mut root: Vec<usize> = (0..graph.nodes.len()).collect();
+    fn find(root: &mut [usize], mut k: usize) -> usize {
+        while root[k] != k {
+            root[k] = root[root[k]];
+            k = root[k];
+        }
+        k
+    }
+    for (e, fe) in graph.edges.iter().enumerate() {
+        if let (true, Some([a, b])) = (offsets.skipped[e], fe.ends) {
+            let (ra, rb) = (find(&mut root, a), find(&mut root, b));
+            root[ra.max(rb)] = ra.min(rb);
+        }
+    }
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    let mut group_of = vec![NONE; graph.nodes.len()];
+    for k in 0..graph.nodes.len() {
+        let r = find(&mut root, k);
+        if group_of[r] == NONE {
+            group_of[r] = groups.len();
+            groups.push(Vec::new());
+        }
+        groups[group_of[r]].push(k);
+    }
+    for members_k in &groups {
+        // A feature edge running into the mesh boundary, or a pinch: no corner to cap.
+        let nodes: Vec<usize> =
+            members_k.iter().copied().filter(|&k| graph.nodes[k].regions.len() >= 3).collect();
+        if nodes.is_empty() {
             continue;
         }
+        let k = nodes[0];
+        let mut regions: Vec<usize> =
+            nodes.iter().flat_map(|&k| graph.nodes[k].regions.iter().copied()).collect();
+        regions.sort_unstable();
+        regions.dedup();
         let mut planes = Vec::new();
-        for e in 0..graph.edges.len() {
+        for (&k, e) in nodes.iter().flat_map(|k| std::iter::repeat(k).zip(0..graph.edges.len())) {
+            if offsets.skipped[e] {
+                continue;
+            }
             let Some(&(a, b)) = offsets.ends.get(&(k, e)) else { continue };
             let ab = p[b] - p[a];
             let normal = ab.cross(&(vnorm[a] + vnorm[b]));
@@ -149,11 +189,11 @@ pub fn patch_layout_from_graph(
         let allowed = |f: usize, patch: &[usize]| {
             primitive[f] == NONE
                 && patch[f] == NONE
-                && node.regions.binary_search(&graph.region[f]).is_ok()
+                && regions.binary_search(&graph.region[f]).is_ok()
                 && inside(f)
         };
         let mut members = Vec::new();
-        for &f in topo.vertex_faces(node.vertex) {
+        for &f in nodes.iter().flat_map(|&k| topo.vertex_faces(graph.nodes[k].vertex)) {
             if allowed(f, &patch) {
                 patch[f] = id;
                 queue.push(f);
@@ -179,7 +219,8 @@ pub fn patch_layout_from_graph(
     }
 
     // Fillet patches: one per feature edge (ids after the node patches, renumbered below).
-    let (fillet_of, n_fillets) = fillet_patches(topo, graph, &mut patch, &mut kind);
+    let (fillet_of, n_fillets) =
+        fillet_patches(topo, graph, &offsets.skipped, &mut patch, &mut kind);
     // Order the ids face, fillet, node.
     let n_nodes = node_patches.len();
     for f in 0..nf {
@@ -232,6 +273,7 @@ pub fn patch_layout_from_graph(
         patch_kind,
         counts: [n_primitives, n_fillets, n_nodes],
         offset_nodes: offsets.nodes,
+        skipped: offsets.skipped,
         curves,
     }
 }

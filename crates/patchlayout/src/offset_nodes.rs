@@ -9,6 +9,10 @@
 //! of `e` at the same distance from `N`). The angle is measured between the chords from `N` to
 //! the points of the two feature edges at twice the node's largest offset distance (at a box
 //! corner these chords are about 90° apart, at a concave corner about 180°).
+//!
+//! A feature edge whose two end nodes get the same offset node on one of its sides is very short
+//! (shorter than the primitives' spacing from the nodes): it is marked skipped and not offset
+//! (§4.4.1), and the patch layout merges the node areas at its ends.
 
 use crate::feature_graph::FeatureGraph;
 use crate::nearest::{nearest_primitive_vertices, vertex_primitives};
@@ -39,6 +43,9 @@ pub struct OffsetNodes {
     pub nodes: Vec<OffsetNode>,
     /// `(node, feature edge) → (A, B)`.
     pub ends: HashMap<(usize, usize), (usize, usize)>,
+    /// Per feature edge: skipped because it is very short, i.e. its two end nodes have the same
+    /// offset node on one of its sides (thesis §4.4.1: such an edge is not offset).
+    pub skipped: Vec<bool>,
 }
 
 /// The vertex chain of feature edge `e` starting at node `k` (reversed when it ends there).
@@ -140,5 +147,17 @@ pub fn offset_nodes(
             ends.insert((k, e), (a, b));
         }
     }
-    OffsetNodes { nodes, ends }
+    let skipped = graph
+        .edges
+        .iter()
+        .enumerate()
+        .map(|(e, fe)| match fe.ends {
+            Some([k1, k2]) if k1 != k2 => match (ends.get(&(k1, e)), ends.get(&(k2, e))) {
+                (Some(&(a1, b1)), Some(&(a2, b2))) => a1 == a2 || b1 == b2,
+                _ => false,
+            },
+            _ => false,
+        })
+        .collect();
+    OffsetNodes { nodes, ends, skipped }
 }

@@ -163,6 +163,12 @@ pub fn patch_layout(
     } else {
         smoothed.iter().map(|s| (s.points.clone(), s.faces.clone())).collect()
     };
+    // Skipped (very short) feature edges are not offset.
+    let samples: Vec<_> = samples
+        .into_iter()
+        .zip(&patches.skipped)
+        .map(|(s, &skip)| if skip { (Vec::new(), Vec::new()) } else { s })
+        .collect();
     let offsets =
         offset_curves(mesh, &topo, &primitive, &graph, &samples, 4.0 / kappa_ref, 1.0 / kappa_ref);
     progress.report("offset curves", 1, 1);

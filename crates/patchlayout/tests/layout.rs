@@ -192,3 +192,37 @@ fn results_do_not_depend_on_the_thread_count() {
     };
     assert_eq!(run(1), run(3));
 }
+
+#[test]
+fn very_short_feature_edges_are_skipped_and_their_node_areas_merged() {
+    // 2×1×0.5 with r = 0.2: the fillets along z are 0.1 long, and at resolution 3 the two end
+    // nodes of the two z-fillets at x = 0 find the same nearest vertex of the 0.6 × 0.1 end
+    // face: thesis §4.4.1, such an edge is not offset.
+    let params = RoundedBoxParams { size: [2.0, 1.0, 0.5], resolution: 3, ..Default::default() };
+    let mesh = rounded_box(&params).unwrap().mesh;
+    let layout = patch_layout(&mesh, &LayoutOptions::default(), &NoProgress).unwrap();
+    let skipped: Vec<usize> =
+        (0..layout.graph.edges.len()).filter(|&e| layout.patches.skipped[e]).collect();
+    assert_eq!(skipped.len(), 2, "skipped {skipped:?}");
+    let p = &layout.patches;
+    for &e in &skipped {
+        let fe = &layout.graph.edges[e];
+        // Short: shorter than the fillet radius plus the two corner zones.
+        let pos = mesh.positions();
+        let len: f64 = fe.vertices.windows(2).map(|w| (pos[w[1]] - pos[w[0]]).norm()).sum();
+        assert!(len < 0.6, "edge {e} is {len} long");
+        // One node area at both ends, and no offset curve for the edge.
+        let [a, b] = fe.ends.unwrap();
+        let node_patch = |k: usize| {
+            let v = layout.graph.nodes[k].vertex;
+            mesh_core::Topology::new(&mesh)
+                .vertex_faces(v)
+                .iter()
+                .map(|&f| p.patch[f])
+                .find(|&id| p.patch_kind[id] == PatchKind::Node)
+        };
+        assert!(node_patch(a).is_some());
+        assert_eq!(node_patch(a), node_patch(b), "edge {e}: ends in different node areas");
+        assert!(layout.offset_curves.iter().all(|c| c.feature_edge != e));
+    }
+}
