@@ -48,6 +48,31 @@ pub fn trace_straightest(
     max_length: f64,
     stop: &dyn Fn(usize) -> bool,
 ) -> TraceEnd {
+    trace(surface, face, start, dir, max_length, stop, None)
+}
+
+/// [`trace_straightest`] that also appends every edge and vertex crossing to `path` (not the
+/// start, not the end point), so that `start`, `path…`, end is a polyline on the surface.
+pub fn trace_straightest_path(
+    surface: &Surface<'_>,
+    face: usize,
+    start: Vec3,
+    dir: Vec3,
+    max_length: f64,
+    path: &mut Vec<Vec3>,
+) -> TraceEnd {
+    trace(surface, face, start, dir, max_length, &|_| false, Some(path))
+}
+
+fn trace(
+    surface: &Surface<'_>,
+    face: usize,
+    start: Vec3,
+    dir: Vec3,
+    max_length: f64,
+    stop: &dyn Fn(usize) -> bool,
+    mut path: Option<&mut Vec<Vec3>>,
+) -> TraceEnd {
     let Surface { mesh, topo, normals } = *surface;
     let tris = mesh.triangles();
     let mut f = face;
@@ -66,6 +91,7 @@ pub fn trace_straightest(
     for _ in 0..100_000 {
         let t = tris[f];
         let mut best: Option<(f64, f64, usize)> = None; // (s, u, local edge)
+        let mut on_edge: Option<(f64, f64, usize)> = None; // the start lies on this edge
         for k in 0..3 {
             let e = topo.face_edges()[f][k];
             if Some(e) == entry || from_vertex.is_some_and(|v| t[k] == v || t[(k + 1) % 3] == v) {
@@ -87,7 +113,13 @@ pub fn trace_straightest(
                 && best.is_none_or(|(bs, _, _)| s < bs)
             {
                 best = Some((s, u, k));
+            } else if s.abs() <= 1e-12 && (-1e-9..=1.0 + 1e-9).contains(&u) {
+                on_edge = Some((0.0, u, k));
             }
+        }
+        // A start on the triangle's boundary heading out of it: cross that edge first.
+        if best.is_none() && travelled == 0.0 && entry.is_none() {
+            best = on_edge;
         }
         let Some((s, u, k)) = best else {
             return TraceEnd { point: p, face: f, length: travelled, stopped: false };
@@ -106,6 +138,9 @@ pub fn trace_straightest(
         if !(1e-9..=1.0 - 1e-9).contains(&u) {
             let v = if u < 0.5 { t[k] } else { t[(k + 1) % 3] };
             p = mesh.positions()[v];
+            if let Some(path) = path.as_deref_mut() {
+                path.push(p);
+            }
             let Some((g, dn)) = leave_vertex(surface, f, v, d) else {
                 return TraceEnd { point: p, face: f, length: travelled, stopped: false };
             };
@@ -119,6 +154,9 @@ pub fn trace_straightest(
             continue;
         }
         p = a + (b - a) * u;
+        if let Some(path) = path.as_deref_mut() {
+            path.push(p);
+        }
         from_vertex = None;
         let e = topo.face_edges()[f][k];
         let fs = topo.edge_faces(e);

@@ -17,8 +17,8 @@
 //! [`smoothing`]); offset curves come from the distance function along them
 //! ([`offset_curves`], straightest-geodesic rays from [`geodesic_trace`]). Not implemented (see
 //! `docs/patchlayout.md`): labelling by the offset curves (face patches are the primitives),
-//! geodesic connections between smoothed samples, and fast marching (Dijkstra, as in the
-//! thesis).
+//! shortest (rather than straightest) geodesic connections between smoothed samples, and fast
+//! marching (Dijkstra, as in the thesis).
 //!
 //! ```
 //! use mesh_core::generate::{rounded_box, RoundedBoxParams};

@@ -16,7 +16,7 @@
 use crate::feature_graph::FeatureGraph;
 use crate::geodesic_trace::{Surface, trace_straightest};
 use crate::primitives::NONE;
-use crate::smoothing::closest_point_on_triangle;
+use crate::smoothing::project_near;
 use mesh_core::geometry::face_normals;
 use mesh_core::{Topology, TriMesh, Vec3};
 
@@ -133,9 +133,9 @@ pub fn offset_curves(
         let has_end_nodes = graph.edges[e].ends.is_some();
         for &k in &interior {
             let near_node = has_end_nodes && (s[k] < node_radius || s[m - 1] - s[k] < node_radius);
-            let f = faces[k];
+            // The triangle that holds the sample (the sample's own may only touch it).
+            let (q, f) = project_near(mesh, topo, &pts[k], faces[k]);
             let [a, b, c] = mesh.corners(f);
-            let q = closest_point_on_triangle(&pts[k], &a, &b, &c);
             let q = q + ((a + b + c) / 3.0 - q) * 1e-7;
             let t = (pts[k + 1] - pts[k - 1]).normalize();
             let across = normals[f].cross(&t);

@@ -141,7 +141,7 @@ pub fn patch_layout(
     };
     // The feature curves come first in `patches.curves`, in graph order.
     for (c, s) in patches.curves.iter_mut().zip(&smoothed) {
-        c.points.clone_from(&s.points);
+        c.points.clone_from(&s.path);
     }
     // Offset curves from the smoothed feature curves (or the resampled raw chains). Rays are
     // capped at 4/κ_ref ≈ 4 r (the offset distance across a fillet is about r π/4); samples

@@ -24,6 +24,7 @@
 //! the surface).
 
 use crate::curvature::Principal;
+use crate::geodesic_trace::{Surface, trace_straightest_path};
 use mesh_core::geometry::face_normals;
 use mesh_core::{Topology, TriMesh, Vec3};
 
@@ -58,6 +59,9 @@ pub struct SmoothedCurve {
     pub energy_final: f64,
     /// Steps taken (a step is skipped once no decrease is found).
     pub iterations: usize,
+    /// The samples joined by straightest geodesics: `points` with every edge crossing in
+    /// between, a polyline lying on the mesh (each segment inside one triangle).
+    pub path: Vec<Vec3>,
 }
 
 /// The context shared by all curves of a mesh: normals, fields, weights, face adjacency.
@@ -134,30 +138,36 @@ impl<'a> Field<'a> {
 
     /// The closest point to `x` on the triangles within two vertex rings of `f`.
     fn project(&self, x: &Vec3, f: usize) -> (Vec3, usize) {
-        let tris = self.mesh.triangles();
-        let mut ring: Vec<usize> = vec![f];
-        for _ in 0..2 {
-            let mut next = ring.clone();
-            for &g in &ring {
-                for &v in &tris[g] {
-                    next.extend_from_slice(self.topo.vertex_faces(v));
-                }
-            }
-            next.sort_unstable();
-            next.dedup();
-            ring = next;
-        }
-        let mut best = (f64::INFINITY, *x, f);
-        for g in ring {
-            let [a, b, c] = self.mesh.corners(g);
-            let q = closest_point_on_triangle(x, &a, &b, &c);
-            let d = (q - x).norm_squared();
-            if d < best.0 {
-                best = (d, q, g);
-            }
-        }
-        (best.1, best.2)
+        project_near(self.mesh, self.topo, x, f)
     }
+}
+
+/// The closest point to `x` on the triangles within two vertex rings of triangle `f`, and the
+/// triangle it lies in (the first such triangle in index order on ties).
+pub fn project_near(mesh: &TriMesh, topo: &Topology, x: &Vec3, f: usize) -> (Vec3, usize) {
+    let tris = mesh.triangles();
+    let mut ring: Vec<usize> = vec![f];
+    for _ in 0..2 {
+        let mut next = ring.clone();
+        for &g in &ring {
+            for &v in &tris[g] {
+                next.extend_from_slice(topo.vertex_faces(v));
+            }
+        }
+        next.sort_unstable();
+        next.dedup();
+        ring = next;
+    }
+    let mut best = (f64::INFINITY, *x, f);
+    for g in ring {
+        let [a, b, c] = mesh.corners(g);
+        let q = closest_point_on_triangle(x, &a, &b, &c);
+        let d = (q - x).norm_squared();
+        if d < best.0 {
+            best = (d, q, g);
+        }
+    }
+    (best.1, best.2)
 }
 
 /// Closest point of triangle `abc` to `x` (Voronoi regions of vertices, edges and interior).
@@ -234,12 +244,15 @@ pub fn smooth_feature_curve(
     let length: f64 = p0.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
     if chain.len() < 3 || length == 0.0 {
         let e = if chain.len() >= 2 { field.energy(&p0, &f0) } else { 0.0 };
+        // Consecutive chain vertices share a mesh edge: the chain is already on the mesh.
+        let path = p0.clone();
         return SmoothedCurve {
             points: p0,
             faces: f0,
             energy_initial: e,
             energy_final: e,
             iterations: 0,
+            path,
         };
     }
     let segments = chain.len() - 1;
@@ -291,5 +304,44 @@ pub fn smooth_feature_curve(
             None => break,
         }
     }
-    SmoothedCurve { points: p, faces: f, energy_initial, energy_final: energy, iterations }
+    let path = geodesic_connections(field, &p, &f);
+    SmoothedCurve { points: p, faces: f, energy_initial, energy_final: energy, iterations, path }
+}
+
+/// Join consecutive samples by straightest geodesics: trace from a sample towards the next one;
+/// while the trace ends in another triangle than the next sample's, trace again from where it
+/// ended (the miss shrinks like `O(len² κ)` per round, at most 4 rounds); the last piece lies in
+/// the next sample's triangle. Falls back to the chord if a trace makes no progress.
+fn geodesic_connections(field: &Field<'_>, p: &[Vec3], f: &[usize]) -> Vec<Vec3> {
+    let surface = Surface { mesh: field.mesh, topo: field.topo, normals: &field.normal };
+    let mut out = vec![p[0]];
+    for j in 0..p.len().saturating_sub(1) {
+        let target = p[j + 1];
+        // Triangles the target lies in (it may sit on an edge or at a vertex).
+        let [a, b, c] = field.mesh.corners(f[j + 1]);
+        let scale = (b - a).norm() + (c - a).norm();
+        let holds = |g: usize| {
+            let [x, y, z] = field.mesh.corners(g);
+            (closest_point_on_triangle(&target, &x, &y, &z) - target).norm() <= 1e-10 * scale
+        };
+        let (mut cur, mut face) = field.project(&p[j], f[j]);
+        for _ in 0..4 {
+            let d = target - cur;
+            let len = d.norm();
+            if len <= 1e-12 * scale || holds(face) {
+                break;
+            }
+            let mut piece = Vec::new();
+            let end = trace_straightest_path(&surface, face, cur, d, len, &mut piece);
+            if end.length <= 0.0 {
+                break;
+            }
+            out.extend(piece);
+            out.push(end.point);
+            (cur, face) = (end.point, end.face);
+        }
+        out.push(target);
+    }
+    out.dedup_by(|x, y| (*x - *y).norm() == 0.0);
+    out
 }

@@ -89,8 +89,24 @@ fn smoothing_straightens_the_box_feature_edges() {
             assert!(dist_inner(x, params.size, r) <= r + 1e-12);
         }
     }
-    // The layout's feature curves are the smoothed ones.
-    assert_eq!(layout.patches.curves[0].points, layout.smoothed[0].points);
+    // The layout's feature curves are the smoothed ones, joined by geodesics: every segment lies
+    // in one triangle, so its midpoint is on the mesh (a chord across a 22.5° fillet facet
+    // pair would be up to 0.0038 inside).
+    assert_eq!(layout.patches.curves[0].points, layout.smoothed[0].path);
+    for s in &layout.smoothed {
+        assert!(s.path.len() >= s.points.len());
+        for w in s.path.windows(2) {
+            let m = 0.5 * (w[0] + w[1]);
+            let off = (0..mesh.n_triangles())
+                .map(|t| {
+                    let [a, b, c] = mesh.corners(t);
+                    (closest_point_on_triangle(&m, &a, &b, &c) - m).norm()
+                })
+                .fold(f64::INFINITY, f64::min);
+            // Round-off of the crossing points (1e-12 ≪ the 0.0038 chord sag).
+            assert!(off < 1e-12, "segment midpoint {m:?} is {off} off the mesh");
+        }
+    }
 }
 
 #[test]
