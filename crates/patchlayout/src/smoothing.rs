@@ -6,14 +6,17 @@
 //! normals `n_i` and unit κmin directions `X_i`, and `Y_i = n_i × X_i` (the direction across the
 //! field):
 //!
-//! `E = ½ Σ_i w_i ⟨e_i, Y_i⟩² / ‖e_i‖`, `a_i = ⟨ê_i, Y_i⟩`,
-//! `∂E/∂e_i = w_i (a_i Y_i − ½ a_i² ê_i)`, `∂E/∂p_j = g_{j−1} − g_j`.
+//! `E = ½ Σ_i ⟨e_i, Y_i⟩² / ‖e_i‖`, `a_i = ⟨ê_i, Y_i⟩`,
+//! `∂E/∂e_i = a_i Y_i − ½ a_i² ê_i`, `∂E/∂p_j = g_{j−1} − g_j` (the exact gradient for the field
+//! held fixed; the thesis drops the `½ a_i² ê_i` term).
 //!
-//! `E` vanishes when every segment runs along `X`. It is invariant under `X → −X`, and `X` is
-//! sampled per triangle (piecewise constant, never interpolated), so the line field needs no sign
-//! matching here. The weight `w_i = min(1, (|κmax| − |κmin|) / t)` (stability threshold `t`)
-//! switches the field off where it is unstable (spherical corners near the nodes, where `X` is
-//! arbitrary); there the resampling alone keeps the curve regular.
+//! `E` vanishes when every segment runs along `X`. As in the thesis, `X_i = (X(q_i) +
+//! X(q_{i+1}))/2` averages the field at the segment's samples, so the line field must be
+//! **sign-matched** along the curve; and near the nodes, where the triangles are unstable
+//! (`|κmax| − |κmin| < t`, spherical or hyperbolic corners with arbitrary `X`), the stable
+//! direction is **extended** from the nearest stable sample of the curve (the matching of
+//! Kälberer et al. 2007, restricted to the curve). A curve without a stable sample is left as
+//! it is.
 //!
 //! Each iteration: gradient projected onto the triangles' tangent planes, a step of at most
 //! `step · h` (`h` the resampling spacing), projection of every point onto the closest point of
@@ -64,17 +67,17 @@ pub struct SmoothedCurve {
     pub path: Vec<Vec3>,
 }
 
-/// The context shared by all curves of a mesh: normals, fields, weights, face adjacency.
+/// The context shared by all curves of a mesh: normals, the κmin field and its stability.
 pub struct Field<'a> {
     mesh: &'a TriMesh,
     topo: &'a Topology,
     normal: Vec<Vec3>,
-    across: Vec<Vec3>,
-    weight: Vec<f64>,
+    dir: Vec<Vec3>,
+    stable: Vec<bool>,
 }
 
 impl<'a> Field<'a> {
-    /// Precompute `Y_f = n_f × X_f` and the weights `w_f` from per-triangle curvatures.
+    /// The per-triangle κmin directions `X_f` and their stability `|κmax| − |κmin| ≥ t`.
     pub fn new(
         mesh: &'a TriMesh,
         topo: &'a Topology,
@@ -82,50 +85,109 @@ impl<'a> Field<'a> {
         stability: f64,
     ) -> Field<'a> {
         let normal = face_normals(mesh);
-        let across = normal.iter().zip(curvature).map(|(n, c)| n.cross(&c.dir_min)).collect();
-        let weight = curvature
-            .iter()
-            .map(|c| ((c.kmax.abs() - c.kmin.abs()) / stability).clamp(0.0, 1.0))
-            .collect();
-        Field { mesh, topo, normal, across, weight }
+        let dir = curvature.iter().map(|c| c.dir_min).collect();
+        let stable = curvature.iter().map(|c| c.kmax.abs() - c.kmin.abs() >= stability).collect();
+        Field { mesh, topo, normal, dir, stable }
     }
 
-    /// `E` of a polyline whose segment `i` is evaluated in the triangle of its start point.
-    fn energy(&self, p: &[Vec3], f: &[usize]) -> f64 {
-        (0..p.len() - 1)
+    /// Per segment: `Y_i = n_i × X_i / ‖X_i‖` and its weight. The samples' directions
+    /// `X(q_i) = X_{f_i}` are sign-matched along the curve over the stable samples (each flipped
+    /// to agree with the previous stable one: the line field has no sign, eq. 4.2 averages it),
+    /// unstable samples take the matched direction of the nearest stable sample (projected into
+    /// their tangent plane), and `X_i = (X(q_i) + X(q_{i+1}))/2`. With no stable sample on the
+    /// curve every weight is 0.
+    fn segment_fields(&self, f: &[usize]) -> Vec<(Vec3, f64)> {
+        let m = f.len();
+        let mut x: Vec<Vec3> = f.iter().map(|&g| self.dir[g]).collect();
+        let stable: Vec<bool> = f.iter().map(|&g| self.stable[g]).collect();
+        let mut last: Option<Vec3> = None;
+        for i in 0..m {
+            if stable[i] {
+                if last.is_some_and(|l| x[i].dot(&l) < 0.0) {
+                    x[i] = -x[i];
+                }
+                last = Some(x[i]);
+            }
+        }
+        if last.is_none() {
+            return vec![(Vec3::zeros(), 0.0); m.saturating_sub(1)];
+        }
+        // Nearest stable sample by index (forward and backward passes).
+        let mut prev = vec![None; m];
+        let mut next = vec![None; m];
+        let mut seen = None;
+        for i in 0..m {
+            if stable[i] {
+                seen = Some(i);
+            }
+            prev[i] = seen;
+        }
+        seen = None;
+        for i in (0..m).rev() {
+            if stable[i] {
+                seen = Some(i);
+            }
+            next[i] = seen;
+        }
+        for i in 0..m {
+            if stable[i] {
+                continue;
+            }
+            let j = match (prev[i], next[i]) {
+                (Some(a), Some(b)) => {
+                    if i - a <= b - i {
+                        a
+                    } else {
+                        b
+                    }
+                }
+                (Some(a), None) => a,
+                (None, Some(b)) => b,
+                (None, None) => continue,
+            };
+            let n = self.normal[f[i]];
+            let t = x[j] - n * n.dot(&x[j]);
+            if t.norm() > 1e-12 {
+                x[i] = t.normalize();
+            }
+        }
+        (0..m - 1)
             .map(|i| {
+                let xi = x[i] + x[i + 1];
+                let n = self.normal[f[i]];
+                let xi = xi - n * n.dot(&xi);
+                let l = xi.norm();
+                if l <= 1e-12 { (Vec3::zeros(), 0.0) } else { (n.cross(&(xi / l)), 1.0) }
+            })
+            .collect()
+    }
+
+    /// `E` of a polyline with samples in triangles `f`.
+    fn energy(&self, p: &[Vec3], f: &[usize]) -> f64 {
+        self.segment_fields(f)
+            .iter()
+            .enumerate()
+            .map(|(i, &(y, w))| {
                 let e = p[i + 1] - p[i];
                 let l = e.norm();
-                if l == 0.0 {
-                    return 0.0;
-                }
-                let g = self.face_of_segment(f, i);
-                0.5 * self.weight[g] * e.dot(&self.across[g]).powi(2) / l
+                if l == 0.0 { 0.0 } else { 0.5 * w * e.dot(&y).powi(2) / l }
             })
             .sum()
     }
 
-    /// The triangle used for segment `i` (of its start point, or of its end for the first one,
-    /// whose start is a node in an unstable corner).
-    fn face_of_segment(&self, f: &[usize], i: usize) -> usize {
-        if self.weight[f[i]] >= self.weight[f[i + 1]] { f[i] } else { f[i + 1] }
-    }
-
-    /// `∂E/∂p_j`, projected onto the tangent plane of `p_j`'s triangle.
+    /// `∂E/∂p_j` for the field held fixed, projected onto the tangent plane of `p_j`'s triangle.
     fn gradient(&self, p: &[Vec3], f: &[usize]) -> Vec<Vec3> {
         let m = p.len();
         let mut g = vec![Vec3::zeros(); m];
-        for i in 0..m - 1 {
+        for (i, (y, w)) in self.segment_fields(f).into_iter().enumerate() {
             let e = p[i + 1] - p[i];
             let l = e.norm();
             if l == 0.0 {
                 continue;
             }
-            let t = self.face_of_segment(f, i);
-            let y = self.across[t];
             let eh = e / l;
             let a = eh.dot(&y);
-            let gi = self.weight[t] * (a * y - 0.5 * a * a * eh);
+            let gi = w * (a * y - 0.5 * a * a * eh);
             g[i + 1] += gi;
             g[i] -= gi;
         }

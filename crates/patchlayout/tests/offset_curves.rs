@@ -65,7 +65,7 @@ fn rounded_box_offset_curves_follow_the_tangency_lines() {
             let Some(d) = to_tangency_lines(x, params.size, r, 0.2) else { continue };
             tested += 1;
             worst = worst.max(d / h);
-            // Within a tenth of the grid spacing of the tangency line (measured 0.008 h).
+            // Within a tenth of the grid spacing of the tangency line (measured 0.032 h).
             assert!(
                 d < 0.1 * h,
                 "edge {} region {}: {x:?} is {d} from a tangency line",

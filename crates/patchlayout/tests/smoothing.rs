@@ -55,10 +55,12 @@ fn smoothing_straightens_the_box_feature_edges() {
     let r = params.radius;
     for (k, (s, e)) in layout.smoothed.iter().zip(&raw.graph.edges).enumerate() {
         assert!(s.energy_initial > 0.0, "edge {k}: the raw chain zig-zags, E > 0");
+        eprintln!("box edge {k}: E {:.3e} → {:.3e}", s.energy_initial, s.energy_final);
         // The descent never increases E (steps are halved until it decreases). Where the raw
         // chain zig-zags (the long fillets, E ≈ 5e-2) it removes most of the misalignment
-        // (measured: to 7–12 %; half required); the short fillets start nearly aligned
-        // (E < 1e-3) and may not move.
+        // (measured: to 26–29 %, the rest sits at the ends, where the fixed node in the corner's
+        // centre is off the fillet's κmin line; half required); the short fillets start nearly
+        // aligned (E < 1e-3) and may not move.
         assert!(
             s.energy_final <= s.energy_initial,
             "edge {k}: {} → {}",
@@ -125,7 +127,7 @@ fn smoothing_straightens_the_jagged_feature_edges_of_the_gmsh_box() {
             "gmsh edge {k}: E {:.3e} → {:.3e}, deviation {before:.4} → {after:.4}",
             s.energy_initial, s.energy_final
         );
-        // Measured: to ≤ 2 % of the start; half required.
+        // Measured: to ≤ 1 % of the start; half required.
         assert!(
             s.energy_final <= 0.5 * s.energy_initial,
             "edge {k}: energy {} → {}",
@@ -139,4 +141,35 @@ fn smoothing_straightens_the_jagged_feature_edges_of_the_gmsh_box() {
     // over the middle 60 %).
     let median = ratios[ratios.len() / 2];
     assert!(median <= 0.5, "median straightness ratio {median}");
+}
+
+#[test]
+fn smoothing_does_not_depend_on_the_signs_of_the_line_field() {
+    // X is a line field: flipping dir_min on every other triangle must not change the smoothed
+    // curves at all (the sign matching along the curve undoes it; averaging unmatched
+    // directions would not).
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures/patchlayout/gmsh_box.obj");
+    let (mesh, _) = mesh_core::io::read_tri(&path).unwrap();
+    let layout = patch_layout(&mesh, &LayoutOptions::default(), &NoProgress).unwrap();
+    let topo = mesh_core::Topology::new(&mesh);
+    let mut flipped = layout.curvature.clone();
+    for c in flipped.iter_mut().step_by(2) {
+        c.dir_min = -c.dir_min;
+    }
+    let opts = patchlayout::smoothing::SmoothingOptions::default();
+    let run = |curv: &[patchlayout::Principal]| {
+        patchlayout::pipeline::smooth_feature_edges(
+            &mesh,
+            &topo,
+            curv,
+            layout.stability,
+            &layout.graph,
+            &opts,
+            &NoProgress,
+        )
+    };
+    let (a, b) = (run(&layout.curvature), run(&flipped));
+    assert_eq!(a, b);
+    assert_eq!(a, layout.smoothed);
 }
