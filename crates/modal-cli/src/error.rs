@@ -21,6 +21,9 @@ pub enum CliError {
     /// A deformation-energy, constraint or vibration-mode error.
     #[error(transparent)]
     Dynamics(#[from] dynamics::Error),
+    /// A curvature, feature-graph or patch-layout error (non-manifold, no flat region, …).
+    #[error(transparent)]
+    Patchlayout(#[from] patchlayout::Error),
     /// Arguments that parse but do not fit together (exit code 2, like clap's usage errors).
     #[error("{0}")]
     Usage(String),

@@ -6,11 +6,13 @@
 //! `mesh-core` and write files. See `docs/cli.md` for the full reference.
 
 mod convert;
+mod curvature;
 mod distance;
 mod error;
 mod r#gen;
 mod index;
 mod info;
+mod layout;
 mod load;
 mod modes;
 mod operator;
@@ -56,6 +58,10 @@ enum Command {
     Wiggly(wiggly::WigglyArgs),
     /// Vibration modes of a shell, StVK solid or planar rod (JSON, table, or animated glTF).
     Vib(vib::VibArgs),
+    /// Principal curvatures (Hildebrandt–Polthier shape operator), per vertex or per face.
+    Curvature(curvature::CurvatureArgs),
+    /// Feature graph and face/fillet/node patch layout of a CAD mesh.
+    Layout(layout::LayoutArgs),
 }
 
 fn main() -> ExitCode {
@@ -76,6 +82,8 @@ fn main() -> ExitCode {
         Command::Wiggly(args) => wiggly::run(&args),
         Command::Index(args) => index::run(&args),
         Command::Vib(args) => vib::run(&args),
+        Command::Curvature(args) => curvature::run(&args),
+        Command::Layout(args) => layout::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

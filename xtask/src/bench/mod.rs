@@ -9,6 +9,7 @@ mod cmc;
 mod cpu;
 mod dynamics;
 mod io;
+mod patchlayout;
 mod peer;
 mod spectral;
 mod wiggly;
@@ -22,7 +23,7 @@ use std::process::Command;
 /// Arguments of `cargo xtask bench`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct BenchArgs {
-    /// The benchmark to run (all when omitted). Known: `io`, `spectral`, `wiggly`, `cmc`, `dynamics`.
+    /// The benchmark to run (all when omitted). Known: `io`, `spectral`, `wiggly`, `cmc`, `dynamics`, `patchlayout`.
     pub name: Option<String>,
     /// Also run the peer scripts, creating their Python environment under target/peer-venv
     /// if needed (needs PyPI access the first time).
@@ -50,7 +51,7 @@ pub struct BenchRow {
 }
 
 /// Names of the benchmarks, in the order `bench` without NAME runs them.
-const BENCHES: &[&str] = &["io", "spectral", "wiggly", "cmc", "dynamics"];
+const BENCHES: &[&str] = &["io", "spectral", "wiggly", "cmc", "dynamics", "patchlayout"];
 
 /// `cargo xtask bench`: run in release mode (re-invoking cargo when this is a debug build).
 pub fn run(args: &BenchArgs) -> Result<bool, BoxError> {
@@ -94,6 +95,7 @@ pub fn run_inner(args: &BenchArgs) -> Result<bool, BoxError> {
             "wiggly" => wiggly::run(&dir, args.peer)?,
             "cmc" => cmc::run(&dir, args.peer)?,
             "dynamics" => dynamics::run(&dir, args.peer)?,
+            "patchlayout" => patchlayout::run(&dir, args.peer)?,
             _ => unreachable!("checked against BENCHES"),
         };
         let path = write_rows(&dir, name, &rows)?;
