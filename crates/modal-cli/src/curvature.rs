@@ -1,12 +1,12 @@
 //! `modal curvature MESH [--per-face] [--json] [-o OUT.ply]`: principal curvatures from the
 //! Hildebrandt–Polthier shape operator (`patchlayout::curvature`).
 
-use crate::error::{CliError, Result};
+use crate::error::Result;
+use crate::output::{JsonStyle, print_report};
 use crate::spectral_common::load_surface;
 use mesh_core::{ScalarField, Topology, TriMesh, Vec3, VertexAttributes};
 use patchlayout::curvature::{Principal, face_curvature, vertex_curvature};
 use serde::Serialize;
-use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -94,21 +94,16 @@ pub fn run(args: &CurvatureArgs) -> Result<()> {
         kmin,
         seconds: start.elapsed().as_secs_f64(),
     };
-    let mut out = std::io::stdout().lock();
-    if args.json {
-        // Serialise first so that a closed pipe is reported as `Stdout` (exit 0), not `Json`.
-        let text = serde_json::to_string(&report).map_err(CliError::Json)?;
-        writeln!(out, "{text}").map_err(CliError::Stdout)?;
-    } else {
+    let json = args.json.then_some(JsonStyle::Compact);
+    print_report(&report, json, |out| {
         let range = |v: &[f64]| {
             v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)))
         };
         let (a, b) = range(&report.kmax);
         let (c, d) = range(&report.kmin);
-        writeln!(out, "{} values per {}", report.kmax.len(), report.per)
-            .map_err(CliError::Stdout)?;
-        writeln!(out, "kmax in [{a:.6e}, {b:.6e}]").map_err(CliError::Stdout)?;
-        writeln!(out, "kmin in [{c:.6e}, {d:.6e}]").map_err(CliError::Stdout)?;
-    }
-    out.flush().map_err(CliError::Stdout)
+        writeln!(out, "{} values per {}", report.kmax.len(), report.per)?;
+        writeln!(out, "kmax in [{a:.6e}, {b:.6e}]")?;
+        writeln!(out, "kmin in [{c:.6e}, {d:.6e}]")?;
+        Ok(())
+    })
 }

@@ -3,14 +3,14 @@
 //! (`patchlayout::patch_layout`).
 
 use crate::curvature::{per_corner, unweld};
-use crate::error::{CliError, Result};
+use crate::error::Result;
+use crate::output::{JsonStyle, print_report};
 use crate::spectral_common::load_surface;
 use mesh_core::{ScalarField, VertexAttributes};
 use patchlayout::curves::Curve;
 use patchlayout::{LayoutOptions, PatchKind, patch_layout};
 use serde::Serialize;
 use std::fmt::Write as _;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -197,28 +197,21 @@ pub fn run(args: &LayoutArgs) -> Result<()> {
         kappa_ref: layout.kappa_ref,
         seconds: start.elapsed().as_secs_f64(),
     };
-    let mut out = std::io::stdout().lock();
-    if args.json {
-        // Serialise first so that a closed pipe is reported as `Stdout` (exit 0), not `Json`.
-        let text = serde_json::to_string(&report).map_err(CliError::Json)?;
-        writeln!(out, "{text}").map_err(CliError::Stdout)?;
-    } else {
+    let json = args.json.then_some(JsonStyle::Compact);
+    print_report(&report, json, |out| {
         let c = report.counts;
-        writeln!(out, "patches: {} face, {} fillet, {} node", c.face, c.fillet, c.node)
-            .map_err(CliError::Stdout)?;
+        writeln!(out, "patches: {} face, {} fillet, {} node", c.face, c.fillet, c.node)?;
         writeln!(
             out,
             "feature graph: {} nodes, {} feature edges",
             report.nodes.len(),
             report.feature_edges.len()
-        )
-        .map_err(CliError::Stdout)?;
+        )?;
         writeln!(
             out,
             "tau {:.6e}, stability {:.6e} (kappa_ref {:.6e})",
             report.tau, report.stability, report.kappa_ref
-        )
-        .map_err(CliError::Stdout)?;
-    }
-    out.flush().map_err(CliError::Stdout)
+        )?;
+        Ok(())
+    })
 }

@@ -192,24 +192,26 @@ pub enum JsonStyle {
     Compact,
 }
 
-/// Print a command's report on stdout: as JSON in `json` style, or else as the text `text`
+/// Print a command's report on stdout: as JSON in `json` style, or else as the text `table`
 /// writes; then flush. Every command that has `--json` ends with this.
 pub fn print_report<T: Serialize>(
     report: &T,
     json: Option<JsonStyle>,
-    text: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+    table: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<()> {
-    let mut out = std::io::stdout().lock();
-    match json {
+    // Serialise first, so that a reader closing the pipe early is reported as `Stdout` (which
+    // `main` treats as success), not as a JSON error.
+    let text = match json {
         Some(JsonStyle::Pretty) => {
-            serde_json::to_writer_pretty(&mut out, report).map_err(CliError::Json)?;
-            writeln!(out).map_err(CliError::Stdout)?;
+            Some(serde_json::to_string_pretty(report).map_err(CliError::Json)?)
         }
-        Some(JsonStyle::Compact) => {
-            serde_json::to_writer(&mut out, report).map_err(CliError::Json)?;
-            writeln!(out).map_err(CliError::Stdout)?;
-        }
-        None => text(&mut out).map_err(CliError::Stdout)?,
+        Some(JsonStyle::Compact) => Some(serde_json::to_string(report).map_err(CliError::Json)?),
+        None => None,
+    };
+    let mut out = std::io::stdout().lock();
+    match text {
+        Some(t) => writeln!(out, "{t}").map_err(CliError::Stdout)?,
+        None => table(&mut out).map_err(CliError::Stdout)?,
     }
     out.flush().map_err(CliError::Stdout)
 }
