@@ -103,8 +103,7 @@ pub(crate) fn run(
             let basis = act + b;
             let local = if fresh { None } else { Some(act - b) };
             fresh = false;
-            let h =
-                orthogonalize_against(v.as_ref().subcols(0, basis), &mut w, m, &mut mw, par, local);
+            let h = orthogonalize_against(v.as_ref().subcols(0, basis), &mut w, m, &mut mw, local);
             for j in 0..b {
                 for i in 0..basis {
                     t[(i, act + j)] = h[(i, j)];
@@ -213,27 +212,29 @@ pub(crate) fn run(
 /// `VᵀW` and `W −= VC` (V: n × m with m in the hundreds, W: n × b with b = 8) ran at 2–3.5 GB/s
 /// of V; split into panels of 32 columns it ran at 4.4–7.7 GB/s (n = 40k and 250k, m = 600, one
 /// thread). The panels change the summation order of `VᵀW` only by their grouping, which is fixed.
+/// The panel products run on one thread: two threads gained nothing on an idle machine (4.06 s
+/// against 4.09 s for 300 pairs at 40k unknowns) and lost 2× when the machine was busy.
 const PANEL: usize = 32;
 
 /// `C = Vᵀ W`, by panels of [`PANEL`] columns of `V`.
-fn tall_skinny_t(mut c: MatMut<'_, f64>, v: MatRef<'_, f64>, w: MatRef<'_, f64>, par: Par) {
+fn tall_skinny_t(mut c: MatMut<'_, f64>, v: MatRef<'_, f64>, w: MatRef<'_, f64>) {
     let m = v.ncols();
     let mut p0 = 0;
     while p0 < m {
         let pw = PANEL.min(m - p0);
         let (vp, cp) = (v.subcols(p0, pw), c.as_mut().subrows_mut(p0, pw));
-        matmul(cp, Accum::Replace, vp.transpose(), w, 1.0, par);
+        matmul(cp, Accum::Replace, vp.transpose(), w, 1.0, Par::Seq);
         p0 += pw;
     }
 }
 
 /// `W −= V C`, by panels of [`PANEL`] columns of `V`.
-fn tall_skinny_sub(mut w: MatMut<'_, f64>, v: MatRef<'_, f64>, c: MatRef<'_, f64>, par: Par) {
+fn tall_skinny_sub(mut w: MatMut<'_, f64>, v: MatRef<'_, f64>, c: MatRef<'_, f64>) {
     let m = v.ncols();
     let mut p0 = 0;
     while p0 < m {
         let pw = PANEL.min(m - p0);
-        matmul(w.as_mut(), Accum::Add, v.subcols(p0, pw), c.subrows(p0, pw), -1.0, par);
+        matmul(w.as_mut(), Accum::Add, v.subcols(p0, pw), c.subrows(p0, pw), -1.0, Par::Seq);
         p0 += pw;
     }
 }
@@ -251,7 +252,6 @@ fn orthogonalize_against(
     w: &mut Mat<f64>,
     m: &Mass<'_>,
     mw: &mut Mat<f64>,
-    par: Par,
     local: Option<usize>,
 ) -> Mat<f64> {
     let b = w.ncols();
@@ -260,8 +260,8 @@ fn orthogonalize_against(
     let pass = |h: &mut Mat<f64>, w: &mut Mat<f64>, mw: &mut Mat<f64>, start: usize| {
         let vs = v.subcols(start, nb - start);
         let mut c = Mat::<f64>::zeros(nb - start, b);
-        tall_skinny_t(c.as_mut(), vs, mw.as_ref(), par);
-        tall_skinny_sub(w.as_mut(), vs, c.as_ref(), par);
+        tall_skinny_t(c.as_mut(), vs, mw.as_ref());
+        tall_skinny_sub(w.as_mut(), vs, c.as_ref());
         for j in 0..b {
             for i in 0..nb - start {
                 h[(start + i, j)] += c[(i, j)];
@@ -387,7 +387,7 @@ fn mgs_with_deflation(
             dependent = true;
             let mut fresh = Mat::<f64>::from_fn(n, 1, |_, _| rng.next());
             let mut mcol = Mat::<f64>::zeros(n, 1);
-            orthogonalize_against(v, &mut fresh, m, &mut mcol, par, None);
+            orthogonalize_against(v, &mut fresh, m, &mut mcol, None);
             w.as_mut().subcols_mut(j, 1).copy_from(&fresh);
         }
     }
