@@ -313,7 +313,7 @@ fn orthonormalize_block(
     if let Some(r) = chol_qr2(w, m, par) {
         return r;
     }
-    mgs_with_deflation(v, w, m, rng, par)
+    mgs_with_deflation(v, w, m, rng)
 }
 
 fn chol_qr2(w: &mut Mat<f64>, m: &Mass<'_>, par: Par) -> Option<Mat<f64>> {
@@ -351,7 +351,6 @@ fn mgs_with_deflation(
     w: &mut Mat<f64>,
     m: &Mass<'_>,
     rng: &mut Rng,
-    par: Par,
 ) -> Mat<f64> {
     let b = w.ncols();
     let n = w.nrows();
