@@ -43,20 +43,6 @@ fn patches_match_one_to_one(layout: &Layout, params: &RoundedBoxParams) {
     assert_eq!(image.len(), n, "two layout patches map onto the same true patch");
 }
 
-fn jitter(mesh: &TriMesh, amount: f64, seed: u64) -> TriMesh {
-    let mut s = seed;
-    let mut next = || {
-        s = s.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = s;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        2.0 * (((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64) - 1.0
-    };
-    let q =
-        mesh.positions().iter().map(|x| x + amount * Vec3::new(next(), next(), next())).collect();
-    mesh.with_positions(q).unwrap()
-}
-
 #[test]
 fn rounded_box_has_6_12_8_patches_matching_the_ground_truth() {
     for (resolution, segments) in [(8, 4), (16, 8)] {
@@ -112,7 +98,7 @@ fn noisy_box_keeps_the_layout() {
     let clean = rounded_box(&params).unwrap().mesh;
     for (delta, min) in [(0.002, 0.95), (0.004, 0.90)] {
         for seed in 1..=4 {
-            let mesh = jitter(&clean, delta, seed);
+            let mesh = mesh_core::generate::jittered(&clean, delta, seed).unwrap();
             let layout = patch_layout(&mesh, &LayoutOptions::default(), &NoProgress).unwrap();
             let a = agreement(&layout, &params);
             eprintln!(

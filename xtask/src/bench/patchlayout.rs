@@ -12,7 +12,7 @@ use super::peer::{PeerEnv, run_json};
 use crate::fixtures::BoxError;
 use crate::paths;
 use mesh_core::generate::{RoundedBoxParams, rounded_box};
-use mesh_core::{NoProgress, Topology, TriMesh, Vec3};
+use mesh_core::{NoProgress, Topology, TriMesh};
 use patchlayout::layout::patch_layout_from_graph;
 use patchlayout::offset_curves::offset_curves;
 use patchlayout::pipeline::{build_feature_graph, smooth_feature_edges};
@@ -34,21 +34,6 @@ fn seconds<T>(f: impl FnMut() -> T) -> (f64, T) {
 
 fn row(name: String, value: f64, notes: String) -> BenchRow {
     BenchRow { name, value, unit: "s".into(), peer: None, peer_value: None, ratio: None, notes }
-}
-
-/// Deterministic jitter of every coordinate by up to `amount` (splitmix64).
-fn jitter(mesh: &TriMesh, amount: f64) -> Result<TriMesh, BoxError> {
-    let mut s = 1u64;
-    let mut next = || {
-        s = s.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = s;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        2.0 * (((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64) - 1.0
-    };
-    let q =
-        mesh.positions().iter().map(|x| x + amount * Vec3::new(next(), next(), next())).collect();
-    Ok(mesh.with_positions(q)?)
 }
 
 /// Stage rows for one mesh.
@@ -134,7 +119,7 @@ pub fn run(dir: &Path, peer: bool) -> Result<Vec<BenchRow>, BoxError> {
     // δ/h, 2.7 %, reads as |κ| ≈ 2.2 ≈ τ on this finer grid and breaks the faces apart.)
     let h = 0.6 / 48.0;
     let delta = 0.002 * (h / 0.075f64).powi(2);
-    let noisy = jitter(&mesh, delta)?;
+    let noisy = mesh_core::generate::jittered(&mesh, delta, 1)?;
     let label = format!("{what}, jittered ≤ {delta:.2e} (δ/h² as in the noisy_box fixture)");
     rows.extend(stages(&noisy, "_jittered", &label)?);
     match PeerEnv::get(peer)? {
