@@ -11,7 +11,7 @@
 //!
 //! Derivatives of `V` come from num-dual with dynamic dual vectors (chains are small and dense).
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_non_negative};
 use nalgebra::{DMatrix, DVector};
 use num_dual::{Dual2DVec64, DualDVec64, DualNum};
 
@@ -89,15 +89,8 @@ impl Rod {
                 reason: format!("point {i} has mass {}", self.masses[i]),
             });
         }
-        for (name, v) in [("bending", self.bending), ("gravity", self.gravity)] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(Error::InvalidParameter {
-                    name,
-                    reason: format!("must be ≥ 0, got {v}"),
-                });
-            }
-        }
-        Ok(())
+        check_non_negative("bending", self.bending)?;
+        check_non_negative("gravity", self.gravity)
     }
 
     /// Number of generalized coordinates.

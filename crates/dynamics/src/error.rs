@@ -66,3 +66,12 @@ pub enum Error {
         index: usize,
     },
 }
+
+/// Reject a parameter that is not finite and ≥ 0 (bending weights, gravity).
+pub(crate) fn check_non_negative(name: &'static str, v: f64) -> Result<()> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(Error::InvalidParameter { name, reason: format!("must be ≥ 0, got {v}") })
+    }
+}

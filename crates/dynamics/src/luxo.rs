@@ -13,7 +13,7 @@
 //! `g Σ_i (m_i R_{i,y} + I₁ sin θ_i)`. Rigid planar motions leave the bending invariant; gravity
 //! removes the rotation, so the kernel of `d²V` is the two translations.
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_non_negative};
 use nalgebra::{DMatrix, Matrix3};
 use num_dual::{Dual2DVec64, DualNum};
 
@@ -67,15 +67,8 @@ impl Luxo {
                 });
             }
         }
-        for (name, v) in [("bending", self.bending), ("gravity", self.gravity)] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(Error::InvalidParameter {
-                    name,
-                    reason: format!("must be ≥ 0, got {v}"),
-                });
-            }
-        }
-        Ok(())
+        check_non_negative("bending", self.bending)?;
+        check_non_negative("gravity", self.gravity)
     }
 
     /// The rest state `(0, 0, θ̄)`.

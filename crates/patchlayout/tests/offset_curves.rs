@@ -1,32 +1,10 @@
 //! Offset curves d̃(t) (§4.4.1): on the rounded box they run along the fillets' tangency lines at
 //! the arc distance r π/4 from the feature edge; the hat kernel keeps ends and linear trends.
 
-use mesh_core::generate::{RoundedBoxParams, rounded_box};
-use mesh_core::{NoProgress, Vec3};
+use mesh_core::NoProgress;
+use mesh_core::generate::{RoundedBoxParams, rounded_box, rounded_box_tangency_distance};
 use patchlayout::offset_curves::hat_smooth;
 use patchlayout::{LayoutOptions, patch_layout};
-
-/// Distance from `x` to the nearest of the 24 tangency lines between a face and a fillet, for
-/// points along the straight part of a fillet at least `margin` from the corners (`None`
-/// elsewhere: near the corners the node patches take over).
-fn to_tangency_lines(x: &Vec3, size: [f64; 3], r: f64, margin: f64) -> Option<f64> {
-    let mut best = None::<f64>;
-    for n in 0..3 {
-        for face in [0.0, size[n]] {
-            for b in (0..3).filter(|&b| b != n) {
-                let a = 3 - n - b;
-                if x[a] < r + margin || x[a] > size[a] - r - margin {
-                    continue;
-                }
-                for t in [r, size[b] - r] {
-                    let d = ((x[n] - face).powi(2) + (x[b] - t).powi(2)).sqrt();
-                    best = Some(best.map_or(d, |b| b.min(d)));
-                }
-            }
-        }
-    }
-    best
-}
 
 #[test]
 fn hat_kernel_keeps_ends_and_linear_trends() {
@@ -62,7 +40,7 @@ fn rounded_box_offset_curves_follow_the_tangency_lines() {
         for x in &c.points {
             // 0.2 (= r) from the corner zones: where the feature curve runs straight (it
             // bends into the node over about one radius).
-            let Some(d) = to_tangency_lines(x, params.size, r, 0.2) else { continue };
+            let Some(d) = rounded_box_tangency_distance(&params, x, 0.2) else { continue };
             tested += 1;
             worst = worst.max(d / h);
             // Within a tenth of the grid spacing of the tangency line (measured 0.032 h).

@@ -59,7 +59,9 @@ pub use enneper::{EnneperParams, enneper};
 pub use jitter::jittered;
 pub use plate::{PlateParams, plate};
 pub use rounded_box::{RoundedBoxParams, rounded_box};
-pub use rounded_box_labels::{BoxPatch, BoxPatchKind, rounded_box_labels};
+pub use rounded_box_labels::{
+    BoxPatch, BoxPatchKind, rounded_box_labels, rounded_box_tangency_distance,
+};
 pub use sphere::{IcosphereParams, UvSphereParams, icosphere, uv_sphere};
 pub use spherical_cap::{SphericalCapParams, spherical_cap};
 pub use tet::{TetBarParams, TetBoxParams, TetDumbbellParams, tet_bar, tet_box, tet_dumbbell};

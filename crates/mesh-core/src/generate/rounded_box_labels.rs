@@ -4,6 +4,7 @@ use super::RoundedBoxParams;
 use super::block::box_surface_grid;
 use super::rounded_box::grid_layout;
 use crate::error::Result;
+use crate::trimesh::Vec3;
 
 /// What a triangle of the rounded box lies on, by construction.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -79,6 +80,30 @@ pub fn rounded_box_labels(p: &RoundedBoxParams) -> Result<Vec<BoxPatch>> {
             }
         })
         .collect())
+}
+
+/// Ground truth of the rounded box's feature lines: the distance from `x` to the nearest of the
+/// 24 tangency lines where a flat face meets a fillet (the line at distance `r` from a box
+/// edge, on the face), for points along the straight part of a fillet at least `margin` from
+/// the corner zones; `None` elsewhere (near the corners the node patches take over).
+pub fn rounded_box_tangency_distance(p: &RoundedBoxParams, x: &Vec3, margin: f64) -> Option<f64> {
+    let (size, r) = (p.size, p.radius);
+    let mut best = None::<f64>;
+    for n in 0..3 {
+        for face in [0.0, size[n]] {
+            for b in (0..3).filter(|&b| b != n) {
+                let a = 3 - n - b;
+                if x[a] < r + margin || x[a] > size[a] - r - margin {
+                    continue;
+                }
+                for t in [r, size[b] - r] {
+                    let d = ((x[n] - face).powi(2) + (x[b] - t).powi(2)).sqrt();
+                    best = Some(best.map_or(d, |v: f64| v.min(d)));
+                }
+            }
+        }
+    }
+    best
 }
 
 #[cfg(test)]
