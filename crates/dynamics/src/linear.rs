@@ -7,7 +7,8 @@ use crate::constraints::Subspace;
 use crate::error::{Error, Result};
 use crate::model::MeshModel;
 use mesh_core::sparse::SparseMatrix;
-use spectral::eigen::{EigenOptions, Mass, lowest_eigenpairs};
+use mesh_core::{NoProgress, Progress};
+use spectral::eigen::{EigenOptions, Mass, lowest_eigenpairs_with_progress};
 use std::time::Instant;
 
 /// Options of [`linearise`].
@@ -137,15 +138,18 @@ pub fn decouple(
     start: Instant,
     assembly: f64,
     at_rest: bool,
+    progress: &dyn Progress,
 ) -> Result<LinearModel> {
     let te = Instant::now();
     let k = opts.k.min(subspace.dim().saturating_sub(1)).max(1);
     let info = match rest_shift(k_c, &m_c, opts).filter(|_| at_rest) {
-        Some(eigen) => match lowest_eigenpairs(k_c, m_c, k, &eigen) {
-            Err(spectral::Error::NoShift { .. }) => lowest_eigenpairs(k_c, m_c, k, &opts.eigen)?,
+        Some(eigen) => match lowest_eigenpairs_with_progress(k_c, m_c, k, &eigen, progress) {
+            Err(spectral::Error::NoShift { .. }) => {
+                lowest_eigenpairs_with_progress(k_c, m_c, k, &opts.eigen, progress)?
+            }
             r => r?,
         },
-        None => lowest_eigenpairs(k_c, m_c, k, &opts.eigen)?,
+        None => lowest_eigenpairs_with_progress(k_c, m_c, k, &opts.eigen, progress)?,
     };
     let eigensolve = te.elapsed().as_secs_f64();
     let s = kernel_scale(k_c, &m_c);
@@ -182,7 +186,20 @@ pub fn linearise(
     subspace: &Subspace,
     opts: &LinearOptions,
 ) -> Result<LinearModel> {
+    linearise_with_progress(model, base, subspace, opts, &NoProgress)
+}
+
+/// [`linearise`], reporting stage `"hessian"` (0 of 1, then 1 of 1 when `G` and `K` are
+/// assembled) and then the eigensolver's `"eigenpairs"` (converged of wanted).
+pub fn linearise_with_progress(
+    model: &MeshModel,
+    base: &[f64],
+    subspace: &Subspace,
+    opts: &LinearOptions,
+    progress: &dyn Progress,
+) -> Result<LinearModel> {
     let start = Instant::now();
+    progress.report("hessian", 0, 1);
     if subspace.n_full != model.rest.len() {
         return Err(Error::Shape {
             what: "constraint subspace".into(),
@@ -197,6 +214,7 @@ pub fn linearise(
     let k_c = subspace.project(&k)?;
     let m_c = subspace.project_diagonal(&model.mass)?;
     let assembly = start.elapsed().as_secs_f64();
+    progress.report("hessian", 1, 1);
     decouple(
         &k_c,
         Mass::Diagonal(&m_c),
@@ -207,5 +225,6 @@ pub fn linearise(
         start,
         assembly,
         at_rest,
+        progress,
     )
 }

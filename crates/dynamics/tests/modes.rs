@@ -152,3 +152,25 @@ fn linear_model_round_trips_through_json() {
         x.iter().zip(&lin.base).zip(&lin.modes[0]).all(|((x, b), p)| (x - b - p).abs() < 1e-15)
     );
 }
+
+#[test]
+fn progress_reports_the_hessian_then_the_eigenpairs_and_changes_nothing() {
+    // Level 3 icosphere: 1926 unknowns, above the dense limit, so the Lanczos path reports.
+    let mesh = generate::icosphere(&IcosphereParams { subdivisions: 3, radius: 1.0 }).unwrap().mesh;
+    let m = MeshModel::shell(&mesh, &ShellParams::default(), 0.0).unwrap();
+    let sub = Subspace::full(m.n_vertices(), 3).unwrap();
+    let seen = std::sync::Mutex::new(Vec::<(String, u64, u64)>::new());
+    let record = |stage: &str, done: u64, total: u64| {
+        seen.lock().unwrap().push((stage.to_string(), done, total));
+    };
+    let with =
+        dynamics::linear::linearise_with_progress(&m, &m.rest, &sub, &opts(10), &record).unwrap();
+    let without = linearise(&m, &m.rest, &sub, &opts(10)).unwrap();
+    assert_eq!(with.eigenvalues, without.eigenvalues);
+    let seen = seen.into_inner().unwrap();
+    assert_eq!(seen.first(), Some(&("hessian".to_string(), 0, 1)), "{seen:?}");
+    assert!(seen.contains(&("hessian".to_string(), 1, 1)), "{seen:?}");
+    let last = seen.last().unwrap();
+    assert_eq!(last.0, "eigenpairs", "{seen:?}");
+    assert_eq!(last.1, last.2, "the last report is complete: {seen:?}");
+}

@@ -7,7 +7,7 @@ use crate::output::{JsonStyle, print_report};
 use dynamics::chain::Rod;
 use dynamics::constraints::Constraints;
 use dynamics::dense_modes::rod_linear_model;
-use dynamics::linear::{LinearModel, LinearOptions, linearise};
+use dynamics::linear::{LinearModel, LinearOptions, linearise_with_progress};
 use dynamics::luxo::{Luxo, luxo_linear_model};
 use dynamics::model::MeshModel;
 use dynamics::shell::ShellParams;
@@ -200,7 +200,7 @@ pub fn run(args: &VibArgs) -> Result<()> {
                 ShellParams { bending: args.bending, stretch: args.stretch, density: args.density };
             let model = MeshModel::shell(&mesh, &p, args.gravity)?;
             let sub = constraints(args, mesh.positions())?.subspace()?;
-            let lin = linearise(&model, &model.rest, &sub, &opts)?;
+            let lin = modes_with_bar(&model, &sub, &opts)?;
             if let Some(out) = &args.output {
                 write_glb(out, &mesh, &lin)?;
             }
@@ -216,7 +216,7 @@ pub fn run(args: &VibArgs) -> Result<()> {
                 args.gravity,
             )?;
             let sub = constraints(args, mesh.positions())?.subspace()?;
-            let lin = linearise(&model, &model.rest, &sub, &opts)?;
+            let lin = modes_with_bar(&model, &sub, &opts)?;
             if let Some(out) = &args.output {
                 write_glb(out, &mesh.surface()?, &lin)?;
             }
@@ -283,4 +283,17 @@ pub fn run(args: &VibArgs) -> Result<()> {
             report.seconds
         )
     })
+}
+
+/// The rest-state linearised model, drawing a progress bar on stderr (Hessian, then the
+/// converged eigenpairs) while it is computed.
+fn modes_with_bar(
+    model: &MeshModel,
+    sub: &dynamics::constraints::Subspace,
+    opts: &LinearOptions,
+) -> Result<LinearModel> {
+    let bar = crate::spectral_common::Bar::new("modes");
+    let lin = linearise_with_progress(model, &model.rest, sub, opts, &bar);
+    bar.finish();
+    Ok(lin?)
 }
