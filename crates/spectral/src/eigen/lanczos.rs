@@ -209,12 +209,13 @@ pub(crate) fn run(
 }
 
 /// Columns of `V` per product in the Gram–Schmidt kernels. faer's GEMM on the tall-skinny shapes
-/// `VᵀW` and `W −= VC` (V: n × m with m in the hundreds, W: n × b with b = 8) ran at 2–3.5 GB/s
-/// of V; split into panels of 32 columns it ran at 4.4–7.7 GB/s (n = 40k and 250k, m = 600, one
-/// thread). The panels change the summation order of `VᵀW` only by their grouping, which is fixed.
+/// `VᵀW` and `W −= VC` (V: n × m with m in the hundreds, W: n × b with b = 8) ran at 4.5–5.5 GB/s
+/// of V on the idle machine; split into panels of 16–32 columns, at 9.1–9.4 GB/s (`VᵀW`) and
+/// 7.5–8.1 GB/s (`W −= VC`), 16 being best for `W −= VC` (n = 40k and 250k, m = 600, one thread).
+/// The panels change the summation order of `VᵀW` only by their grouping, which is fixed.
 /// The panel products run on one thread: two threads gained nothing on an idle machine (4.06 s
 /// against 4.09 s for 300 pairs at 40k unknowns) and lost 2× when the machine was busy.
-const PANEL: usize = 32;
+const PANEL: usize = 16;
 
 /// `C = Vᵀ W`, by panels of [`PANEL`] columns of `V`.
 fn tall_skinny_t(mut c: MatMut<'_, f64>, v: MatRef<'_, f64>, w: MatRef<'_, f64>) {
