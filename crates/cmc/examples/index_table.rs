@@ -25,7 +25,7 @@ fn row(name: &str, g: &Generated) -> Result<(), Box<dyn std::error::Error>> {
         };
         let counts = stability_index_checked(&op, methods, &IndexOptions::default())?;
         let e = &counts[1];
-        let spread = mean_curvature_spread(&g.mesh, &op)?;
+        let spread = mean_curvature_spread(&op);
         let neg = e.negative_eigenvalues.clone().unwrap_or_default();
         let zero = e.zero_eigenvalues.clone().unwrap_or_default();
         println!(

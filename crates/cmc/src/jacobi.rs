@@ -11,6 +11,7 @@
 //! lumped (barycentric) mass. A closed surface has no boundary, so every vertex is an unknown.
 
 use crate::error::{Error, Result};
+use crate::mean_curvature::vertex_mean_curvature;
 use mesh_core::geometry::{NormalWeighting, vertex_normals};
 use mesh_core::sparse::SparseMatrix;
 use mesh_core::trimesh::Vec3;
@@ -79,6 +80,9 @@ pub struct JacobiOperator {
     pub mass: Vec<f64>,
     /// Mesh vertex of each unknown.
     pub index: Vec<usize>,
+    /// The discrete mean curvature `H_i` of each unknown
+    /// ([`vertex_mean_curvature`](crate::mean_curvature::vertex_mean_curvature)).
+    pub mean_curvature: Vec<f64>,
     /// The family parameter used.
     pub t: f64,
     /// Vertices of the mesh.
@@ -90,13 +94,12 @@ pub struct JacobiOperator {
 }
 
 /// Reject meshes on which the index is not defined: non-manifold edges or vertices.
-pub fn check_manifold(mesh: &TriMesh, topo: &Topology) -> Result<()> {
+pub fn check_manifold(topo: &Topology) -> Result<()> {
     let edges = topo.nonmanifold_edges();
     let vertices = topo.nonmanifold_vertices();
     if edges.is_empty() && vertices.is_empty() {
         return Ok(());
     }
-    let _ = mesh;
     Err(Error::NonManifold {
         edges: edges.len(),
         vertices: vertices.len(),
@@ -112,16 +115,18 @@ pub fn jacobi_operator(mesh: &TriMesh, normals: &Normals, t: f64) -> Result<Jaco
         return Err(Error::InvalidParameter { name: "t", reason: format!("{t} is not finite") });
     }
     let topo = Topology::new(mesh);
-    check_manifold(mesh, &topo)?;
+    check_manifold(&topo)?;
     let n = normals.resolve(mesh)?;
     let s = mesh_core::stiffness::cotan_stiffness(mesh)?;
     let a = modified_dirichlet_from(&s, &n).map_err(Error::from)?;
     let e = extended_dirichlet(&s, &a, t)?;
     let mass = mesh_core::mass::lumped_mass(mesh);
+    let h = vertex_mean_curvature(&s, mesh.positions(), &mass, &n);
     let r = restrict(&e, &mass, &topo.vertex_on_boundary(), Boundary::Dirichlet)?;
     Ok(JacobiOperator {
         b: r.k,
         mass: r.mass,
+        mean_curvature: r.index.iter().map(|&i| h[i]).collect(),
         index: r.index,
         t,
         n_vertices: mesh.n_vertices(),

@@ -15,9 +15,9 @@
 //! (relative spread of H, then of H̃): 150° spherical cap with 16 rings 0.20 → 0.044, sphere of
 //! level 2 0.14 → 0.018, torus 1.26 → 1.23, rounded box 3.1 → 2.7.
 
-use crate::error::Result;
 use crate::jacobi::JacobiOperator;
-use mesh_core::TriMesh;
+use mesh_core::sparse::SparseMatrix;
+use mesh_core::trimesh::Vec3;
 
 /// The relative spread above which a surface is reported as neither minimal nor cmc (0.1):
 /// every minimal and cmc fixture (catenoid, Enneper, trinoid, spheres and caps, plate, down to
@@ -46,38 +46,33 @@ impl MeanCurvatureSpread {
     }
 }
 
-/// The mean-curvature spread of `mesh` on the unknowns of `op` (with `op`'s normals).
-pub fn mean_curvature_spread(mesh: &TriMesh, op: &JacobiOperator) -> Result<MeanCurvatureSpread> {
-    let s = mesh_core::stiffness::cotan_stiffness(mesh)?;
-    let mass = mesh_core::mass::lumped_mass(mesh);
-    let p = mesh.positions();
-    let mut sx = vec![[0.0f64; 3]; p.len()];
-    for (j, pj) in p.iter().enumerate() {
+/// The discrete mean curvature `H_i = ⟨(S x)_i, N_i⟩ / (2 m_i)` of every vertex (module docs),
+/// from the cotan stiffness `s`, the positions, the lumped masses and unit vertex normals.
+pub fn vertex_mean_curvature(
+    s: &SparseMatrix,
+    positions: &[Vec3],
+    mass: &[f64],
+    normals: &[Vec3],
+) -> Vec<f64> {
+    let mut sx = vec![Vec3::zeros(); positions.len()];
+    for (j, pj) in positions.iter().enumerate() {
         for (i, &v) in s.row_idx_of_col(j).zip(s.val_of_col(j)) {
-            for d in 0..3 {
-                sx[i][d] += v * pj[d];
-            }
+            sx[i] += v * pj;
         }
     }
-    let mut interior = vec![false; p.len()];
-    for &i in &op.index {
-        interior[i] = true;
-    }
-    let h: Vec<f64> = (0..p.len())
+    sx.iter().zip(normals).zip(mass).map(|((g, n), m)| g.dot(n) / (2.0 * m)).collect()
+}
+
+/// The mean-curvature spread on the unknowns of `op`, from its per-unknown `mean_curvature`;
+/// the 1-rings are the sparsity pattern of `op.b` (S's pattern restricted to the unknowns).
+pub fn mean_curvature_spread(op: &JacobiOperator) -> MeanCurvatureSpread {
+    let (h, mass) = (&op.mean_curvature, &op.mass);
+    let total: f64 = mass.iter().sum();
+    let mean = h.iter().zip(mass).map(|(x, m)| x * m).sum::<f64>() / total;
+    let mut smooth: Vec<f64> = (0..op.n())
         .map(|i| {
-            let n = &op.normals[i];
-            (sx[i][0] * n[0] + sx[i][1] * n[1] + sx[i][2] * n[2]) / (2.0 * mass[i])
-        })
-        .collect();
-    let total: f64 = op.index.iter().map(|&i| mass[i]).sum();
-    let mean = op.index.iter().map(|&i| h[i] * mass[i]).sum::<f64>() / total;
-    // 1-ring averages over interior vertices (S's pattern is the 1-ring plus the vertex itself).
-    let mut smooth: Vec<f64> = op
-        .index
-        .iter()
-        .map(|&i| {
             let (mut num, mut den) = (0.0, 0.0);
-            for j in s.row_idx_of_col(i).filter(|&j| interior[j]) {
+            for j in op.b.row_idx_of_col(i) {
                 num += mass[j] * h[j];
                 den += mass[j];
             }
@@ -88,7 +83,7 @@ pub fn mean_curvature_spread(mesh: &TriMesh, op: &JacobiOperator) -> Result<Mean
     let q = |f: f64| smooth[((smooth.len() - 1) as f64 * f).round() as usize];
     let (p05, p95) = if smooth.is_empty() { (0.0, 0.0) } else { (q(0.05), q(0.95)) };
     let scale = (op.area / (4.0 * std::f64::consts::PI)).sqrt();
-    Ok(MeanCurvatureSpread { mean, p05, p95, relative_spread: (p95 - p05) * scale })
+    MeanCurvatureSpread { mean, p05, p95, relative_spread: (p95 - p05) * scale }
 }
 
 #[cfg(test)]
@@ -99,7 +94,7 @@ mod tests {
 
     fn spread_of(g: &generate::Generated) -> MeanCurvatureSpread {
         let op = jacobi_operator(&g.mesh, &Normals::Averaged, JACOBI_T).unwrap();
-        mean_curvature_spread(&g.mesh, &op).unwrap()
+        mean_curvature_spread(&op)
     }
 
     #[test]

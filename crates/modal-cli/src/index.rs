@@ -156,7 +156,7 @@ pub fn run(args: &IndexArgs) -> Result<()> {
         ..Default::default()
     };
     let counts = stability_index_checked(&op, &methods, &opts)?;
-    let spread = mean_curvature_spread(&mesh, &op)?;
+    let spread = mean_curvature_spread(&op);
     let mut warnings = Vec::new();
     if spread.is_large() {
         warnings.push(format!(
