@@ -33,10 +33,12 @@ use spectral::eigen::{
 };
 use std::time::Instant;
 
-/// Default `zero_tol`: 0.02. The discrete translations of the unit sphere (exact eigenvalue 0)
-/// sit at |λ| ≤ 3.3e-3 on an icosphere of level 3 and the hemisphere's kernel at |λ| ≤ 6e-3 with
-/// 12 rings (see the `cmc` tests), while the smallest non-zero |λ| · area/4π of every fixture is
-/// above 0.1; 0.02 separates both with margin.
+/// Default `zero_tol`: 0.05. Discrete kernels are not exactly zero: the unit sphere's
+/// translations sit at 0.013–0.023 on an icosphere of level 3 and 0.001–0.006 on level 4
+/// (averaged, area-weighted or exact normals), the hemisphere's kernel at −0.007…0.005 with 24
+/// rings and up to 0.043 with 8 (where ε = 0.1, the area being 2π), while the smallest non-zero
+/// `|λ| · area/4π` of every fixture is above 0.1 (`cargo run --release -p cmc --example
+/// index_table`).
 pub const DEFAULT_ZERO_TOL: f64 = 0.05;
 
 /// Largest number of unknowns of the dense method (an n × n matrix of doubles and its
