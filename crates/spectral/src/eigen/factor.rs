@@ -63,6 +63,18 @@ impl Analysis {
     pub fn new(a: &SparseMatrix) -> Result<Analysis> {
         Ok(Analysis(std::sync::Arc::new(symbolic(a)?)))
     }
+
+    /// Reject a matrix whose size differs from the analysed pattern's.
+    fn check(&self, a: &SparseMatrix) -> Result<()> {
+        if a.nrows() == self.0.nrows() {
+            return Ok(());
+        }
+        Err(Error::Shape {
+            what: "matrix of a symbolic analysis",
+            expected: self.0.nrows(),
+            got: a.nrows(),
+        })
+    }
 }
 
 impl std::fmt::Debug for Analysis {
@@ -108,13 +120,7 @@ impl Factor {
     /// [`Factor::cholesky`] on a precomputed symbolic [`Analysis`] of `a`'s pattern (the shift
     /// search factors `K − σM` for several σ with one analysis).
     pub fn cholesky_analysed(a: &SparseMatrix, analysis: &Analysis) -> Result<Option<Factor>> {
-        if a.nrows() != analysis.0.nrows() {
-            return Err(Error::Shape {
-                what: "matrix of a symbolic analysis",
-                expected: analysis.0.nrows(),
-                got: a.nrows(),
-            });
-        }
+        analysis.check(a)?;
         let symbolic = &*analysis.0;
         let mut values = vec![0.0f64; symbolic.len_val()];
         let par = faer::get_global_parallelism();
@@ -140,35 +146,15 @@ impl Factor {
 
     /// `a = LDLᵀ` without pivoting (symmetric indefinite `a`).
     pub fn ldlt(a: &SparseMatrix) -> Result<Factor> {
-        Factor::ldlt_from(a, std::sync::Arc::new(symbolic(a)?))
+        Factor::ldlt_analysed(a, &Analysis::new(a)?, faer::get_global_parallelism())
     }
 
     /// `a = LDLᵀ` on a precomputed symbolic [`Analysis`] of `a`'s sparsity pattern (for example
     /// one analysis for `K − σ₁M` and `K − σ₂M`), with the numeric factorisation run at `par`
     /// (several factorisations can then run side by side, each on one thread).
     pub fn ldlt_analysed(a: &SparseMatrix, analysis: &Analysis, par: Par) -> Result<Factor> {
-        if a.nrows() != analysis.0.nrows() {
-            return Err(Error::Shape {
-                what: "matrix of a symbolic analysis",
-                expected: analysis.0.nrows(),
-                got: a.nrows(),
-            });
-        }
-        Factor::ldlt_from_par(a, std::sync::Arc::clone(&analysis.0), par)
-    }
-
-    fn ldlt_from(
-        a: &SparseMatrix,
-        symbolic: std::sync::Arc<SymbolicCholesky<usize>>,
-    ) -> Result<Factor> {
-        Factor::ldlt_from_par(a, symbolic, faer::get_global_parallelism())
-    }
-
-    fn ldlt_from_par(
-        a: &SparseMatrix,
-        symbolic: std::sync::Arc<SymbolicCholesky<usize>>,
-        par: Par,
-    ) -> Result<Factor> {
+        analysis.check(a)?;
+        let symbolic = std::sync::Arc::clone(&analysis.0);
         let mut values = vec![0.0f64; symbolic.len_val()];
         let mut mem =
             MemBuffer::new(symbolic.factorize_numeric_ldlt_scratch::<f64>(par, Default::default()));
@@ -339,7 +325,7 @@ mod tests {
         let ones2 = vec![1.0; g * g];
         let a2 = shifted(&k2, &Mass::Diagonal(&ones2), 0.3).unwrap();
         let sym = symbolic_with(&a2, SupernodalThreshold::FORCE_SUPERNODAL).unwrap();
-        let f = Factor::ldlt_from(&a2, std::sync::Arc::new(sym)).unwrap();
+        let f = Factor::ldlt_analysed(&a2, &Analysis(std::sync::Arc::new(sym)), Par::Seq).unwrap();
         assert!(matches!(f.symbolic.raw(), SymbolicCholeskyRaw::Supernodal(_)));
         let e = |a: usize| 2.0 - 2.0 * (a as f64 * std::f64::consts::PI / (g + 1) as f64).cos();
         let exact =
