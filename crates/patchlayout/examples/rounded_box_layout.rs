@@ -2,8 +2,8 @@
 //!
 //! `cargo run -p patchlayout --example rounded_box_layout [resolution] [segments] [jitter] [sx,sy,sz]`
 
-use mesh_core::generate::{BoxPatchKind, RoundedBoxParams, rounded_box, rounded_box_labels};
-use patchlayout::{LayoutOptions, PatchKind, patch_layout};
+use mesh_core::generate::{RoundedBoxParams, rounded_box, rounded_box_labels};
+use patchlayout::{LayoutOptions, patch_layout};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -33,19 +33,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let truth = rounded_box_labels(&params)?;
     let layout = patch_layout(&mesh, &LayoutOptions::default(), &mesh_core::NoProgress)?;
     let p = &layout.patches;
-    let agree = p
-        .kind
-        .iter()
-        .zip(&truth)
-        .filter(|(k, t)| {
-            matches!(
-                (k, t.kind),
-                (PatchKind::Face, BoxPatchKind::Face)
-                    | (PatchKind::Fillet, BoxPatchKind::Fillet)
-                    | (PatchKind::Node, BoxPatchKind::Corner)
-            )
-        })
-        .count();
+    let agree = p.kind.iter().zip(&truth).filter(|(k, t)| k.matches(t.kind)).count();
     println!(
         "{} triangles, kappa_ref {:.3}, tau {:.3}, stability {:.3}",
         mesh.n_triangles(),

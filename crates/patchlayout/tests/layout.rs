@@ -2,7 +2,7 @@
 //! (`mesh_core::generate::rounded_box_labels`), plus bad-input behaviour.
 
 use mesh_core::generate::{
-    BoxPatchKind, IcosphereParams, PlateParams, RoundedBoxParams, icosphere, plate, rounded_box,
+    IcosphereParams, PlateParams, RoundedBoxParams, icosphere, plate, rounded_box,
     rounded_box_labels,
 };
 use mesh_core::{NoProgress, TriMesh, Vec3};
@@ -10,20 +10,7 @@ use patchlayout::{Error, Layout, LayoutOptions, PatchKind, patch_layout};
 
 fn agreement(layout: &Layout, params: &RoundedBoxParams) -> f64 {
     let truth = rounded_box_labels(params).unwrap();
-    let ok = layout
-        .patches
-        .kind
-        .iter()
-        .zip(&truth)
-        .filter(|(k, t)| {
-            matches!(
-                (k, t.kind),
-                (PatchKind::Face, BoxPatchKind::Face)
-                    | (PatchKind::Fillet, BoxPatchKind::Fillet)
-                    | (PatchKind::Node, BoxPatchKind::Corner)
-            )
-        })
-        .count();
+    let ok = layout.patches.kind.iter().zip(&truth).filter(|(k, t)| k.matches(t.kind)).count();
     ok as f64 / truth.len() as f64
 }
 
