@@ -81,7 +81,7 @@ pub struct JacobiOperator {
     /// Mesh vertex of each unknown.
     pub index: Vec<usize>,
     /// The discrete mean curvature `H_i` of each unknown
-    /// ([`vertex_mean_curvature`](crate::mean_curvature::vertex_mean_curvature)).
+    /// ([`vertex_mean_curvature`]).
     pub mean_curvature: Vec<f64>,
     /// The family parameter used.
     pub t: f64,
