@@ -185,3 +185,32 @@ fn spectrum_slicing_matches_exact_and_single_run() {
     assert!(info.orthogonality_error < 1e-8, "{}", info.orthogonality_error);
     assert!(info.stats.factorizations >= 3);
 }
+
+#[test]
+fn speculative_certificate_agrees_with_the_sequential_one() {
+    // The concurrent count runs only with at least two faer threads; the answer must not change.
+    let nn = 61;
+    let (k, m) = grid(nn);
+    let opts = EigenOptions { method: Method::Lanczos, ..Default::default() };
+    faer::set_global_parallelism(faer::Par::Seq);
+    let seq = lowest_eigenpairs(&k, Mass::Diagonal(&m), 40, &opts);
+    faer::set_global_parallelism(faer::Par::rayon(2));
+    let two = lowest_eigenpairs(&k, Mass::Diagonal(&m), 40, &opts);
+    faer::set_global_parallelism(faer::Par::rayon(0));
+    let (seq, two) = (seq.unwrap(), two.unwrap());
+    assert!(!seq.stats.certify_concurrent);
+    assert!(two.stats.certify_concurrent, "the Ritz values settle before convergence");
+    let exact = exact_grid(nn, seq.values.len() + 1);
+    for info in [&seq, &two] {
+        let (tau, count) = info.stats.inertia.unwrap();
+        // Sylvester: the count is the number of exact eigenvalues below τ, and it covers every
+        // returned value.
+        assert_eq!(count, exact.iter().filter(|&&l| l < tau).count(), "τ = {tau}");
+        assert!(count >= info.values.len() && *info.values.last().unwrap() < tau);
+    }
+    assert_eq!(seq.values.len(), two.values.len());
+    for (a, b) in seq.values.iter().zip(&two.values) {
+        // Dense kernels may round differently with more threads: agreement to 1e-12 relative.
+        assert!((a - b).abs() <= 1e-12 * a.abs(), "{a} vs {b}");
+    }
+}

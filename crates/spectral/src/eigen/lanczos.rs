@@ -11,6 +11,9 @@
 //! - Thick restart (Wu & Simon 2000; block form as in Zhou & Saad 2008): keep the `keep` best Ritz
 //!   vectors and the residual block, so `T` restarts as `diag(θ)` plus the coupling.
 //! - The Ritz residual of pair `i` is `‖R_last y_i(last block)‖`, exact in the M-norm.
+//! - Convergence is tested inside a cycle too, at an interval that keeps the dense
+//!   Rayleigh–Ritz cheap against the block steps (`check_interval`), so a run stops at the
+//!   block where the last wanted pair converges instead of at the end of a cycle.
 //!
 //! A block of `b` vectors recovers eigenvalue multiplicities up to `b` directly; completeness is
 //! certified afterwards by an LDLᵀ inertia count (see `super::lowest_eigenpairs`).
@@ -30,6 +33,8 @@ pub(crate) struct LanczosParams {
     pub block: usize,
     pub m_max: usize,
     pub tol: f64,
+    /// Tolerance for the pairs past the strict ones (see [`Observer`]).
+    pub loose_tol: f64,
     pub max_restarts: usize,
     pub seed: u64,
 }
@@ -65,12 +70,72 @@ impl Rng {
     }
 }
 
+/// What a caller learns at every Rayleigh–Ritz step, and what it decides.
+///
+/// `observe(theta, relres)` receives the Ritz values θ (ordered by decreasing |θ|) and their
+/// relative Ritz residuals `‖r_i‖ / |θ_i|`, and returns how many leading pairs must meet the
+/// strict tolerance [`LanczosParams::tol`]; the remaining pairs up to `wanted` need only
+/// [`LanczosParams::loose_tol`] (guard pairs that only locate a gap). The caller may also start
+/// work of its own from these estimates (the speculative inertia certificate does).
+pub(crate) type Observer<'a> = dyn FnMut(&[f64], &[f64]) -> usize + 'a;
+
+/// Ritz pairs of the current projected matrix.
+struct Ritz {
+    theta: Vec<f64>,
+    y: Mat<f64>,
+    res: Vec<f64>,
+}
+
+/// Rayleigh–Ritz on the upper triangle of `T[0..act, 0..act]`; residuals from the coupling
+/// block `T[act..act+b, act−b..act]`.
+fn rayleigh_ritz(t: &Mat<f64>, act: usize, b: usize) -> Result<Ritz> {
+    let s = Mat::<f64>::from_fn(act, act, |i, j| if i <= j { t[(i, j)] } else { t[(j, i)] });
+    let evd = s.self_adjoint_eigen(Side::Lower).map_err(|e| Error::Factorization {
+        what: "Rayleigh–Ritz".into(),
+        reason: format!("{e:?}"),
+    })?;
+    // Order by decreasing |θ| (nearest to σ first; for σ below the spectrum, lowest λ first).
+    let mut order: Vec<usize> = (0..act).collect();
+    let ev = evd.S().column_vector();
+    order.sort_by(|&a, &b| ev[b].abs().total_cmp(&ev[a].abs()).then(a.cmp(&b)));
+    let theta: Vec<f64> = order.iter().map(|&i| ev[i]).collect();
+    let y = Mat::<f64>::from_fn(act, act, |i, j| evd.U()[(i, order[j])]);
+    let rl = t.as_ref().submatrix(act, act - b, b, b);
+    let res: Vec<f64> = (0..act)
+        .map(|j| {
+            let mut s2 = 0.0;
+            for i in 0..b {
+                let mut x = 0.0;
+                for l in 0..b {
+                    x += rl[(i, l)] * y[(act - b + l, j)];
+                }
+                s2 += x * x;
+            }
+            s2.sqrt()
+        })
+        .collect();
+    Ok(Ritz { theta, y, res })
+}
+
+/// Block steps between convergence checks inside a cycle: a check (dense Rayleigh–Ritz, about
+/// `9·act³` flops) is done when it costs at most a quarter of the block steps since the last one
+/// (each at least `4·n·act·b` flops of Gram–Schmidt), so small Ritz spaces are checked after
+/// every block. Deterministic: it depends on sizes only. Measured on the 41k icosphere
+/// (`examples`-style probe, one thread): checking only at full spaces took 496 solves for 100
+/// pairs and 1088 for 300; this interval 424 and 1000; a twelfth-of-a-step budget 960 for 300
+/// pairs but 0.9 s of Rayleigh–Ritz.
+fn check_interval(act: usize, n: usize, b: usize) -> usize {
+    let act = act as f64;
+    (9.0 * act * act / (n as f64 * b as f64)).ceil().max(1.0) as usize
+}
+
 pub(crate) fn run(
     solve: &dyn Fn(MatMut<'_, f64>),
     m: &Mass<'_>,
     p: &LanczosParams,
     par: Par,
     progress: &dyn Progress,
+    observe: &mut Observer<'_>,
 ) -> Result<LanczosOut> {
     let n = m.n();
     let b = p.block;
@@ -91,8 +156,25 @@ pub(crate) fn run(
     let mut restarts = 0usize;
     // The first expansion after the start or a restart couples to every kept vector.
     let mut fresh = true;
+    // Rayleigh–Ritz, convergence test and progress; `Some` when every wanted pair converged.
+    let mut test = |t: &Mat<f64>, act: usize, costs: &mut Costs| -> Result<(Ritz, bool)> {
+        let t3 = Instant::now();
+        let rr = rayleigh_ritz(t, act, b)?;
+        costs.rayleigh_ritz_seconds += t3.elapsed().as_secs_f64();
+        let theta_max = rr.theta[0].abs().max(f64::MIN_POSITIVE);
+        // Residual relative to |θ| (floored at 10⁻³ of the largest |θ|).
+        let rel: Vec<f64> =
+            (0..act).map(|i| rr.res[i] / rr.theta[i].abs().max(1e-3 * theta_max)).collect();
+        let strict = observe(&rr.theta, &rel).min(p.wanted);
+        let ok = |i: usize| rel[i] <= if i < strict { p.tol } else { p.loose_tol };
+        let converged = (0..p.wanted).filter(|&i| ok(i)).count();
+        progress.report("eigenpairs", converged as u64, p.wanted as u64);
+        Ok((rr, converged == p.wanted))
+    };
     loop {
-        // Expand until the Ritz space is full.
+        // Expand until the Ritz space is full, testing convergence on the way.
+        let mut since_check = 0usize;
+        let mut early: Option<Ritz> = None;
         while act + b <= p.m_max {
             let t1 = Instant::now();
             m.apply(v.as_ref().subcols(act, b), w.as_mut());
@@ -118,46 +200,27 @@ pub(crate) fn run(
             v.as_mut().subcols_mut(basis, b).copy_from(&w);
             costs.ortho_seconds += t2.elapsed().as_secs_f64();
             act += b;
-        }
-
-        // Rayleigh–Ritz on the upper triangle of T[0..act, 0..act].
-        let t3 = Instant::now();
-        let s = Mat::<f64>::from_fn(act, act, |i, j| if i <= j { t[(i, j)] } else { t[(j, i)] });
-        let evd = s.self_adjoint_eigen(Side::Lower).map_err(|e| Error::Factorization {
-            what: "Rayleigh–Ritz".into(),
-            reason: format!("{e:?}"),
-        })?;
-        // Order by decreasing |θ| (nearest to σ first; for σ below the spectrum, lowest λ first).
-        let mut order: Vec<usize> = (0..act).collect();
-        let ev = evd.S().column_vector();
-        order.sort_by(|&a, &b| ev[b].abs().total_cmp(&ev[a].abs()).then(a.cmp(&b)));
-        let theta: Vec<f64> = order.iter().map(|&i| ev[i]).collect();
-        let y = Mat::<f64>::from_fn(act, act, |i, j| evd.U()[(i, order[j])]);
-        let rl = t.as_ref().submatrix(act, act - b, b, b).to_owned();
-        let res: Vec<f64> = (0..act)
-            .map(|j| {
-                let mut s2 = 0.0;
-                for i in 0..b {
-                    let mut x = 0.0;
-                    for l in 0..b {
-                        x += rl[(i, l)] * y[(act - b + l, j)];
-                    }
-                    s2 += x * x;
+            since_check += 1;
+            let full = act + b > p.m_max;
+            if !full && act >= p.wanted + b && since_check >= check_interval(act, n, b) {
+                since_check = 0;
+                let (rr, done) = test(&t, act, &mut costs)?;
+                if done {
+                    early = Some(rr);
+                    break;
                 }
-                s2.sqrt()
-            })
-            .collect();
-        costs.rayleigh_ritz_seconds += t3.elapsed().as_secs_f64();
-
-        let theta_max = theta[0].abs().max(f64::MIN_POSITIVE);
-        // Converged: Ritz residual below tol relative to |θ| (floored at 10⁻³ of the largest |θ|).
-        let converged = (0..p.wanted)
-            .filter(|&i| res[i] <= p.tol * theta[i].abs().max(1e-3 * theta_max))
-            .count();
-        progress.report("eigenpairs", converged as u64, p.wanted as u64);
-        if converged == p.wanted || restarts >= p.max_restarts {
-            if converged < p.wanted {
-                let worst = (0..p.wanted).map(|i| res[i] / theta[i].abs()).fold(0.0, f64::max);
+            }
+        }
+        let (rr, done) = match early {
+            Some(rr) => (rr, true),
+            None => test(&t, act, &mut costs)?,
+        };
+        if done || restarts >= p.max_restarts {
+            if !done {
+                let worst =
+                    (0..p.wanted).map(|i| rr.res[i] / rr.theta[i].abs()).fold(0.0, f64::max);
+                let converged =
+                    (0..p.wanted).filter(|&i| rr.res[i] <= p.loose_tol * rr.theta[i].abs()).count();
                 return Err(Error::NotConverged {
                     converged,
                     wanted: p.wanted,
@@ -170,12 +233,12 @@ pub(crate) fn run(
                 x.as_mut(),
                 Accum::Replace,
                 v.as_ref().subcols(0, act),
-                y.as_ref().subcols(0, p.wanted),
+                rr.y.as_ref().subcols(0, p.wanted),
                 1.0,
                 par,
             );
             return Ok(LanczosOut {
-                theta: theta[..p.wanted].to_vec(),
+                theta: rr.theta[..p.wanted].to_vec(),
                 vectors: x,
                 restarts,
                 stats: costs,
@@ -190,7 +253,7 @@ pub(crate) fn run(
             kept.as_mut(),
             Accum::Replace,
             v.as_ref().subcols(0, act),
-            y.as_ref().subcols(0, keep),
+            rr.y.as_ref().subcols(0, keep),
             1.0,
             par,
         );
@@ -199,7 +262,7 @@ pub(crate) fn run(
         v.as_mut().subcols_mut(keep, b).copy_from(&resid);
         t.fill(0.0);
         for i in 0..keep {
-            t[(i, i)] = theta[i];
+            t[(i, i)] = rr.theta[i];
         }
         act = keep;
         fresh = true;

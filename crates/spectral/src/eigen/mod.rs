@@ -14,12 +14,16 @@
 //! 4. **Certificate.** With [`EigenOptions::certify`], a sparse LDLᵀ of `K − τM` at τ inside the
 //!    gap after the returned set counts the eigenvalues below τ (Sylvester's law of inertia); a
 //!    mismatch means a missed pair, answered by one more run, then by [`Error::Incomplete`].
+//!    With two or more faer threads the count starts on a second thread as soon as the Ritz
+//!    values around the gap have settled, overlapping the last Lanczos steps (`certificate`
+//!    module); the pairs past the returned set (the guard) need only a loose tolerance.
 //! 5. **Output.** Ascending λ, M-orthonormal vectors with a deterministic sign (the entry of
 //!    largest magnitude, lowest index among ties, is positive), per-pair normwise backward errors
 //!    `‖Kφ − λMφ‖ / ((‖K‖_F + |λ| ‖M‖_F) ‖φ‖)`.
 //!
 //! Below [`DENSE_MAX`] unknowns (or on request) the dense path computes the full spectrum.
 
+mod certificate;
 mod dense;
 mod factor;
 mod lanczos;
@@ -72,7 +76,7 @@ pub struct EigenOptions {
     /// Block size (default 8: on this machine it minimised the total time; see the bench notes). Multiplicities up to the block size are
     /// found directly.
     pub block: Option<usize>,
-    /// Largest Ritz space (default `max(2k′, k′ + 3b)`, k′ = k plus a guard).
+    /// Largest Ritz space (default `max(2k′, k′ + 10b)`, k′ = k plus a guard).
     pub max_dim: Option<usize>,
     /// Restarts before [`Error::NotConverged`].
     pub max_restarts: usize,
@@ -131,6 +135,9 @@ pub struct SolverStats {
     pub certify_seconds: f64,
     /// Wall time of the whole call.
     pub total_seconds: f64,
+    /// True when the certificate's LDLᵀ ran on a second thread while Lanczos converged
+    /// (speculative τ; see the `certificate` module).
+    pub certify_concurrent: bool,
     /// The certificate: (τ, number of eigenvalues below τ by inertia), when computed.
     pub inertia: Option<(f64, usize)>,
     /// Block size used (0 on the dense path).
@@ -320,7 +327,7 @@ fn solve_lanczos(
     let mut seed = opts.seed;
     for attempt in 0..3 {
         let wanted = (k + guard).min(n / 2);
-        let mut m_max = opts.max_dim.unwrap_or((2 * wanted).max(wanted + 3 * b));
+        let mut m_max = opts.max_dim.unwrap_or(default_max_dim(wanted, b));
         m_max = m_max.div_ceil(b) * b;
         m_max = m_max.min(n - b).max(wanted + b);
         if m_max + b > n || wanted <= k {
@@ -336,28 +343,61 @@ fn solve_lanczos(
             block: b,
             m_max,
             tol: opts.tol,
+            loose_tol: opts.tol.max(GUARD_TOL),
             max_restarts: opts.max_restarts,
             seed,
         };
         let solve = |x: faer::MatMut<'_, f64>| llt.solve_in_place(x);
-        let out = lanczos::run(&solve, m, &params, par, progress)?;
+        let analysis = llt.analysis();
+        let concurrent = opts.certify && par.degree() >= 2;
+        let run = std::thread::scope(|scope| -> Result<_> {
+            let mut early: Option<certificate::Speculative<'_>> = None;
+            // The returned set (k extended to the end of its cluster) must meet the strict
+            // tolerance; the guard pairs past it only locate the gap for the certificate.
+            let mut observe = |theta: &[f64], rel: &[f64]| -> usize {
+                let values: Vec<f64> = theta.iter().map(|&t| sigma + 1.0 / t).collect();
+                let (r, _) = whole_clusters(&values, k, opts.cluster_tol, scale);
+                if concurrent && early.is_none() {
+                    early = certificate::speculate(scope, k_mat, m, &analysis, &values, rel, r);
+                }
+                r
+            };
+            let out = lanczos::run(&solve, m, &params, par, progress, &mut observe)?;
+            let values: Vec<f64> = out.theta.iter().map(|&t| sigma + 1.0 / t).collect();
+            let (r, cut) = whole_clusters(&values, k, opts.cluster_tol, scale);
+            let early = match early {
+                Some(e) => e.finish(&values, r)?,
+                None => None,
+            };
+            Ok((out, values, r, cut, early))
+        })?;
+        let (out, values, r, cut, early) = run;
         stats.add(&out.stats);
         stats.block = b;
         stats.max_dim = m_max;
-        let values: Vec<f64> = out.theta.iter().map(|&t| sigma + 1.0 / t).collect();
-        let (r, cut) = whole_clusters(&values, k, opts.cluster_tol, scale);
         let mut certified = true;
         if opts.certify && !cut {
-            let tc = Instant::now();
-            let tau = 0.5 * (values[r - 1] + values[r]);
-            let neg = count_below_analysed(&shifted(k_mat, m, tau)?, &llt.analysis())?;
-            stats.certify_seconds += tc.elapsed().as_secs_f64();
+            let (tau, neg) = match early {
+                Some(c) => {
+                    stats.certify_seconds += c.seconds;
+                    stats.certify_concurrent = true;
+                    (c.tau, c.count)
+                }
+                None => {
+                    let tc = Instant::now();
+                    let tau = 0.5 * (values[r - 1] + values[r]);
+                    let neg = count_below_analysed(&shifted(k_mat, m, tau)?, &analysis)?;
+                    stats.certify_seconds += tc.elapsed().as_secs_f64();
+                    (tau, neg)
+                }
+            };
             stats.inertia = Some((tau, neg));
-            if neg != r {
-                if neg > r && attempt < 2 {
+            let below = values.iter().filter(|&&l| l < tau).count();
+            if neg != below {
+                if neg > below && attempt < 2 {
                     certified = false;
                 } else {
-                    return Err(Error::Incomplete { tau, inertia: neg, found: r });
+                    return Err(Error::Incomplete { tau, inertia: neg, found: below });
                 }
             }
         }
@@ -379,6 +419,20 @@ fn solve_lanczos(
         seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
     }
     unreachable!("the loop returns on its last attempt")
+}
+
+/// Relative Ritz residual required of the guard pairs past the returned set: they only place
+/// the certificate's τ and decide whether the k-th cluster continues. At 10⁻⁶ their Ritz values
+/// are accurate to about 10⁻¹² relative for a relative gap of 10⁻³ (Ritz value error ≈
+/// residual² / gap), far inside [`EigenOptions::cluster_tol`] = 10⁻⁸.
+const GUARD_TOL: f64 = 1e-6;
+
+/// Default Ritz-space size for `wanted` pairs in blocks of `b`: `max(2·wanted, wanted + 10b)`.
+/// The `10b` term matters for few pairs: for 20 modes of an 84k-dof shell a space of 48 needed
+/// 200 solves and 19 restarts, one of 80–112 needed 152 (convergence is tested inside a cycle,
+/// so a larger space costs no extra solves).
+fn default_max_dim(wanted: usize, b: usize) -> usize {
+    (2 * wanted).max(wanted + 10 * b)
 }
 
 /// Find σ below the spectrum and the Cholesky factor of `K − σM`.

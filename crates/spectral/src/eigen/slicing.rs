@@ -60,11 +60,12 @@ fn run_slice(
         block,
         m_max,
         tol: opts.tol,
+        loose_tol: opts.tol,
         max_restarts: opts.max_restarts,
         seed,
     };
     let par = faer::get_global_parallelism();
-    let out = lanczos::run(solve, m, &params, par, progress)?;
+    let out = lanczos::run(solve, m, &params, par, progress, &mut |_, _| wanted)?;
     stats.add(&out.stats);
     stats.max_dim = stats.max_dim.max(m_max);
     let mut pairs: Vec<(f64, Vec<f64>)> = out

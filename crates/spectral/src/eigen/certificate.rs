@@ -1,0 +1,85 @@
+//! The speculative inertia certificate: the LDLᵀ count of eigenvalues below τ computed on a
+//! second thread while Lanczos is still converging.
+//!
+//! The certificate of completeness (module docs of [`super`], step 4) is a second sparse
+//! factorisation, as expensive as the first: for 20 modes of an 84k-dof shell about 1.5 s of
+//! 7 s. Its τ is only known once the Ritz values have settled, but it need not be the final
+//! midpoint: **any** τ certifies the computed set if the number of eigenvalues below τ
+//! (Sylvester's law of inertia) equals the number of computed eigenvalues below τ and τ lies
+//! above the last returned one. So at the first Rayleigh–Ritz step where the returned set and
+//! the next pair have relative residuals below [`SETTLED`] (Ritz values then within about
+//! 10⁻⁸ relative: error ≈ residual² / gap), τ is placed in that gap and the count starts on a
+//! scoped thread (one thread, `Par::Seq`). Thick-restart Ritz values of the shift-inverted
+//! operator from below the spectrum only decrease toward the eigenvalues, so the last returned
+//! eigenvalue stays below τ; the final check in `solve_lanczos` verifies both conditions, and
+//! falls back to a count at the final midpoint when the guess does not certify.
+//!
+//! Used only when faer's global parallelism has at least two threads; the answer does not depend
+//! on whether it ran (a certificate either holds or the fallback decides).
+
+use super::factor::{Analysis, Factor, shifted};
+use super::mass::Mass;
+use crate::error::{Error, Result};
+use faer::Par;
+use mesh_core::sparse::SparseMatrix;
+use std::thread::{Scope, ScopedJoinHandle};
+use std::time::Instant;
+
+/// Relative Ritz residual below which the Ritz values around the gap are trusted for τ.
+pub(super) const SETTLED: f64 = 1e-4;
+
+/// A count running on its own thread.
+pub(super) struct Speculative<'scope> {
+    tau: f64,
+    handle: ScopedJoinHandle<'scope, Result<(usize, f64)>>,
+}
+
+/// A finished speculative certificate that holds for the final values.
+pub(super) struct Certified {
+    /// Where the count was taken.
+    pub tau: f64,
+    /// Eigenvalues below τ by inertia.
+    pub count: usize,
+    /// Thread time of the factorisation.
+    pub seconds: f64,
+}
+
+/// Start the count if the Ritz values (`values` ascending, `rel` their relative residuals) have
+/// settled around the gap after the first `r`; `None` when they have not yet.
+pub(super) fn speculate<'scope, 'env>(
+    scope: &'scope Scope<'scope, 'env>,
+    k_mat: &'env SparseMatrix,
+    m: &'env Mass<'env>,
+    analysis: &Analysis,
+    values: &[f64],
+    rel: &[f64],
+    r: usize,
+) -> Option<Speculative<'scope>> {
+    if r == 0 || r >= values.len() || !rel[..=r].iter().all(|&x| x <= SETTLED) {
+        return None;
+    }
+    let tau = 0.5 * (values[r - 1] + values[r]);
+    let analysis = analysis.clone();
+    let handle = scope.spawn(move || {
+        let t = Instant::now();
+        let a = shifted(k_mat, m, tau)?;
+        let f = Factor::ldlt_analysed(&a, &analysis, Par::Seq)?;
+        Ok((f.negative_pivots().unwrap_or(0), t.elapsed().as_secs_f64()))
+    });
+    Some(Speculative { tau, handle })
+}
+
+impl Speculative<'_> {
+    /// Wait for the count; `Some` when it certifies the final `values` (ascending, the first
+    /// `r` returned): τ above the last returned value and as many computed values below τ as
+    /// the inertia count.
+    pub(super) fn finish(self, values: &[f64], r: usize) -> Result<Option<Certified>> {
+        let (count, seconds) = self.handle.join().map_err(|_| Error::Factorization {
+            what: "speculative inertia count".into(),
+            reason: "the counting thread panicked".into(),
+        })??;
+        let below = values.iter().filter(|&&l| l < self.tau).count();
+        let holds = r > 0 && values[r - 1] < self.tau && below == count;
+        Ok(holds.then_some(Certified { tau: self.tau, count, seconds }))
+    }
+}
