@@ -247,7 +247,7 @@ pub(crate) fn run(
 
         // Thick restart: keep the best `keep` Ritz vectors plus the residual block.
         let t4 = Instant::now();
-        let keep = (p.wanted + (p.m_max - p.wanted) / 2).min(p.m_max - b).max(p.wanted);
+        let keep = (p.wanted + (p.m_max - p.wanted) / KEEP_SPARE).min(p.m_max - b).max(p.wanted);
         let mut kept = Mat::<f64>::zeros(n, keep);
         matmul(
             kept.as_mut(),
@@ -270,6 +270,12 @@ pub(crate) fn run(
         costs.restart_seconds += t4.elapsed().as_secs_f64();
     }
 }
+
+/// A thick restart keeps the wanted Ritz vectors plus `1/KEEP_SPARE` of the spare space
+/// (`m_max − wanted`). Measured on the 41k icosphere, one thread, 100 / 300 pairs: keeping half
+/// took 2.34 / 8.97 s (restarts 0.36 / 1.46 s), a sixth 2.00 / 7.30 s (0.22 / 0.77 s), none
+/// (only the wanted) 3.98 / 7.15 s (960 solves for 100 pairs instead of 432).
+const KEEP_SPARE: usize = 6;
 
 /// Columns of `V` per product in the Gram–Schmidt kernels. faer's GEMM on the tall-skinny shapes
 /// `VᵀW` and `W −= VC` (V: n × m with m in the hundreds, W: n × b with b = 8) ran at 4.5–5.5 GB/s
