@@ -1,10 +1,11 @@
 //! Deterministic parallel evaluation of per-cell quantities and their sparse assembly.
 //!
 //! Cells are evaluated in parallel (rayon, feature `parallel`) but collected **in cell order**,
-//! and scattered into `(i, j, v)` pairs and a diagonal sequentially, so the assembled matrix
+//! and accumulated sequentially ([`HessianAssembler`]), so the assembled matrix
 //! is bit-identical for any number of threads (`mesh_core::sparse::symmetric_from_pairs` sums
 //! duplicates in input order).
 
+use crate::block_assembly::HessianAssembler;
 use crate::error::Result;
 use mesh_core::sparse::{SparseMatrix, symmetric_from_pairs};
 use nalgebra::SMatrix;
@@ -38,23 +39,11 @@ impl<const N: usize> LocalHessians<N> {
         LocalHessians { cells: ordered_map(n, f) }
     }
 
-    /// Append the upper-triangle entries `(i, j, ½(h_ab + h_ba))` (`i ≠ j`) to `pairs` and add the
-    /// diagonal entries to `diag`; entries that land on the global diagonal (a coordinate repeated
-    /// in a cell) are added to `diag` twice, as the sum `h_ab + h_ba` requires.
-    pub fn scatter(&self, pairs: &mut Vec<(usize, usize, f64)>, diag: &mut [f64]) {
-        pairs.reserve(self.cells.len() * N * (N - 1) / 2);
+    /// Add every cell to `acc` in cell order.
+    pub fn accumulate(&self, acc: &mut HessianAssembler) {
+        acc.reserve(self.cells.len(), N);
         for (idx, h) in &self.cells {
-            for a in 0..N {
-                diag[idx[a]] += h[(a, a)];
-                for b in a + 1..N {
-                    let v = 0.5 * (h[(a, b)] + h[(b, a)]);
-                    if idx[a] == idx[b] {
-                        diag[idx[a]] += 2.0 * v;
-                    } else {
-                        pairs.push((idx[a], idx[b], v));
-                    }
-                }
-            }
+            acc.add_cell(idx, h.as_slice());
         }
     }
 }

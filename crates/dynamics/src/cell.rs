@@ -15,6 +15,7 @@
 //!   only ([`CellEnergy::rest_hessian`]).
 
 use crate::assembly::LocalHessians;
+use crate::block_assembly::HessianAssembler;
 use crate::error::{Error, Result};
 use nalgebra::{SMatrix, SVector};
 use num_dual::{Dual2SVec64, DualNum, DualSVec64};
@@ -146,10 +147,10 @@ pub trait Energy: Send + Sync {
     fn value(&self, x: &[f64]) -> f64;
     /// Add `dV(x)` to `g`.
     fn add_gradient(&self, x: &[f64], g: &mut [f64]);
-    /// Add the upper-triangle pairs and diagonal of `d²V(x)` (exact second derivatives).
-    fn add_hessian(&self, x: &[f64], pairs: &mut Vec<(usize, usize, f64)>, diag: &mut [f64]);
+    /// Add `d²V(x)` (exact second derivatives) to `acc`.
+    fn add_hessian(&self, x: &[f64], acc: &mut HessianAssembler);
     /// Add `d²V(x̄)` at the energy's own rest state by Lemma 1 (first derivatives only).
-    fn add_rest_hessian(&self, pairs: &mut Vec<(usize, usize, f64)>, diag: &mut [f64]);
+    fn add_rest_hessian(&self, acc: &mut HessianAssembler);
 }
 
 /// A [`CellEnergy`] together with its rest state, as an [`Energy`].
@@ -199,11 +200,11 @@ impl<F: CellFunctions<N, R>, const N: usize, const R: usize> Energy for RestedCe
         }
     }
 
-    fn add_hessian(&self, x: &[f64], pairs: &mut Vec<(usize, usize, f64)>, diag: &mut [f64]) {
-        self.energy.hessian(x).scatter(pairs, diag);
+    fn add_hessian(&self, x: &[f64], acc: &mut HessianAssembler) {
+        self.energy.hessian(x).accumulate(acc);
     }
 
-    fn add_rest_hessian(&self, pairs: &mut Vec<(usize, usize, f64)>, diag: &mut [f64]) {
-        self.energy.rest_hessian(&self.rest_state).scatter(pairs, diag);
+    fn add_rest_hessian(&self, acc: &mut HessianAssembler) {
+        self.energy.rest_hessian(&self.rest_state).accumulate(acc);
     }
 }

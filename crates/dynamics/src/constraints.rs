@@ -9,7 +9,7 @@
 
 use crate::error::{Error, Result};
 use faer::sparse::Triplet;
-use mesh_core::sparse::{SparseMatrix, from_triplets, to_triplets};
+use mesh_core::sparse::{SparseMatrix, from_triplets, principal_submatrix, to_triplets};
 
 /// A set of equality and sliding constraints on points of `block` coordinates.
 #[derive(Debug, Clone)]
@@ -160,6 +160,16 @@ impl Subspace {
     pub fn project(&self, a: &SparseMatrix) -> Result<SparseMatrix> {
         self.check_len("matrix rows", self.n_full, a.nrows())?;
         self.check_len("matrix columns", self.n_full, a.ncols())?;
+        if let Some(keep) = self.selection() {
+            // P selects coordinates (no sliding constraint): PᵀAP is a principal submatrix,
+            // entry for entry the same values, extracted in O(nnz).
+            return Ok(principal_submatrix(a, &keep)?.0);
+        }
+        self.project_by_triplets(a)
+    }
+
+    /// `PᵀAP` entry by entry through triplets (any `P`).
+    fn project_by_triplets(&self, a: &SparseMatrix) -> Result<SparseMatrix> {
         let b = self.block;
         let mut t = Vec::new();
         for e in to_triplets(a) {
@@ -180,6 +190,27 @@ impl Subspace {
         Ok(from_triplets(self.dim(), self.dim(), &t)?)
     }
 
+    /// When every column of `P` is a coordinate unit vector, in increasing coordinate order (only
+    /// fixed coordinates, no sliding constraint), the mask of the kept full coordinates.
+    fn selection(&self) -> Option<Vec<bool>> {
+        let mut keep = vec![false; self.n_full];
+        let mut last = None;
+        for (p, t) in &self.columns {
+            let mut ones = t.iter().enumerate().filter(|(_, x)| **x != 0.0);
+            let (d, &x) = ones.next()?;
+            if x != 1.0 || ones.next().is_some() {
+                return None;
+            }
+            let full = p * self.block + d;
+            if last.is_some_and(|l| l >= full) {
+                return None;
+            }
+            last = Some(full);
+            keep[full] = true;
+        }
+        Some(keep)
+    }
+
     /// The diagonal of `PᵀMP` for a diagonal `M` (exact when `M` is isotropic per point, as for
     /// lumped vertex masses: then `PᵀMP` is diagonal because each point's columns are orthonormal).
     pub fn project_diagonal(&self, m: &[f64]) -> Result<Vec<f64>> {
@@ -189,5 +220,46 @@ impl Subspace {
             .iter()
             .map(|(p, t)| (0..self.block).map(|d| t[d] * t[d] * m[p * self.block + d]).sum())
             .collect())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A symmetric 36 × 36 test matrix with a varied pattern (12 points of 3 coordinates).
+    fn matrix() -> SparseMatrix {
+        let n = 36;
+        let mut t = Vec::new();
+        for i in 0..n {
+            t.push(Triplet::new(i, i, 4.0 + i as f64 * 0.125));
+            for d in [1usize, 5, 11] {
+                let j = (i + d) % n;
+                let v = ((i * 7 + d) % 13) as f64 * 0.25 - 1.5;
+                t.push(Triplet::new(i, j, v));
+                t.push(Triplet::new(j, i, v));
+            }
+        }
+        from_triplets(n, n, &t).unwrap()
+    }
+
+    #[test]
+    fn selection_fast_path_equals_the_general_projection() {
+        let a = matrix();
+        let mut c = Constraints::new(12, 3);
+        c.fix_point(3).unwrap();
+        c.fix_coordinate(20).unwrap();
+        c.slide(7, &[0.0, 0.0, 2.0]).unwrap();
+        let s = c.subspace().unwrap();
+        assert!(s.selection().is_some(), "axis-aligned constraints select coordinates");
+        let (fast, general) = (s.project(&a).unwrap(), s.project_by_triplets(&a).unwrap());
+        assert_eq!(fast.col_ptr(), general.col_ptr());
+        assert_eq!(fast.row_idx(), general.row_idx());
+        // Unit columns: every value is copied, not recomputed.
+        assert_eq!(fast.val(), general.val());
+        // An oblique sliding plane has non-unit tangents: the general path.
+        let mut c = Constraints::new(12, 3);
+        c.slide(2, &[1.0, 1.0, 0.0]).unwrap();
+        assert!(c.subspace().unwrap().selection().is_none());
     }
 }

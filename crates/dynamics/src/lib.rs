@@ -12,6 +12,7 @@
 //! - [`reduction`]: Algorithm 2 (reduced spaces from poses and modes).
 
 pub mod assembly;
+pub mod block_assembly;
 pub mod cantilever;
 pub mod cell;
 pub mod chain;

@@ -1,7 +1,7 @@
 //! A potential `V(x) = Σ_i E_i(x̄_i, x) + V_ext(x)`: a sum of deformation energies (§2.3) and a
 //! linear external potential (gravity, `V_ext(x) = −Σ_v m_v g·p_v = eᵀx`).
 
-use crate::assembly::assemble;
+use crate::block_assembly::HessianAssembler;
 use crate::cell::Energy;
 use crate::error::{Error, Result};
 use mesh_core::sparse::SparseMatrix;
@@ -103,20 +103,20 @@ impl Potential {
     /// `K = d²V(x)`, exact second derivatives, sparse symmetric.
     pub fn hessian(&self, x: &[f64]) -> Result<SparseMatrix> {
         self.check(x)?;
-        let (mut pairs, mut diag) = (Vec::new(), vec![0.0; self.dim]);
+        let mut acc = HessianAssembler::new(self.dim);
         for e in &self.energies {
-            e.add_hessian(x, &mut pairs, &mut diag);
+            e.add_hessian(x, &mut acc);
         }
-        assemble(self.dim, &pairs, &diag)
+        acc.finish()
     }
 
     /// `d²V` at the energies' rest state (all energies must share it) by Lemma 1: first
     /// derivatives only. The linear external term has no Hessian.
     pub fn rest_hessian(&self) -> Result<SparseMatrix> {
-        let (mut pairs, mut diag) = (Vec::new(), vec![0.0; self.dim]);
+        let mut acc = HessianAssembler::new(self.dim);
         for e in &self.energies {
-            e.add_rest_hessian(&mut pairs, &mut diag);
+            e.add_rest_hessian(&mut acc);
         }
-        assemble(self.dim, &pairs, &diag)
+        acc.finish()
     }
 }

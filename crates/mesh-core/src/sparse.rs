@@ -71,32 +71,35 @@ pub fn symmetric_from_pairs(
     }
     let total = start[n];
     let mut fill = start.clone();
-    let mut rows = vec![0usize; total];
-    let mut vals = vec![0.0f64; total];
+    let mut entries = vec![(0usize, 0.0f64); total];
     for (c, &d) in diag.iter().enumerate() {
-        rows[fill[c]] = c;
-        vals[fill[c]] = d;
+        entries[fill[c]] = (c, d);
         fill[c] += 1;
     }
     for &(i, j, v) in pairs {
-        rows[fill[j]] = i;
-        vals[fill[j]] = v;
+        entries[fill[j]] = (i, v);
         fill[j] += 1;
-        rows[fill[i]] = j;
-        vals[fill[i]] = v;
+        entries[fill[i]] = (j, v);
         fill[i] += 1;
     }
-    // Sort each column by row (stable: duplicates keep input order) and merge duplicates.
+    // Sort each column by row (stable: duplicates keep input order; columns are independent,
+    // so sorting them in parallel changes nothing), then merge duplicates in order.
+    {
+        let mut columns: Vec<&mut [(usize, f64)]> = Vec::with_capacity(n);
+        let mut rest = entries.as_mut_slice();
+        for c in 0..n {
+            let (col, tail) = std::mem::take(&mut rest).split_at_mut(start[c + 1] - start[c]);
+            columns.push(col);
+            rest = tail;
+        }
+        sort_columns(&mut columns);
+    }
     let mut col_ptr = Vec::with_capacity(n + 1);
     let mut out_rows = Vec::with_capacity(total);
     let mut out_vals = Vec::with_capacity(total);
-    let mut buf: Vec<(usize, f64)> = Vec::new();
     col_ptr.push(0usize);
     for c in 0..n {
-        buf.clear();
-        buf.extend((start[c]..start[c + 1]).map(|p| (rows[p], vals[p])));
-        buf.sort_by_key(|e| e.0);
-        for &(r, v) in &buf {
+        for &(r, v) in &entries[start[c]..start[c + 1]] {
             if out_rows.len() > col_ptr[c] && out_rows.last() == Some(&r) {
                 if let Some(last) = out_vals.last_mut() {
                     *last += v;
@@ -110,6 +113,20 @@ pub fn symmetric_from_pairs(
     }
     let symbolic = faer::sparse::SymbolicSparseColMat::new_checked(n, n, col_ptr, None, out_rows);
     Ok(SparseColMat::new(symbolic, out_vals))
+}
+
+/// Stable sort of every column's `(row, value)` entries by row (in parallel with the `parallel`
+/// feature; each column is sorted on its own, so the result is the same for any thread count).
+fn sort_columns(columns: &mut [&mut [(usize, f64)]]) {
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        columns.par_iter_mut().with_min_len(512).for_each(|c| c.sort_by_key(|e| e.0));
+    }
+    #[cfg(not(feature = "parallel"))]
+    for c in columns.iter_mut() {
+        c.sort_by_key(|e| e.0);
+    }
 }
 
 /// A diagonal matrix with the given entries (for lumped masses).
@@ -131,18 +148,45 @@ pub fn to_triplets(m: &SparseMatrix) -> Vec<Triplet<usize, usize, f64>> {
     out
 }
 
-/// Largest asymmetry `max |a_ij − a_ji|` of a square matrix (`∞` when not square).
+/// Largest asymmetry `max |a_ij − a_ji|` of a square matrix (`∞` when not square); an entry
+/// stored on one side only counts against 0. Each stored `(i, j)` is looked up in column `i` by
+/// binary search, `O(nnz log d)` without building `Aᵀ`; a matrix with an unsorted or repeated
+/// row index in some column goes through the triplet transpose instead (duplicates summed).
 pub fn symmetry_error(m: &SparseMatrix) -> f64 {
     if m.nrows() != m.ncols() {
         return f64::INFINITY;
     }
-    let t = to_triplets(m);
-    let tt: Vec<_> = t.iter().map(|x| Triplet::new(x.col, x.row, -x.val)).collect();
-    let all: Vec<_> = t.into_iter().chain(tt).collect();
-    match SparseColMat::try_new_from_triplets(m.nrows(), m.ncols(), &all) {
-        Ok(d) => d.val().iter().fold(0.0f64, |a, &x| a.max(x.abs())),
-        Err(_) => f64::INFINITY,
+    let (sym, val) = m.parts();
+    let n = m.ncols();
+    let strictly_sorted =
+        (0..n).all(|j| sym.row_idx()[sym.col_range(j)].windows(2).all(|w| w[0] < w[1]));
+    if !strictly_sorted {
+        // Rare (matrices built by hand with unsorted or repeated rows): the transpose route.
+        let t = to_triplets(m);
+        let tt: Vec<_> = t.iter().map(|x| Triplet::new(x.col, x.row, -x.val)).collect();
+        let all: Vec<_> = t.into_iter().chain(tt).collect();
+        return match SparseColMat::try_new_from_triplets(n, n, &all) {
+            Ok(d) => d.val().iter().fold(0.0f64, |a, &x| a.max(x.abs())),
+            Err(_) => f64::INFINITY,
+        };
     }
+    let at = |i: usize, j: usize| -> f64 {
+        let range = sym.col_range(j);
+        match sym.row_idx()[range.clone()].binary_search(&i) {
+            Ok(p) => val[range.start + p],
+            Err(_) => 0.0,
+        }
+    };
+    let mut err = 0.0f64;
+    for j in 0..n {
+        let range = sym.col_range(j);
+        for (p, &i) in range.clone().zip(&sym.row_idx()[range]) {
+            if i != j {
+                err = err.max((val[p] - at(j, i)).abs());
+            }
+        }
+    }
+    err
 }
 
 /// True when `m` is square and `|a_ij − a_ji| <= tol · max |a_ij|` for all entries.
@@ -186,12 +230,35 @@ pub fn principal_submatrix(m: &SparseMatrix, keep: &[bool]) -> Result<(SparseMat
     for (k, &i) in map.iter().enumerate() {
         new_of[i] = k;
     }
-    let t: Vec<_> = to_triplets(m)
-        .into_iter()
-        .filter(|x| keep[x.row] && keep[x.col])
-        .map(|x| Triplet::new(new_of[x.row], new_of[x.col], x.val))
-        .collect();
-    Ok((from_triplets(map.len(), map.len(), &t)?, map))
+    let (sym, val) = m.parts();
+    let sorted =
+        (0..m.ncols()).all(|j| sym.row_idx()[sym.col_range(j)].windows(2).all(|w| w[0] < w[1]));
+    if !sorted {
+        // Unsorted or repeated rows: through triplets (duplicates summed).
+        let t: Vec<_> = to_triplets(m)
+            .into_iter()
+            .filter(|x| keep[x.row] && keep[x.col])
+            .map(|x| Triplet::new(new_of[x.row], new_of[x.col], x.val))
+            .collect();
+        return Ok((from_triplets(map.len(), map.len(), &t)?, map));
+    }
+    // Direct CSC extraction: the map is increasing, so kept rows stay sorted.
+    let mut col_ptr = Vec::with_capacity(map.len() + 1);
+    let (mut rows, mut vals) = (Vec::new(), Vec::new());
+    col_ptr.push(0);
+    for &j in &map {
+        let range = sym.col_range(j);
+        for (p, &i) in range.clone().zip(&sym.row_idx()[range]) {
+            if keep[i] {
+                rows.push(new_of[i]);
+                vals.push(val[p]);
+            }
+        }
+        col_ptr.push(rows.len());
+    }
+    let k = map.len();
+    let symbolic = faer::sparse::SymbolicSparseColMat::new_checked(k, k, col_ptr, None, rows);
+    Ok((SparseColMat::new(symbolic, vals), map))
 }
 
 #[cfg(test)]
@@ -232,6 +299,75 @@ mod tests {
         assert_eq!(key(&a), key(&b));
         assert!(symmetric_from_pairs(3, &[(1, 1, 1.0)], &diag).is_err());
         assert!(symmetric_from_pairs(3, &[(0, 3, 1.0)], &diag).is_err());
+    }
+
+    /// Deterministic pseudo-random stream (splitmix64) for the randomized checks below.
+    fn stream(seed: u64) -> impl FnMut() -> u64 {
+        let mut z = seed;
+        move || {
+            z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut x = z;
+            x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            x ^ (x >> 31)
+        }
+    }
+
+    #[test]
+    fn symmetry_error_matches_a_dense_reference() {
+        for seed in 0..40u64 {
+            let mut next = stream(seed);
+            let n = 1 + (next() % 30) as usize;
+            let mut t = Vec::new();
+            for _ in 0..(next() % 120) {
+                let (i, j) = ((next() % n as u64) as usize, (next() % n as u64) as usize);
+                let v = (next() % 7) as f64 - 3.0;
+                t.push(Triplet::new(i, j, v));
+                // Most entries get a mirror, some an unequal one, some none.
+                match next() % 4 {
+                    0 => {}
+                    1 => t.push(Triplet::new(j, i, v + 0.5)),
+                    _ => t.push(Triplet::new(j, i, v)),
+                }
+            }
+            let m = from_triplets(n, n, &t).unwrap();
+            let mut d = vec![vec![0.0f64; n]; n];
+            for x in to_triplets(&m) {
+                d[x.row][x.col] += x.val;
+            }
+            let want = (0..n * n)
+                .map(|e| (d[e / n][e % n] - d[e % n][e / n]).abs())
+                .fold(0.0f64, f64::max);
+            assert_eq!(symmetry_error(&m), want, "seed {seed}");
+        }
+    }
+
+    #[test]
+    fn symmetric_pairs_match_triplets_on_many_columns() {
+        // Enough columns and duplicates for the parallel column sort to split the work.
+        let mut next = stream(7);
+        let n = 3000;
+        let pairs: Vec<(usize, usize, f64)> = (0..60_000)
+            .map(|_| {
+                let i = (next() % n as u64) as usize;
+                let j = (i + 1 + (next() % 40) as usize) % n;
+                (i, j, (next() % 1024) as f64 / 1024.0 - 0.5)
+            })
+            .collect();
+        let diag: Vec<f64> = (0..n).map(|i| i as f64).collect();
+        let a = symmetric_from_pairs(n, &pairs, &diag).unwrap();
+        let mut t: Vec<_> = diag.iter().enumerate().map(|(i, &d)| Triplet::new(i, i, d)).collect();
+        for &(i, j, v) in &pairs {
+            t.push(Triplet::new(i, j, v));
+            t.push(Triplet::new(j, i, v));
+        }
+        let b = from_triplets(n, n, &t).unwrap();
+        let key = |m: &SparseMatrix| {
+            to_triplets(m).into_iter().map(|x| (x.row, x.col, x.val.to_bits())).collect::<Vec<_>>()
+        };
+        // Dyadic values: every summation order gives the same bits.
+        assert_eq!(key(&a), key(&b));
+        assert_eq!(symmetry_error(&a), 0.0);
     }
 
     #[test]
