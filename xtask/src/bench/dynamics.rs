@@ -15,10 +15,27 @@ use dynamics::stvk::{Material, StvkParams};
 use mesh_core::generate::{TetBoxParams, TorusParams, tet_box, torus};
 use mesh_core::mtx::write_mtx;
 use mesh_core::sparse::diagonal;
-use spectral::eigen::{Mass, relative_residuals};
+use spectral::eigen::{
+    EigenInfo, EigenOptions, Mass, Shift, lowest_eigenpairs, relative_residuals,
+};
 use std::path::Path;
 
 const K: usize = 20;
+
+/// Where the eigensolver's time went.
+fn breakdown(info: &EigenInfo) -> String {
+    let s = &info.stats;
+    format!(
+        "factorisation {:.3} s, {} solves {:.3} s, orthogonalisation {:.3} s, inertia certificate {:.3} s{}, {} restarts",
+        s.factor_seconds,
+        s.solves,
+        s.solve_seconds,
+        s.ortho_seconds,
+        s.certify_seconds,
+        if s.certify_concurrent { " (on a second thread)" } else { "" },
+        info.iterations
+    )
+}
 
 fn case(
     label: &str,
@@ -48,6 +65,15 @@ fn case(
     let rel = relative_residuals(&k, &Mass::Diagonal(&model.mass), vals, vecs.as_ref())
         .into_iter()
         .fold(0.0, f64::max);
+    // The same eigenproblem on one thread, for the pinned comparison with scipy (one thread).
+    let tr = spectral::eigen::diagonal_of(&k).iter().sum::<f64>() / model.mass.iter().sum::<f64>();
+    let eig_opts = EigenOptions { shift: Shift::Below(-1e-8 * tr), ..Default::default() };
+    let (_, two) = best_of(1, || lowest_eigenpairs(&k, Mass::Diagonal(&model.mass), K, &eig_opts));
+    let two = two?;
+    faer::set_global_parallelism(faer::Par::Seq);
+    let (t1, one) = best_of(1, || lowest_eigenpairs(&k, Mass::Diagonal(&model.mass), K, &eig_opts));
+    faer::set_global_parallelism(faer::Par::rayon(0));
+    let one = one?;
     let mut peer_s = None;
     let mut peer_note = "peer not run: pass --peer (creates target/peer-venv)".to_string();
     if let Some(e) = with_peer {
@@ -58,8 +84,6 @@ fn case(
         eprintln!("bench dynamics: {label}, scipy eigsh (one thread)");
         let ks = K.to_string();
         // The same shift as ours, σ = −1e-8 tr K / tr M ("--sigma=…": the value is negative).
-        let tr =
-            spectral::eigen::diagonal_of(&k).iter().sum::<f64>() / model.mass.iter().sum::<f64>();
         let sigma = format!("--sigma={:e}", -1e-8 * tr);
         let args = [kf.as_os_str(), mf.as_os_str(), "--k".as_ref(), ks.as_ref(), sigma.as_ref()];
         match run_json(e, "eigsh_peer.py", &args) {
@@ -105,10 +129,26 @@ fn case(
         name: format!("{label}_eigensolve_k{K}"),
         value: lin.timing.eigensolve,
         unit: "s".into(),
+        peer: None,
+        peer_value: None,
+        ratio: None,
+        notes: format!(
+            "ours inside linearise: spectral::eigen with the rest shift σ = −1e-8 tr K/tr M and the inertia certificate, faer default threads ({} threads); a repeat outside linearise: {}",
+            faer::get_global_parallelism().degree(),
+            breakdown(&two)
+        ),
+    });
+    rows.push(BenchRow {
+        name: format!("{label}_eigensolve_k{K}_1t"),
+        value: t1.wall,
+        unit: "s".into(),
         peer: peer_s.map(|_| "scipy eigsh (1 thread)".into()),
         peer_value: peer_s,
-        ratio: peer_s.map(|p| p / lin.timing.eigensolve),
-        notes: format!("ours: spectral::eigen with the rest shift σ = −1e-8 tr K/tr M and the inertia certificate (faer default threads); {peer_note}"),
+        ratio: peer_s.map(|p| p / t1.wall),
+        notes: format!(
+            "ours on one thread (faer Par::Seq), same K, M and shift; {}; {peer_note}",
+            breakdown(&one)
+        ),
     });
     Ok(())
 }

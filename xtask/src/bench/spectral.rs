@@ -56,7 +56,7 @@ fn solve(
 fn breakdown(info: &EigenInfo) -> String {
     let s = &info.stats;
     format!(
-        "factorisations {} ({:.3} s), {} solves ({:.3} s), orthogonalisation {:.3} s, Rayleigh–Ritz {:.3} s, restarts {:.3} s, inertia certificate {:.3} s; block {}, basis {}, {} restarts",
+        "factorisations {} ({:.3} s), {} solves ({:.3} s), orthogonalisation {:.3} s, Rayleigh–Ritz {:.3} s, restarts {:.3} s, inertia certificate {:.3} s{}; block {}, basis {}, {} restarts",
         s.factorizations,
         s.factor_seconds,
         s.solves,
@@ -65,6 +65,7 @@ fn breakdown(info: &EigenInfo) -> String {
         s.rayleigh_ritz_seconds,
         s.restart_seconds,
         s.certify_seconds,
+        if s.certify_concurrent { " (on a second thread)" } else { "" },
         s.block,
         s.max_dim,
         info.iterations
