@@ -1,5 +1,5 @@
-//! Sparse factorisations of the shifted matrix `K − σM` (AMD ordering; simplicial or
-//! supernodal as faer chooses): Cholesky `LLᵀ` for the shift-and-invert operator below the
+//! Sparse factorisations of the shifted matrix `K − σM` (AMD or nested-dissection ordering,
+//! [`Ordering`]; simplicial or supernodal as faer chooses): Cholesky `LLᵀ` for the shift-and-invert operator below the
 //! spectrum, and `LDLᵀ` (no pivoting) inside it, whose negative pivots count the eigenvalues
 //! below σ (Sylvester's law of inertia).
 //!
@@ -8,9 +8,11 @@
 //! `cargo xtask bench spectral`: 496 solves took 6.0 s with two threads, 1.3 s with one).
 
 use super::mass::{Mass, sparse_apply};
+use super::ordering::{Ordering, inverse, nested_dissection};
 use crate::error::{Error, Result};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
+use faer::perm::PermRef;
 use faer::sparse::Triplet;
 use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::linalg::cholesky::{
@@ -19,6 +21,7 @@ use faer::sparse::linalg::cholesky::{
 };
 use faer::{Conj, Mat, MatMut, Par, Side};
 use mesh_core::sparse::{SparseMatrix, from_triplets, to_triplets};
+use std::sync::Arc;
 
 /// `K − σM` assembled as a sparse matrix. With a diagonal `M` and a `K` that stores its whole
 /// diagonal (every assembled stiffness does), the values are copied and the diagonal shifted in
@@ -53,25 +56,48 @@ enum Kind {
     Ldlt,
 }
 
-/// The symbolic analysis (AMD ordering, elimination tree, supernodes) of a symmetric sparsity
-/// pattern, shared by every numeric factorisation of a matrix with that pattern.
+/// The symbolic analysis (fill-reducing ordering, elimination tree, supernodes) of a symmetric
+/// sparsity pattern, shared by every numeric factorisation of a matrix with that pattern.
 #[derive(Clone)]
-pub struct Analysis(std::sync::Arc<SymbolicCholesky<usize>>);
+pub struct Analysis {
+    symbolic: Arc<SymbolicCholesky<usize>>,
+    ordering: Ordering,
+}
 
 impl Analysis {
-    /// Analyse the pattern of `a` (its lower triangle is used).
+    /// Analyse the pattern of `a` (its lower triangle is used) with [`Ordering::Auto`]: both
+    /// AMD and nested dissection, keeping the smaller factor.
     pub fn new(a: &SparseMatrix) -> Result<Analysis> {
-        Ok(Analysis(std::sync::Arc::new(symbolic(a)?)))
+        Analysis::with_ordering(a, Ordering::Auto)
+    }
+
+    /// Analyse the pattern of `a` with the given fill-reducing ordering. [`Ordering::Auto`]
+    /// keeps whichever of AMD and nested dissection stores fewer factor entries
+    /// ([`Analysis::factor_entries`]; AMD on a tie).
+    pub fn with_ordering(a: &SparseMatrix, ordering: Ordering) -> Result<Analysis> {
+        symbolic_with(a, SupernodalThreshold::AUTO, ordering)
+    }
+
+    /// Number of stored entries of the factor (faer's `len_val`: the nonzeros of `L` for a
+    /// simplicial factor, the dense supernode blocks for a supernodal one).
+    pub fn factor_entries(&self) -> usize {
+        self.symbolic.len_val()
+    }
+
+    /// The ordering used: [`Ordering::Amd`] or [`Ordering::NestedDissection`] (for
+    /// [`Ordering::Auto`], the one that won).
+    pub fn ordering(&self) -> Ordering {
+        self.ordering
     }
 
     /// Reject a matrix whose size differs from the analysed pattern's.
     fn check(&self, a: &SparseMatrix) -> Result<()> {
-        if a.nrows() == self.0.nrows() {
+        if a.nrows() == self.symbolic.nrows() {
             return Ok(());
         }
         Err(Error::Shape {
             what: "matrix of a symbolic analysis",
-            expected: self.0.nrows(),
+            expected: self.symbolic.nrows(),
             got: a.nrows(),
         })
     }
@@ -79,13 +105,19 @@ impl Analysis {
 
 impl std::fmt::Debug for Analysis {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "Analysis {{ n: {} }}", self.0.nrows())
+        write!(
+            f,
+            "Analysis {{ n: {}, ordering: {:?}, factor_entries: {} }}",
+            self.symbolic.nrows(),
+            self.ordering,
+            self.factor_entries()
+        )
     }
 }
 
 /// A numeric factorisation of a symmetric sparse matrix, owning its symbolic structure.
 pub struct Factor {
-    symbolic: std::sync::Arc<SymbolicCholesky<usize>>,
+    analysis: Analysis,
     values: Vec<f64>,
     kind: Kind,
     /// The factored matrix, kept for iterative refinement of LDLᵀ solves.
@@ -96,18 +128,36 @@ fn fail(what: &str, e: impl std::fmt::Debug) -> Error {
     Error::Factorization { what: what.into(), reason: format!("{e:?}") }
 }
 
-fn symbolic(a: &SparseMatrix) -> Result<SymbolicCholesky<usize>> {
-    symbolic_with(a, SupernodalThreshold::AUTO)
-}
-
 fn symbolic_with(
     a: &SparseMatrix,
     threshold: SupernodalThreshold,
-) -> Result<SymbolicCholesky<usize>> {
+    ordering: Ordering,
+) -> Result<Analysis> {
     let params =
         CholeskySymbolicParams { supernodal_flop_ratio_threshold: threshold, ..Default::default() };
-    factorize_symbolic_cholesky(a.symbolic(), Side::Lower, SymmetricOrdering::Amd, params)
-        .map_err(|e| fail("K − σM (symbolic)", e))
+    let analyse = |ord: SymmetricOrdering<'_, usize>| {
+        factorize_symbolic_cholesky(a.symbolic(), Side::Lower, ord, params)
+            .map_err(|e| fail("K − σM (symbolic)", e))
+    };
+    let nd = |ordering| -> Result<Analysis> {
+        let fwd = nested_dissection(a.symbolic())?;
+        let inv = inverse(&fwd);
+        let perm = PermRef::new_checked(&fwd, &inv, a.nrows());
+        let symbolic = Arc::new(analyse(SymmetricOrdering::Custom(perm))?);
+        Ok(Analysis { symbolic, ordering })
+    };
+    let amd = || -> Result<Analysis> {
+        let symbolic = Arc::new(analyse(SymmetricOrdering::Amd)?);
+        Ok(Analysis { symbolic, ordering: Ordering::Amd })
+    };
+    match ordering {
+        Ordering::Amd => amd(),
+        Ordering::NestedDissection => nd(Ordering::NestedDissection),
+        Ordering::Auto => {
+            let (by_amd, by_nd) = (amd()?, nd(Ordering::NestedDissection)?);
+            Ok(if by_nd.factor_entries() < by_amd.factor_entries() { by_nd } else { by_amd })
+        }
+    }
 }
 
 impl Factor {
@@ -121,7 +171,7 @@ impl Factor {
     /// search factors `K − σM` for several σ with one analysis).
     pub fn cholesky_analysed(a: &SparseMatrix, analysis: &Analysis) -> Result<Option<Factor>> {
         analysis.check(a)?;
-        let symbolic = &*analysis.0;
+        let symbolic = &*analysis.symbolic;
         let mut values = vec![0.0f64; symbolic.len_val()];
         let par = faer::get_global_parallelism();
         let mut mem =
@@ -137,7 +187,7 @@ impl Factor {
         );
         // The numeric factorisation fails only on a non-positive pivot.
         Ok(r.is_ok().then(|| Factor {
-            symbolic: std::sync::Arc::clone(&analysis.0),
+            analysis: analysis.clone(),
             values,
             kind: Kind::Llt,
             matrix: None,
@@ -154,7 +204,7 @@ impl Factor {
     /// (several factorisations can then run side by side, each on one thread).
     pub fn ldlt_analysed(a: &SparseMatrix, analysis: &Analysis, par: Par) -> Result<Factor> {
         analysis.check(a)?;
-        let symbolic = std::sync::Arc::clone(&analysis.0);
+        let symbolic = &analysis.symbolic;
         let mut values = vec![0.0f64; symbolic.len_val()];
         let mut mem =
             MemBuffer::new(symbolic.factorize_numeric_ldlt_scratch::<f64>(par, Default::default()));
@@ -169,21 +219,22 @@ impl Factor {
                 Default::default(),
             )
             .map_err(|e| fail("K − σM (LDLᵀ)", e))?;
-        Ok(Factor { symbolic, values, kind: Kind::Ldlt, matrix: Some(a.clone()) })
+        Ok(Factor { analysis: analysis.clone(), values, kind: Kind::Ldlt, matrix: Some(a.clone()) })
     }
 
     fn raw_solve(&self, rhs: MatMut<'_, f64>) {
         let par = Par::Seq;
-        let mut mem = MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(rhs.ncols(), par));
+        let symbolic = &*self.analysis.symbolic;
+        let mut mem = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(rhs.ncols(), par));
         let stack = MemStack::new(&mut mem);
         match self.kind {
-            Kind::Llt => LltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(
+            Kind::Llt => LltRef::new(symbolic, &self.values).solve_in_place_with_conj(
                 Conj::No,
                 rhs,
                 par,
                 stack,
             ),
-            Kind::Ldlt => LdltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(
+            Kind::Ldlt => LdltRef::new(symbolic, &self.values).solve_in_place_with_conj(
                 Conj::No,
                 rhs,
                 par,
@@ -225,7 +276,7 @@ impl Factor {
     /// The pivots `D` of an LDLᵀ factor (the diagonal of the simplicial factor, or of each
     /// supernode's diagonal block; faer stores `D` there with an implicit unit diagonal of L).
     fn pivots(&self) -> Vec<f64> {
-        match self.symbolic.raw() {
+        match self.analysis.symbolic.raw() {
             SymbolicCholeskyRaw::Simplicial(s) => {
                 (0..s.nrows()).map(|j| self.values[s.col_ptr()[j]]).collect()
             }
@@ -249,7 +300,7 @@ impl Factor {
     /// The symbolic analysis this factor was computed on (to factor other shifts of the same
     /// pattern without analysing it again).
     pub fn analysis(&self) -> Analysis {
-        Analysis(std::sync::Arc::clone(&self.symbolic))
+        self.analysis.clone()
     }
 
     /// Number of negative pivots of an LDLᵀ factor: for `a = K − τM` with SPD `M`, the number of
@@ -324,9 +375,9 @@ mod tests {
         let k2 = from_triplets(g * g, g * g, &t).unwrap();
         let ones2 = vec![1.0; g * g];
         let a2 = shifted(&k2, &Mass::Diagonal(&ones2), 0.3).unwrap();
-        let sym = symbolic_with(&a2, SupernodalThreshold::FORCE_SUPERNODAL).unwrap();
-        let f = Factor::ldlt_analysed(&a2, &Analysis(std::sync::Arc::new(sym)), Par::Seq).unwrap();
-        assert!(matches!(f.symbolic.raw(), SymbolicCholeskyRaw::Supernodal(_)));
+        let sym = symbolic_with(&a2, SupernodalThreshold::FORCE_SUPERNODAL, Ordering::Amd).unwrap();
+        let f = Factor::ldlt_analysed(&a2, &sym, Par::Seq).unwrap();
+        assert!(matches!(f.analysis.symbolic.raw(), SymbolicCholeskyRaw::Supernodal(_)));
         let e = |a: usize| 2.0 - 2.0 * (a as f64 * std::f64::consts::PI / (g + 1) as f64).cos();
         let exact =
             (1..=g).flat_map(|a| (1..=g).map(move |b| e(a) + e(b))).filter(|&l| l < 0.3).count();

@@ -24,6 +24,7 @@ mod dense;
 mod factor;
 mod lanczos;
 mod mass;
+pub mod ordering;
 mod slicing;
 
 pub use dense::full_spectrum;

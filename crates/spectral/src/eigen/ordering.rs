@@ -1,0 +1,411 @@
+//! Fill-reducing orderings for the sparse factorisations of `K − σM`: faer's approximate
+//! minimum degree (AMD) and a graph nested dissection ([`nested_dissection`]).
+//!
+//! Nested dissection (George 1973; George & Liu, *Computer Solution of Large Sparse Positive
+//! Definite Systems*, 1981, ch. 8): split the graph of `A` by a small vertex separator `S` into
+//! two parts `P₁`, `P₂` with no edge between them, order `P₁`, then `P₂` (recursively), then
+//! `S` last. Eliminating `P₁` creates fill only inside `P₁ ∪ S`, so the factor is block-arrow
+//! shaped and, on a 3-D mesh of `n` vertices with `O(n^{2/3})` separators, holds `O(n^{4/3})`
+//! entries against the `O(n^{5/3})`-ish fill minimum degree tends to reach there.
+//!
+//! Steps, all on the symmetrised pattern of `A` without its diagonal:
+//! 1. **Supervariables.** Columns with identical closed adjacency (`adj(v) ∪ {v}`) are merged
+//!    into one weighted node (the 3 displacement dofs of an FEM vertex), found by sorting on
+//!    (degree, hash of the closed adjacency) and comparing the lists exactly.
+//! 2. **Level-structure bisection** of each connected component: a pseudo-peripheral node by
+//!    repeated breadth-first search (George & Liu's algorithm), its level structure
+//!    `L₀, …, L_h`, and as separator the lightest level whose weight midpoint lies within
+//!    40–60 % of the component's weight.
+//! 3. **Trimming and refinement.** A separator node with no neighbour on one side moves to the
+//!    other side; then greedy passes move a separator node `v` to the side `X` when its
+//!    neighbours on the opposite side `Y` weigh less than `v` (they join the separator:
+//!    `|S'| = |S| − w(v) + w(N(v) ∩ Y)`), keeping each side ≥ 35 % of the two sides' weight.
+//! 4. **Leaves** (at most [`LEAF_WEIGHT`] unknowns) are ordered by faer's AMD on the induced
+//!    subgraph; separators last in ascending index order.
+//!
+//! Deterministic: no hashing of iteration order, no threads; ties go to the lowest index.
+
+mod supervariables;
+
+use crate::error::{Error, Result};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::sparse::SymbolicSparseColMatRef;
+use faer::sparse::linalg::amd;
+use supervariables::{Graph, compress};
+
+/// Which fill-reducing ordering a symbolic analysis uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Ordering {
+    /// Analyse with both [`Ordering::Amd`] and [`Ordering::NestedDissection`] and keep the one
+    /// with the smaller factor (fewer stored entries).
+    #[default]
+    Auto,
+    /// faer's approximate minimum degree.
+    Amd,
+    /// [`nested_dissection`] (module docs).
+    NestedDissection,
+}
+
+/// Subgraphs of at most this many unknowns (total supervariable weight) are not dissected
+/// further but ordered by minimum degree. Tuned on the 3-D test grids: at the factor sizes
+/// measured in the module tests, 64…512 changed the fill by a few per cent, 256 was lowest.
+pub const LEAF_WEIGHT: usize = 256;
+
+/// Fraction of the two sides' weight each side keeps during separator refinement.
+const MIN_SIDE: f64 = 0.35;
+
+/// Greedy refinement passes per separator.
+const REFINE_PASSES: usize = 4;
+
+/// A nested-dissection elimination order of the symmetric pattern `pattern` (its upper,
+/// lower or both triangles; the diagonal is ignored): `perm[k]` is the original index of the
+/// `k`-th unknown eliminated, the forward array of faer's
+/// `SymmetricOrdering::Custom(PermRef::new_checked(&perm, &inverse, n))`.
+pub fn nested_dissection(pattern: SymbolicSparseColMatRef<'_, usize>) -> Result<Vec<usize>> {
+    let n = pattern.ncols();
+    if pattern.nrows() != n {
+        return Err(Error::Shape {
+            what: "rows of the pattern to order (must be square)",
+            expected: n,
+            got: pattern.nrows(),
+        });
+    }
+    let g = Graph::symmetric(pattern);
+    let (cg, members) = compress(&g);
+    let mut nd = Dissection::new(&cg);
+    nd.dissect((0..cg.len()).collect(), 0);
+    Ok(nd.out.iter().flat_map(|&s| members[s].iter().copied()).collect())
+}
+
+/// The inverse of a permutation: `inv[perm[k]] = k`.
+pub fn inverse(perm: &[usize]) -> Vec<usize> {
+    let mut inv = vec![0; perm.len()];
+    for (k, &p) in perm.iter().enumerate() {
+        inv[p] = k;
+    }
+    inv
+}
+
+const SIDE_A: u8 = 0;
+const SIDE_S: u8 = 1;
+const SIDE_B: u8 = 2;
+
+/// Recursive-dissection state over a compressed graph.
+struct Dissection<'a> {
+    g: &'a Graph,
+    /// Region label of every node; the nodes of one recursive call share a label.
+    region: Vec<u32>,
+    next_region: u32,
+    /// Breadth-first-search visit stamps (`seen[v] == epoch` ⇔ visited in the current search).
+    seen: Vec<u32>,
+    epoch: u32,
+    side: Vec<u8>,
+    /// Local index of a node inside a leaf.
+    local: Vec<usize>,
+    out: Vec<usize>,
+}
+
+/// A breadth-first level structure: `order` lists the nodes by level, level `k` is
+/// `order[start[k]..start[k + 1]]`.
+struct Levels {
+    order: Vec<usize>,
+    start: Vec<usize>,
+}
+
+impl Levels {
+    fn height(&self) -> usize {
+        self.start.len() - 1
+    }
+
+    fn level(&self, k: usize) -> &[usize] {
+        &self.order[self.start[k]..self.start[k + 1]]
+    }
+}
+
+impl<'a> Dissection<'a> {
+    fn new(g: &'a Graph) -> Self {
+        let n = g.len();
+        Dissection {
+            g,
+            region: vec![0; n],
+            next_region: 1,
+            seen: vec![0; n],
+            epoch: 0,
+            side: vec![SIDE_A; n],
+            local: vec![0; n],
+            out: Vec::with_capacity(n),
+        }
+    }
+
+    fn new_region(&mut self, nodes: &[usize]) -> u32 {
+        let r = self.next_region;
+        self.next_region += 1;
+        for &v in nodes {
+            self.region[v] = r;
+        }
+        r
+    }
+
+    /// Order `nodes` (all labelled `r`, a subgraph of the remaining graph) recursively.
+    fn dissect(&mut self, nodes: Vec<usize>, r: u32) {
+        let weight: usize = nodes.iter().map(|&v| self.g.weight[v]).sum();
+        if weight <= LEAF_WEIGHT || nodes.len() <= 2 {
+            self.leaf(&nodes, r);
+            return;
+        }
+        let components = self.components(&nodes, r);
+        if components.len() > 1 {
+            for c in components {
+                let rc = self.new_region(&c);
+                self.dissect(c, rc);
+            }
+            return;
+        }
+        match self.bisect(&nodes, r) {
+            None => self.leaf(&nodes, r),
+            Some((a, b, mut s)) => {
+                let ra = self.new_region(&a);
+                let rb = self.new_region(&b);
+                // Separator nodes leave every region.
+                for &v in &s {
+                    self.region[v] = u32::MAX;
+                }
+                self.dissect(a, ra);
+                self.dissect(b, rb);
+                s.sort_unstable();
+                self.out.extend(s);
+            }
+        }
+    }
+
+    fn start_search(&mut self) {
+        self.epoch += 1;
+    }
+
+    /// Breadth-first level structure from `root` inside region `r`.
+    fn levels(&mut self, root: usize, r: u32) -> Levels {
+        self.start_search();
+        let mut order = vec![root];
+        let mut start = vec![0];
+        self.seen[root] = self.epoch;
+        let mut head = 0;
+        while head < order.len() {
+            let end = order.len();
+            for k in head..end {
+                let v = order[k];
+                for &u in self.g.neighbours(v) {
+                    if self.region[u] == r && self.seen[u] != self.epoch {
+                        self.seen[u] = self.epoch;
+                        order.push(u);
+                    }
+                }
+            }
+            start.push(end);
+            head = end;
+        }
+        Levels { order, start }
+    }
+
+    /// Connected components of `nodes` (region `r`), each in breadth-first order.
+    fn components(&mut self, nodes: &[usize], r: u32) -> Vec<Vec<usize>> {
+        self.start_search();
+        let mut out = Vec::new();
+        for &s in nodes {
+            if self.seen[s] == self.epoch {
+                continue;
+            }
+            self.seen[s] = self.epoch;
+            let mut comp = vec![s];
+            let mut head = 0;
+            while head < comp.len() {
+                let v = comp[head];
+                head += 1;
+                for &u in self.g.neighbours(v) {
+                    if self.region[u] == r && self.seen[u] != self.epoch {
+                        self.seen[u] = self.epoch;
+                        comp.push(u);
+                    }
+                }
+            }
+            out.push(comp);
+        }
+        out
+    }
+
+    /// The degree of `v` inside region `r`.
+    fn degree(&self, v: usize, r: u32) -> usize {
+        self.g.neighbours(v).iter().filter(|&&u| self.region[u] == r).count()
+    }
+
+    /// Pseudo-peripheral level structure (George & Liu): from a minimum-degree node, restart
+    /// from a minimum-degree node of the last level while the height grows.
+    fn peripheral_levels(&mut self, nodes: &[usize], r: u32) -> Levels {
+        let root = *nodes.iter().min_by_key(|&&v| (self.degree(v, r), v)).unwrap_or(&nodes[0]);
+        let mut best = self.levels(root, r);
+        for _ in 0..8 {
+            let last = best.level(best.height() - 1);
+            let cand = *last.iter().min_by_key(|&&v| (self.degree(v, r), v)).unwrap_or(&last[0]);
+            let next = self.levels(cand, r);
+            if next.height() <= best.height() {
+                break;
+            }
+            best = next;
+        }
+        best
+    }
+
+    /// Split a connected subgraph into `(A, B, S)`; `None` when no level separates it.
+    fn bisect(&mut self, nodes: &[usize], r: u32) -> Option<(Vec<usize>, Vec<usize>, Vec<usize>)> {
+        let lv = self.peripheral_levels(nodes, r);
+        let h = lv.height();
+        if h < 3 {
+            return None;
+        }
+        let w = |l: &[usize]| l.iter().map(|&v| self.g.weight[v]).sum::<usize>();
+        let lw: Vec<usize> = (0..h).map(|k| w(lv.level(k))).collect();
+        let total: usize = lw.iter().sum();
+        let mut before = 0usize;
+        let mut pick: Option<(usize, usize)> = None; // (weight, level)
+        let mut median = None;
+        for (k, &wk) in lw.iter().enumerate() {
+            let mid = (before as f64 + 0.5 * wk as f64) / total as f64;
+            if (1..h - 1).contains(&k)
+                && (0.4..=0.6).contains(&mid)
+                && pick.is_none_or(|p| wk < p.0)
+            {
+                pick = Some((wk, k));
+            }
+            if median.is_none() && 2 * (before + wk) >= total {
+                median = Some(k.clamp(1, h - 2));
+            }
+            before += wk;
+        }
+        let s_level = pick.map(|p| p.1).or(median)?;
+        for k in 0..h {
+            let side = match k.cmp(&s_level) {
+                std::cmp::Ordering::Less => SIDE_A,
+                std::cmp::Ordering::Equal => SIDE_S,
+                std::cmp::Ordering::Greater => SIDE_B,
+            };
+            for &v in lv.level(k) {
+                self.side[v] = side;
+            }
+        }
+        let mut sep = lv.level(s_level).to_vec();
+        let mut wa: usize = lw[..s_level].iter().sum();
+        let mut wb: usize = lw[s_level + 1..].iter().sum();
+        for _ in 0..REFINE_PASSES {
+            let before = sep.len();
+            let moved = self.refine(&mut sep, r, &mut wa, &mut wb);
+            if !moved && sep.len() == before {
+                break;
+            }
+        }
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        for &v in &lv.order {
+            match self.side[v] {
+                SIDE_A => a.push(v),
+                SIDE_B => b.push(v),
+                _ => {}
+            }
+        }
+        if a.is_empty() || b.is_empty() {
+            return None;
+        }
+        Some((a, b, sep))
+    }
+
+    /// One greedy pass over the separator (module docs, step 3); `true` when a node moved.
+    fn refine(&mut self, sep: &mut Vec<usize>, r: u32, wa: &mut usize, wb: &mut usize) -> bool {
+        let mut moved = false;
+        let mut k = 0;
+        while k < sep.len() {
+            let v = sep[k];
+            k += 1;
+            if self.side[v] != SIDE_S {
+                continue;
+            }
+            let (mut na, mut nb) = (0usize, 0usize);
+            for &u in self.g.neighbours(v) {
+                if self.region[u] == r {
+                    match self.side[u] {
+                        SIDE_A => na += self.g.weight[u],
+                        SIDE_B => nb += self.g.weight[u],
+                        _ => {}
+                    }
+                }
+            }
+            let wv = self.g.weight[v];
+            // Candidate moves: v → A (its B neighbours join S) or v → B.
+            let balanced = |x: usize, y: usize| {
+                x.min(y) as f64 >= MIN_SIDE * (x + y) as f64 || x.min(y) >= (*wa).min(*wb)
+            };
+            let to_a = nb < wv && balanced(*wa + wv, *wb - nb);
+            let to_b = na < wv && balanced(*wa - na, *wb + wv);
+            let target = match (to_a, to_b) {
+                (true, true) if na < nb => SIDE_B,
+                (true, _) => SIDE_A,
+                (false, true) => SIDE_B,
+                (false, false) => continue,
+            };
+            let (from, gain_w) = if target == SIDE_A { (SIDE_B, nb) } else { (SIDE_A, na) };
+            self.side[v] = target;
+            for &u in self.g.neighbours(v) {
+                if self.region[u] == r && self.side[u] == from {
+                    self.side[u] = SIDE_S;
+                    sep.push(u);
+                }
+            }
+            if target == SIDE_A {
+                *wa += wv;
+                *wb -= gain_w;
+            } else {
+                *wb += wv;
+                *wa -= gain_w;
+            }
+            moved = true;
+        }
+        sep.retain(|&v| self.side[v] == SIDE_S);
+        sep.sort_unstable();
+        sep.dedup();
+        moved
+    }
+
+    /// Minimum-degree order of a leaf subgraph (faer's AMD on the induced pattern).
+    fn leaf(&mut self, nodes: &[usize], r: u32) {
+        if nodes.len() <= 2 {
+            self.out.extend_from_slice(nodes);
+            return;
+        }
+        let mut sorted = nodes.to_vec();
+        sorted.sort_unstable();
+        for (k, &v) in sorted.iter().enumerate() {
+            self.local[v] = k;
+        }
+        let m = sorted.len();
+        let mut col_ptr = Vec::with_capacity(m + 1);
+        let mut row_idx = Vec::new();
+        col_ptr.push(0);
+        for &v in &sorted {
+            let j = self.local[v];
+            let mut col: Vec<usize> = (self.g.neighbours(v).iter())
+                .filter(|&&u| self.region[u] == r && self.local[u] < j)
+                .map(|&u| self.local[u])
+                .collect();
+            col.sort_unstable();
+            row_idx.extend(col);
+            col_ptr.push(row_idx.len());
+        }
+        let pattern = SymbolicSparseColMatRef::new_checked(m, m, &col_ptr, None, &row_idx);
+        let (mut perm, mut inv) = (vec![0usize; m], vec![0usize; m]);
+        let mut mem = MemBuffer::new(amd::order_scratch::<usize>(m, row_idx.len()));
+        let ok =
+            amd::order(&mut perm, &mut inv, pattern, Default::default(), MemStack::new(&mut mem));
+        match ok {
+            Ok(_) => self.out.extend(perm.iter().map(|&k| sorted[k])),
+            // AMD fails only on index overflow, impossible below `usize::MAX` entries; keep
+            // the natural order rather than panic.
+            Err(_) => self.out.extend(sorted),
+        }
+    }
+}

@@ -1,0 +1,160 @@
+//! The adjacency graph of a symmetric sparsity pattern and its supervariable compression:
+//! nodes with identical closed adjacency `adj(v) ∪ {v}` (indistinguishable nodes, George & Liu
+//! 1981, §5.3) merge into one node whose weight is their number.
+
+use faer::sparse::SymbolicSparseColMatRef;
+
+/// An undirected graph in compressed adjacency form with node weights.
+pub(super) struct Graph {
+    xadj: Vec<usize>,
+    adj: Vec<usize>,
+    /// Number of original unknowns each node stands for.
+    pub(super) weight: Vec<usize>,
+}
+
+impl Graph {
+    /// The graph of `pattern + patternᵀ` without self loops, unit weights, sorted neighbour
+    /// lists.
+    pub(super) fn symmetric(pattern: SymbolicSparseColMatRef<'_, usize>) -> Graph {
+        let n = pattern.ncols();
+        let mut count = vec![0usize; n + 1];
+        for j in 0..n {
+            for &i in pattern.row_idx_of_col_raw(j) {
+                if i != j {
+                    count[i] += 1;
+                    count[j] += 1;
+                }
+            }
+        }
+        let mut xadj = vec![0usize; n + 1];
+        for v in 0..n {
+            xadj[v + 1] = xadj[v] + count[v];
+        }
+        let mut fill = xadj[..n].to_vec();
+        let mut adj = vec![0usize; xadj[n]];
+        for j in 0..n {
+            for &i in pattern.row_idx_of_col_raw(j) {
+                if i != j {
+                    adj[fill[i]] = j;
+                    fill[i] += 1;
+                    adj[fill[j]] = i;
+                    fill[j] += 1;
+                }
+            }
+        }
+        // Sort and deduplicate each list (both triangles stored give every edge twice).
+        let mut out_adj = Vec::with_capacity(adj.len() / 2 + 1);
+        let mut out_x = vec![0usize; n + 1];
+        for v in 0..n {
+            let list = &mut adj[xadj[v]..xadj[v + 1]];
+            list.sort_unstable();
+            let mut last = usize::MAX;
+            for &u in list.iter() {
+                if u != last {
+                    out_adj.push(u);
+                    last = u;
+                }
+            }
+            out_x[v + 1] = out_adj.len();
+        }
+        Graph { xadj: out_x, adj: out_adj, weight: vec![1; n] }
+    }
+
+    /// Number of nodes.
+    pub(super) fn len(&self) -> usize {
+        self.weight.len()
+    }
+
+    /// The sorted neighbours of `v`.
+    pub(super) fn neighbours(&self, v: usize) -> &[usize] {
+        &self.adj[self.xadj[v]..self.xadj[v + 1]]
+    }
+
+    /// Does `u` neighbour `v`?
+    fn adjacent(&self, v: usize, u: usize) -> bool {
+        self.neighbours(v).binary_search(&u).is_ok()
+    }
+}
+
+/// SplitMix64 finaliser: a fixed, well-mixed hash of a node index.
+fn mix(x: usize) -> u64 {
+    let mut z = (x as u64).wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// `adj(v) ∪ {v} == adj(u) ∪ {u}` for adjacent `u ≠ v` of equal degree: the lists agree
+/// once `u` is skipped in `adj(v)` and `v` in `adj(u)`.
+fn same_closed(g: &Graph, v: usize, u: usize) -> bool {
+    let a = g.neighbours(v).iter().filter(|&&x| x != u);
+    let b = g.neighbours(u).iter().filter(|&&x| x != v);
+    a.eq(b)
+}
+
+/// Merge indistinguishable nodes: the compressed graph (weights = group sizes, nodes numbered
+/// by their smallest member) and each compressed node's members in ascending order.
+pub(super) fn compress(g: &Graph) -> (Graph, Vec<Vec<usize>>) {
+    let n = g.len();
+    // Sort key (degree, closed-adjacency hash, index): equal closed adjacency ⇒ equal key
+    // prefix; ties keep the natural order, so the result does not depend on hash collisions.
+    let hash: Vec<u64> = (0..n)
+        .map(|v| g.neighbours(v).iter().fold(mix(v), |h, &u| h.wrapping_add(mix(u))))
+        .collect();
+    let deg = |v: usize| g.neighbours(v).len();
+    let mut by_key: Vec<usize> = (0..n).collect();
+    by_key.sort_unstable_by_key(|&v| (deg(v), hash[v], v));
+    let mut rep: Vec<usize> = (0..n).collect();
+    let mut k = 0;
+    while k < n {
+        let v0 = by_key[k];
+        let mut e = k + 1;
+        while e < n && deg(by_key[e]) == deg(v0) && hash[by_key[e]] == hash[v0] {
+            e += 1;
+        }
+        // Within a run, members come in ascending index, so a group's first node is its
+        // smallest member.
+        for a in k..e {
+            let v = by_key[a];
+            if rep[v] != v {
+                continue;
+            }
+            for &u in &by_key[a + 1..e] {
+                if rep[u] == u && g.adjacent(v, u) && same_closed(g, v, u) {
+                    rep[u] = v;
+                }
+            }
+        }
+        k = e;
+    }
+    let mut id = vec![usize::MAX; n];
+    let mut members: Vec<Vec<usize>> = Vec::new();
+    for v in 0..n {
+        if rep[v] == v {
+            id[v] = members.len();
+            members.push(Vec::new());
+        }
+        members[id[rep[v]]].push(v);
+    }
+    let nc = members.len();
+    let mut xadj = Vec::with_capacity(nc + 1);
+    let mut adj = Vec::new();
+    xadj.push(0);
+    for group in &members {
+        let s = id[group[0]];
+        let first = adj.len();
+        adj.extend(g.neighbours(group[0]).iter().map(|&u| id[rep[u]]).filter(|&t| t != s));
+        adj[first..].sort_unstable();
+        let mut w = first;
+        for r in first..adj.len() {
+            if r == first || adj[r] != adj[w - 1] {
+                adj[w] = adj[r];
+                w += 1;
+            }
+        }
+        adj.truncate(w);
+        xadj.push(adj.len());
+    }
+    let weight = members.iter().map(Vec::len).collect();
+    (Graph { xadj, adj, weight }, members)
+}
