@@ -353,6 +353,11 @@ mod tests {
                 })
                 .count();
             assert_eq!(count_below(&k, &m, tau).unwrap(), exact, "tau = {tau}");
+            let a = shifted(&k, &m, tau).unwrap();
+            for ordering in [Ordering::Amd, Ordering::NestedDissection] {
+                let an = Analysis::with_ordering(&a, ordering).unwrap();
+                assert_eq!(count_below_analysed(&a, &an).unwrap(), exact, "{ordering:?} {tau}");
+            }
         }
         assert!(Factor::cholesky(&shifted(&k, &m, 0.5).unwrap()).unwrap().is_none());
         // The supernodal layout (forced on a 100² grid) gives the same counts.
@@ -382,6 +387,22 @@ mod tests {
         let exact =
             (1..=g).flat_map(|a| (1..=g).map(move |b| e(a) + e(b))).filter(|&l| l < 0.3).count();
         assert_eq!(f.negative_pivots(), Some(exact));
+        // The same count on a nested-dissection analysis (the 100² grid is large enough to be
+        // dissected: 10⁴ unknowns > LEAF_WEIGHT).
+        let sym =
+            symbolic_with(&a2, SupernodalThreshold::FORCE_SUPERNODAL, Ordering::NestedDissection)
+                .unwrap();
+        assert_eq!(sym.ordering(), Ordering::NestedDissection);
+        let f = Factor::ldlt_analysed(&a2, &sym, Par::Seq).unwrap();
+        assert_eq!(f.negative_pivots(), Some(exact));
+        assert_eq!(
+            count_below_analysed(
+                &a2,
+                &Analysis::with_ordering(&a2, Ordering::NestedDissection).unwrap()
+            )
+            .unwrap(),
+            exact
+        );
         assert!(Factor::cholesky(&shifted(&k, &m, -0.5).unwrap()).unwrap().is_some());
     }
 

@@ -42,20 +42,34 @@ impl Graph {
                 }
             }
         }
-        // Sort and deduplicate each list (both triangles stored give every edge twice).
-        let mut out_adj = Vec::with_capacity(adj.len() / 2 + 1);
-        let mut out_x = vec![0usize; n + 1];
+        // Deduplicate each list with a marker (both triangles stored give every edge twice),
+        // then transpose: scanning v in ascending order and appending v to the lists of its
+        // neighbours yields sorted lists of the same (symmetric) graph without a sort.
+        let mut mark = vec![usize::MAX; n];
+        let mut deg = vec![0usize; n + 1];
+        let mut unique = Vec::with_capacity(adj.len());
+        let mut ux = vec![0usize; n + 1];
         for v in 0..n {
-            let list = &mut adj[xadj[v]..xadj[v + 1]];
-            list.sort_unstable();
-            let mut last = usize::MAX;
-            for &u in list.iter() {
-                if u != last {
-                    out_adj.push(u);
-                    last = u;
+            for &u in &adj[xadj[v]..xadj[v + 1]] {
+                if mark[u] != v {
+                    mark[u] = v;
+                    unique.push(u);
+                    deg[u] += 1;
                 }
             }
-            out_x[v + 1] = out_adj.len();
+            ux[v + 1] = unique.len();
+        }
+        let mut out_x = vec![0usize; n + 1];
+        for v in 0..n {
+            out_x[v + 1] = out_x[v] + deg[v];
+        }
+        let mut fill = out_x[..n].to_vec();
+        let mut out_adj = vec![0usize; unique.len()];
+        for v in 0..n {
+            for &u in &unique[ux[v]..ux[v + 1]] {
+                out_adj[fill[u]] = v;
+                fill[u] += 1;
+            }
         }
         Graph { xadj: out_x, adj: out_adj, weight: vec![1; n] }
     }
