@@ -58,6 +58,20 @@ enum Kind {
 
 /// The symbolic analysis (fill-reducing ordering, elimination tree, supernodes) of a symmetric
 /// sparsity pattern, shared by every numeric factorisation of a matrix with that pattern.
+///
+/// Factor entries ([`Analysis::factor_entries`]) measured with AMD and with nested dissection
+/// ([`nested_dissection`]), and faer's numeric `LLᵀ` on one thread (release build, shared
+/// machine, so times are indicative):
+///
+/// | matrix (unknowns) | AMD | nested dissection | LLᵀ AMD → ND |
+/// |---|---|---|---|
+/// | StVK tet box 26×26×25 (56 862, 3 dofs/vertex) | 72 672 867 | 49 719 159 (0.68×) | 3.4 → 1.8 s |
+/// | discrete-shell torus 200×140 (84 000) | 47 198 088 | 37 030 230 (0.78×) | 1.4 → 0.94 s |
+/// | icosphere cotan Laplacian, 6 subdivisions (40 962) | 3 112 088 | 2 570 613 (0.83×) | 55 → 34 ms |
+/// | torus cotan Laplacian 720×350 (252 000) | 22 871 164 | 20 057 405 (0.88×) | 0.48 → 0.41 s |
+///
+/// [`Ordering::Auto`] (the default) therefore costs a second symbolic analysis (ordering and
+/// analysis together 0.05–0.3 s on these) and picks nested dissection on all four.
 #[derive(Clone)]
 pub struct Analysis {
     symbolic: Arc<SymbolicCholesky<usize>>,

@@ -16,10 +16,12 @@
 //!    repeated breadth-first search (George & Liu's algorithm), its level structure
 //!    `L₀, …, L_h`, and as separator the lightest level whose weight midpoint lies within
 //!    40–60 % of the component's weight.
-//! 3. **Trimming and refinement.** A separator node with no neighbour on one side moves to the
-//!    other side; then greedy passes move a separator node `v` to the side `X` when its
-//!    neighbours on the opposite side `Y` weigh less than `v` (they join the separator:
-//!    `|S'| = |S| − w(v) + w(N(v) ∩ Y)`), keeping each side ≥ 35 % of the two sides' weight.
+//! 3. **Trimming.** A separator node with no neighbour on one side moves to the other side.
+//!    Measured on the four matrices of the module [`Analysis`](super::Analysis) docs: trimming
+//!    changes the factor by −0.06…0 % except on the 252k torus Laplacian (+2.6 %); greedy
+//!    Fiduccia–Mattheyses-style moves of separator nodes (`v` to side `X` when its neighbours
+//!    on the other side weigh less than `v`, keeping 35/65 balance) changed nothing on top, so
+//!    they are not done.
 //! 4. **Leaves** (at most [`LEAF_WEIGHT`] unknowns) are ordered by faer's AMD on the induced
 //!    subgraph; separators last in ascending index order.
 //!
@@ -47,15 +49,10 @@ pub enum Ordering {
 }
 
 /// Subgraphs of at most this many unknowns (total supervariable weight) are not dissected
-/// further but ordered by minimum degree. Tuned on the 3-D test grids: at the factor sizes
-/// measured in the module tests, 64…512 changed the fill by a few per cent, 256 was lowest.
+/// further but ordered by minimum degree. Measured on the four matrices of the
+/// [`Analysis`](super::Analysis) docs: leaves of 64…512 change the factor by under 1 %,
+/// 1024 makes it 1–2 % larger.
 pub const LEAF_WEIGHT: usize = 256;
-
-/// Fraction of the two sides' weight each side keeps during separator refinement.
-const MIN_SIDE: f64 = 0.35;
-
-/// Greedy refinement passes per separator.
-const REFINE_PASSES: usize = 4;
 
 /// A nested-dissection elimination order of the symmetric pattern `pattern` (its upper,
 /// lower or both triangles; the diagonal is ignored): `perm[k]` is the original index of the
@@ -294,15 +291,7 @@ impl<'a> Dissection<'a> {
             }
         }
         let mut sep = lv.level(s_level).to_vec();
-        let mut wa: usize = lw[..s_level].iter().sum();
-        let mut wb: usize = lw[s_level + 1..].iter().sum();
-        for _ in 0..REFINE_PASSES {
-            let before = sep.len();
-            let moved = self.refine(&mut sep, r, &mut wa, &mut wb);
-            if !moved && sep.len() == before {
-                break;
-            }
-        }
+        self.trim(&mut sep, r);
         let (mut a, mut b) = (Vec::new(), Vec::new());
         for &v in &lv.order {
             match self.side[v] {
@@ -317,60 +306,25 @@ impl<'a> Dissection<'a> {
         Some((a, b, sep))
     }
 
-    /// One greedy pass over the separator (module docs, step 3); `true` when a node moved.
-    fn refine(&mut self, sep: &mut Vec<usize>, r: u32, wa: &mut usize, wb: &mut usize) -> bool {
-        let mut moved = false;
-        let mut k = 0;
-        while k < sep.len() {
-            let v = sep[k];
-            k += 1;
-            if self.side[v] != SIDE_S {
-                continue;
-            }
-            let (mut na, mut nb) = (0usize, 0usize);
+    /// Trim the separator (module docs, step 3). One pass suffices: moving `v` to `A` (it has
+    /// no `B` neighbour) or to `B` (no `A` neighbour) keeps `A` and `B` apart and never makes
+    /// another separator node movable.
+    fn trim(&mut self, sep: &mut Vec<usize>, r: u32) {
+        for &v in sep.iter() {
+            let (mut has_a, mut has_b) = (false, false);
             for &u in self.g.neighbours(v) {
                 if self.region[u] == r {
-                    match self.side[u] {
-                        SIDE_A => na += self.g.weight[u],
-                        SIDE_B => nb += self.g.weight[u],
-                        _ => {}
-                    }
+                    has_a |= self.side[u] == SIDE_A;
+                    has_b |= self.side[u] == SIDE_B;
                 }
             }
-            let wv = self.g.weight[v];
-            // Candidate moves: v → A (its B neighbours join S) or v → B.
-            let balanced = |x: usize, y: usize| {
-                x.min(y) as f64 >= MIN_SIDE * (x + y) as f64 || x.min(y) >= (*wa).min(*wb)
-            };
-            let to_a = nb < wv && balanced(*wa + wv, *wb - nb);
-            let to_b = na < wv && balanced(*wa - na, *wb + wv);
-            let target = match (to_a, to_b) {
-                (true, true) if na < nb => SIDE_B,
-                (true, _) => SIDE_A,
-                (false, true) => SIDE_B,
-                (false, false) => continue,
-            };
-            let (from, gain_w) = if target == SIDE_A { (SIDE_B, nb) } else { (SIDE_A, na) };
-            self.side[v] = target;
-            for &u in self.g.neighbours(v) {
-                if self.region[u] == r && self.side[u] == from {
-                    self.side[u] = SIDE_S;
-                    sep.push(u);
-                }
+            if !has_b {
+                self.side[v] = SIDE_A;
+            } else if !has_a {
+                self.side[v] = SIDE_B;
             }
-            if target == SIDE_A {
-                *wa += wv;
-                *wb -= gain_w;
-            } else {
-                *wb += wv;
-                *wa -= gain_w;
-            }
-            moved = true;
         }
         sep.retain(|&v| self.side[v] == SIDE_S);
-        sep.sort_unstable();
-        sep.dedup();
-        moved
     }
 
     /// Minimum-degree order of a leaf subgraph (faer's AMD on the induced pattern).

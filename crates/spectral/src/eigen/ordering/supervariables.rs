@@ -17,61 +17,59 @@ impl Graph {
     /// lists.
     pub(super) fn symmetric(pattern: SymbolicSparseColMatRef<'_, usize>) -> Graph {
         let n = pattern.ncols();
-        let mut count = vec![0usize; n + 1];
+        // The columns without their diagonal, each sorted (a copy; sorted input is not sorted
+        // again).
+        let mut col = vec![0usize; n + 1];
+        let mut row = Vec::with_capacity(pattern.compute_nnz());
         for j in 0..n {
-            for &i in pattern.row_idx_of_col_raw(j) {
-                if i != j {
-                    count[i] += 1;
-                    count[j] += 1;
-                }
+            let first = row.len();
+            row.extend(pattern.row_idx_of_col_raw(j).iter().copied().filter(|&i| i != j));
+            if !row[first..].is_sorted() {
+                row[first..].sort_unstable();
             }
+            col[j + 1] = row.len();
         }
-        let mut xadj = vec![0usize; n + 1];
+        // The transpose by counting sort: scanning the columns in order leaves its columns
+        // sorted.
+        let mut tcol = vec![0usize; n + 1];
+        for &i in &row {
+            tcol[i + 1] += 1;
+        }
         for v in 0..n {
-            xadj[v + 1] = xadj[v] + count[v];
+            tcol[v + 1] += tcol[v];
         }
-        let mut fill = xadj[..n].to_vec();
-        let mut adj = vec![0usize; xadj[n]];
+        let mut fill = tcol[..n].to_vec();
+        let mut trow = vec![0usize; row.len()];
         for j in 0..n {
-            for &i in pattern.row_idx_of_col_raw(j) {
-                if i != j {
-                    adj[fill[i]] = j;
-                    fill[i] += 1;
-                    adj[fill[j]] = i;
-                    fill[j] += 1;
+            for &i in &row[col[j]..col[j + 1]] {
+                trow[fill[i]] = j;
+                fill[i] += 1;
+            }
+        }
+        // Column v of A + Aᵀ: the sorted union of the two sorted lists.
+        let mut xadj = Vec::with_capacity(n + 1);
+        let mut adj = Vec::with_capacity(row.len());
+        xadj.push(0);
+        for v in 0..n {
+            let (a, b) = (&row[col[v]..col[v + 1]], &trow[tcol[v]..tcol[v + 1]]);
+            let (mut p, mut q) = (0, 0);
+            let mut last = usize::MAX;
+            while p < a.len() || q < b.len() {
+                let x = if q == b.len() || (p < a.len() && a[p] <= b[q]) {
+                    p += 1;
+                    a[p - 1]
+                } else {
+                    q += 1;
+                    b[q - 1]
+                };
+                if x != last {
+                    adj.push(x);
+                    last = x;
                 }
             }
+            xadj.push(adj.len());
         }
-        // Deduplicate each list with a marker (both triangles stored give every edge twice),
-        // then transpose: scanning v in ascending order and appending v to the lists of its
-        // neighbours yields sorted lists of the same (symmetric) graph without a sort.
-        let mut mark = vec![usize::MAX; n];
-        let mut deg = vec![0usize; n + 1];
-        let mut unique = Vec::with_capacity(adj.len());
-        let mut ux = vec![0usize; n + 1];
-        for v in 0..n {
-            for &u in &adj[xadj[v]..xadj[v + 1]] {
-                if mark[u] != v {
-                    mark[u] = v;
-                    unique.push(u);
-                    deg[u] += 1;
-                }
-            }
-            ux[v + 1] = unique.len();
-        }
-        let mut out_x = vec![0usize; n + 1];
-        for v in 0..n {
-            out_x[v + 1] = out_x[v] + deg[v];
-        }
-        let mut fill = out_x[..n].to_vec();
-        let mut out_adj = vec![0usize; unique.len()];
-        for v in 0..n {
-            for &u in &unique[ux[v]..ux[v + 1]] {
-                out_adj[fill[u]] = v;
-                fill[u] += 1;
-            }
-        }
-        Graph { xadj: out_x, adj: out_adj, weight: vec![1; n] }
+        Graph { xadj, adj, weight: vec![1; n] }
     }
 
     /// Number of nodes.
@@ -112,8 +110,9 @@ pub(super) fn compress(g: &Graph) -> (Graph, Vec<Vec<usize>>) {
     let n = g.len();
     // Sort key (degree, closed-adjacency hash, index): equal closed adjacency ⇒ equal key
     // prefix; ties keep the natural order, so the result does not depend on hash collisions.
+    let mixed: Vec<u64> = (0..n).map(mix).collect();
     let hash: Vec<u64> = (0..n)
-        .map(|v| g.neighbours(v).iter().fold(mix(v), |h, &u| h.wrapping_add(mix(u))))
+        .map(|v| g.neighbours(v).iter().fold(mixed[v], |h, &u| h.wrapping_add(mixed[u])))
         .collect();
     let deg = |v: usize| g.neighbours(v).len();
     let mut by_key: Vec<usize> = (0..n).collect();
@@ -158,7 +157,10 @@ pub(super) fn compress(g: &Graph) -> (Graph, Vec<Vec<usize>>) {
         let s = id[group[0]];
         let first = adj.len();
         adj.extend(g.neighbours(group[0]).iter().map(|&u| id[rep[u]]).filter(|&t| t != s));
-        adj[first..].sort_unstable();
+        // Already sorted when groups are consecutive indices (the dofs of a vertex).
+        if !adj[first..].is_sorted() {
+            adj[first..].sort_unstable();
+        }
         let mut w = first;
         for r in first..adj.len() {
             if r == first || adj[r] != adj[w - 1] {

@@ -19,10 +19,10 @@ fn matrix(n: usize, edges: &[(usize, usize)], block: usize) -> SparseMatrix {
             deg[b] += 1;
         }
     }
-    for v in 0..n {
+    for (v, &dv) in deg.iter().enumerate() {
         for p in 0..block {
             for q in 0..block {
-                let d = if p == q { (2 * block * (deg[v] + 1)) as f64 } else { 0.5 };
+                let d = if p == q { (2 * block * (dv + 1)) as f64 } else { 0.5 };
                 t.push(Triplet::new(block * v + p, block * v + q, d));
             }
         }
@@ -154,7 +154,8 @@ fn three_dofs_per_node_compress_to_the_node_graph() {
 /// The 24³ 7-point grid (13 824 unknowns) and its 3-dof-per-node version (41 472): measured
 /// factor entries AMD 2 587 047 / ND 1 929 413 (0.75×) and AMD 22 834 998 / ND 16 851 708
 /// (0.74×). The bound 0.8 leaves room for tuning changes while still failing if ND stops
-/// beating AMD clearly (a swapped permutation convention gives 5–10× AMD's fill).
+/// beating AMD clearly (the swapped permutation convention gave 4.7–29× AMD's fill on the four
+/// matrices of the `Analysis` docs).
 #[test]
 fn nested_dissection_beats_amd_on_3d_grids() {
     let (n, e) = grid3(24);
