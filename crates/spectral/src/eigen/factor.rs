@@ -70,8 +70,9 @@ enum Kind {
 /// | icosphere cotan Laplacian, 6 subdivisions (40 962) | 3 112 088 | 2 570 613 (0.83×) | 55 → 34 ms |
 /// | torus cotan Laplacian 720×350 (252 000) | 22 871 164 | 20 057 405 (0.88×) | 0.48 → 0.41 s |
 ///
-/// [`Ordering::Auto`] (the default) therefore costs a second symbolic analysis (ordering and
-/// analysis together 0.05–0.3 s on these) and picks nested dissection on all four.
+/// [`Ordering::Auto`] (the default) picks nested dissection on all four; it costs a second
+/// symbolic analysis: `Analysis::new` took 0.08–0.49 s on these against 0.02–0.22 s for AMD
+/// alone, repaid by the first numeric factorisation on the two FEM matrices.
 #[derive(Clone)]
 pub struct Analysis {
     symbolic: Arc<SymbolicCholesky<usize>>,
