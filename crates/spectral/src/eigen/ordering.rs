@@ -68,7 +68,7 @@ pub fn nested_dissection(pattern: SymbolicSparseColMatRef<'_, usize>) -> Result<
         });
     }
     let g = Graph::symmetric(pattern);
-    let (cg, members) = compress(&g);
+    let (cg, members) = compress(g);
     let mut nd = Dissection::new(&cg);
     nd.dissect((0..cg.len()).collect(), 0);
     Ok(nd.out.iter().flat_map(|&s| members[s].iter().copied()).collect())

@@ -29,6 +29,10 @@ impl Graph {
             }
             col[j + 1] = row.len();
         }
+        // A structurally symmetric pattern (every assembled stiffness) is its own graph.
+        if structurally_symmetric(&col, &row) {
+            return Graph { xadj: col, adj: row, weight: vec![1; n] };
+        }
         // The transpose by counting sort: scanning the columns in order leaves its columns
         // sorted.
         let mut tcol = vec![0usize; n + 1];
@@ -88,6 +92,25 @@ impl Graph {
     }
 }
 
+/// Is the pattern with sorted, diagonal-free columns `row[col[j]..col[j + 1]]` symmetric?
+/// Scanning the columns `j` in ascending order, the entries `(i, j)` with `i > j` must meet the
+/// entries `(j, i)` of column `i` in that column's ascending order: one cursor per column, one
+/// read per entry, no transpose.
+pub(super) fn structurally_symmetric(col: &[usize], row: &[usize]) -> bool {
+    let n = col.len() - 1;
+    let mut cursor = col[..n].to_vec();
+    for j in 0..n {
+        for &i in row[col[j]..col[j + 1]].iter().filter(|&&i| i > j) {
+            if cursor[i] >= col[i + 1] || row[cursor[i]] != j {
+                return false;
+            }
+            cursor[i] += 1;
+        }
+    }
+    // Every entry above the diagonal was met.
+    (0..n).all(|i| cursor[i] == col[i] + row[col[i]..col[i + 1]].partition_point(|&r| r < i))
+}
+
 /// SplitMix64 finaliser: a fixed, well-mixed hash of a node index.
 fn mix(x: usize) -> u64 {
     let mut z = (x as u64).wrapping_add(0x9E37_79B9_7F4A_7C15);
@@ -105,8 +128,9 @@ fn same_closed(g: &Graph, v: usize, u: usize) -> bool {
 }
 
 /// Merge indistinguishable nodes: the compressed graph (weights = group sizes, nodes numbered
-/// by their smallest member) and each compressed node's members in ascending order.
-pub(super) fn compress(g: &Graph) -> (Graph, Vec<Vec<usize>>) {
+/// by their smallest member) and each compressed node's members in ascending order. A graph
+/// without indistinguishable nodes (a scalar Laplacian) is returned as it is.
+pub(super) fn compress(g: Graph) -> (Graph, Vec<Vec<usize>>) {
     let n = g.len();
     // Sort key (degree, closed-adjacency hash, index): equal closed adjacency ⇒ equal key
     // prefix; ties keep the natural order, so the result does not depend on hash collisions.
@@ -115,8 +139,9 @@ pub(super) fn compress(g: &Graph) -> (Graph, Vec<Vec<usize>>) {
         .map(|v| g.neighbours(v).iter().fold(mixed[v], |h, &u| h.wrapping_add(mixed[u])))
         .collect();
     let deg = |v: usize| g.neighbours(v).len();
-    let mut by_key: Vec<usize> = (0..n).collect();
-    by_key.sort_unstable_by_key(|&v| (deg(v), hash[v], v));
+    let mut keyed: Vec<(usize, u64, usize)> = (0..n).map(|v| (deg(v), hash[v], v)).collect();
+    keyed.sort_unstable();
+    let by_key: Vec<usize> = keyed.into_iter().map(|k| k.2).collect();
     let mut rep: Vec<usize> = (0..n).collect();
     let mut k = 0;
     while k < n {
@@ -133,7 +158,7 @@ pub(super) fn compress(g: &Graph) -> (Graph, Vec<Vec<usize>>) {
                 continue;
             }
             for &u in &by_key[a + 1..e] {
-                if rep[u] == u && g.adjacent(v, u) && same_closed(g, v, u) {
+                if rep[u] == u && g.adjacent(v, u) && same_closed(&g, v, u) {
                     rep[u] = v;
                 }
             }
@@ -150,6 +175,9 @@ pub(super) fn compress(g: &Graph) -> (Graph, Vec<Vec<usize>>) {
         members[id[rep[v]]].push(v);
     }
     let nc = members.len();
+    if nc == n {
+        return (g, members);
+    }
     let mut xadj = Vec::with_capacity(nc + 1);
     let mut adj = Vec::new();
     xadj.push(0);

@@ -1,7 +1,7 @@
 //! Nested dissection: permutation validity on random patterns, supervariable compression, and
 //! fill against AMD on 3-D grids (the case it exists for).
 
-use super::supervariables::{Graph, compress};
+use super::supervariables::{Graph, compress, structurally_symmetric};
 use super::*;
 use crate::eigen::Analysis;
 use faer::sparse::Triplet;
@@ -127,6 +127,34 @@ proptest! {
     }
 }
 
+/// One triangle or both give the same graph; the symmetry shortcut fires only for both, and
+/// rejects a pattern missing a single mirrored entry.
+#[test]
+fn graph_of_one_triangle_equals_graph_of_both() {
+    let (n, e) = grid3(5);
+    let full = matrix(n, &e, 2);
+    let t = mesh_core::sparse::to_triplets(&full);
+    let lower: Vec<_> = t.iter().copied().filter(|t| t.row >= t.col).collect();
+    let lower = from_triplets(full.nrows(), full.ncols(), &lower).unwrap();
+    let (gf, gl) = (Graph::symmetric(full.symbolic()), Graph::symmetric(lower.symbolic()));
+    assert!(
+        (0..gf.len()).all(|v| gf.neighbours(v) == gl.neighbours(v) && !gf.neighbours(v).is_empty())
+    );
+    let sym = |a: &SparseMatrix| {
+        let (mut col, mut row) = (vec![0], Vec::new());
+        for j in 0..a.ncols() {
+            row.extend(a.row_idx_of_col_raw(j).iter().filter(|&&i| i != j));
+            col.push(row.len());
+        }
+        structurally_symmetric(&col, &row)
+    };
+    assert!(sym(&full));
+    assert!(!sym(&lower));
+    // Drop the single entry (0, 1) (row 0, column 1) of the full pattern.
+    let missing: Vec<_> = t.iter().copied().filter(|t| (t.row, t.col) != (0, 1)).collect();
+    assert!(!sym(&from_triplets(full.nrows(), full.ncols(), &missing).unwrap()));
+}
+
 #[test]
 fn non_square_pattern_is_a_shape_error() {
     let a = from_triplets(3, 2, &[Triplet::new(0, 0, 1.0)]).unwrap();
@@ -137,7 +165,7 @@ fn non_square_pattern_is_a_shape_error() {
 fn three_dofs_per_node_compress_to_the_node_graph() {
     let (n, e) = grid3(6);
     let a = matrix(n, &e, 3);
-    let (cg, members) = compress(&Graph::symmetric(a.symbolic()));
+    let (cg, members) = compress(Graph::symmetric(a.symbolic()));
     assert_eq!(cg.len(), n);
     for (s, m) in members.iter().enumerate() {
         assert_eq!(m, &vec![3 * s, 3 * s + 1, 3 * s + 2]);
@@ -148,7 +176,7 @@ fn three_dofs_per_node_compress_to_the_node_graph() {
     assert!((0..n).all(|v| cg.neighbours(v) == plain.neighbours(v)));
     // A path's interior nodes have distinct closed adjacencies: nothing merges.
     let path: Vec<_> = (0..9).map(|v| (v, v + 1)).collect();
-    assert_eq!(compress(&Graph::symmetric(matrix(10, &path, 1).symbolic())).0.len(), 10);
+    assert_eq!(compress(Graph::symmetric(matrix(10, &path, 1).symbolic())).0.len(), 10);
 }
 
 /// The 24³ 7-point grid (13 824 unknowns) and its 3-dof-per-node version (41 472): measured
