@@ -1,0 +1,370 @@
+//! Fill-reducing orderings for the sparse factorisations of `K − σM`: faer's approximate
+//! minimum degree (AMD) and a graph nested dissection ([`nested_dissection`]).
+//!
+//! Nested dissection (George 1973; George & Liu, *Computer Solution of Large Sparse Positive
+//! Definite Systems*, 1981, ch. 8): split the graph of `A` by a small vertex separator `S` into
+//! two parts `P₁`, `P₂` with no edge between them, order `P₁`, then `P₂` (recursively), then
+//! `S` last. Eliminating `P₁` creates fill only inside `P₁ ∪ S`, so the factor is block-arrow
+//! shaped and, on a 3-D mesh of `n` vertices with `O(n^{2/3})` separators, holds `O(n^{4/3})`
+//! entries against the `O(n^{5/3})`-ish fill minimum degree tends to reach there.
+//!
+//! Steps, all on the symmetrised pattern of `A` without its diagonal:
+//! 1. **Supervariables.** Columns with identical closed adjacency (`adj(v) ∪ {v}`) are merged
+//!    into one weighted node (the 3 displacement dofs of an FEM vertex), found by sorting on
+//!    (degree, hash of the closed adjacency) and comparing the lists exactly.
+//! 2. **Level-structure bisection** of each connected component: a pseudo-peripheral node by
+//!    repeated breadth-first search (George & Liu's algorithm), its level structure
+//!    `L₀, …, L_h`, and as separator the lightest level whose weight midpoint lies within
+//!    40–60 % of the component's weight.
+//! 3. **Trimming.** A separator node with no neighbour on one side moves to the other side.
+//!    Measured on the four matrices of the module [`Analysis`](super::Analysis) docs: trimming
+//!    changes the factor by −0.06…0 % except on the 252k torus Laplacian (+2.6 %); greedy
+//!    Fiduccia–Mattheyses-style moves of separator nodes (`v` to side `X` when its neighbours
+//!    on the other side weigh less than `v`, keeping 35/65 balance) changed nothing on top, so
+//!    they are not done.
+//! 4. **Leaves** (at most [`LEAF_WEIGHT`] unknowns) are ordered by faer's AMD on the induced
+//!    subgraph; separators last in ascending index order.
+//!
+//! Deterministic: no hashing of iteration order, no threads; ties go to the lowest index.
+
+mod supervariables;
+
+use crate::error::{Error, Result};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::sparse::SymbolicSparseColMatRef;
+use faer::sparse::linalg::amd;
+use supervariables::{Graph, compress};
+
+/// Which fill-reducing ordering a symbolic analysis uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Ordering {
+    /// Analyse with both [`Ordering::Amd`] and [`Ordering::NestedDissection`] and keep the one
+    /// with the smaller factor (fewer stored entries).
+    #[default]
+    Auto,
+    /// faer's approximate minimum degree.
+    Amd,
+    /// [`nested_dissection`] (module docs).
+    NestedDissection,
+}
+
+/// Subgraphs of at most this many unknowns (total supervariable weight) are not dissected
+/// further but ordered by minimum degree. Measured on the four matrices of the
+/// [`Analysis`](super::Analysis) docs: leaves of 64…512 change the factor by under 1 %,
+/// 1024 makes it 1–2 % larger.
+pub const LEAF_WEIGHT: usize = 256;
+
+/// A nested-dissection elimination order of the symmetric pattern `pattern` (its upper,
+/// lower or both triangles; the diagonal is ignored): `perm[k]` is the original index of the
+/// `k`-th unknown eliminated, the forward array of faer's
+/// `SymmetricOrdering::Custom(PermRef::new_checked(&perm, &inverse, n))`.
+pub fn nested_dissection(pattern: SymbolicSparseColMatRef<'_, usize>) -> Result<Vec<usize>> {
+    let n = pattern.ncols();
+    if pattern.nrows() != n {
+        return Err(Error::Shape {
+            what: "rows of the pattern to order (must be square)",
+            expected: n,
+            got: pattern.nrows(),
+        });
+    }
+    let g = Graph::symmetric(pattern);
+    let (cg, members) = compress(g);
+    let mut nd = Dissection::new(&cg);
+    nd.dissect((0..cg.len()).collect(), 0);
+    Ok(nd.out.iter().flat_map(|&s| members[s].iter().copied()).collect())
+}
+
+/// The inverse of a permutation: `inv[perm[k]] = k`.
+pub fn inverse(perm: &[usize]) -> Vec<usize> {
+    let mut inv = vec![0; perm.len()];
+    for (k, &p) in perm.iter().enumerate() {
+        inv[p] = k;
+    }
+    inv
+}
+
+const SIDE_A: u8 = 0;
+const SIDE_S: u8 = 1;
+const SIDE_B: u8 = 2;
+
+/// Recursive-dissection state over a compressed graph.
+struct Dissection<'a> {
+    g: &'a Graph,
+    /// Region label of every node; the nodes of one recursive call share a label.
+    region: Vec<u32>,
+    next_region: u32,
+    /// Breadth-first-search visit stamps (`seen[v] == epoch` ⇔ visited in the current search).
+    seen: Vec<u32>,
+    epoch: u32,
+    side: Vec<u8>,
+    /// Local index of a node inside a leaf.
+    local: Vec<usize>,
+    out: Vec<usize>,
+}
+
+/// A breadth-first level structure: `order` lists the nodes by level, level `k` is
+/// `order[start[k]..start[k + 1]]`.
+struct Levels {
+    order: Vec<usize>,
+    start: Vec<usize>,
+}
+
+impl Levels {
+    fn height(&self) -> usize {
+        self.start.len() - 1
+    }
+
+    fn level(&self, k: usize) -> &[usize] {
+        &self.order[self.start[k]..self.start[k + 1]]
+    }
+}
+
+impl<'a> Dissection<'a> {
+    fn new(g: &'a Graph) -> Self {
+        let n = g.len();
+        Dissection {
+            g,
+            region: vec![0; n],
+            next_region: 1,
+            seen: vec![0; n],
+            epoch: 0,
+            side: vec![SIDE_A; n],
+            local: vec![0; n],
+            out: Vec::with_capacity(n),
+        }
+    }
+
+    fn new_region(&mut self, nodes: &[usize]) -> u32 {
+        let r = self.next_region;
+        self.next_region += 1;
+        for &v in nodes {
+            self.region[v] = r;
+        }
+        r
+    }
+
+    /// Order `nodes` (all labelled `r`, a subgraph of the remaining graph) recursively.
+    fn dissect(&mut self, nodes: Vec<usize>, r: u32) {
+        let weight: usize = nodes.iter().map(|&v| self.g.weight[v]).sum();
+        if weight <= LEAF_WEIGHT || nodes.len() <= 2 {
+            self.leaf(&nodes, r);
+            return;
+        }
+        let components = self.components(&nodes, r);
+        if components.len() > 1 {
+            for c in components {
+                let rc = self.new_region(&c);
+                self.dissect(c, rc);
+            }
+            return;
+        }
+        let nodes = components.into_iter().next().unwrap_or_default();
+        match self.bisect(&nodes, r) {
+            None => self.leaf(&nodes, r),
+            Some((a, b, mut s)) => {
+                let ra = self.new_region(&a);
+                let rb = self.new_region(&b);
+                // Separator nodes leave every region.
+                for &v in &s {
+                    self.region[v] = u32::MAX;
+                }
+                self.dissect(a, ra);
+                self.dissect(b, rb);
+                s.sort_unstable();
+                self.out.extend(s);
+            }
+        }
+    }
+
+    fn start_search(&mut self) {
+        self.epoch += 1;
+    }
+
+    /// Breadth-first level structure from `root` inside region `r`.
+    fn levels(&mut self, root: usize, r: u32) -> Levels {
+        self.start_search();
+        let mut order = vec![root];
+        let mut start = vec![0];
+        self.seen[root] = self.epoch;
+        let mut head = 0;
+        while head < order.len() {
+            let end = order.len();
+            for k in head..end {
+                let v = order[k];
+                for &u in self.g.neighbours(v) {
+                    if self.region[u] == r && self.seen[u] != self.epoch {
+                        self.seen[u] = self.epoch;
+                        order.push(u);
+                    }
+                }
+            }
+            start.push(end);
+            head = end;
+        }
+        Levels { order, start }
+    }
+
+    /// Connected components of `nodes` (region `r`), each in breadth-first order.
+    fn components(&mut self, nodes: &[usize], r: u32) -> Vec<Vec<usize>> {
+        self.start_search();
+        let mut out = Vec::new();
+        for &s in nodes {
+            if self.seen[s] == self.epoch {
+                continue;
+            }
+            self.seen[s] = self.epoch;
+            let mut comp = vec![s];
+            let mut head = 0;
+            while head < comp.len() {
+                let v = comp[head];
+                head += 1;
+                for &u in self.g.neighbours(v) {
+                    if self.region[u] == r && self.seen[u] != self.epoch {
+                        self.seen[u] = self.epoch;
+                        comp.push(u);
+                    }
+                }
+            }
+            out.push(comp);
+        }
+        out
+    }
+
+    /// The degree of `v` inside region `r`.
+    fn degree(&self, v: usize, r: u32) -> usize {
+        self.g.neighbours(v).iter().filter(|&&u| self.region[u] == r).count()
+    }
+
+    /// Pseudo-peripheral level structure (George & Liu): from `root` (a minimum-degree node:
+    /// measured 1–3 % less fill than the last node of the component search), restart from a
+    /// minimum-degree node of the last level while the height grows.
+    fn peripheral_levels(&mut self, root: usize, r: u32) -> Levels {
+        let mut best = self.levels(root, r);
+        for _ in 0..8 {
+            let last = best.level(best.height() - 1);
+            let cand = *last.iter().min_by_key(|&&v| (self.degree(v, r), v)).unwrap_or(&last[0]);
+            let next = self.levels(cand, r);
+            if next.height() <= best.height() {
+                break;
+            }
+            best = next;
+        }
+        best
+    }
+
+    /// Split a connected subgraph into `(A, B, S)`; `None` when no level separates it.
+    fn bisect(&mut self, nodes: &[usize], r: u32) -> Option<(Vec<usize>, Vec<usize>, Vec<usize>)> {
+        let root = *nodes.iter().min_by_key(|&&v| (self.degree(v, r), v))?;
+        let lv = self.peripheral_levels(root, r);
+        let h = lv.height();
+        if h < 3 {
+            return None;
+        }
+        let w = |l: &[usize]| l.iter().map(|&v| self.g.weight[v]).sum::<usize>();
+        let lw: Vec<usize> = (0..h).map(|k| w(lv.level(k))).collect();
+        let total: usize = lw.iter().sum();
+        let mut before = 0usize;
+        let mut pick: Option<(usize, usize)> = None; // (weight, level)
+        let mut median = None;
+        for (k, &wk) in lw.iter().enumerate() {
+            let mid = (before as f64 + 0.5 * wk as f64) / total as f64;
+            if (1..h - 1).contains(&k)
+                && (0.4..=0.6).contains(&mid)
+                && pick.is_none_or(|p| wk < p.0)
+            {
+                pick = Some((wk, k));
+            }
+            if median.is_none() && 2 * (before + wk) >= total {
+                median = Some(k.clamp(1, h - 2));
+            }
+            before += wk;
+        }
+        let s_level = pick.map(|p| p.1).or(median)?;
+        for k in 0..h {
+            let side = match k.cmp(&s_level) {
+                std::cmp::Ordering::Less => SIDE_A,
+                std::cmp::Ordering::Equal => SIDE_S,
+                std::cmp::Ordering::Greater => SIDE_B,
+            };
+            for &v in lv.level(k) {
+                self.side[v] = side;
+            }
+        }
+        let mut sep = lv.level(s_level).to_vec();
+        self.trim(&mut sep, r);
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        for &v in &lv.order {
+            match self.side[v] {
+                SIDE_A => a.push(v),
+                SIDE_B => b.push(v),
+                _ => {}
+            }
+        }
+        if a.is_empty() || b.is_empty() {
+            return None;
+        }
+        Some((a, b, sep))
+    }
+
+    /// Trim the separator (module docs, step 3). One pass suffices: moving `v` to `A` (it has
+    /// no `B` neighbour) or to `B` (no `A` neighbour) keeps `A` and `B` apart and never makes
+    /// another separator node movable.
+    fn trim(&mut self, sep: &mut Vec<usize>, r: u32) {
+        for &v in sep.iter() {
+            let (mut has_a, mut has_b) = (false, false);
+            for &u in self.g.neighbours(v) {
+                if self.region[u] == r {
+                    has_a |= self.side[u] == SIDE_A;
+                    has_b |= self.side[u] == SIDE_B;
+                }
+            }
+            if !has_b {
+                self.side[v] = SIDE_A;
+            } else if !has_a {
+                self.side[v] = SIDE_B;
+            }
+        }
+        sep.retain(|&v| self.side[v] == SIDE_S);
+    }
+
+    /// Minimum-degree order of a leaf subgraph (faer's AMD on the induced pattern).
+    fn leaf(&mut self, nodes: &[usize], r: u32) {
+        if nodes.len() <= 2 {
+            self.out.extend_from_slice(nodes);
+            return;
+        }
+        let mut sorted = nodes.to_vec();
+        sorted.sort_unstable();
+        for (k, &v) in sorted.iter().enumerate() {
+            self.local[v] = k;
+        }
+        let m = sorted.len();
+        let mut col_ptr = Vec::with_capacity(m + 1);
+        let mut row_idx = Vec::new();
+        col_ptr.push(0);
+        for &v in &sorted {
+            let j = self.local[v];
+            let mut col: Vec<usize> = (self.g.neighbours(v).iter())
+                .filter(|&&u| self.region[u] == r && self.local[u] < j)
+                .map(|&u| self.local[u])
+                .collect();
+            col.sort_unstable();
+            row_idx.extend(col);
+            col_ptr.push(row_idx.len());
+        }
+        let pattern = SymbolicSparseColMatRef::new_checked(m, m, &col_ptr, None, &row_idx);
+        let (mut perm, mut inv) = (vec![0usize; m], vec![0usize; m]);
+        let mut mem = MemBuffer::new(amd::order_scratch::<usize>(m, row_idx.len()));
+        let ok =
+            amd::order(&mut perm, &mut inv, pattern, Default::default(), MemStack::new(&mut mem));
+        match ok {
+            Ok(_) => self.out.extend(perm.iter().map(|&k| sorted[k])),
+            // AMD fails only on index overflow, impossible below `usize::MAX` entries; keep
+            // the natural order rather than panic.
+            Err(_) => self.out.extend(sorted),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;
