@@ -8,7 +8,7 @@
 //! (Sylvester's law of inertia) equals the number of computed eigenvalues below τ and τ lies
 //! above the last returned one. So at the first Rayleigh–Ritz step where the returned set and
 //! the next pair have relative residuals below [`SETTLED`] (Ritz values then within about
-//! 10⁻⁸ relative: error ≈ residual² / gap), τ is placed in that gap and the count starts on a
+//! 10⁻⁶ / gap relative: error ≈ residual² / gap), τ is placed in that gap and the count starts on a
 //! scoped thread (one thread, `Par::Seq`). Thick-restart Ritz values of the shift-inverted
 //! operator from below the spectrum only decrease toward the eigenvalues, so the last returned
 //! eigenvalue stays below τ; the final check in `solve_lanczos` verifies both conditions, and
@@ -25,8 +25,10 @@ use mesh_core::sparse::SparseMatrix;
 use std::thread::{Scope, ScopedJoinHandle};
 use std::time::Instant;
 
-/// Relative Ritz residual below which the Ritz values around the gap are trusted for τ.
-pub(super) const SETTLED: f64 = 1e-4;
+/// Relative Ritz residual below which the Ritz values around the gap are trusted for τ. At
+/// 10⁻⁴ the count on the 57k-dof StVK box started late enough that Lanczos waited 0.37 s for
+/// it; a guess that misses only costs the fallback count.
+pub(super) const SETTLED: f64 = 1e-3;
 
 /// A count running on its own thread.
 pub(super) struct Speculative<'scope> {
@@ -42,6 +44,8 @@ pub(super) struct Certified {
     pub count: usize,
     /// Thread time of the factorisation.
     pub seconds: f64,
+    /// Time the caller waited for it after Lanczos had finished.
+    pub waited: f64,
 }
 
 /// Start the count if the Ritz values (`values` ascending, `rel` their relative residuals) have
@@ -74,12 +78,15 @@ impl Speculative<'_> {
     /// `r` returned): τ above the last returned value and as many computed values below τ as
     /// the inertia count.
     pub(super) fn finish(self, values: &[f64], r: usize) -> Result<Option<Certified>> {
-        let (count, seconds) = self.handle.join().map_err(|_| Error::Factorization {
+        let t = Instant::now();
+        let joined = self.handle.join();
+        let waited = t.elapsed().as_secs_f64();
+        let (count, seconds) = joined.map_err(|_| Error::Factorization {
             what: "speculative inertia count".into(),
             reason: "the counting thread panicked".into(),
         })??;
         let below = values.iter().filter(|&&l| l < self.tau).count();
         let holds = r > 0 && values[r - 1] < self.tau && below == count;
-        Ok(holds.then_some(Certified { tau: self.tau, count, seconds }))
+        Ok(holds.then_some(Certified { tau: self.tau, count, seconds, waited }))
     }
 }

@@ -139,6 +139,9 @@ pub struct SolverStats {
     pub certify_seconds: f64,
     /// Wall time of the whole call.
     pub total_seconds: f64,
+    /// Time spent waiting for a concurrent certificate after Lanczos had finished (the part of
+    /// [`SolverStats::certify_seconds`] that was not overlapped).
+    pub certify_wait_seconds: f64,
     /// True when the certificate's LDLᵀ ran on a second thread while Lanczos converged
     /// (speculative τ; see the `certificate` module).
     pub certify_concurrent: bool,
@@ -384,6 +387,7 @@ fn solve_lanczos(
             let (tau, neg) = match early {
                 Some(c) => {
                     stats.certify_seconds += c.seconds;
+                    stats.certify_wait_seconds += c.waited;
                     stats.certify_concurrent = true;
                     (c.tau, c.count)
                 }
