@@ -65,13 +65,13 @@ enum Kind {
 ///
 /// | matrix (unknowns) | AMD | nested dissection | LLᵀ AMD → ND |
 /// |---|---|---|---|
-/// | StVK tet box 26×26×25 (56 862, 3 dofs/vertex) | 72 672 867 | 49 719 159 (0.68×) | 3.4 → 1.8 s |
-/// | discrete-shell torus 200×140 (84 000) | 47 198 088 | 37 030 230 (0.78×) | 1.4 → 0.94 s |
-/// | icosphere cotan Laplacian, 6 subdivisions (40 962) | 3 112 088 | 2 570 613 (0.83×) | 55 → 34 ms |
-/// | torus cotan Laplacian 720×350 (252 000) | 22 871 164 | 20 057 405 (0.88×) | 0.48 → 0.41 s |
+/// | StVK tet box 26×26×25 (56 862, 3 dofs/vertex) | 72 672 867 | 44 598 204 (0.61×) | 4.2 → 1.7 s |
+/// | discrete-shell torus 200×140 (84 000) | 47 198 088 | 33 761 052 (0.72×) | 1.5 → 0.87 s |
+/// | icosphere cotan Laplacian, 6 subdivisions (40 962) | 3 112 088 | 2 386 208 (0.77×) | 73 → 52 ms |
+/// | torus cotan Laplacian 720×350 (252 000) | 22 871 164 | 17 765 056 (0.78×) | 0.56 → 0.37 s |
 ///
 /// [`Ordering::Auto`] (the default) picks nested dissection on all four; it costs a second
-/// symbolic analysis: `Analysis::new` took 0.08–0.49 s on these against 0.02–0.22 s for AMD
+/// symbolic analysis: `Analysis::new` took 0.09–0.56 s on these against 0.02–0.21 s for AMD
 /// alone, repaid by the first numeric factorisation on the two FEM matrices.
 #[derive(Clone)]
 pub struct Analysis {

@@ -6,7 +6,8 @@
 //! two parts `P₁`, `P₂` with no edge between them, order `P₁`, then `P₂` (recursively), then
 //! `S` last. Eliminating `P₁` creates fill only inside `P₁ ∪ S`, so the factor is block-arrow
 //! shaped and, on a 3-D mesh of `n` vertices with `O(n^{2/3})` separators, holds `O(n^{4/3})`
-//! entries against the `O(n^{5/3})`-ish fill minimum degree tends to reach there.
+//! entries; minimum degree, a local greedy rule, has no such bound and does worse on 3-D meshes
+//! (measured in the [`Analysis`](super::Analysis) docs).
 //!
 //! Steps, all on the symmetrised pattern of `A` without its diagonal:
 //! 1. **Supervariables.** Columns with identical closed adjacency (`adj(v) ∪ {v}`) are merged
@@ -14,14 +15,14 @@
 //!    (degree, hash of the closed adjacency) and comparing the lists exactly.
 //! 2. **Level-structure bisection** of each connected component: a pseudo-peripheral node by
 //!    repeated breadth-first search (George & Liu's algorithm), its level structure
-//!    `L₀, …, L_h`, and as separator the lightest level whose weight midpoint lies within
-//!    40–60 % of the component's weight.
-//! 3. **Trimming.** A separator node with no neighbour on one side moves to the other side.
-//!    Measured on the four matrices of the module [`Analysis`](super::Analysis) docs: trimming
-//!    changes the factor by −0.06…0 % except on the 252k torus Laplacian (+2.6 %); greedy
-//!    Fiduccia–Mattheyses-style moves of separator nodes (`v` to side `X` when its neighbours
-//!    on the other side weigh less than `v`, keeping 35/65 balance) changed nothing on top, so
-//!    they are not done.
+//!    `L₀, …, L_h`, and as separator the level `L_s` minimising the ratio cut
+//!    `w(L_s) / (w(A) · w(B))`, `A = L₀ ∪ … ∪ L_{s−1}`, `B = L_{s+1} ∪ … ∪ L_h`.
+//! 3. **No trimming or refinement** of the level separator. Measured on the four matrices of
+//!    the [`Analysis`](super::Analysis) docs: moving separator nodes that touch only one side
+//!    to that side changed the factor by −0.02…0 %, except on the 252k torus Laplacian
+//!    (+2.1 %); greedy Fiduccia–Mattheyses-style moves (`v` to a side when its neighbours on
+//!    the other side, which then join the separator, weigh less than `v`, keeping a 35/65
+//!    balance) changed nothing on top.
 //! 4. **Leaves** (at most [`LEAF_WEIGHT`] unknowns) are ordered by faer's AMD on the induced
 //!    subgraph; separators last in ascending index order.
 //!
@@ -50,9 +51,10 @@ pub enum Ordering {
 
 /// Subgraphs of at most this many unknowns (total supervariable weight) are not dissected
 /// further but ordered by minimum degree. Measured on the four matrices of the
-/// [`Analysis`](super::Analysis) docs: leaves of 64…512 change the factor by under 1 %,
-/// 1024 makes it 1–2 % larger.
-pub const LEAF_WEIGHT: usize = 256;
+/// [`Analysis`](super::Analysis) docs: the factor shrinks as leaves shrink (against 16, leaves
+/// of 256 gave 1–6 % larger factors, 64 0.3–5 % larger, 8 up to 2.5 % smaller) while the
+/// ordering time grows; 16 is the compromise.
+pub const LEAF_WEIGHT: usize = 16;
 
 /// A nested-dissection elimination order of the symmetric pattern `pattern` (its upper,
 /// lower or both triangles; the diagonal is ignored): `perm[k]` is the original index of the
@@ -83,10 +85,6 @@ pub fn inverse(perm: &[usize]) -> Vec<usize> {
     inv
 }
 
-const SIDE_A: u8 = 0;
-const SIDE_S: u8 = 1;
-const SIDE_B: u8 = 2;
-
 /// Recursive-dissection state over a compressed graph.
 struct Dissection<'a> {
     g: &'a Graph,
@@ -96,7 +94,6 @@ struct Dissection<'a> {
     /// Breadth-first-search visit stamps (`seen[v] == epoch` ⇔ visited in the current search).
     seen: Vec<u32>,
     epoch: u32,
-    side: Vec<u8>,
     /// Local index of a node inside a leaf.
     local: Vec<usize>,
     out: Vec<usize>,
@@ -128,7 +125,6 @@ impl<'a> Dissection<'a> {
             next_region: 1,
             seen: vec![0; n],
             epoch: 0,
-            side: vec![SIDE_A; n],
             local: vec![0; n],
             out: Vec::with_capacity(n),
         }
@@ -263,68 +259,28 @@ impl<'a> Dissection<'a> {
         let w = |l: &[usize]| l.iter().map(|&v| self.g.weight[v]).sum::<usize>();
         let lw: Vec<usize> = (0..h).map(|k| w(lv.level(k))).collect();
         let total: usize = lw.iter().sum();
+        // Minimise the ratio cut w(L_s) / (w(A) · w(B)) over s = 1..h−2 (A: the levels before
+        // s, B: after; both weigh ≥ 1). Measured against the lightest level whose weight
+        // midpoint lies within 40–60 % (leaves of 256, trimmed separators): factors 1.5–9.5 %
+        // smaller on the four matrices of the `Analysis` docs (windows 30–70 %, 35–65 %,
+        // 45–55 % and the cost w(S) / min(w(A), w(B)) were in between or worse).
+        let mut best: Option<(f64, usize)> = None;
         let mut before = 0usize;
-        let mut pick: Option<(usize, usize)> = None; // (weight, level)
-        let mut median = None;
         for (k, &wk) in lw.iter().enumerate() {
-            let mid = (before as f64 + 0.5 * wk as f64) / total as f64;
-            if (1..h - 1).contains(&k)
-                && (0.4..=0.6).contains(&mid)
-                && pick.is_none_or(|p| wk < p.0)
-            {
-                pick = Some((wk, k));
-            }
-            if median.is_none() && 2 * (before + wk) >= total {
-                median = Some(k.clamp(1, h - 2));
+            if (1..h - 1).contains(&k) {
+                let (wa, wb) = (before as f64, (total - before - wk) as f64);
+                let cost = wk as f64 / (wa * wb);
+                if best.is_none_or(|b| cost < b.0) {
+                    best = Some((cost, k));
+                }
             }
             before += wk;
         }
-        let s_level = pick.map(|p| p.1).or(median)?;
-        for k in 0..h {
-            let side = match k.cmp(&s_level) {
-                std::cmp::Ordering::Less => SIDE_A,
-                std::cmp::Ordering::Equal => SIDE_S,
-                std::cmp::Ordering::Greater => SIDE_B,
-            };
-            for &v in lv.level(k) {
-                self.side[v] = side;
-            }
-        }
-        let mut sep = lv.level(s_level).to_vec();
-        self.trim(&mut sep, r);
-        let (mut a, mut b) = (Vec::new(), Vec::new());
-        for &v in &lv.order {
-            match self.side[v] {
-                SIDE_A => a.push(v),
-                SIDE_B => b.push(v),
-                _ => {}
-            }
-        }
-        if a.is_empty() || b.is_empty() {
-            return None;
-        }
-        Some((a, b, sep))
-    }
-
-    /// Trim the separator (module docs, step 3). One pass suffices: moving `v` to `A` (it has
-    /// no `B` neighbour) or to `B` (no `A` neighbour) keeps `A` and `B` apart and never makes
-    /// another separator node movable.
-    fn trim(&mut self, sep: &mut Vec<usize>, r: u32) {
-        for &v in sep.iter() {
-            let (mut has_a, mut has_b) = (false, false);
-            for &u in self.g.neighbours(v) {
-                if self.region[u] == r {
-                    has_a |= self.side[u] == SIDE_A;
-                    has_b |= self.side[u] == SIDE_B;
-                }
-            }
-            if !has_b {
-                self.side[v] = SIDE_A;
-            } else if !has_a {
-                self.side[v] = SIDE_B;
-            }
-        }
-        sep.retain(|&v| self.side[v] == SIDE_S);
+        let s_level = best?.1;
+        // Levels 1..h−2 leave both sides non-empty.
+        let a = lv.order[..lv.start[s_level]].to_vec();
+        let b = lv.order[lv.start[s_level + 1]..].to_vec();
+        Some((a, b, lv.level(s_level).to_vec()))
     }
 
     /// Minimum-degree order of a leaf subgraph (faer's AMD on the induced pattern).

@@ -180,9 +180,9 @@ fn three_dofs_per_node_compress_to_the_node_graph() {
 }
 
 /// The 24³ 7-point grid (13 824 unknowns) and its 3-dof-per-node version (41 472): measured
-/// factor entries AMD 2 587 047 / ND 1 929 413 (0.75×) and AMD 22 834 998 / ND 16 851 708
-/// (0.74×). The bound 0.8 leaves room for tuning changes while still failing if ND stops
-/// beating AMD clearly (the swapped permutation convention gave 4.7–29× AMD's fill on the four
+/// factor entries AMD 2 587 047 / ND 1 697 515 (0.66×) and AMD 22 834 998 / ND 15 103 953
+/// (0.66×). The bound 0.75 leaves room for tuning changes while still failing if ND stops
+/// beating AMD clearly (the swapped permutation convention gave 7–40× AMD's fill on the four
 /// matrices of the `Analysis` docs).
 #[test]
 fn nested_dissection_beats_amd_on_3d_grids() {
@@ -190,7 +190,7 @@ fn nested_dissection_beats_amd_on_3d_grids() {
     for block in [1, 3] {
         let a = matrix(n, &e, block);
         let (amd, nd, auto, won) = fills(&a);
-        assert!((nd as f64) < 0.8 * amd as f64, "block {block}: AMD {amd}, ND {nd}");
+        assert!((nd as f64) < 0.75 * amd as f64, "block {block}: AMD {amd}, ND {nd}");
         assert_eq!((auto, won), (nd, Ordering::NestedDissection), "block {block}");
     }
 }
