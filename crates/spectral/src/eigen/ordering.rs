@@ -232,7 +232,7 @@ impl<'a> Dissection<'a> {
     }
 
     /// Pseudo-peripheral level structure (George & Liu): from `root` (a minimum-degree node:
-    /// measured 1–3 % less fill than the last node of the component search), restart from a
+    /// measured 0.2–3 % less fill than the last node of the component search), restart from a
     /// minimum-degree node of the last level while the height grows.
     fn peripheral_levels(&mut self, root: usize, r: u32) -> Levels {
         let mut best = self.levels(root, r);
