@@ -169,7 +169,22 @@ fn symbolic_with(
         Ordering::Amd => amd(),
         Ordering::NestedDissection => nd(Ordering::NestedDissection),
         Ordering::Auto => {
-            let (by_amd, by_nd) = (amd()?, nd(Ordering::NestedDissection)?);
+            // Both analyses are independent and deterministic: side by side when faer may use
+            // two threads (the shell: 0.3 s of analyses, about half hidden).
+            let (by_amd, by_nd) = if faer::get_global_parallelism().degree() >= 2 {
+                std::thread::scope(|s| {
+                    let h = s.spawn(amd);
+                    let by_nd = nd(Ordering::NestedDissection);
+                    let by_amd = h.join().map_err(|_| Error::Factorization {
+                        what: "K − σM (symbolic)".into(),
+                        reason: "the AMD analysis thread panicked".into(),
+                    });
+                    (by_amd, by_nd)
+                })
+            } else {
+                (Ok(amd()), nd(Ordering::NestedDissection))
+            };
+            let (by_amd, by_nd) = (by_amd??, by_nd?);
             Ok(if by_nd.factor_entries() < by_amd.factor_entries() { by_nd } else { by_amd })
         }
     }

@@ -96,8 +96,24 @@ impl Mass<'_> {
 }
 
 /// `out = A x` for a sparse matrix and a block of columns (column-major CSC traversal; the sum
-/// order is fixed, so the result does not depend on threads).
+/// order is fixed, so the result does not depend on threads). With faer's global parallelism at
+/// two or more threads and at least 8 columns, the two halves of the block run side by side
+/// (each column is computed exactly as on one thread).
 pub fn sparse_apply(a: &SparseMatrix, x: MatRef<'_, f64>, out: MatMut<'_, f64>) {
+    let nc = x.ncols();
+    if nc >= 8 && faer::get_global_parallelism().degree() >= 2 {
+        let half = nc / 2;
+        let (left, right) = out.split_at_col_mut(half);
+        std::thread::scope(|s| {
+            s.spawn(|| sparse_apply_seq(a, x.subcols(half, nc - half), right));
+            sparse_apply_seq(a, x.subcols(0, half), left);
+        });
+        return;
+    }
+    sparse_apply_seq(a, x, out);
+}
+
+fn sparse_apply_seq(a: &SparseMatrix, x: MatRef<'_, f64>, out: MatMut<'_, f64>) {
     let mut out = out;
     let (sym, val) = a.parts();
     let rows = sym.row_idx();

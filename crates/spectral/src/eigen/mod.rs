@@ -506,19 +506,17 @@ fn finish(k_mat: &SparseMatrix, m: &Mass<'_>, info: &mut EigenInfo) {
     let n = info.vectors.nrows();
     let r = info.vectors.ncols();
     for j in 0..r {
+        let v = mass::col_mut(info.vectors.as_mut(), j);
         let mut best = 0usize;
         let mut bmax = 0.0f64;
-        for i in 0..n {
-            let a = info.vectors[(i, j)].abs();
-            if a > bmax * (1.0 + 1e-12) {
-                bmax = a;
+        for (i, x) in v.iter().enumerate() {
+            if x.abs() > bmax * (1.0 + 1e-12) {
+                bmax = x.abs();
                 best = i;
             }
         }
-        if info.vectors[(best, j)] < 0.0 {
-            for i in 0..n {
-                info.vectors[(i, j)] = -info.vectors[(i, j)];
-            }
+        if v[best] < 0.0 {
+            v.iter_mut().for_each(|x| *x = -*x);
         }
     }
     let mut kx = Mat::<f64>::zeros(n, r);
@@ -530,13 +528,10 @@ fn finish(k_mat: &SparseMatrix, m: &Mass<'_>, info: &mut EigenInfo) {
     info.residuals = (0..r)
         .map(|j| {
             let lam = info.values[j];
-            let mut num = 0.0;
-            let mut xx = 0.0;
-            for i in 0..n {
-                let d = kx[(i, j)] - lam * mx[(i, j)];
-                num += d * d;
-                xx += info.vectors[(i, j)] * info.vectors[(i, j)];
-            }
+            let (kc, mc) = (mass::col(kx.as_ref(), j), mass::col(mx.as_ref(), j));
+            let x = mass::col(info.vectors.as_ref(), j);
+            let num: f64 = kc.iter().zip(mc).map(|(a, b)| (a - lam * b) * (a - lam * b)).sum();
+            let xx: f64 = x.iter().map(|a| a * a).sum();
             num.sqrt() / ((kf + lam.abs() * mf) * xx.sqrt())
         })
         .collect();
