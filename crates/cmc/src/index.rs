@@ -28,8 +28,8 @@ use crate::jacobi::JacobiOperator;
 use faer::{Mat, Par};
 use mesh_core::sparse::SparseMatrix;
 use spectral::eigen::{
-    Analysis, EigenOptions, Factor, Mass, Shift, full_spectrum, lowest_eigenpairs, shifted,
-    sparse_apply,
+    Analysis, EigenOptions, Factor, Mass, Shift, full_spectrum, lowest_eigenpairs,
+    ordering::Ordering, shifted, sparse_apply,
 };
 use std::time::Instant;
 
@@ -165,11 +165,22 @@ pub fn stability_index_checked(
     Ok(counts)
 }
 
+/// Fill-reducing ordering for the inertia counts, which factor one pattern only twice: AMD. The
+/// nested dissection that `spectral`'s default analysis also tries gives a smaller factor, but
+/// on these surface meshes its ordering time is not repaid by two factorisations (250k-vertex
+/// catenoid, `cargo xtask bench cmc`: inertia 0.56 s with AMD, 0.78 s with both analyses).
+const ONE_SHOT_ORDERING: Ordering = Ordering::Amd;
+
 /// Eigenvalues of `op` below τ from the negative pivots of `B − τM = LDLᵀ`, after the factor's
 /// accuracy check.
 pub fn count_below(op: &JacobiOperator, tau: f64) -> Result<usize> {
     let a = shifted(&op.b, &Mass::Diagonal(&op.mass), tau)?;
-    checked_ldlt(&a, tau, &Analysis::new(&a)?, faer::get_global_parallelism())
+    checked_ldlt(
+        &a,
+        tau,
+        &Analysis::with_ordering(&a, ONE_SHOT_ORDERING)?,
+        faer::get_global_parallelism(),
+    )
 }
 
 /// The negative-pivot count of the LDLᵀ factor of `a = B − τM` on the symbolic `analysis`,
@@ -199,7 +210,7 @@ fn by_inertia(op: &JacobiOperator, eps: f64) -> Result<StabilityIndex> {
     // (each is sequential and deterministic, so the counts do not depend on the thread count).
     let m = Mass::Diagonal(&op.mass);
     let (lo, hi) = (shifted(&op.b, &m, -eps)?, shifted(&op.b, &m, eps)?);
-    let analysis = Analysis::new(&lo)?;
+    let analysis = Analysis::with_ordering(&lo, ONE_SHOT_ORDERING)?;
     let (below_minus, below_plus) = rayon::join(
         || checked_ldlt(&lo, -eps, &analysis, Par::Seq),
         || checked_ldlt(&hi, eps, &analysis, Par::Seq),
