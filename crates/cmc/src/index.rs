@@ -29,7 +29,7 @@ use faer::{Mat, Par};
 use mesh_core::sparse::SparseMatrix;
 use spectral::eigen::{
     Analysis, EigenOptions, Factor, Mass, Shift, full_spectrum, lowest_eigenpairs,
-    ordering::Ordering, shifted, sparse_apply,
+    ordering::Ordering, shifted,
 };
 use std::time::Instant;
 
@@ -45,10 +45,9 @@ pub const DEFAULT_ZERO_TOL: f64 = 0.05;
 /// eigenvectors: about 1 GB at 8000).
 pub const DENSE_LIMIT: usize = 8000;
 
-/// Largest accepted relative residual `‖(B − τM)x − b‖ / (‖B − τM‖₁ ‖x‖ + ‖b‖)` of the test
-/// solve of an LDLᵀ factor. Backward-stable factors give ~1e-16; 1e-9 leaves room for moderate
-/// element growth while rejecting factors broken by a near-zero pivot.
-pub const FACTOR_CHECK: f64 = 1e-9;
+/// Largest accepted relative residual of the test solve of an LDLᵀ factor
+/// ([`Factor::test_solve_residual`], shared with `spectral`'s inertia certificate).
+pub use spectral::eigen::FACTOR_CHECK;
 
 /// How the index is counted.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -187,18 +186,7 @@ pub fn count_below(op: &JacobiOperator, tau: f64) -> Result<usize> {
 /// refused when a test solve is inaccurate ([`FACTOR_CHECK`]).
 fn checked_ldlt(a: &SparseMatrix, tau: f64, analysis: &Analysis, par: Par) -> Result<usize> {
     let f = Factor::ldlt_analysed(a, analysis, par)?;
-    let n = a.nrows();
-    // A deterministic test vector with entries of both signs and no structure.
-    let x0 = Mat::<f64>::from_fn(n, 1, |i, _| ((i as f64 + 1.0) * 0.754_877_666).fract() - 0.5);
-    let mut b = Mat::<f64>::zeros(n, 1);
-    sparse_apply(a, x0.as_ref(), b.as_mut());
-    let mut x = b.clone();
-    f.solve_in_place(x.as_mut());
-    let mut r = Mat::<f64>::zeros(n, 1);
-    sparse_apply(a, x.as_ref(), r.as_mut());
-    let norm1 =
-        (0..n).map(|j| a.val_of_col(j).iter().map(|v| v.abs()).sum::<f64>()).fold(0.0f64, f64::max);
-    let res = (&r - &b).norm_max() / (norm1 * x.norm_max() + b.norm_max());
+    let res = f.test_solve_residual(a);
     if res.is_nan() || res > FACTOR_CHECK {
         return Err(Error::UnreliableFactor { tau, residual: res });
     }

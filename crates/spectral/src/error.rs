@@ -49,6 +49,15 @@ pub enum Error {
         /// faer's reason.
         reason: String,
     },
+    /// An LDLᵀ factor whose pivots were to be counted failed its test solve
+    /// ([`crate::eigen::FACTOR_CHECK`]): its inertia cannot be trusted.
+    #[error(
+        "the LDLᵀ factor for an inertia count is unreliable (test-solve residual {residual:e})"
+    )]
+    UnreliableFactor {
+        /// The relative residual of the test solve.
+        residual: f64,
+    },
     /// No shift below the spectrum was found.
     #[error("could not find a shift below the spectrum (last tried σ = {sigma:e})")]
     NoShift {

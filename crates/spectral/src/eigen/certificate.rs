@@ -17,7 +17,7 @@
 //! Used only when faer's global parallelism has at least two threads; the answer does not depend
 //! on whether it ran (a certificate either holds or the fallback decides).
 
-use super::factor::{Analysis, Factor, shifted};
+use super::factor::{Analysis, checked_count, shifted};
 use super::mass::Mass;
 use crate::error::{Error, Result};
 use faer::Par;
@@ -67,8 +67,8 @@ pub(super) fn speculate<'scope, 'env>(
     let handle = scope.spawn(move || {
         let t = Instant::now();
         let a = shifted(k_mat, m, tau)?;
-        let f = Factor::ldlt_analysed(&a, &analysis, Par::Seq)?;
-        Ok((f.negative_pivots().unwrap_or(0), t.elapsed().as_secs_f64()))
+        let count = checked_count(&a, &analysis, Par::Seq)?;
+        Ok((count, t.elapsed().as_secs_f64()))
     });
     Some(Speculative { tau, handle })
 }

@@ -333,12 +333,37 @@ impl Factor {
         self.analysis.clone()
     }
 
+    /// Relative residual `‖a x − b‖_∞ / (‖a‖₁ ‖x‖_∞ + ‖b‖_∞)` of a test solve `x = a⁻¹ b` with
+    /// `b = a x₀` for a fixed vector `x₀` with entries of both signs and no structure; `a` must be
+    /// the matrix this factor was computed from. A backward-stable factor gives about 10⁻¹⁶; an
+    /// unpivoted LDLᵀ broken by a near-zero pivot (whose pivot signs, and so the inertia count,
+    /// can then be wrong) gives a large value or NaN. See [`FACTOR_CHECK`].
+    pub fn test_solve_residual(&self, a: &SparseMatrix) -> f64 {
+        let n = a.nrows();
+        let x0 = Mat::<f64>::from_fn(n, 1, |i, _| ((i as f64 + 1.0) * 0.754_877_666).fract() - 0.5);
+        let mut b = Mat::<f64>::zeros(n, 1);
+        sparse_apply(a, x0.as_ref(), b.as_mut());
+        let mut x = b.clone();
+        self.solve_in_place(x.as_mut());
+        let mut r = Mat::<f64>::zeros(n, 1);
+        sparse_apply(a, x.as_ref(), r.as_mut());
+        let norm1 = (0..n)
+            .map(|j| a.val_of_col(j).iter().map(|v| v.abs()).sum::<f64>())
+            .fold(0.0f64, f64::max);
+        (&r - &b).norm_max() / (norm1 * x.norm_max() + b.norm_max())
+    }
+
     /// Number of negative pivots of an LDLᵀ factor: for `a = K − τM` with SPD `M`, the number of
     /// eigenvalues of `K φ = λ M φ` below τ. `None` for a Cholesky factor.
     pub fn negative_pivots(&self) -> Option<usize> {
         (self.kind == Kind::Ldlt).then(|| self.pivots().iter().filter(|&&x| x < 0.0).count())
     }
 }
+
+/// Largest accepted [`Factor::test_solve_residual`] of an LDLᵀ factor whose pivots are counted.
+/// Backward-stable factors give ~1e-16; 1e-9 leaves room for moderate element growth while
+/// rejecting factors broken by a near-zero pivot.
+pub const FACTOR_CHECK: f64 = 1e-9;
 
 /// Number of eigenvalues of `K φ = λ M φ` below τ, from the negative pivots of `K − τM = LDLᵀ`.
 pub fn count_below(k: &SparseMatrix, m: &Mass<'_>, tau: f64) -> Result<usize> {
@@ -349,7 +374,17 @@ pub fn count_below(k: &SparseMatrix, m: &Mass<'_>, tau: f64) -> Result<usize> {
 /// [`count_below`] for an already shifted `a = K − τM`, on a precomputed [`Analysis`] of its
 /// pattern.
 pub fn count_below_analysed(a: &SparseMatrix, analysis: &Analysis) -> Result<usize> {
-    let f = Factor::ldlt_analysed(a, analysis, faer::get_global_parallelism())?;
+    checked_count(a, analysis, faer::get_global_parallelism())
+}
+
+/// The negative pivots of `a = LDLᵀ` at `par`, refused with [`Error::UnreliableFactor`] when the
+/// factor fails its test solve ([`FACTOR_CHECK`]).
+pub(super) fn checked_count(a: &SparseMatrix, analysis: &Analysis, par: Par) -> Result<usize> {
+    let f = Factor::ldlt_analysed(a, analysis, par)?;
+    let residual = f.test_solve_residual(a);
+    if residual.is_nan() || residual > FACTOR_CHECK {
+        return Err(Error::UnreliableFactor { residual });
+    }
     Ok(f.negative_pivots().unwrap_or(0))
 }
 
@@ -434,6 +469,39 @@ mod tests {
             exact
         );
         assert!(Factor::cholesky(&shifted(&k, &m, -0.5).unwrap()).unwrap().is_some());
+    }
+
+    #[test]
+    fn a_factor_broken_by_a_tiny_pivot_is_refused() {
+        // [[δ, 1, 1], [1, δ, 1], [1, 1, 1]] without pivoting: after the pivot δ the Schur
+        // complement is −1/δ·[[1, 1], [1, 1]] in floating point (δ and 1 are lost), so the last
+        // pivot, truly about −2, comes out as rounding noise: the factor is not the matrix, one
+        // refinement step cannot repair the solve, and the count is refused.
+        // (δ = 1e-12 still factors accurately enough; 1e-16 and below give an exact zero pivot,
+        // a factorisation error.)
+        let d = 1e-15;
+        let mut t = Vec::new();
+        for i in 0..3 {
+            for j in 0..3 {
+                t.push(Triplet::new(i, j, if i == j && i < 2 { d } else { 1.0 }));
+            }
+        }
+        let a = from_triplets(3, 3, &t).unwrap();
+        let r = count_below_analysed(&a, &Analysis::with_ordering(&a, Ordering::Amd).unwrap());
+        assert!(matches!(r, Err(Error::UnreliableFactor { .. })), "{r:?}");
+        // A well-conditioned indefinite matrix passes: [[2, 1], [1, −3]] has one negative
+        // eigenvalue, and its test solve is at rounding level.
+        let t = [
+            Triplet::new(0, 0, 2.0),
+            Triplet::new(0, 1, 1.0),
+            Triplet::new(1, 0, 1.0),
+            Triplet::new(1, 1, -3.0),
+        ];
+        let b = from_triplets(2, 2, &t).unwrap();
+        let an = Analysis::with_ordering(&b, Ordering::Amd).unwrap();
+        assert_eq!(count_below_analysed(&b, &an).unwrap(), 1);
+        let f = Factor::ldlt_analysed(&b, &an, Par::Seq).unwrap();
+        assert!(f.test_solve_residual(&b) < 1e-15);
     }
 
     #[test]
