@@ -9,6 +9,7 @@ mod cmc;
 mod cpu;
 mod dynamics;
 mod io;
+mod ordering;
 mod patchlayout;
 mod peer;
 mod spectral;
@@ -51,7 +52,8 @@ pub struct BenchRow {
 }
 
 /// Names of the benchmarks, in the order `bench` without NAME runs them.
-const BENCHES: &[&str] = &["io", "spectral", "wiggly", "cmc", "dynamics", "patchlayout"];
+const BENCHES: &[&str] =
+    &["io", "spectral", "ordering", "wiggly", "cmc", "dynamics", "patchlayout"];
 
 /// `cargo xtask bench`: run in release mode (re-invoking cargo when this is a debug build).
 pub fn run(args: &BenchArgs) -> Result<bool, BoxError> {
@@ -92,6 +94,7 @@ pub fn run_inner(args: &BenchArgs) -> Result<bool, BoxError> {
         let rows = match name {
             "io" => io::run(&dir, args.peer)?,
             "spectral" => spectral::run(&dir, args.peer)?,
+            "ordering" => ordering::run(&dir, args.peer)?,
             "wiggly" => wiggly::run(&dir, args.peer)?,
             "cmc" => cmc::run(&dir, args.peer)?,
             "dynamics" => dynamics::run(&dir, args.peer)?,
