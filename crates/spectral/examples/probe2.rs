@@ -15,7 +15,8 @@ fn main() {
         let md: Option<usize> = it.next().map(|x| x.parse().unwrap());
         let blk: Option<usize> = it.next().map(|x| x.parse().unwrap());
         let tol: f64 = std::env::var("TOL").map(|v| v.parse().unwrap()).unwrap_or(1e-12);
-        let opts = EigenOptions { max_dim: md, block: blk, tol, ..Default::default() };
+        let slice: usize = std::env::var("SLICE").map(|v| v.parse().unwrap()).unwrap_or(200);
+        let opts = EigenOptions { max_dim: md, block: blk, tol, slice, ..Default::default() };
         let t = Instant::now();
         let info = lowest_eigenpairs(&s, Mass::Diagonal(&m), k, &opts).unwrap();
         let dt = t.elapsed().as_secs_f64();

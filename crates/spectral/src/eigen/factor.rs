@@ -60,19 +60,21 @@ enum Kind {
 /// sparsity pattern, shared by every numeric factorisation of a matrix with that pattern.
 ///
 /// Factor entries ([`Analysis::factor_entries`]) measured with AMD and with nested dissection
-/// ([`nested_dissection`]), and faer's numeric `LLᵀ` on one thread (release build, shared
-/// machine, so times are indicative):
+/// ([`nested_dissection`]), and faer's numeric `LLᵀ` on one thread (`cargo xtask bench
+/// ordering`, idle machine):
 ///
 /// | matrix (unknowns) | AMD | nested dissection | LLᵀ AMD → ND |
 /// |---|---|---|---|
-/// | StVK tet box 26×26×25 (56 862, 3 dofs/vertex) | 72 672 867 | 44 598 204 (0.61×) | 4.2 → 1.7 s |
-/// | discrete-shell torus 200×140 (84 000) | 47 198 088 | 33 761 052 (0.72×) | 1.5 → 0.87 s |
-/// | icosphere cotan Laplacian, 6 subdivisions (40 962) | 3 112 088 | 2 386 208 (0.77×) | 73 → 52 ms |
-/// | torus cotan Laplacian 720×350 (252 000) | 22 871 164 | 17 765 056 (0.78×) | 0.56 → 0.37 s |
+/// | StVK tet box 26×26×25 (56 862, 3 dofs/vertex) | 72 672 867 | 44 598 204 (0.61×) | 4.05 → 1.43 s |
+/// | discrete-shell torus 200×140 (84 000) | 47 198 088 | 33 761 052 (0.72×) | 1.41 → 0.81 s |
+/// | icosphere cotan Laplacian, 6 subdivisions (40 962) | 3 112 088 | 2 386 208 (0.77×) | 48 → 34 ms |
+/// | torus cotan Laplacian 720×350 (252 000) | 22 871 164 | 17 765 056 (0.78×) | 0.46 → 0.33 s |
 ///
 /// [`Ordering::Auto`] (the default) picks nested dissection on all four; it costs a second
-/// symbolic analysis: `Analysis::new` took 0.09–0.56 s on these against 0.02–0.21 s for AMD
-/// alone, repaid by the first numeric factorisation on the two FEM matrices.
+/// symbolic analysis (run on a second thread when faer has two): the nested-dissection analysis
+/// took 0.08–0.36 s on these against 0.02–0.17 s for AMD, repaid by the first numeric
+/// factorisation on the two FEM matrices; a caller that factors a surface-mesh pattern only once
+/// or twice may prefer [`Ordering::Amd`] (as `cmc`'s inertia counts do).
 #[derive(Clone)]
 pub struct Analysis {
     symbolic: Arc<SymbolicCholesky<usize>>,
