@@ -246,17 +246,10 @@ mod tests {
     use super::*;
     use mesh_core::sparse::to_triplets;
 
-    /// Deterministic pseudo-random values (splitmix64) in [−1, 1).
+    /// Deterministic pseudo-random values in [−1, 1).
     fn stream(seed: u64) -> impl FnMut() -> f64 {
-        let mut z = seed;
-        move || {
-            z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut x = z;
-            x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            x ^= x >> 31;
-            (x >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-        }
+        let mut g = mesh_core::rng::SplitMix64::new(seed);
+        move || g.next_signed()
     }
 
     /// Random cells of `s` distinct vertices among `nv`, each with a random (non-symmetric)

@@ -28,6 +28,7 @@ pub mod mass;
 pub mod mtx;
 pub mod progress;
 pub mod repair;
+pub mod rng;
 pub mod sparse;
 pub mod stiffness;
 pub mod tetmesh;

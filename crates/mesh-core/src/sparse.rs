@@ -301,16 +301,10 @@ mod tests {
         assert!(symmetric_from_pairs(3, &[(0, 3, 1.0)], &diag).is_err());
     }
 
-    /// Deterministic pseudo-random stream (splitmix64) for the randomized checks below.
+    /// Deterministic pseudo-random 64-bit stream for the randomized checks below.
     fn stream(seed: u64) -> impl FnMut() -> u64 {
-        let mut z = seed;
-        move || {
-            z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut x = z;
-            x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            x ^ (x >> 31)
-        }
+        let mut g = crate::rng::SplitMix64::new(seed);
+        move || g.next_u64()
     }
 
     #[test]

@@ -6,6 +6,7 @@
 use super::BenchRow;
 use super::cpu::best_of;
 use super::peer::{PeerEnv, run_json};
+use super::spectral::breakdown;
 use crate::fixtures::BoxError;
 use dynamics::constraints::Subspace;
 use dynamics::linear::{LinearOptions, linearise};
@@ -15,27 +16,10 @@ use dynamics::stvk::{Material, StvkParams};
 use mesh_core::generate::{TetBoxParams, TorusParams, tet_box, torus};
 use mesh_core::mtx::write_mtx;
 use mesh_core::sparse::diagonal;
-use spectral::eigen::{
-    EigenInfo, EigenOptions, Mass, Shift, lowest_eigenpairs, relative_residuals,
-};
+use spectral::eigen::{EigenOptions, Mass, Shift, lowest_eigenpairs, relative_residuals};
 use std::path::Path;
 
 const K: usize = 20;
-
-/// Where the eigensolver's time went.
-fn breakdown(info: &EigenInfo) -> String {
-    let s = &info.stats;
-    format!(
-        "factorisation {:.3} s, {} solves {:.3} s, orthogonalisation {:.3} s, inertia certificate {:.3} s{}, {} restarts",
-        s.factor_seconds,
-        s.solves,
-        s.solve_seconds,
-        s.ortho_seconds,
-        s.certify_seconds,
-        if s.certify_concurrent { " (on a second thread)" } else { "" },
-        info.iterations
-    )
-}
 
 fn case(
     label: &str,

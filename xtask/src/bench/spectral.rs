@@ -53,7 +53,8 @@ fn solve(
     Ok(Ours { seconds, info, relres })
 }
 
-fn breakdown(info: &EigenInfo) -> String {
+/// Where the eigensolver's time went, from its `stats` (also used by `bench dynamics`).
+pub(super) fn breakdown(info: &EigenInfo) -> String {
     let s = &info.stats;
     format!(
         "factorisations {} ({:.3} s), {} solves ({:.3} s), orthogonalisation {:.3} s, Rayleigh–Ritz {:.3} s, restarts {:.3} s, inertia certificate {:.3} s{}; block {}, basis {}, {} restarts",

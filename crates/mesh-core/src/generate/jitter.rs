@@ -1,8 +1,8 @@
 //! Seeded vertex noise: the noisy variants of the generated meshes used by tests and fixtures.
 
 use super::invalid;
-use super::rng::SplitMix64;
 use crate::error::Result;
+use crate::rng::SplitMix64;
 use crate::trimesh::{TriMesh, Vec3};
 
 /// `mesh` with every vertex moved by an independent uniform offset in the cube

@@ -42,7 +42,7 @@ mod discrete_catenoid;
 mod enneper;
 mod jitter;
 mod plate;
-mod rng;
+
 mod rounded_box;
 mod rounded_box_labels;
 mod sphere;

@@ -1,10 +1,10 @@
 //! The regular plate: a square grid with every cell split by the same diagonal.
 
-use super::rng::SplitMix64;
 use super::{
     Generated, MAX_RESOLUTION, build_mesh, check_count, check_elements, check_positive, invalid,
 };
 use crate::error::Result;
+use crate::rng::SplitMix64;
 use crate::trimesh::Vec3;
 
 /// Parameters of [`plate`].

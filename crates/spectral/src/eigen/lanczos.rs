@@ -24,6 +24,7 @@ use faer::linalg::matmul::matmul;
 use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
 use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
 use mesh_core::Progress;
+use mesh_core::rng::SplitMix64;
 use std::time::Instant;
 
 /// Parameters of one Lanczos run.
@@ -55,19 +56,6 @@ pub(crate) struct Costs {
     pub ortho_seconds: f64,
     pub rayleigh_ritz_seconds: f64,
     pub restart_seconds: f64,
-}
-
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        // splitmix64 → uniform in [−1, 1)
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
 }
 
 /// What a caller learns at every Rayleigh–Ritz step, and what it decides.
@@ -139,14 +127,15 @@ pub(crate) fn run(
 ) -> Result<LanczosOut> {
     let n = m.n();
     let b = p.block;
-    let mut rng = Rng(p.seed);
+    // Random start vectors and deflation replacements: uniform in [−1, 1).
+    let mut rng = SplitMix64::new(p.seed);
     let mut v = Mat::<f64>::zeros(n, p.m_max + b);
     let mut t = Mat::<f64>::zeros(p.m_max + b, p.m_max + b);
     let mut costs = Costs::default();
     let mut mw = Mat::<f64>::zeros(n, b);
 
     // Start block: random, M-orthonormal.
-    let mut w = Mat::<f64>::from_fn(n, b, |_, _| rng.next());
+    let mut w = Mat::<f64>::from_fn(n, b, |_, _| rng.next_signed());
     let t0 = Instant::now();
     orthonormalize_block(v.as_ref().subcols(0, 0), &mut w, m, &mut rng, par);
     costs.ortho_seconds += t0.elapsed().as_secs_f64();
@@ -377,7 +366,7 @@ fn orthonormalize_block(
     v: MatRef<'_, f64>,
     w: &mut Mat<f64>,
     m: &Mass<'_>,
-    rng: &mut Rng,
+    rng: &mut SplitMix64,
     par: Par,
 ) -> Mat<f64> {
     if let Some(r) = chol_qr2(w, m, par) {
@@ -420,7 +409,7 @@ fn mgs_with_deflation(
     v: MatRef<'_, f64>,
     w: &mut Mat<f64>,
     m: &Mass<'_>,
-    rng: &mut Rng,
+    rng: &mut SplitMix64,
 ) -> Mat<f64> {
     let b = w.ncols();
     let n = w.nrows();
@@ -454,7 +443,7 @@ fn mgs_with_deflation(
                 break;
             }
             dependent = true;
-            let mut fresh = Mat::<f64>::from_fn(n, 1, |_, _| rng.next());
+            let mut fresh = Mat::<f64>::from_fn(n, 1, |_, _| rng.next_signed());
             let mut mcol = Mat::<f64>::zeros(n, 1);
             orthogonalize_against(v, &mut fresh, m, &mut mcol, None);
             w.as_mut().subcols_mut(j, 1).copy_from(&fresh);
