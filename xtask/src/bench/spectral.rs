@@ -36,16 +36,19 @@ struct Ours {
     relres: f64,
 }
 
+/// Best of `repeat` runs (the last run's result; every run computes the same pairs).
 fn solve(
     k: &mesh_core::sparse::SparseMatrix,
     m: &[f64],
     count: usize,
     par: faer::Par,
+    repeat: usize,
 ) -> Result<Ours, BoxError> {
     faer::set_global_parallelism(par);
-    let t = Instant::now();
-    let info = lowest_eigenpairs(k, Mass::Diagonal(m), count, &EigenOptions::default());
-    let seconds = t.elapsed().as_secs_f64();
+    let (t, info) = best_of(repeat, || {
+        lowest_eigenpairs(k, Mass::Diagonal(m), count, &EigenOptions::default())
+    });
+    let seconds = t.wall;
     faer::set_global_parallelism(faer::Par::rayon(0));
     let info = info?;
     let rr = relative_residuals(k, &Mass::Diagonal(m), &info.values, info.vectors.as_ref());
@@ -149,17 +152,28 @@ pub fn run(dir: &Path, peer: bool) -> Result<Vec<BenchRow>, BoxError> {
         }
         for &k in ks {
             eprintln!("bench spectral: {label} k={k}, one thread");
-            let seq = solve(&s, &m, k, faer::Par::Seq)?;
+            // Best of 3 (k = 100) or 2 (k = 300) for ours and for scipy alike: the machine's
+            // speed varies by 10–25 % between runs.
+            let repeat = if !with_peer { 1 } else if k <= 100 { 3 } else { 2 };
+            let seq = solve(&s, &m, k, faer::Par::Seq, repeat)?;
             let peak = peak_rss_mib();
             eprintln!("bench spectral: {label} k={k}, two threads");
-            let mt = solve(&s, &m, k, faer::Par::rayon(2))?;
+            let mt = solve(&s, &m, k, faer::Par::rayon(2), 1)?;
             let floor = lower_bound(&s, &m, k)?;
             let mut peer_s = None;
             let mut peer_res = None;
             if with_peer && let Some(e) = env.as_ref() {
                 eprintln!("bench spectral: {label} k={k}, scipy eigsh (one thread)");
                 let ks = k.to_string();
-                let args = [kfile.as_os_str(), mfile.as_os_str(), "--k".as_ref(), ks.as_ref()];
+                let reps = repeat.to_string();
+                let args = [
+                    kfile.as_os_str(),
+                    mfile.as_os_str(),
+                    "--k".as_ref(),
+                    ks.as_ref(),
+                    "--repeat".as_ref(),
+                    reps.as_ref(),
+                ];
                 match run_json(e, "eigsh_peer.py", &args) {
                     Ok(j) => {
                         peer_s = j.get("seconds").and_then(serde_json::Value::as_f64);
@@ -177,11 +191,11 @@ pub fn run(dir: &Path, peer: bool) -> Result<Vec<BenchRow>, BoxError> {
                 name: format!("eigen_{label}_k{k}"),
                 value: seq.seconds,
                 unit: "s".into(),
-                peer: peer_s.map(|_| "scipy eigsh sigma=-1e-8 (1 thread)".into()),
+                peer: peer_s.map(|_| format!("scipy eigsh sigma=-1e-8 (1 thread, best of {repeat})")),
                 peer_value: peer_s,
                 ratio: peer_s.map(|p| p / seq.seconds),
                 notes: format!(
-                    "ours one thread, {} pairs, our max_relres {:.1e}, max backward error {:.1e}, orthogonality {:.1e}; {peer_note}; {}; floor (1 factorisation + {k} solves) {:.3} s; peak RSS {} MiB",
+                    "ours one thread, best of {repeat}, {} pairs, our max_relres {:.1e}, max backward error {:.1e}, orthogonality {:.1e}; {peer_note}; {}; floor (1 factorisation + {k} solves) {:.3} s; peak RSS {} MiB",
                     seq.info.values.len(),
                     seq.relres,
                     seq.info.residuals.iter().copied().fold(0.0, f64::max),
