@@ -154,7 +154,13 @@ pub fn run(dir: &Path, peer: bool) -> Result<Vec<BenchRow>, BoxError> {
             eprintln!("bench spectral: {label} k={k}, one thread");
             // Best of 3 (k = 100) or 2 (k = 300) for ours and for scipy alike: the machine's
             // speed varies by 10–25 % between runs.
-            let repeat = if !with_peer { 1 } else if k <= 100 { 3 } else { 2 };
+            let repeat = if !with_peer {
+                1
+            } else if k <= 100 {
+                3
+            } else {
+                2
+            };
             let seq = solve(&s, &m, k, faer::Par::Seq, repeat)?;
             let peak = peak_rss_mib();
             eprintln!("bench spectral: {label} k={k}, two threads");
