@@ -214,3 +214,21 @@ fn speculative_certificate_agrees_with_the_sequential_one() {
         assert!((a - b).abs() <= 1e-12 * a.abs(), "{a} vs {b}");
     }
 }
+
+#[test]
+fn a_small_user_set_space_still_converges() {
+    // A Ritz space well below 2k′ (spare space smaller than the wanted set) keeps a third of it
+    // at restarts (keeping a sixth stalled on the 41k icosphere: 43 restarts for 100 pairs in a
+    // space of 168). Here 44 wanted pairs in a space of 72.
+    let nn = 61;
+    let (k, m) = grid(nn);
+    let opts = EigenOptions { method: Method::Lanczos, max_dim: Some(72), ..Default::default() };
+    let info = lowest_eigenpairs(&k, Mass::Diagonal(&m), 40, &opts).unwrap();
+    let exact = exact_grid(nn, info.values.len());
+    for (a, b) in info.values.iter().zip(&exact) {
+        // oracles.md §1: exact discrete values, relative agreement ~1e-10 expected.
+        assert!(((a - b) / b).abs() < 1e-10, "{a} vs {b}");
+    }
+    // Measured 19 restarts; the bound leaves room for rounding-level changes of the iteration.
+    assert!(info.iterations < 40, "{} restarts", info.iterations);
+}

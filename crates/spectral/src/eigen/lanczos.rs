@@ -236,7 +236,9 @@ pub(crate) fn run(
 
         // Thick restart: keep the best `keep` Ritz vectors plus the residual block.
         let t4 = Instant::now();
-        let keep = (p.wanted + (p.m_max - p.wanted) / KEEP_SPARE).min(p.m_max - b).max(p.wanted);
+        let spare = p.m_max - p.wanted;
+        let share = if spare >= p.wanted { KEEP_SPARE } else { KEEP_SPARE_SMALL };
+        let keep = (p.wanted + spare / share).min(p.m_max - b).max(p.wanted);
         let mut kept = Mat::<f64>::zeros(n, keep);
         matmul(
             kept.as_mut(),
@@ -261,10 +263,15 @@ pub(crate) fn run(
 }
 
 /// A thick restart keeps the wanted Ritz vectors plus `1/KEEP_SPARE` of the spare space
-/// (`m_max − wanted`). Measured on the 41k icosphere, one thread, 100 / 300 pairs: keeping half
+/// (`m_max − wanted`) when the spare space is at least the wanted set, as the default spaces are. Measured on the 41k icosphere, one thread, 100 / 300 pairs: keeping half
 /// took 2.34 / 8.97 s (restarts 0.36 / 1.46 s), a sixth 2.00 / 7.30 s (0.22 / 0.77 s), none
 /// (only the wanted) 3.98 / 7.15 s (960 solves for 100 pairs instead of 432).
 const KEEP_SPARE: usize = 6;
+
+/// The share kept when the spare space is smaller than the wanted set (a user-set
+/// `max_dim` below `2k′`): 100 pairs in a space of 168 took 43 restarts and 2216 solves keeping
+/// a sixth, 8 restarts and 464 solves keeping a third (half: 9 and 456).
+const KEEP_SPARE_SMALL: usize = 3;
 
 /// Columns of `V` per product in the Gram–Schmidt kernels. faer's GEMM on the tall-skinny shapes
 /// `VᵀW` and `W −= VC` (V: n × m with m in the hundreds, W: n × b with b = 8) ran at 4.5–5.5 GB/s
