@@ -15,7 +15,7 @@
 
 use crate::error::Result;
 use faer::sparse::{SparseColMat, SymbolicSparseColMat};
-use mesh_core::sparse::{SparseMatrix, symmetric_from_pairs};
+use mesh_core::sparse::{SparseMatrix, sort_columns_by_row, symmetric_from_pairs};
 
 /// Accumulates `Σ_cells Pᵀ H_cell P` for symmetric cell Hessians `H_cell`.
 #[derive(Debug, Clone)]
@@ -174,7 +174,7 @@ impl HessianAssembler {
             slots[fill[u]] = (v, 2 * p + 1);
             fill[u] += 1;
         }
-        sort_block_columns(&mut slots, &start);
+        sort_columns_by_row(&mut slots, &start);
         // Merge duplicates (in order) into one block per (row, column) block position.
         let mut bcol_ptr = Vec::with_capacity(nb + 1);
         let (mut brows, mut bvals): (Vec<usize>, Vec<[f64; 9]>) = (Vec::new(), Vec::new());
@@ -217,27 +217,6 @@ impl HessianAssembler {
         }
         let symbolic = SymbolicSparseColMat::new_checked(self.n, self.n, col_ptr, None, rows);
         Ok(SparseColMat::new(symbolic, vals))
-    }
-}
-
-/// Stable sort of each block column's slots by row block (in parallel with the `parallel`
-/// feature; columns are independent, so the result is the same for any thread count).
-fn sort_block_columns(slots: &mut [(usize, usize)], start: &[usize]) {
-    let mut columns: Vec<&mut [(usize, usize)]> = Vec::with_capacity(start.len() - 1);
-    let mut rest = slots;
-    for w in start.windows(2) {
-        let (col, tail) = std::mem::take(&mut rest).split_at_mut(w[1] - w[0]);
-        columns.push(col);
-        rest = tail;
-    }
-    #[cfg(feature = "parallel")]
-    {
-        use rayon::prelude::*;
-        columns.par_iter_mut().with_min_len(512).for_each(|c| c.sort_by_key(|e| e.0));
-    }
-    #[cfg(not(feature = "parallel"))]
-    for c in columns.iter_mut() {
-        c.sort_by_key(|e| e.0);
     }
 }
 

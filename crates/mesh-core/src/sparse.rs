@@ -84,16 +84,7 @@ pub fn symmetric_from_pairs(
     }
     // Sort each column by row (stable: duplicates keep input order; columns are independent,
     // so sorting them in parallel changes nothing), then merge duplicates in order.
-    {
-        let mut columns: Vec<&mut [(usize, f64)]> = Vec::with_capacity(n);
-        let mut rest = entries.as_mut_slice();
-        for c in 0..n {
-            let (col, tail) = std::mem::take(&mut rest).split_at_mut(start[c + 1] - start[c]);
-            columns.push(col);
-            rest = tail;
-        }
-        sort_columns(&mut columns);
-    }
+    sort_columns_by_row(&mut entries, &start);
     let mut col_ptr = Vec::with_capacity(n + 1);
     let mut out_rows = Vec::with_capacity(total);
     let mut out_vals = Vec::with_capacity(total);
@@ -115,9 +106,20 @@ pub fn symmetric_from_pairs(
     Ok(SparseColMat::new(symbolic, out_vals))
 }
 
-/// Stable sort of every column's `(row, value)` entries by row (in parallel with the `parallel`
-/// feature; each column is sorted on its own, so the result is the same for any thread count).
-fn sort_columns(columns: &mut [&mut [(usize, f64)]]) {
+/// Stable sort by row of each column of bucketed entries: column `c` is
+/// `entries[start[c]..start[c + 1]]`, each entry a `(row, payload)` pair. Equal rows keep their
+/// input order, so a later in-order merge sums duplicates in input order. Columns are sorted in
+/// parallel with the `parallel` feature; each is sorted on its own, so the result is the same for
+/// any thread count. Shared by [`symmetric_from_pairs`] and block assemblers built on the same
+/// bucket sort.
+pub fn sort_columns_by_row<T: Send>(entries: &mut [(usize, T)], start: &[usize]) {
+    let mut columns: Vec<&mut [(usize, T)]> = Vec::with_capacity(start.len().saturating_sub(1));
+    let mut rest = entries;
+    for w in start.windows(2) {
+        let (col, tail) = std::mem::take(&mut rest).split_at_mut(w[1] - w[0]);
+        columns.push(col);
+        rest = tail;
+    }
     #[cfg(feature = "parallel")]
     {
         use rayon::prelude::*;
@@ -127,6 +129,13 @@ fn sort_columns(columns: &mut [&mut [(usize, f64)]]) {
     for c in columns.iter_mut() {
         c.sort_by_key(|e| e.0);
     }
+}
+
+/// True when every column's row indices are strictly increasing (sorted, no repeats), as faer
+/// builds them from triplets.
+fn columns_strictly_sorted(m: &SparseMatrix) -> bool {
+    let sym = m.symbolic();
+    (0..m.ncols()).all(|j| sym.row_idx()[sym.col_range(j)].windows(2).all(|w| w[0] < w[1]))
 }
 
 /// A diagonal matrix with the given entries (for lumped masses).
@@ -158,9 +167,7 @@ pub fn symmetry_error(m: &SparseMatrix) -> f64 {
     }
     let (sym, val) = m.parts();
     let n = m.ncols();
-    let strictly_sorted =
-        (0..n).all(|j| sym.row_idx()[sym.col_range(j)].windows(2).all(|w| w[0] < w[1]));
-    if !strictly_sorted {
+    if !columns_strictly_sorted(m) {
         // Rare (matrices built by hand with unsorted or repeated rows): the transpose route.
         let t = to_triplets(m);
         let tt: Vec<_> = t.iter().map(|x| Triplet::new(x.col, x.row, -x.val)).collect();
@@ -231,9 +238,7 @@ pub fn principal_submatrix(m: &SparseMatrix, keep: &[bool]) -> Result<(SparseMat
         new_of[i] = k;
     }
     let (sym, val) = m.parts();
-    let sorted =
-        (0..m.ncols()).all(|j| sym.row_idx()[sym.col_range(j)].windows(2).all(|w| w[0] < w[1]));
-    if !sorted {
+    if !columns_strictly_sorted(m) {
         // Unsorted or repeated rows: through triplets (duplicates summed).
         let t: Vec<_> = to_triplets(m)
             .into_iter()
