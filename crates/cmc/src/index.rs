@@ -28,7 +28,7 @@ use crate::jacobi::JacobiOperator;
 use faer::{Mat, Par};
 use mesh_core::sparse::SparseMatrix;
 use spectral::eigen::{
-    Analysis, EigenOptions, Factor, Mass, Shift, full_spectrum, lowest_eigenpairs,
+    Analysis, EigenOptions, Factor, Mass, Shift, count_below_on, full_spectrum, lowest_eigenpairs,
     ordering::Ordering, shifted,
 };
 use std::time::Instant;
@@ -182,15 +182,14 @@ pub fn count_below(op: &JacobiOperator, tau: f64) -> Result<usize> {
     )
 }
 
-/// The negative-pivot count of the LDLᵀ factor of `a = B − τM` on the symbolic `analysis`,
-/// refused when a test solve is inaccurate ([`FACTOR_CHECK`]).
+/// The negative-pivot count of the LDLᵀ factor of `a = B − τM` on the symbolic `analysis`
+/// (`spectral`'s checked count), refused when a test solve is inaccurate ([`FACTOR_CHECK`]);
+/// the refusal names τ.
 fn checked_ldlt(a: &SparseMatrix, tau: f64, analysis: &Analysis, par: Par) -> Result<usize> {
-    let f = Factor::ldlt_analysed(a, analysis, par)?;
-    let res = f.test_solve_residual(a);
-    if res.is_nan() || res > FACTOR_CHECK {
-        return Err(Error::UnreliableFactor { tau, residual: res });
-    }
-    Ok(f.negative_pivots().unwrap_or(0))
+    count_below_on(a, analysis, par).map_err(|e| match e {
+        spectral::Error::UnreliableFactor { residual } => Error::UnreliableFactor { tau, residual },
+        e => e.into(),
+    })
 }
 
 fn by_inertia(op: &JacobiOperator, eps: f64) -> Result<StabilityIndex> {

@@ -17,7 +17,7 @@
 //! Used only when faer's global parallelism has at least two threads; the answer does not depend
 //! on whether it ran (a certificate either holds or the fallback decides).
 
-use super::factor::{Analysis, checked_count, shifted};
+use super::factor::{Analysis, count_below_on, shifted};
 use super::mass::Mass;
 use crate::error::{Error, Result};
 use faer::Par;
@@ -67,7 +67,7 @@ pub(super) fn speculate<'scope, 'env>(
     let handle = scope.spawn(move || {
         let t = Instant::now();
         let a = shifted(k_mat, m, tau)?;
-        let count = checked_count(&a, &analysis, Par::Seq)?;
+        let count = count_below_on(&a, &analysis, Par::Seq)?;
         Ok((count, t.elapsed().as_secs_f64()))
     });
     Some(Speculative { tau, handle })

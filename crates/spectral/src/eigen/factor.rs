@@ -376,12 +376,13 @@ pub fn count_below(k: &SparseMatrix, m: &Mass<'_>, tau: f64) -> Result<usize> {
 /// [`count_below`] for an already shifted `a = K − τM`, on a precomputed [`Analysis`] of its
 /// pattern.
 pub fn count_below_analysed(a: &SparseMatrix, analysis: &Analysis) -> Result<usize> {
-    checked_count(a, analysis, faer::get_global_parallelism())
+    count_below_on(a, analysis, faer::get_global_parallelism())
 }
 
-/// The negative pivots of `a = LDLᵀ` at `par`, refused with [`Error::UnreliableFactor`] when the
-/// factor fails its test solve ([`FACTOR_CHECK`]).
-pub(super) fn checked_count(a: &SparseMatrix, analysis: &Analysis, par: Par) -> Result<usize> {
+/// [`count_below_analysed`] with the numeric factorisation run at `par` (several counts can then
+/// run side by side, each on one thread): the negative pivots of `a = LDLᵀ`, refused with
+/// [`Error::UnreliableFactor`] when the factor fails its test solve ([`FACTOR_CHECK`]).
+pub fn count_below_on(a: &SparseMatrix, analysis: &Analysis, par: Par) -> Result<usize> {
     let f = Factor::ldlt_analysed(a, analysis, par)?;
     let residual = f.test_solve_residual(a);
     if residual.is_nan() || residual > FACTOR_CHECK {

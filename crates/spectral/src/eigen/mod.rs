@@ -32,7 +32,9 @@ pub mod ordering;
 mod slicing;
 
 pub use dense::full_spectrum;
-pub use factor::{Analysis, FACTOR_CHECK, Factor, count_below, count_below_analysed, shifted};
+pub use factor::{
+    Analysis, FACTOR_CHECK, Factor, count_below, count_below_analysed, count_below_on, shifted,
+};
 pub use mass::{Mass, diagonal_of, sparse_apply};
 
 use crate::error::{Error, Result};
