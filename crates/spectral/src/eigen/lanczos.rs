@@ -145,8 +145,9 @@ pub(crate) fn run(
     let mut restarts = 0usize;
     // The first expansion after the start or a restart couples to every kept vector.
     let mut fresh = true;
-    // Rayleigh–Ritz, convergence test and progress; `Some` when every wanted pair converged.
-    let mut test = |t: &Mat<f64>, act: usize, costs: &mut Costs| -> Result<(Ritz, bool)> {
+    // Rayleigh–Ritz, convergence test and progress: the Ritz pairs and how many wanted pairs
+    // meet their tolerance.
+    let mut test = |t: &Mat<f64>, act: usize, costs: &mut Costs| -> Result<(Ritz, usize)> {
         let t3 = Instant::now();
         let rr = rayleigh_ritz(t, act, b)?;
         costs.rayleigh_ritz_seconds += t3.elapsed().as_secs_f64();
@@ -158,7 +159,7 @@ pub(crate) fn run(
         let ok = |i: usize| rel[i] <= if i < strict { p.tol } else { p.loose_tol };
         let converged = (0..p.wanted).filter(|&i| ok(i)).count();
         progress.report("eigenpairs", converged as u64, p.wanted as u64);
-        Ok((rr, converged == p.wanted))
+        Ok((rr, converged))
     };
     loop {
         // Expand until the Ritz space is full, testing convergence on the way.
@@ -193,23 +194,21 @@ pub(crate) fn run(
             let full = act + b > p.m_max;
             if !full && act >= p.wanted + b && since_check >= check_interval(act, n, b) {
                 since_check = 0;
-                let (rr, done) = test(&t, act, &mut costs)?;
-                if done {
+                let (rr, converged) = test(&t, act, &mut costs)?;
+                if converged == p.wanted {
                     early = Some(rr);
                     break;
                 }
             }
         }
-        let (rr, done) = match early {
-            Some(rr) => (rr, true),
+        let (rr, converged) = match early {
+            Some(rr) => (rr, p.wanted),
             None => test(&t, act, &mut costs)?,
         };
-        if done || restarts >= p.max_restarts {
-            if !done {
+        if converged == p.wanted || restarts >= p.max_restarts {
+            if converged < p.wanted {
                 let worst =
                     (0..p.wanted).map(|i| rr.res[i] / rr.theta[i].abs()).fold(0.0, f64::max);
-                let converged =
-                    (0..p.wanted).filter(|&i| rr.res[i] <= p.loose_tol * rr.theta[i].abs()).count();
                 return Err(Error::NotConverged {
                     converged,
                     wanted: p.wanted,
@@ -263,9 +262,10 @@ pub(crate) fn run(
 }
 
 /// A thick restart keeps the wanted Ritz vectors plus `1/KEEP_SPARE` of the spare space
-/// (`m_max − wanted`) when the spare space is at least the wanted set, as the default spaces are. Measured on the 41k icosphere, one thread, 100 / 300 pairs: keeping half
-/// took 2.34 / 8.97 s (restarts 0.36 / 1.46 s), a sixth 2.00 / 7.30 s (0.22 / 0.77 s), none
-/// (only the wanted) 3.98 / 7.15 s (960 solves for 100 pairs instead of 432).
+/// (`m_max − wanted`) when the spare space is at least the wanted set, as the default spaces
+/// are. Measured on the 41k icosphere, one thread, 100 / 300 pairs: keeping half took
+/// 2.34 / 8.97 s (restarts 0.36 / 1.46 s), a sixth 2.00 / 7.30 s (0.22 / 0.77 s), none (only
+/// the wanted) 3.98 / 7.15 s (960 solves for 100 pairs instead of 432).
 const KEEP_SPARE: usize = 6;
 
 /// The share kept when the spare space is smaller than the wanted set (a user-set
