@@ -3,12 +3,14 @@
 //! spectrum, and `LDLᵀ` (no pivoting) inside it, whose negative pivots count the eigenvalues
 //! below σ (Sylvester's law of inertia).
 //!
-//! Solves always run on one thread (`Par::Seq`): faer's parallel sparse triangular solves were
-//! 4–8× slower than sequential ones for the 8-column blocks Lanczos uses (measured in
-//! `cargo xtask bench spectral`: 496 solves took 6.0 s with two threads, 1.3 s with one).
+//! Solves always run on one thread: supernodal factors through [`super::supernodal_solve`]
+//! (1.4–1.6× faster than faer's for the 8-column blocks Lanczos uses), simplicial ones through
+//! faer's, sequentially (faer's parallel sparse triangular solves were 4–8× slower than its
+//! sequential ones for 8 columns: 496 solves took 6.0 s with two threads, 1.3 s with one).
 
 use super::mass::{Mass, sparse_apply};
 use super::ordering::{Ordering, inverse, nested_dissection};
+use super::supernodal_solve::{Supernodes, solve_in_place};
 use crate::error::{Error, Result};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
@@ -257,6 +259,12 @@ impl Factor {
     fn raw_solve(&self, rhs: MatMut<'_, f64>) {
         let par = Par::Seq;
         let symbolic = &*self.analysis.symbolic;
+        if let SymbolicCholeskyRaw::Supernodal(s) = symbolic.raw() {
+            let nodes = Supernodes::new(s, &self.values, self.kind == Kind::Ldlt);
+            let fwd = symbolic.perm().map(|p| p.arrays().0);
+            solve_in_place(&nodes, fwd, rhs);
+            return;
+        }
         let mut mem = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(rhs.ncols(), par));
         let stack = MemStack::new(&mut mem);
         match self.kind {
@@ -313,16 +321,11 @@ impl Factor {
                 (0..s.nrows()).map(|j| self.values[s.col_ptr()[j]]).collect()
             }
             SymbolicCholeskyRaw::Supernodal(s) => {
+                let nodes = Supernodes::new(s, &self.values, true);
                 let mut d = Vec::with_capacity(s.nrows());
-                for k in 0..s.n_supernodes() {
-                    let (b, e) = (s.supernode_begin()[k], s.supernode_end()[k]);
-                    let ncols = e - b;
-                    let nrows =
-                        ncols + (s.col_ptr_for_row_idx()[k + 1] - s.col_ptr_for_row_idx()[k]);
-                    let base = s.col_ptr_for_val()[k];
-                    for j in 0..ncols {
-                        d.push(self.values[base + j * nrows + j]);
-                    }
+                for k in 0..nodes.len() {
+                    let node = nodes.get(k);
+                    d.extend((0..node.width).map(|j| node.diagonal(j)));
                 }
                 d
             }
@@ -472,6 +475,89 @@ mod tests {
             exact
         );
         assert!(Factor::cholesky(&shifted(&k, &m, -0.5).unwrap()).unwrap().is_some());
+    }
+
+    /// faer's own supernodal solve, the reference for ours.
+    fn faer_solve(f: &Factor, mut rhs: MatMut<'_, f64>) {
+        let symbolic = &*f.analysis.symbolic;
+        let mut mem = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(rhs.ncols(), Par::Seq));
+        let stack = MemStack::new(&mut mem);
+        match f.kind {
+            Kind::Llt => LltRef::new(symbolic, &f.values).solve_in_place_with_conj(
+                Conj::No,
+                rhs.as_mut(),
+                Par::Seq,
+                stack,
+            ),
+            Kind::Ldlt => LdltRef::new(symbolic, &f.values).solve_in_place_with_conj(
+                Conj::No,
+                rhs.as_mut(),
+                Par::Seq,
+                stack,
+            ),
+        }
+    }
+
+    #[test]
+    fn supernodal_solves_match_faer_for_every_chunk_width() {
+        // A 60 × 50 grid with diagonal couplings (wide supernodes) and a varying diagonal, shifted
+        // to be positive definite (LLᵀ) and indefinite (LDLᵀ); both orderings; 1–19 right-hand
+        // sides (every chunk width 8, 4, 2, 1 and their mixtures).
+        let (gx, gy) = (60, 50);
+        let n = gx * gy;
+        let mut t = Vec::new();
+        for j in 0..gy {
+            for i in 0..gx {
+                let v = i + gx * j;
+                t.push(Triplet::new(v, v, 8.0 + (v % 7) as f64 * 0.1));
+                let mut link = |u: usize, w: f64| {
+                    t.push(Triplet::new(v, u, w));
+                    t.push(Triplet::new(u, v, w));
+                };
+                if i + 1 < gx {
+                    link(v + 1, -1.0);
+                }
+                if j + 1 < gy {
+                    link(v + gx, -1.3);
+                    if i + 1 < gx {
+                        link(v + gx + 1, -0.4);
+                    }
+                }
+            }
+        }
+        let k = from_triplets(n, n, &t).unwrap();
+        let ones = vec![1.0; n];
+        let m = Mass::Diagonal(&ones);
+        for (sigma, definite) in [(-0.5, true), (6.1, false)] {
+            let a = shifted(&k, &m, sigma).unwrap();
+            for ordering in [Ordering::Amd, Ordering::NestedDissection] {
+                let an =
+                    symbolic_with(&a, SupernodalThreshold::FORCE_SUPERNODAL, ordering).unwrap();
+                let f = if definite {
+                    Factor::cholesky_analysed(&a, &an).unwrap().unwrap()
+                } else {
+                    Factor::ldlt_analysed(&a, &an, Par::Seq).unwrap()
+                };
+                assert!(matches!(f.analysis.symbolic.raw(), SymbolicCholeskyRaw::Supernodal(_)));
+                for r in [1, 3, 8, 13, 19] {
+                    let b =
+                        Mat::<f64>::from_fn(n, r, |i, j| ((i * 37 + j * 101) % 89) as f64 - 44.0);
+                    let (mut ours, mut theirs) = (b.clone(), b.clone());
+                    f.raw_solve(ours.as_mut());
+                    faer_solve(&f, theirs.as_mut());
+                    let scale = theirs.norm_max();
+                    let diff = (&ours - &theirs).norm_max();
+                    // Both are backward-stable substitutions on the same factor in different
+                    // summation orders, so they differ by rounding times the condition
+                    // number: measured 9.4e-13 relative for the indefinite shift, 1e-15 for
+                    // the definite one; 1e-11 leaves a 10× margin.
+                    assert!(
+                        diff <= 1e-11 * scale,
+                        "{ordering:?} σ {sigma} r {r}: {diff:e} / {scale:e}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]

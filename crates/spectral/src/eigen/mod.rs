@@ -30,6 +30,7 @@ mod lanczos;
 mod mass;
 pub mod ordering;
 mod slicing;
+mod supernodal_solve;
 
 pub use dense::full_spectrum;
 pub use factor::{

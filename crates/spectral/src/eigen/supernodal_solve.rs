@@ -1,0 +1,302 @@
+//! Triangular solves with faer's supernodal Cholesky factors, `P A Pᵀ = L Lᵀ` or `L D Lᵀ`:
+//! `x = Pᵀ L⁻ᵀ (D⁻¹) L⁻¹ P b` for a block of right-hand sides.
+//!
+//! faer's own supernodal solve calls its general dense kernels once per supernode
+//! (`triangular_solve` on the diagonal block, `matmul` below it) on column-major blocks, and
+//! scatters the update one column of the right-hand side at a time. For the 8-column blocks
+//! of block Lanczos most supernodes are small and those calls' fixed cost dominates. Here the
+//! right-hand sides are gathered, in the permuted order, into rows of `R` consecutive values
+//! (one cache line for `R = 8`), so the scattered row updates of a supernode touch one line per
+//! row; the factor is streamed once per pass, four columns at a time, with the `R`-wide row
+//! operations in registers, compiled for AVX2/FMA through pulp's runtime dispatch.
+//!
+//! Measured (one thread, idle machine): the 41k icosphere's 440 solves of a 100-pair run took
+//! 0.70 s with faer's solve and 0.44–0.50 s with this one (an 8-column solve alone: 4.8 ms on
+//! 2.4M factor entries); the 84k-unknown shell's 152 solves 1.94 s and 1.46–1.71 s.
+//!
+//! The arithmetic is the textbook column-oriented forward and row-oriented backward
+//! substitution in a fixed order, with fused multiply–adds (`f64::mul_add`, correctly rounded
+//! with or without hardware FMA), so the results do not depend on the thread count or the CPU.
+
+use faer::MatMut;
+use faer::sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky;
+
+/// A supernodal factor's structure and values, viewed for solving.
+pub(crate) struct Supernodes<'a> {
+    symbolic: &'a SymbolicSupernodalCholesky<usize>,
+    values: &'a [f64],
+    /// `LDLᵀ`: `L` has a unit diagonal and the diagonal of each supernode's block holds `D`.
+    unit: bool,
+}
+
+/// One supernode: its first column, its width, the row indices below its diagonal block,
+/// and its values (column-major, `width + pattern.len()` rows).
+pub(crate) struct Supernode<'a> {
+    pub start: usize,
+    pub width: usize,
+    pub pattern: &'a [usize],
+    pub block: &'a [f64],
+}
+
+impl Supernode<'_> {
+    #[inline(always)]
+    fn ld(&self) -> usize {
+        self.width + self.pattern.len()
+    }
+
+    /// Diagonal entry `j` of the diagonal block (`L_jj`, or `D_j` for an `LDLᵀ` factor).
+    #[inline(always)]
+    pub fn diagonal(&self, j: usize) -> f64 {
+        self.block[j * self.ld() + j]
+    }
+}
+
+impl<'a> Supernodes<'a> {
+    /// View of an `LLᵀ` (`unit = false`) or `LDLᵀ` (`unit = true`) factor's values.
+    pub fn new(
+        symbolic: &'a SymbolicSupernodalCholesky<usize>,
+        values: &'a [f64],
+        unit: bool,
+    ) -> Supernodes<'a> {
+        debug_assert_eq!(values.len(), symbolic.len_val());
+        Supernodes { symbolic, values, unit }
+    }
+
+    pub fn len(&self) -> usize {
+        self.symbolic.n_supernodes()
+    }
+
+    #[inline(always)]
+    pub fn get(&self, s: usize) -> Supernode<'a> {
+        let sym = self.symbolic.supernode(s);
+        let start = self.symbolic.supernode_begin()[s];
+        let width = self.symbolic.supernode_end()[s] - start;
+        let pattern = sym.pattern();
+        let base = self.symbolic.col_ptr_for_val()[s];
+        let block = &self.values[base..base + width * (width + pattern.len())];
+        Supernode { start, width, pattern, block }
+    }
+}
+
+/// Solve `A X = B` in place (`B` given in `rhs`), with `fwd` the fill-reducing permutation
+/// (`(P b)_i = b_fwd[i]`; `None` for the identity). Chunks of 8, 4, 2 and 1 columns.
+pub(crate) fn solve_in_place(sn: &Supernodes<'_>, fwd: Option<&[usize]>, mut rhs: MatMut<'_, f64>) {
+    let r = rhs.ncols();
+    let mut c0 = 0;
+    while c0 < r {
+        let left = r - c0;
+        let cols = rhs.as_mut().subcols_mut(c0, left.min(8));
+        c0 += match left {
+            8.. => chunk::<8>(sn, fwd, cols),
+            4..8 => chunk::<4>(sn, fwd, cols),
+            2..4 => chunk::<2>(sn, fwd, cols),
+            _ => chunk::<1>(sn, fwd, cols),
+        };
+    }
+}
+
+/// Solve for the first `R` columns of `rhs`; returns `R`.
+fn chunk<const R: usize>(
+    sn: &Supernodes<'_>,
+    fwd: Option<&[usize]>,
+    rhs: MatMut<'_, f64>,
+) -> usize {
+    let n = rhs.nrows();
+    let src = |i: usize| fwd.map_or(i, |f| f[i]);
+    let mut w: Vec<[f64; R]> = {
+        let r = rhs.as_ref();
+        match std::array::from_fn::<_, R, _>(|l| r.col(l).try_as_col_major().map(|c| c.as_slice()))
+        {
+            cols if cols.iter().all(Option::is_some) => {
+                let cols: [&[f64]; R] = std::array::from_fn(|l| cols[l].unwrap_or_default());
+                (0..n).map(|i| std::array::from_fn(|l| cols[l][src(i)])).collect()
+            }
+            _ => (0..n).map(|i| std::array::from_fn(|l| r[(src(i), l)])).collect(),
+        }
+    };
+    // The substitutions are written as plain loops over `[f64; R]` rows and inlined into
+    // pulp's dispatch, so they are compiled for AVX2 where the CPU has it (the operations are
+    // separate multiplies and subtractions, never fused: the same bits with or without it).
+    pulp::Arch::new().dispatch(Substitute { sn, w: &mut w });
+    scatter(rhs, &w, src);
+    R
+}
+
+/// `rhs[src(i), ·] = w[i]`, through column slices when the columns are contiguous.
+fn scatter<const R: usize>(mut rhs: MatMut<'_, f64>, w: &[[f64; R]], src: impl Fn(usize) -> usize) {
+    if rhs.row_stride() != 1 {
+        for (i, row) in w.iter().enumerate() {
+            let d = src(i);
+            for (l, &x) in row.iter().enumerate() {
+                rhs[(d, l)] = x;
+            }
+        }
+        return;
+    }
+    let mut cols: Vec<&mut [f64]> = Vec::with_capacity(R);
+    let mut rest = rhs;
+    for _ in 0..R {
+        let (head, tail) = rest.split_at_col_mut(1);
+        rest = tail;
+        cols.extend(head.col_mut(0).try_as_col_major_mut().map(|c| c.as_slice_mut()));
+    }
+    for (i, row) in w.iter().enumerate() {
+        let d = src(i);
+        for (c, &x) in cols.iter_mut().zip(row) {
+            c[d] = x;
+        }
+    }
+}
+
+/// Forward substitution, the `D⁻¹` scaling of an `LDLᵀ` factor, and back substitution, as one
+/// operation for [`pulp::Arch::dispatch`].
+struct Substitute<'s, 'a, const R: usize> {
+    sn: &'s Supernodes<'a>,
+    w: &'s mut [[f64; R]],
+}
+
+impl<const R: usize> pulp::WithSimd for Substitute<'_, '_, R> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        let Substitute { sn, w } = self;
+        forward::<R>(sn, w);
+        if sn.unit {
+            for s in 0..sn.len() {
+                let node = sn.get(s);
+                for j in 0..node.width {
+                    let inv = 1.0 / node.diagonal(j);
+                    w[node.start + j].iter_mut().for_each(|x| *x *= inv);
+                }
+            }
+        }
+        backward::<R>(sn, w);
+    }
+}
+
+/// Width of the column groups: four factor columns are streamed together, so each target
+/// row is read and written once per four columns.
+const GROUP: usize = 4;
+
+#[inline(always)]
+/// Groups of columns of a supernode: `[0, 4), [4, 8), …` then the rest one at a time.
+fn groups(width: usize) -> impl DoubleEndedIterator<Item = (usize, usize)> {
+    let full = width / GROUP;
+    (0..full).map(|g| (g * GROUP, GROUP)).chain((full * GROUP..width).map(|j| (j, 1)))
+}
+
+#[inline(always)]
+fn axpy<const R: usize>(y: &mut [f64; R], a: f64, x: &[f64; R]) {
+    for l in 0..R {
+        y[l] = (-a).mul_add(x[l], y[l]);
+    }
+}
+
+#[inline(always)]
+/// `L y = b`, column-oriented: each solved row updates the rows below it.
+fn forward<const R: usize>(sn: &Supernodes<'_>, w: &mut [[f64; R]]) {
+    for s in 0..sn.len() {
+        let node = sn.get(s);
+        let (b, c, ld) = (node.start, node.width, node.ld());
+        let blk = node.block;
+        for (j, g) in groups(c) {
+            // The triangle of the group.
+            for jj in j..j + g {
+                let colv = &blk[jj * ld..(jj + 1) * ld];
+                let mut x = w[b + jj];
+                if !sn.unit {
+                    let inv = 1.0 / colv[jj];
+                    x.iter_mut().for_each(|v| *v *= inv);
+                }
+                w[b + jj] = x;
+                for ii in jj + 1..j + g {
+                    axpy(&mut w[b + ii], colv[ii], &x);
+                }
+            }
+            if g == GROUP {
+                let xs: [[f64; R]; GROUP] = std::array::from_fn(|t| w[b + j + t]);
+                let cs: [&[f64]; GROUP] =
+                    std::array::from_fn(|t| &blk[(j + t) * ld..(j + t + 1) * ld]);
+                for ii in j + GROUP..c {
+                    let y = &mut w[b + ii];
+                    for t in 0..GROUP {
+                        axpy(y, cs[t][ii], &xs[t]);
+                    }
+                }
+                let below: [&[f64]; GROUP] = std::array::from_fn(|t| &cs[t][c..]);
+                for (q, &p) in node.pattern.iter().enumerate() {
+                    let y = &mut w[p];
+                    for t in 0..GROUP {
+                        axpy(y, below[t][q], &xs[t]);
+                    }
+                }
+            } else {
+                let colv = &blk[j * ld..(j + 1) * ld];
+                let x = w[b + j];
+                for ii in j + 1..c {
+                    axpy(&mut w[b + ii], colv[ii], &x);
+                }
+                for (q, &p) in node.pattern.iter().enumerate() {
+                    axpy(&mut w[p], colv[c + q], &x);
+                }
+            }
+        }
+    }
+}
+
+#[inline(always)]
+/// `Lᵀ x = y`, row-oriented: each row of `Lᵀ` (column of `L`) is a dot product with the rows
+/// already solved, the supernodes and their groups taken in reverse.
+fn backward<const R: usize>(sn: &Supernodes<'_>, w: &mut [[f64; R]]) {
+    for s in (0..sn.len()).rev() {
+        let node = sn.get(s);
+        let (b, c, ld) = (node.start, node.width, node.ld());
+        let blk = node.block;
+        for (j, g) in groups(c).rev() {
+            let mut acc: [[f64; R]; GROUP] = [[0.0; R]; GROUP];
+            for t in 0..g {
+                acc[t] = w[b + j + t];
+            }
+            if g == GROUP {
+                let cs: [&[f64]; GROUP] =
+                    std::array::from_fn(|t| &blk[(j + t) * ld..(j + t + 1) * ld]);
+                let below: [&[f64]; GROUP] = std::array::from_fn(|t| &cs[t][c..]);
+                for (q, &p) in node.pattern.iter().enumerate() {
+                    let y = &w[p];
+                    for t in 0..GROUP {
+                        axpy(&mut acc[t], below[t][q], y);
+                    }
+                }
+                for ii in j + GROUP..c {
+                    let y = &w[b + ii];
+                    for t in 0..GROUP {
+                        axpy(&mut acc[t], cs[t][ii], y);
+                    }
+                }
+            } else {
+                let colv = &blk[j * ld..(j + 1) * ld];
+                for (q, &p) in node.pattern.iter().enumerate() {
+                    axpy(&mut acc[0], colv[c + q], &w[p]);
+                }
+                for ii in j + 1..c {
+                    axpy(&mut acc[0], colv[ii], &w[b + ii]);
+                }
+            }
+            // The triangle of the group, last row first.
+            for t in (0..g).rev() {
+                let colv = &blk[(j + t) * ld..(j + t + 1) * ld];
+                for u in t + 1..g {
+                    let x = w[b + j + u];
+                    axpy(&mut acc[t], colv[j + u], &x);
+                }
+                let mut x = acc[t];
+                if !sn.unit {
+                    let inv = 1.0 / colv[j + t];
+                    x.iter_mut().for_each(|v| *v *= inv);
+                }
+                w[b + j + t] = x;
+            }
+        }
+    }
+}
