@@ -187,9 +187,10 @@ fn spectrum_slicing_matches_exact_and_single_run() {
 }
 
 #[test]
-fn speculative_certificate_agrees_with_the_sequential_one() {
+fn two_threads_give_the_same_bits_and_certificate() {
     // The concurrent count runs only with at least two faer threads; the answer must not change.
-    let nn = 61;
+    // 91² = 8281 unknowns: above the row count at which Gram–Schmidt splits over two threads.
+    let nn = 91;
     let (k, m) = grid(nn);
     let opts = EigenOptions { method: Method::Lanczos, ..Default::default() };
     faer::set_global_parallelism(faer::Par::Seq);
@@ -208,11 +209,15 @@ fn speculative_certificate_agrees_with_the_sequential_one() {
         assert_eq!(count, exact.iter().filter(|&&l| l < tau).count(), "τ = {tau}");
         assert!(count >= info.values.len() && *info.values.last().unwrap() < tau);
     }
+    // Results do not depend on the thread count: the same bits.
+    let bits = |i: &spectral::eigen::EigenInfo| -> Vec<u64> {
+        let v = &i.vectors;
+        let vals = i.values.iter().map(|x| x.to_bits());
+        vals.chain((0..v.ncols()).flat_map(|j| (0..v.nrows()).map(move |r| v[(r, j)].to_bits())))
+            .collect()
+    };
     assert_eq!(seq.values.len(), two.values.len());
-    for (a, b) in seq.values.iter().zip(&two.values) {
-        // Dense kernels may round differently with more threads: agreement to 1e-12 relative.
-        assert!((a - b).abs() <= 1e-12 * a.abs(), "{a} vs {b}");
-    }
+    assert!(bits(&seq) == bits(&two), "values or vectors differ between one and two threads");
 }
 
 #[test]

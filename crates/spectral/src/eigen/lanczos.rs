@@ -20,6 +20,8 @@
 
 use super::mass::{Mass, col, col_mut};
 use crate::error::{Error, Result};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::evd::{ComputeEigenvectors, self_adjoint_evd, self_adjoint_evd_scratch};
 use faer::linalg::matmul::matmul;
 use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
 use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
@@ -78,16 +80,33 @@ struct Ritz {
 /// block `T[act..act+b, act−b..act]`.
 fn rayleigh_ritz(t: &Mat<f64>, act: usize, b: usize) -> Result<Ritz> {
     let s = Mat::<f64>::from_fn(act, act, |i, j| if i <= j { t[(i, j)] } else { t[(j, i)] });
-    let evd = s.self_adjoint_eigen(Side::Lower).map_err(|e| Error::Factorization {
-        what: "Rayleigh–Ritz".into(),
-        reason: format!("{e:?}"),
+    // One thread, so the Ritz pairs do not depend on the thread count (T is at most a few
+    // hundred wide; its eigensolve is a small share of a run).
+    let mut d = faer::diag::Diag::<f64>::zeros(act);
+    let mut u = Mat::<f64>::zeros(act, act);
+    let mut mem = MemBuffer::new(self_adjoint_evd_scratch::<f64>(
+        act,
+        ComputeEigenvectors::Yes,
+        Par::Seq,
+        Default::default(),
+    ));
+    self_adjoint_evd(
+        s.as_ref(),
+        d.as_mut(),
+        Some(u.as_mut()),
+        Par::Seq,
+        MemStack::new(&mut mem),
+        Default::default(),
+    )
+    .map_err(|e| Error::Factorization {
+        what: "Rayleigh–Ritz".into(), reason: format!("{e:?}")
     })?;
     // Order by decreasing |θ| (nearest to σ first; for σ below the spectrum, lowest λ first).
     let mut order: Vec<usize> = (0..act).collect();
-    let ev = evd.S().column_vector();
+    let ev = d.column_vector();
     order.sort_by(|&a, &b| ev[b].abs().total_cmp(&ev[a].abs()).then(a.cmp(&b)));
     let theta: Vec<f64> = order.iter().map(|&i| ev[i]).collect();
-    let y = Mat::<f64>::from_fn(act, act, |i, j| evd.U()[(i, order[j])]);
+    let y = Mat::<f64>::from_fn(act, act, |i, j| u[(i, order[j])]);
     let rl = t.as_ref().submatrix(act, act - b, b, b);
     let res: Vec<f64> = (0..act)
         .map(|j| {
@@ -137,7 +156,7 @@ pub(crate) fn run(
     // Start block: random, M-orthonormal.
     let mut w = Mat::<f64>::from_fn(n, b, |_, _| rng.next_signed());
     let t0 = Instant::now();
-    orthonormalize_block(v.as_ref().subcols(0, 0), &mut w, m, &mut rng, par);
+    orthonormalize_block(v.as_ref().subcols(0, 0), &mut w, m, &mut rng);
     costs.ortho_seconds += t0.elapsed().as_secs_f64();
     v.as_mut().subcols_mut(0, b).copy_from(&w);
 
@@ -175,13 +194,14 @@ pub(crate) fn run(
             let basis = act + b;
             let local = if fresh { None } else { Some(act - b) };
             fresh = false;
-            let h = orthogonalize_against(v.as_ref().subcols(0, basis), &mut w, m, &mut mw, local);
+            let h =
+                orthogonalize_against(v.as_ref().subcols(0, basis), &mut w, m, &mut mw, local, par);
             for j in 0..b {
                 for i in 0..basis {
                     t[(i, act + j)] = h[(i, j)];
                 }
             }
-            let r = orthonormalize_block(v.as_ref().subcols(0, basis), &mut w, m, &mut rng, par);
+            let r = orthonormalize_block(v.as_ref().subcols(0, basis), &mut w, m, &mut rng);
             for j in 0..b {
                 for i in 0..b {
                     t[(basis + i, act + j)] = r[(i, j)];
@@ -217,12 +237,10 @@ pub(crate) fn run(
                 });
             }
             let mut x = Mat::<f64>::zeros(n, p.wanted);
-            matmul(
+            product(
                 x.as_mut(),
-                Accum::Replace,
                 v.as_ref().subcols(0, act),
                 rr.y.as_ref().subcols(0, p.wanted),
-                1.0,
                 par,
             );
             return Ok(LanczosOut {
@@ -239,14 +257,7 @@ pub(crate) fn run(
         let share = if spare >= p.wanted { KEEP_SPARE } else { KEEP_SPARE_SMALL };
         let keep = (p.wanted + spare / share).min(p.m_max - b).max(p.wanted);
         let mut kept = Mat::<f64>::zeros(n, keep);
-        matmul(
-            kept.as_mut(),
-            Accum::Replace,
-            v.as_ref().subcols(0, act),
-            rr.y.as_ref().subcols(0, keep),
-            1.0,
-            par,
-        );
+        product(kept.as_mut(), v.as_ref().subcols(0, act), rr.y.as_ref().subcols(0, keep), par);
         let resid = v.as_ref().subcols(act, b).to_owned();
         v.as_mut().subcols_mut(0, keep).copy_from(&kept);
         v.as_mut().subcols_mut(keep, b).copy_from(&resid);
@@ -258,6 +269,23 @@ pub(crate) fn run(
         fresh = true;
         restarts += 1;
         costs.restart_seconds += t4.elapsed().as_secs_f64();
+    }
+}
+
+/// `X = V Y` (Ritz vectors): with two threads, each computes half of the columns of `X` on
+/// one thread, so every entry is summed in the same order whatever the thread count (faer's
+/// own two-thread product may split the inner dimension of large products).
+fn product(x: MatMut<'_, f64>, v: MatRef<'_, f64>, y: MatRef<'_, f64>, par: Par) {
+    let c = x.ncols();
+    if par.degree() >= 2 && c >= 2 {
+        let h = c / 2;
+        let (xl, xr) = x.split_at_col_mut(h);
+        std::thread::scope(|s| {
+            s.spawn(|| matmul(xr, Accum::Replace, v, y.subcols(h, c - h), 1.0, Par::Seq));
+            matmul(xl, Accum::Replace, v, y.subcols(0, h), 1.0, Par::Seq);
+        });
+    } else {
+        matmul(x, Accum::Replace, v, y, 1.0, Par::Seq);
     }
 }
 
@@ -278,12 +306,13 @@ const KEEP_SPARE_SMALL: usize = 3;
 /// of V on the idle machine; split into panels of 16–32 columns, at 9.1–9.4 GB/s (`VᵀW`) and
 /// 7.5–8.1 GB/s (`W −= VC`), 16 being best for `W −= VC` (n = 40k and 250k, m = 600, one thread).
 /// The panels change the summation order of `VᵀW` only by their grouping, which is fixed.
-/// The panel products run on one thread: two threads gained nothing on an idle machine (4.06 s
-/// against 4.09 s for 300 pairs at 40k unknowns) and lost 2× when the machine was busy.
+/// Each panel product runs on one thread (faer's two-thread products gained nothing: 4.06 s
+/// against 4.09 s for 300 pairs at 40k unknowns); two threads split the rows instead
+/// ([`tall_skinny_t`]).
 const PANEL: usize = 16;
 
 /// `C = Vᵀ W`, by panels of [`PANEL`] columns of `V`.
-fn tall_skinny_t(mut c: MatMut<'_, f64>, v: MatRef<'_, f64>, w: MatRef<'_, f64>) {
+fn panels_t(mut c: MatMut<'_, f64>, v: MatRef<'_, f64>, w: MatRef<'_, f64>) {
     let m = v.ncols();
     let mut p0 = 0;
     while p0 < m {
@@ -295,13 +324,59 @@ fn tall_skinny_t(mut c: MatMut<'_, f64>, v: MatRef<'_, f64>, w: MatRef<'_, f64>)
 }
 
 /// `W −= V C`, by panels of [`PANEL`] columns of `V`.
-fn tall_skinny_sub(mut w: MatMut<'_, f64>, v: MatRef<'_, f64>, c: MatRef<'_, f64>) {
+fn panels_sub(mut w: MatMut<'_, f64>, v: MatRef<'_, f64>, c: MatRef<'_, f64>) {
     let m = v.ncols();
     let mut p0 = 0;
     while p0 < m {
         let pw = PANEL.min(m - p0);
         matmul(w.as_mut(), Accum::Add, v.subcols(p0, pw), c.subrows(p0, pw), -1.0, Par::Seq);
         p0 += pw;
+    }
+}
+
+/// Rows below which the Gram–Schmidt products stay on one thread (a thread start costs about
+/// as much as a product over this many rows of a 100-column basis).
+const PAR_MIN_ROWS: usize = 8192;
+
+/// `C = Vᵀ W` as the sum of the products over the top and the bottom half of the rows, in that
+/// order, whatever the thread count (so the result does not depend on it); the halves run on
+/// two threads when `par` has two. The products are bound by reading `V` (about 10 GB/s on one
+/// core here, 14.5 GB/s on two).
+fn tall_skinny_t(mut c: MatMut<'_, f64>, v: MatRef<'_, f64>, w: MatRef<'_, f64>, par: Par) {
+    let n = v.nrows();
+    let h = n / 2;
+    let (vt, vb) = (v.subrows(0, h), v.subrows(h, n - h));
+    let (wt, wb) = (w.subrows(0, h), w.subrows(h, n - h));
+    let mut cb = Mat::<f64>::zeros(c.nrows(), c.ncols());
+    if par.degree() >= 2 && n >= PAR_MIN_ROWS {
+        std::thread::scope(|s| {
+            s.spawn(|| panels_t(cb.as_mut(), vb, wb));
+            panels_t(c.as_mut(), vt, wt);
+        });
+    } else {
+        panels_t(c.as_mut(), vt, wt);
+        panels_t(cb.as_mut(), vb, wb);
+    }
+    for j in 0..c.ncols() {
+        for i in 0..c.nrows() {
+            c[(i, j)] += cb[(i, j)];
+        }
+    }
+}
+
+/// `W −= V C`, the two halves of the rows on two threads when `par` has two (independent rows:
+/// the same arithmetic either way).
+fn tall_skinny_sub(w: MatMut<'_, f64>, v: MatRef<'_, f64>, c: MatRef<'_, f64>, par: Par) {
+    let n = v.nrows();
+    if par.degree() >= 2 && n >= PAR_MIN_ROWS {
+        let h = n / 2;
+        let (wt, wb) = w.split_at_row_mut(h);
+        std::thread::scope(|s| {
+            s.spawn(|| panels_sub(wb, v.subrows(h, n - h), c));
+            panels_sub(wt, v.subrows(0, h), c);
+        });
+    } else {
+        panels_sub(w, v, c);
     }
 }
 
@@ -319,6 +394,7 @@ fn orthogonalize_against(
     m: &Mass<'_>,
     mw: &mut Mat<f64>,
     local: Option<usize>,
+    par: Par,
 ) -> Mat<f64> {
     let b = w.ncols();
     let nb = v.ncols();
@@ -326,8 +402,8 @@ fn orthogonalize_against(
     let pass = |h: &mut Mat<f64>, w: &mut Mat<f64>, mw: &mut Mat<f64>, start: usize| {
         let vs = v.subcols(start, nb - start);
         let mut c = Mat::<f64>::zeros(nb - start, b);
-        tall_skinny_t(c.as_mut(), vs, mw.as_ref());
-        tall_skinny_sub(w.as_mut(), vs, c.as_ref());
+        tall_skinny_t(c.as_mut(), vs, mw.as_ref(), par);
+        tall_skinny_sub(w.as_mut(), vs, c.as_ref(), par);
         for j in 0..b {
             for i in 0..nb - start {
                 h[(start + i, j)] += c[(i, j)];
@@ -374,15 +450,17 @@ fn orthonormalize_block(
     w: &mut Mat<f64>,
     m: &Mass<'_>,
     rng: &mut SplitMix64,
-    par: Par,
 ) -> Mat<f64> {
-    if let Some(r) = chol_qr2(w, m, par) {
+    if let Some(r) = chol_qr2(w, m) {
         return r;
     }
     mgs_with_deflation(v, w, m, rng)
 }
 
-fn chol_qr2(w: &mut Mat<f64>, m: &Mass<'_>, par: Par) -> Option<Mat<f64>> {
+fn chol_qr2(w: &mut Mat<f64>, m: &Mass<'_>) -> Option<Mat<f64>> {
+    // One thread: faer's two-thread Gram product splits the inner (row) dimension and would
+    // change the rounding with the thread count; the block is n × b with b ≈ 8, cheap.
+    let par = Par::Seq;
     let b = w.ncols();
     let mut r_total = Mat::<f64>::identity(b, b);
     let mut mw = Mat::<f64>::zeros(w.nrows(), b);
@@ -452,7 +530,7 @@ fn mgs_with_deflation(
             dependent = true;
             let mut fresh = Mat::<f64>::from_fn(n, 1, |_, _| rng.next_signed());
             let mut mcol = Mat::<f64>::zeros(n, 1);
-            orthogonalize_against(v, &mut fresh, m, &mut mcol, None);
+            orthogonalize_against(v, &mut fresh, m, &mut mcol, None, Par::Seq);
             w.as_mut().subcols_mut(j, 1).copy_from(&fresh);
         }
     }
