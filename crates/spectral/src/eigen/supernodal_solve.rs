@@ -10,6 +10,11 @@
 //! row; the factor is streamed once per pass, four columns at a time, with the `R`-wide row
 //! operations in registers, compiled for AVX2/FMA through pulp's runtime dispatch.
 //!
+//! Two threads gain nothing: splitting the substitutions over the two subtrees below the top
+//! nested-dissection separator (each thread streaming half the factor) left the shell's 152
+//! solves at 1.60–1.71 s against 1.61–1.67 s on one thread; the solve is bound by memory
+//! bandwidth, which a second core barely raises on this machine.
+//!
 //! Measured (one thread, idle machine): the 41k icosphere's 440 solves of a 100-pair run took
 //! 0.70 s with faer's solve and 0.44–0.50 s with this one (an 8-column solve alone: 4.8 ms on
 //! 2.4M factor entries, 38 MB streamed, about the 10 GB/s one core reads here, so the solve is
@@ -117,9 +122,8 @@ fn chunk<const R: usize>(
             _ => (0..n).map(|i| std::array::from_fn(|l| r[(src(i), l)])).collect(),
         }
     };
-    // The substitutions are written as plain loops over `[f64; R]` rows and inlined into
-    // pulp's dispatch, so they are compiled for AVX2 where the CPU has it (the operations are
-    // separate multiplies and subtractions, never fused: the same bits with or without it).
+    // The substitutions are plain loops over `[f64; R]` rows inlined into pulp's dispatch, so
+    // they are compiled for AVX2/FMA where the CPU has it.
     pulp::Arch::new().dispatch(Substitute { sn, w: &mut w });
     scatter(rhs, &w, src);
     R
