@@ -5,10 +5,12 @@
 
 use super::mass::Mass;
 use crate::error::{Error, Result};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::evd::{ComputeEigenvectors, self_adjoint_evd, self_adjoint_evd_scratch};
 use faer::linalg::triangular_solve::{
     solve_lower_triangular_in_place, solve_upper_triangular_in_place,
 };
-use faer::{Mat, Par, Side};
+use faer::{Mat, MatRef, Par, Side};
 use mesh_core::sparse::{SparseMatrix, to_triplets};
 
 fn to_dense(a: &SparseMatrix) -> Mat<f64> {
@@ -19,6 +21,29 @@ fn to_dense(a: &SparseMatrix) -> Mat<f64> {
     d
 }
 
+/// Eigenvalues (ascending) and orthonormal eigenvectors of the symmetric matrix `a` (its lower
+/// triangle), by faer's self-adjoint eigensolver on one thread: its two-thread kernels split
+/// inner dimensions and round differently, and results must not depend on the thread count.
+/// `what` names the matrix in the error.
+pub(crate) fn symmetric_eigen(a: MatRef<'_, f64>, what: &str) -> Result<(Vec<f64>, Mat<f64>)> {
+    let n = a.nrows();
+    let mut d = faer::diag::Diag::<f64>::zeros(n);
+    let mut u = Mat::<f64>::zeros(n, n);
+    let scratch =
+        self_adjoint_evd_scratch::<f64>(n, ComputeEigenvectors::Yes, Par::Seq, Default::default());
+    let mut mem = MemBuffer::new(scratch);
+    self_adjoint_evd(
+        a,
+        d.as_mut(),
+        Some(u.as_mut()),
+        Par::Seq,
+        MemStack::new(&mut mem),
+        Default::default(),
+    )
+    .map_err(|e| Error::Factorization { what: what.into(), reason: format!("{e:?}") })?;
+    Ok(((0..n).map(|i| d.column_vector()[i]).collect(), u))
+}
+
 /// All eigenpairs `(λ ascending, M-orthonormal vectors as columns)` of `K φ = λ M φ`.
 pub fn full_spectrum(k: &SparseMatrix, m: &Mass<'_>) -> Result<(Vec<f64>, Mat<f64>)> {
     let n = k.nrows();
@@ -27,12 +52,7 @@ pub fn full_spectrum(k: &SparseMatrix, m: &Mass<'_>) -> Result<(Vec<f64>, Mat<f6
         Mass::Diagonal(d) => {
             let s: Vec<f64> = d.iter().map(|x| 1.0 / x.sqrt()).collect();
             let c = Mat::<f64>::from_fn(n, n, |i, j| s[i] * kd[(i, j)] * s[j]);
-            let evd = c.self_adjoint_eigen(Side::Lower).map_err(|e| Error::Factorization {
-                what: "dense eigen".into(),
-                reason: format!("{e:?}"),
-            })?;
-            let vals: Vec<f64> = (0..n).map(|i| evd.S().column_vector()[i]).collect();
-            let u = evd.U();
+            let (vals, u) = symmetric_eigen(c.as_ref(), "dense eigen")?;
             let x = Mat::<f64>::from_fn(n, n, |i, j| s[i] * u[(i, j)]);
             Ok((vals, x))
         }
@@ -47,12 +67,7 @@ pub fn full_spectrum(k: &SparseMatrix, m: &Mass<'_>) -> Result<(Vec<f64>, Mat<f6
             solve_lower_triangular_in_place(lm, c.as_mut(), Par::Seq);
             let mut ct = c.transpose().to_owned();
             solve_lower_triangular_in_place(lm, ct.as_mut(), Par::Seq);
-            let evd = ct.self_adjoint_eigen(Side::Lower).map_err(|e| Error::Factorization {
-                what: "dense eigen".into(),
-                reason: format!("{e:?}"),
-            })?;
-            let vals: Vec<f64> = (0..n).map(|i| evd.S().column_vector()[i]).collect();
-            let mut x = evd.U().to_owned();
+            let (vals, mut x) = symmetric_eigen(ct.as_ref(), "dense eigen")?;
             solve_upper_triangular_in_place(lm.transpose(), x.as_mut(), Par::Seq);
             Ok((vals, x))
         }

@@ -18,10 +18,9 @@
 //! A block of `b` vectors recovers eigenvalue multiplicities up to `b` directly; completeness is
 //! certified afterwards by an LDLᵀ inertia count (see `super::lowest_eigenpairs`).
 
+use super::dense::symmetric_eigen;
 use super::mass::{Mass, col, col_mut};
 use crate::error::{Error, Result};
-use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::linalg::evd::{ComputeEigenvectors, self_adjoint_evd, self_adjoint_evd_scratch};
 use faer::linalg::matmul::matmul;
 use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
 use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
@@ -80,30 +79,9 @@ struct Ritz {
 /// block `T[act..act+b, act−b..act]`.
 fn rayleigh_ritz(t: &Mat<f64>, act: usize, b: usize) -> Result<Ritz> {
     let s = Mat::<f64>::from_fn(act, act, |i, j| if i <= j { t[(i, j)] } else { t[(j, i)] });
-    // One thread, so the Ritz pairs do not depend on the thread count (T is at most a few
-    // hundred wide; its eigensolve is a small share of a run).
-    let mut d = faer::diag::Diag::<f64>::zeros(act);
-    let mut u = Mat::<f64>::zeros(act, act);
-    let mut mem = MemBuffer::new(self_adjoint_evd_scratch::<f64>(
-        act,
-        ComputeEigenvectors::Yes,
-        Par::Seq,
-        Default::default(),
-    ));
-    self_adjoint_evd(
-        s.as_ref(),
-        d.as_mut(),
-        Some(u.as_mut()),
-        Par::Seq,
-        MemStack::new(&mut mem),
-        Default::default(),
-    )
-    .map_err(|e| Error::Factorization {
-        what: "Rayleigh–Ritz".into(), reason: format!("{e:?}")
-    })?;
+    let (ev, u) = symmetric_eigen(s.as_ref(), "Rayleigh–Ritz")?;
     // Order by decreasing |θ| (nearest to σ first; for σ below the spectrum, lowest λ first).
     let mut order: Vec<usize> = (0..act).collect();
-    let ev = d.column_vector();
     order.sort_by(|&a, &b| ev[b].abs().total_cmp(&ev[a].abs()).then(a.cmp(&b)));
     let theta: Vec<f64> = order.iter().map(|&i| ev[i]).collect();
     let y = Mat::<f64>::from_fn(act, act, |i, j| u[(i, order[j])]);
