@@ -218,6 +218,15 @@ fn two_threads_give_the_same_bits_and_certificate() {
     };
     assert_eq!(seq.values.len(), two.values.len());
     assert!(bits(&seq) == bits(&two), "values or vectors differ between one and two threads");
+    // The dense path too (a 30-grid, interior 29² = 841 unknowns, the full spectrum).
+    let (kd, md) = grid(30);
+    let dense = EigenOptions { method: Method::Dense, ..Default::default() };
+    faer::set_global_parallelism(faer::Par::Seq);
+    let seq = lowest_eigenpairs(&kd, Mass::Diagonal(&md), 841, &dense).unwrap();
+    faer::set_global_parallelism(faer::Par::rayon(2));
+    let two = lowest_eigenpairs(&kd, Mass::Diagonal(&md), 841, &dense).unwrap();
+    faer::set_global_parallelism(faer::Par::rayon(0));
+    assert!(bits(&seq) == bits(&two), "the dense path differs between one and two threads");
 }
 
 #[test]
