@@ -187,10 +187,11 @@ fn spectrum_slicing_matches_exact_and_single_run() {
 }
 
 #[test]
-fn two_threads_give_the_same_bits_and_certificate() {
+fn two_threads_give_the_same_bits_and_valid_certificates() {
     // The concurrent count runs only with at least two faer threads; the answer must not change.
-    // 91² = 8281 unknowns: above the row count at which Gram–Schmidt splits over two threads.
-    let nn = 91;
+    // 91² = 8281 unknowns (`grid(nn)` has (nn − 1)²): above the 8192 rows at which
+    // Gram–Schmidt splits over two threads.
+    let nn = 92;
     let (k, m) = grid(nn);
     let opts = EigenOptions { method: Method::Lanczos, ..Default::default() };
     faer::set_global_parallelism(faer::Par::Seq);

@@ -290,7 +290,13 @@ impl Factor {
     /// 8e-11 on a 122k-unknown grid Laplacian, and a slice that never converged). One step
     /// restores working accuracy for moderate growth at the cost of one more solve and one
     /// sparse product.
+    ///
+    /// # Panics
+    /// If `rhs` does not have as many rows as the factored matrix (a caller's bug, not bad
+    /// data: the dimension is the caller's own).
     pub fn solve_in_place(&self, rhs: MatMut<'_, f64>) {
+        let n = self.analysis.symbolic.nrows();
+        assert_eq!(rhs.nrows(), n, "right-hand sides of {} rows for a factor of {n}", rhs.nrows());
         let mut rhs = rhs;
         let Some(a) = &self.matrix else {
             self.raw_solve(rhs);

@@ -250,20 +250,23 @@ pub(crate) fn run(
     }
 }
 
-/// `X = V Y` (Ritz vectors): with two threads, each computes half of the columns of `X` on
-/// one thread, so every entry is summed in the same order whatever the thread count (faer's
-/// own two-thread product may split the inner dimension of large products).
+/// `X = V Y` (Ritz vectors) as two products over the halves of the columns of `X`, on two
+/// threads when `par` has two, each on one thread: the same products whatever the thread count,
+/// so the rounding does not depend on how faer would thread one large product (nothing in faer
+/// promises that it does not).
 fn product(x: MatMut<'_, f64>, v: MatRef<'_, f64>, y: MatRef<'_, f64>, par: Par) {
     let c = x.ncols();
+    let h = c / 2;
+    let (xl, xr) = x.split_at_col_mut(h);
+    let right = || matmul(xr, Accum::Replace, v, y.subcols(h, c - h), 1.0, Par::Seq);
     if par.degree() >= 2 && c >= 2 {
-        let h = c / 2;
-        let (xl, xr) = x.split_at_col_mut(h);
         std::thread::scope(|s| {
-            s.spawn(|| matmul(xr, Accum::Replace, v, y.subcols(h, c - h), 1.0, Par::Seq));
+            s.spawn(right);
             matmul(xl, Accum::Replace, v, y.subcols(0, h), 1.0, Par::Seq);
         });
     } else {
-        matmul(x, Accum::Replace, v, y, 1.0, Par::Seq);
+        matmul(xl, Accum::Replace, v, y.subcols(0, h), 1.0, Par::Seq);
+        right();
     }
 }
 
@@ -318,7 +321,7 @@ const PAR_MIN_ROWS: usize = 8192;
 
 /// `C = Vᵀ W` as the sum of the products over the top and the bottom half of the rows, in that
 /// order, whatever the thread count (so the result does not depend on it); the halves run on
-/// two threads when `par` has two. The products are bound by reading `V` (about 10 GB/s on one
+/// two threads when `par` has two and there are at least [`PAR_MIN_ROWS`] rows. The products are bound by reading `V` (about 10 GB/s on one
 /// core here, 14.5 GB/s on two).
 fn tall_skinny_t(mut c: MatMut<'_, f64>, v: MatRef<'_, f64>, w: MatRef<'_, f64>, par: Par) {
     let n = v.nrows();
@@ -342,19 +345,21 @@ fn tall_skinny_t(mut c: MatMut<'_, f64>, v: MatRef<'_, f64>, w: MatRef<'_, f64>,
     }
 }
 
-/// `W −= V C`, the two halves of the rows on two threads when `par` has two (independent rows:
-/// the same arithmetic either way).
+/// `W −= V C` over the two halves of the rows, as in [`tall_skinny_t`] (on two threads when
+/// `par` has two and there are at least [`PAR_MIN_ROWS`] rows; the same products either way).
 fn tall_skinny_sub(w: MatMut<'_, f64>, v: MatRef<'_, f64>, c: MatRef<'_, f64>, par: Par) {
     let n = v.nrows();
+    let h = n / 2;
+    let (wt, wb) = w.split_at_row_mut(h);
+    let bottom = || panels_sub(wb, v.subrows(h, n - h), c);
     if par.degree() >= 2 && n >= PAR_MIN_ROWS {
-        let h = n / 2;
-        let (wt, wb) = w.split_at_row_mut(h);
         std::thread::scope(|s| {
-            s.spawn(|| panels_sub(wb, v.subrows(h, n - h), c));
+            s.spawn(bottom);
             panels_sub(wt, v.subrows(0, h), c);
         });
     } else {
-        panels_sub(w, v, c);
+        panels_sub(wt, v.subrows(0, h), c);
+        bottom();
     }
 }
 
@@ -436,8 +441,9 @@ fn orthonormalize_block(
 }
 
 fn chol_qr2(w: &mut Mat<f64>, m: &Mass<'_>) -> Option<Mat<f64>> {
-    // One thread: faer's two-thread Gram product splits the inner (row) dimension and would
-    // change the rounding with the thread count; the block is n × b with b ≈ 8, cheap.
+    // One thread, so the rounding does not depend on how faer threads the Gram product (it
+    // gave the same bits on two threads when measured, but nothing in faer promises it); the
+    // block is n × b with b ≈ 8, cheap.
     let par = Par::Seq;
     let b = w.ncols();
     let mut r_total = Mat::<f64>::identity(b, b);

@@ -148,7 +148,10 @@ pub struct SolverStats {
     /// True when the certificate's LDLᵀ ran on a second thread while Lanczos converged
     /// (speculative τ; see the `certificate` module).
     pub certify_concurrent: bool,
-    /// The certificate: (τ, number of eigenvalues below τ by inertia), when computed.
+    /// The certificate: (τ, number of eigenvalues below τ by inertia), when computed. A
+    /// diagnostic: with two or more threads τ is the speculative one (placed while Lanczos still
+    /// ran), with one thread the final midpoint, so τ and the count may differ between thread
+    /// counts while the values and vectors do not.
     pub inertia: Option<(f64, usize)>,
     /// Block size used (0 on the dense path).
     pub block: usize,

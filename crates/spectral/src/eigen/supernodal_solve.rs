@@ -6,7 +6,8 @@
 //! scatters the update one column of the right-hand side at a time. For the 8-column blocks
 //! of block Lanczos most supernodes are small and those calls' fixed cost dominates. Here the
 //! right-hand sides are gathered, in the permuted order, into rows of `R` consecutive values
-//! (one cache line for `R = 8`), so the scattered row updates of a supernode touch one line per
+//! (aligned to 64 bytes: one cache line for `R = 8`), so the scattered row updates of a
+//! supernode touch one line per
 //! row; the factor is streamed once per pass, four columns at a time, with the `R`-wide row
 //! operations in registers, compiled for AVX2/FMA through pulp's runtime dispatch.
 //!
@@ -111,21 +112,28 @@ fn chunk<const R: usize>(
 ) -> usize {
     let n = rhs.nrows();
     let src = |i: usize| fwd.map_or(i, |f| f[i]);
-    let mut w: Vec<[f64; R]> = {
-        let r = rhs.as_ref();
-        match std::array::from_fn::<_, R, _>(|l| r.col(l).try_as_col_major().map(|c| c.as_slice()))
-        {
-            cols if cols.iter().all(Option::is_some) => {
-                let cols: [&[f64]; R] = std::array::from_fn(|l| cols[l].unwrap_or_default());
-                (0..n).map(|i| std::array::from_fn(|l| cols[l][src(i)])).collect()
+    // Rows of R values starting on a 64-byte boundary: a row of 8 is one cache line.
+    let mut storage = vec![0.0f64; n * R + 7];
+    let off = (8 - (storage.as_ptr() as usize % 64) / 8) % 8;
+    let (w, _) = storage[off..off + n * R].as_chunks_mut::<R>();
+    let r = rhs.as_ref();
+    match std::array::from_fn::<_, R, _>(|l| r.col(l).try_as_col_major().map(|c| c.as_slice())) {
+        cols if cols.iter().all(Option::is_some) => {
+            let cols: [&[f64]; R] = std::array::from_fn(|l| cols[l].unwrap_or_default());
+            for (i, row) in w.iter_mut().enumerate() {
+                *row = std::array::from_fn(|l| cols[l][src(i)]);
             }
-            _ => (0..n).map(|i| std::array::from_fn(|l| r[(src(i), l)])).collect(),
         }
-    };
+        _ => {
+            for (i, row) in w.iter_mut().enumerate() {
+                *row = std::array::from_fn(|l| r[(src(i), l)]);
+            }
+        }
+    }
     // The substitutions are plain loops over `[f64; R]` rows inlined into pulp's dispatch, so
     // they are compiled for AVX2/FMA where the CPU has it.
-    pulp::Arch::new().dispatch(Substitute { sn, w: &mut w });
-    scatter(rhs, &w, src);
+    pulp::Arch::new().dispatch(Substitute { sn, w: &mut *w });
+    scatter(rhs, w, src);
     R
 }
 
