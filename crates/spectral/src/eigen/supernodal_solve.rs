@@ -7,9 +7,9 @@
 //! of block Lanczos most supernodes are small and those calls' fixed cost dominates. Here the
 //! right-hand sides are gathered, in the permuted order, into rows of `R` consecutive values
 //! (aligned to 64 bytes: one cache line for `R = 8`), so the scattered row updates of a
-//! supernode touch one line per
-//! row; the factor is streamed once per pass, four columns at a time, with the `R`-wide row
-//! operations in registers, compiled for AVX2/FMA through pulp's runtime dispatch.
+//! supernode touch one line per row; the factor is streamed once per pass, four columns at a
+//! time, with the `R`-wide row operations in registers, compiled for AVX2/FMA through pulp's
+//! runtime dispatch.
 //!
 //! Two threads gain nothing: splitting the substitutions over the two subtrees below the top
 //! nested-dissection separator (each thread streaming half the factor) left the shell's 152
