@@ -191,7 +191,9 @@ impl<const R: usize> pulp::WithSimd for Substitute<'_, '_, R> {
 }
 
 /// Width of the column groups: four factor columns are streamed together, so each target
-/// row is read and written once per four columns.
+/// row is read and written once per four columns. (Rows of 16 values with groups of two, for
+/// blocks of 16, solved 16 columns in 1.44× the time of 8: compute-bound, and block-16 Lanczos
+/// needs more solves, so the shell's eigensolve was slower: 3.58–3.67 s against 3.18–3.25 s.)
 const GROUP: usize = 4;
 
 #[inline(always)]
