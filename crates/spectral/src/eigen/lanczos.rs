@@ -4,9 +4,11 @@
 //! With σ below the spectrum every θ is positive and the largest θ are the lowest λ; with σ
 //! inside the spectrum (spectrum slicing) the largest |θ| are the eigenvalues nearest σ.
 //! - Block expansion: `W = A X` for a block `X` of `b` vectors (one multi-right-hand-side solve),
-//!   then full reorthogonalisation against the whole basis in the M-inner product, two passes of
-//!   block classical Gram–Schmidt (BLAS-3: `C = Vᵀ(MW)`, `W −= VC`), then an M-orthonormalisation
-//!   inside the block with deflation (a dependent column is replaced by a fresh random vector).
+//!   then full reorthogonalisation against the whole basis in the M-inner product by block
+//!   classical Gram–Schmidt (`super::gram_schmidt`; BLAS-3: `C = Vᵀ(MW)`, `W −= VC`; the local
+//!   recurrence blocks, one full pass, a second only by the DGKS criterion; two full passes
+//!   after a restart), then an M-orthonormalisation inside the block with deflation (a
+//!   dependent column is replaced by a fresh random vector).
 //! - Rayleigh–Ritz on the projected matrix `T = VᵀMAV` (dense, size ≤ `m_max`).
 //! - Thick restart (Wu & Simon 2000; block form as in Zhou & Saad 2008): keep the `keep` best Ritz
 //!   vectors and the residual block, so `T` restarts as `diag(θ)` plus the coupling.
@@ -19,11 +21,11 @@
 //! certified afterwards by an LDLᵀ inertia count (see `super::lowest_eigenpairs`).
 
 use super::dense::symmetric_eigen;
-use super::mass::{Mass, col, col_mut};
+use super::gram_schmidt::{orthogonalize_against, orthonormalize_block};
+use super::mass::Mass;
 use crate::error::{Error, Result};
 use faer::linalg::matmul::matmul;
-use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
-use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
+use faer::{Accum, Mat, MatMut, MatRef, Par};
 use mesh_core::Progress;
 use mesh_core::rng::SplitMix64;
 use std::time::Instant;
@@ -281,246 +283,3 @@ const KEEP_SPARE: usize = 6;
 /// `max_dim` below `2k′`): 100 pairs in a space of 168 took 43 restarts and 2216 solves keeping
 /// a sixth, 8 restarts and 464 solves keeping a third (half: 9 and 456).
 const KEEP_SPARE_SMALL: usize = 3;
-
-/// Columns of `V` per product in the Gram–Schmidt kernels. faer's GEMM on the tall-skinny shapes
-/// `VᵀW` and `W −= VC` (V: n × m with m in the hundreds, W: n × b with b = 8) ran at 4.5–5.5 GB/s
-/// of V on the idle machine; split into panels of 16–32 columns, at 9.1–9.4 GB/s (`VᵀW`) and
-/// 7.5–8.1 GB/s (`W −= VC`), 16 being best for `W −= VC` (n = 40k and 250k, m = 600, one thread).
-/// The panels change the summation order of `VᵀW` only by their grouping, which is fixed.
-/// Each panel product runs on one thread (faer's two-thread products gained nothing: 4.06 s
-/// against 4.09 s for 300 pairs at 40k unknowns); two threads split the rows instead
-/// ([`tall_skinny_t`]).
-const PANEL: usize = 16;
-
-/// `C = Vᵀ W`, by panels of [`PANEL`] columns of `V`.
-fn panels_t(mut c: MatMut<'_, f64>, v: MatRef<'_, f64>, w: MatRef<'_, f64>) {
-    let m = v.ncols();
-    let mut p0 = 0;
-    while p0 < m {
-        let pw = PANEL.min(m - p0);
-        let (vp, cp) = (v.subcols(p0, pw), c.as_mut().subrows_mut(p0, pw));
-        matmul(cp, Accum::Replace, vp.transpose(), w, 1.0, Par::Seq);
-        p0 += pw;
-    }
-}
-
-/// `W −= V C`, by panels of [`PANEL`] columns of `V`.
-fn panels_sub(mut w: MatMut<'_, f64>, v: MatRef<'_, f64>, c: MatRef<'_, f64>) {
-    let m = v.ncols();
-    let mut p0 = 0;
-    while p0 < m {
-        let pw = PANEL.min(m - p0);
-        matmul(w.as_mut(), Accum::Add, v.subcols(p0, pw), c.subrows(p0, pw), -1.0, Par::Seq);
-        p0 += pw;
-    }
-}
-
-/// Rows below which the Gram–Schmidt products stay on one thread (a thread start costs about
-/// as much as a product over this many rows of a 100-column basis).
-const PAR_MIN_ROWS: usize = 8192;
-
-/// `C = Vᵀ W` as the sum of the products over the top and the bottom half of the rows, in that
-/// order, whatever the thread count (so the result does not depend on it); the halves run on
-/// two threads when `par` has two and there are at least [`PAR_MIN_ROWS`] rows. The products are bound by reading `V` (about 10 GB/s on one
-/// core here, 14.5 GB/s on two).
-fn tall_skinny_t(mut c: MatMut<'_, f64>, v: MatRef<'_, f64>, w: MatRef<'_, f64>, par: Par) {
-    let n = v.nrows();
-    let h = n / 2;
-    let (vt, vb) = (v.subrows(0, h), v.subrows(h, n - h));
-    let (wt, wb) = (w.subrows(0, h), w.subrows(h, n - h));
-    let mut cb = Mat::<f64>::zeros(c.nrows(), c.ncols());
-    if par.degree() >= 2 && n >= PAR_MIN_ROWS {
-        std::thread::scope(|s| {
-            s.spawn(|| panels_t(cb.as_mut(), vb, wb));
-            panels_t(c.as_mut(), vt, wt);
-        });
-    } else {
-        panels_t(c.as_mut(), vt, wt);
-        panels_t(cb.as_mut(), vb, wb);
-    }
-    for j in 0..c.ncols() {
-        for i in 0..c.nrows() {
-            c[(i, j)] += cb[(i, j)];
-        }
-    }
-}
-
-/// `W −= V C` over the two halves of the rows, as in [`tall_skinny_t`] (on two threads when
-/// `par` has two and there are at least [`PAR_MIN_ROWS`] rows; the same products either way).
-fn tall_skinny_sub(w: MatMut<'_, f64>, v: MatRef<'_, f64>, c: MatRef<'_, f64>, par: Par) {
-    let n = v.nrows();
-    let h = n / 2;
-    let (wt, wb) = w.split_at_row_mut(h);
-    let bottom = || panels_sub(wb, v.subrows(h, n - h), c);
-    if par.degree() >= 2 && n >= PAR_MIN_ROWS {
-        std::thread::scope(|s| {
-            s.spawn(bottom);
-            panels_sub(wt, v.subrows(0, h), c);
-        });
-    } else {
-        panels_sub(wt, v.subrows(0, h), c);
-        bottom();
-    }
-}
-
-/// Block classical Gram–Schmidt in the M-inner product, `W −= V (Vᵀ M W)`, returning the
-/// accumulated coefficients `Vᵀ M W` (the new column block of `T`).
-///
-/// With `local = Some(s)` (a block whose recurrence is known to involve only the columns
-/// `s..` — the previous and current block of the Lanczos recurrence), those are removed first
-/// (cheap), then one full pass removes what rounding left, and a second full pass runs only if
-/// a column lost more than `1 − 1/√2` of its M-norm in the full pass (the DGKS criterion of
-/// Daniel, Gragg, Kaufman & Stewart 1976). Without `local`, two full passes ("twice is enough").
-fn orthogonalize_against(
-    v: MatRef<'_, f64>,
-    w: &mut Mat<f64>,
-    m: &Mass<'_>,
-    mw: &mut Mat<f64>,
-    local: Option<usize>,
-    par: Par,
-) -> Mat<f64> {
-    let b = w.ncols();
-    let nb = v.ncols();
-    let mut h = Mat::<f64>::zeros(nb, b);
-    let pass = |h: &mut Mat<f64>, w: &mut Mat<f64>, mw: &mut Mat<f64>, start: usize| {
-        let vs = v.subcols(start, nb - start);
-        let mut c = Mat::<f64>::zeros(nb - start, b);
-        tall_skinny_t(c.as_mut(), vs, mw.as_ref(), par);
-        tall_skinny_sub(w.as_mut(), vs, c.as_ref(), par);
-        for j in 0..b {
-            for i in 0..nb - start {
-                h[(start + i, j)] += c[(i, j)];
-            }
-        }
-    };
-    let norms = |w: &Mat<f64>, mw: &Mat<f64>| -> Vec<f64> {
-        (0..b).map(|j| dot(col(w.as_ref(), j), col(mw.as_ref(), j))).collect()
-    };
-    match local {
-        Some(start) if start < nb => {
-            m.apply(w.as_ref(), mw.as_mut());
-            pass(&mut h, w, mw, start);
-            m.apply(w.as_ref(), mw.as_mut());
-            let before = norms(w, mw);
-            pass(&mut h, w, mw, 0);
-            m.apply(w.as_ref(), mw.as_mut());
-            let after = norms(w, mw);
-            if before.iter().zip(&after).any(|(b0, a)| *a < 0.5 * b0) {
-                pass(&mut h, w, mw, 0);
-            }
-        }
-        _ => {
-            for _ in 0..2 {
-                m.apply(w.as_ref(), mw.as_mut());
-                pass(&mut h, w, mw, 0);
-            }
-        }
-    }
-    h
-}
-
-/// M-orthonormalise the columns of `W`, returning `R` with `W_in = W_out R`.
-///
-/// Fast path: Cholesky QR twice in the M-inner product (CholQR2: `G = Wᵀ M W = LLᵀ`,
-/// `W ← W L⁻ᵀ`, twice; BLAS-3), accepted when `G` is well conditioned (smallest pivot above
-/// `10⁻⁶` of the largest, so the first pass loses at most about half the digits, which the
-/// second restores). Otherwise column-wise modified Gram–Schmidt with reorthogonalisation, where a
-/// column that keeps less than `10⁻¹⁰` of its M-norm is dependent and is replaced by a random
-/// vector orthogonal to `V` and the block, with a zero diagonal entry in `R` (deflation: the
-/// Krylov space is exhausted).
-fn orthonormalize_block(
-    v: MatRef<'_, f64>,
-    w: &mut Mat<f64>,
-    m: &Mass<'_>,
-    rng: &mut SplitMix64,
-) -> Mat<f64> {
-    if let Some(r) = chol_qr2(w, m) {
-        return r;
-    }
-    mgs_with_deflation(v, w, m, rng)
-}
-
-fn chol_qr2(w: &mut Mat<f64>, m: &Mass<'_>) -> Option<Mat<f64>> {
-    // One thread, so the rounding does not depend on how faer threads the Gram product (it
-    // gave the same bits on two threads when measured, but nothing in faer promises it); the
-    // block is n × b with b ≈ 8, cheap.
-    let par = Par::Seq;
-    let b = w.ncols();
-    let mut r_total = Mat::<f64>::identity(b, b);
-    let mut mw = Mat::<f64>::zeros(w.nrows(), b);
-    for _pass in 0..2 {
-        m.apply(w.as_ref(), mw.as_mut());
-        let mut g = Mat::<f64>::zeros(b, b);
-        matmul(g.as_mut(), Accum::Replace, w.as_ref().transpose(), mw.as_ref(), 1.0, par);
-        let g = Mat::<f64>::from_fn(b, b, |i, j| 0.5 * (g[(i, j)] + g[(j, i)]));
-        let llt = g.llt(Side::Lower).ok()?;
-        let l = llt.L();
-        let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
-        for i in 0..b {
-            lo = lo.min(l[(i, i)]);
-            hi = hi.max(l[(i, i)]);
-        }
-        // NaN pivots also fail this test.
-        if lo.is_nan() || lo <= 1e-6 * hi {
-            return None;
-        }
-        // W ← W L⁻ᵀ  ⇔  Wᵀ ← L⁻¹ Wᵀ.
-        solve_lower_triangular_in_place(l, w.as_mut().transpose_mut(), par);
-        let rt = l.transpose().to_owned();
-        let mut nr = Mat::<f64>::zeros(b, b);
-        matmul(nr.as_mut(), Accum::Replace, rt.as_ref(), r_total.as_ref(), 1.0, par);
-        r_total = nr;
-    }
-    Some(r_total)
-}
-
-fn mgs_with_deflation(
-    v: MatRef<'_, f64>,
-    w: &mut Mat<f64>,
-    m: &Mass<'_>,
-    rng: &mut SplitMix64,
-) -> Mat<f64> {
-    let b = w.ncols();
-    let n = w.nrows();
-    let mut r = Mat::<f64>::zeros(b, b);
-    let mut mq = Mat::<f64>::zeros(n, b);
-    for j in 0..b {
-        let mut dependent = false;
-        for _attempt in 0..4 {
-            m.apply(w.as_ref().subcols(j, 1), mq.as_mut().subcols_mut(j, 1));
-            let norm0 = dot(col(w.as_ref(), j), col(mq.as_ref(), j)).max(0.0).sqrt();
-            for _pass in 0..2 {
-                for l in 0..j {
-                    let c = dot(col(mq.as_ref(), l), col(w.as_ref(), j));
-                    if !dependent {
-                        r[(l, j)] += c;
-                    }
-                    let (ql, mut wj) = (w.as_ref().col(l).to_owned(), w.as_mut().col_mut(j));
-                    for i in 0..n {
-                        wj[i] -= c * ql[i];
-                    }
-                }
-            }
-            m.apply(w.as_ref().subcols(j, 1), mq.as_mut().subcols_mut(j, 1));
-            let norm = dot(col(w.as_ref(), j), col(mq.as_ref(), j)).max(0.0).sqrt();
-            if norm > 1e-10 * norm0 && norm > 0.0 {
-                if !dependent {
-                    r[(j, j)] = norm;
-                }
-                col_mut(w.as_mut(), j).iter_mut().for_each(|x| *x /= norm);
-                col_mut(mq.as_mut(), j).iter_mut().for_each(|x| *x /= norm);
-                break;
-            }
-            dependent = true;
-            let mut fresh = Mat::<f64>::from_fn(n, 1, |_, _| rng.next_signed());
-            let mut mcol = Mat::<f64>::zeros(n, 1);
-            orthogonalize_against(v, &mut fresh, m, &mut mcol, None, Par::Seq);
-            w.as_mut().subcols_mut(j, 1).copy_from(&fresh);
-        }
-    }
-    r
-}
-
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}

@@ -26,6 +26,7 @@
 mod certificate;
 mod dense;
 mod factor;
+mod gram_schmidt;
 mod lanczos;
 mod mass;
 pub mod ordering;
