@@ -16,6 +16,9 @@
 //! solves at 1.60–1.71 s against 1.61–1.67 s on one thread; the solve is bound by memory
 //! bandwidth, which a second core barely raises on this machine.
 //!
+//! AVX-512 gains nothing either (pulp's `x86-v4` dispatch, 512-bit rows: the 8-column solve
+//! below stayed at 4.6–4.8 ms), so pulp's default AVX2 level is kept.
+//!
 //! Measured (one thread, idle machine): the 41k icosphere's 440 solves of a 100-pair run took
 //! 0.70 s with faer's solve and 0.44–0.50 s with this one (an 8-column solve alone: 4.8 ms on
 //! 2.4M factor entries, 38 MB streamed, about the 10 GB/s one core reads here, so the solve is
