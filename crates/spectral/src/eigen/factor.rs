@@ -4,7 +4,7 @@
 //! below σ (Sylvester's law of inertia).
 //!
 //! Solves always run on one thread: supernodal factors through [`super::supernodal_solve`]
-//! (1.4–1.6× faster than faer's for the 8-column blocks Lanczos uses), simplicial ones through
+//! (1.1–1.7× faster than faer's for the 8-column blocks Lanczos uses), simplicial ones through
 //! faer's, sequentially (faer's parallel sparse triangular solves were 4–8× slower than its
 //! sequential ones for 8 columns: 496 solves took 6.0 s with two threads, 1.3 s with one).
 

@@ -6,6 +6,7 @@
 //! thread count.
 
 use super::mass::{Mass, col, col_mut};
+use super::side_by_side;
 use faer::linalg::matmul::matmul;
 use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
 use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
@@ -58,15 +59,8 @@ fn tall_skinny_t(mut c: MatMut<'_, f64>, v: MatRef<'_, f64>, w: MatRef<'_, f64>,
     let (vt, vb) = (v.subrows(0, h), v.subrows(h, n - h));
     let (wt, wb) = (w.subrows(0, h), w.subrows(h, n - h));
     let mut cb = Mat::<f64>::zeros(c.nrows(), c.ncols());
-    if par.degree() >= 2 && n >= PAR_MIN_ROWS {
-        std::thread::scope(|s| {
-            s.spawn(|| panels_t(cb.as_mut(), vb, wb));
-            panels_t(c.as_mut(), vt, wt);
-        });
-    } else {
-        panels_t(c.as_mut(), vt, wt);
-        panels_t(cb.as_mut(), vb, wb);
-    }
+    let threads = par.degree() >= 2 && n >= PAR_MIN_ROWS;
+    side_by_side(threads, || panels_t(c.as_mut(), vt, wt), || panels_t(cb.as_mut(), vb, wb));
     for j in 0..c.ncols() {
         for i in 0..c.nrows() {
             c[(i, j)] += cb[(i, j)];
@@ -80,16 +74,11 @@ fn tall_skinny_sub(w: MatMut<'_, f64>, v: MatRef<'_, f64>, c: MatRef<'_, f64>, p
     let n = v.nrows();
     let h = n / 2;
     let (wt, wb) = w.split_at_row_mut(h);
-    let bottom = || panels_sub(wb, v.subrows(h, n - h), c);
-    if par.degree() >= 2 && n >= PAR_MIN_ROWS {
-        std::thread::scope(|s| {
-            s.spawn(bottom);
-            panels_sub(wt, v.subrows(0, h), c);
-        });
-    } else {
-        panels_sub(wt, v.subrows(0, h), c);
-        bottom();
-    }
+    side_by_side(
+        par.degree() >= 2 && n >= PAR_MIN_ROWS,
+        || panels_sub(wt, v.subrows(0, h), c),
+        || panels_sub(wb, v.subrows(h, n - h), c),
+    );
 }
 
 /// Block classical Gram–Schmidt in the M-inner product, `W −= V (Vᵀ M W)`, returning the

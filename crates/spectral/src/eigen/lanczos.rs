@@ -23,6 +23,7 @@
 use super::dense::symmetric_eigen;
 use super::gram_schmidt::{orthogonalize_against, orthonormalize_block};
 use super::mass::Mass;
+use super::side_by_side;
 use crate::error::{Error, Result};
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatMut, MatRef, Par};
@@ -260,16 +261,11 @@ fn product(x: MatMut<'_, f64>, v: MatRef<'_, f64>, y: MatRef<'_, f64>, par: Par)
     let c = x.ncols();
     let h = c / 2;
     let (xl, xr) = x.split_at_col_mut(h);
-    let right = || matmul(xr, Accum::Replace, v, y.subcols(h, c - h), 1.0, Par::Seq);
-    if par.degree() >= 2 && c >= 2 {
-        std::thread::scope(|s| {
-            s.spawn(right);
-            matmul(xl, Accum::Replace, v, y.subcols(0, h), 1.0, Par::Seq);
-        });
-    } else {
-        matmul(xl, Accum::Replace, v, y.subcols(0, h), 1.0, Par::Seq);
-        right();
-    }
+    side_by_side(
+        par.degree() >= 2 && c >= 2,
+        || matmul(xl, Accum::Replace, v, y.subcols(0, h), 1.0, Par::Seq),
+        || matmul(xr, Accum::Replace, v, y.subcols(h, c - h), 1.0, Par::Seq),
+    );
 }
 
 /// A thick restart keeps the wanted Ritz vectors plus `1/KEEP_SPARE` of the spare space

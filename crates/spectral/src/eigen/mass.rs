@@ -101,16 +101,14 @@ impl Mass<'_> {
 /// (each column is computed exactly as on one thread).
 pub fn sparse_apply(a: &SparseMatrix, x: MatRef<'_, f64>, out: MatMut<'_, f64>) {
     let nc = x.ncols();
-    if nc >= 8 && faer::get_global_parallelism().degree() >= 2 {
-        let half = nc / 2;
-        let (left, right) = out.split_at_col_mut(half);
-        std::thread::scope(|s| {
-            s.spawn(|| sparse_apply_seq(a, x.subcols(half, nc - half), right));
-            sparse_apply_seq(a, x.subcols(0, half), left);
-        });
-        return;
-    }
-    sparse_apply_seq(a, x, out);
+    let threads = nc >= 8 && faer::get_global_parallelism().degree() >= 2;
+    let half = nc / 2;
+    let (left, right) = out.split_at_col_mut(half);
+    super::side_by_side(
+        threads,
+        || sparse_apply_seq(a, x.subcols(0, half), left),
+        || sparse_apply_seq(a, x.subcols(half, nc - half), right),
+    );
 }
 
 fn sparse_apply_seq(a: &SparseMatrix, x: MatRef<'_, f64>, out: MatMut<'_, f64>) {

@@ -39,6 +39,21 @@ pub use factor::{
 };
 pub use mass::{Mass, diagonal_of, sparse_apply};
 
+/// Run two independent halves of a block operation: `second` on a scoped thread beside `first`
+/// when `threads`, otherwise `first` then `second`. Each half does the same arithmetic either
+/// way, so the results do not depend on the thread count.
+fn side_by_side(threads: bool, first: impl FnOnce() + Send, second: impl FnOnce() + Send) {
+    if threads {
+        std::thread::scope(|s| {
+            s.spawn(second);
+            first();
+        });
+    } else {
+        first();
+        second();
+    }
+}
+
 use crate::error::{Error, Result};
 use faer::{Mat, Par};
 use mesh_core::sparse::{SparseMatrix, symmetry_error};

@@ -20,7 +20,7 @@
 //! below stayed at 4.6–4.8 ms), so pulp's default AVX2 level is kept.
 //!
 //! Measured (one thread, idle machine): the 41k icosphere's 440 solves of a 100-pair run took
-//! 0.70 s with faer's solve and 0.44–0.50 s with this one (an 8-column solve alone: 4.8 ms on
+//! 0.70 s with faer's solve and 0.40–0.50 s with this one (an 8-column solve alone: 4.8 ms on
 //! 2.4M factor entries, 38 MB streamed, about the 10 GB/s one core reads here, so the solve is
 //! bound by reading the factor; two 4-column chunks took 7.8–8.1 ms, a 16-column chunk spilled
 //! registers and was slower than two of 8); the 84k-unknown shell's 152 solves 1.94 s and
