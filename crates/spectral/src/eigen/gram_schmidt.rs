@@ -1,49 +1,17 @@
 //! Block classical Gram–Schmidt in the M-inner product for block Lanczos: `W −= V (Vᵀ M W)`
 //! against the basis `V` (local recurrence blocks first, one full pass, a second only by the
 //! DGKS criterion), and the M-orthonormalisation of a block (Cholesky QR twice, with a
-//! deflating modified Gram–Schmidt fallback). The tall-skinny products run by panels of basis
-//! columns and by two fixed halves of the rows, so their rounding does not depend on the
-//! thread count.
+//! deflating modified Gram–Schmidt fallback). The tall-skinny products (`super::tall_skinny`)
+//! run over two fixed halves of the rows, so their rounding does not depend on the thread
+//! count.
 
 use super::mass::{Mass, col, col_mut};
 use super::side_by_side;
+use super::tall_skinny::{sub_product, t_product};
 use faer::linalg::matmul::matmul;
 use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
 use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
 use mesh_core::rng::SplitMix64;
-
-/// Columns of `V` per product in the Gram–Schmidt kernels. faer's GEMM on the tall-skinny shapes
-/// `VᵀW` and `W −= VC` (V: n × m with m in the hundreds, W: n × b with b = 8) ran at 4.5–5.5 GB/s
-/// of V on the idle machine; split into panels of 16–32 columns, at 9.1–9.4 GB/s (`VᵀW`) and
-/// 7.5–8.1 GB/s (`W −= VC`), 16 being best for `W −= VC` (n = 40k and 250k, m = 600, one thread).
-/// The panels change the summation order of `VᵀW` only by their grouping, which is fixed.
-/// Each panel product runs on one thread (faer's two-thread products gained nothing: 4.06 s
-/// against 4.09 s for 300 pairs at 40k unknowns); two threads split the rows instead
-/// ([`tall_skinny_t`]).
-const PANEL: usize = 16;
-
-/// `C = Vᵀ W`, by panels of [`PANEL`] columns of `V`.
-fn panels_t(mut c: MatMut<'_, f64>, v: MatRef<'_, f64>, w: MatRef<'_, f64>) {
-    let m = v.ncols();
-    let mut p0 = 0;
-    while p0 < m {
-        let pw = PANEL.min(m - p0);
-        let (vp, cp) = (v.subcols(p0, pw), c.as_mut().subrows_mut(p0, pw));
-        matmul(cp, Accum::Replace, vp.transpose(), w, 1.0, Par::Seq);
-        p0 += pw;
-    }
-}
-
-/// `W −= V C`, by panels of [`PANEL`] columns of `V`.
-fn panels_sub(mut w: MatMut<'_, f64>, v: MatRef<'_, f64>, c: MatRef<'_, f64>) {
-    let m = v.ncols();
-    let mut p0 = 0;
-    while p0 < m {
-        let pw = PANEL.min(m - p0);
-        matmul(w.as_mut(), Accum::Add, v.subcols(p0, pw), c.subrows(p0, pw), -1.0, Par::Seq);
-        p0 += pw;
-    }
-}
 
 /// Rows below which the Gram–Schmidt products stay on one thread (a thread start costs about
 /// as much as a product over this many rows of a 100-column basis).
@@ -51,8 +19,8 @@ const PAR_MIN_ROWS: usize = 8192;
 
 /// `C = Vᵀ W` as the sum of the products over the top and the bottom half of the rows, in that
 /// order, whatever the thread count (so the result does not depend on it); the halves run on
-/// two threads when `par` has two and there are at least [`PAR_MIN_ROWS`] rows. The products are bound by reading `V` (about 10 GB/s on one
-/// core here, 14.5 GB/s on two).
+/// two threads when `par` has two and there are at least [`PAR_MIN_ROWS`] rows. The products are
+/// bound by reading `V` (about 12 GB/s on one core here, 14.5 GB/s on two).
 fn tall_skinny_t(mut c: MatMut<'_, f64>, v: MatRef<'_, f64>, w: MatRef<'_, f64>, par: Par) {
     let n = v.nrows();
     let h = n / 2;
@@ -60,7 +28,7 @@ fn tall_skinny_t(mut c: MatMut<'_, f64>, v: MatRef<'_, f64>, w: MatRef<'_, f64>,
     let (wt, wb) = (w.subrows(0, h), w.subrows(h, n - h));
     let mut cb = Mat::<f64>::zeros(c.nrows(), c.ncols());
     let threads = par.degree() >= 2 && n >= PAR_MIN_ROWS;
-    side_by_side(threads, || panels_t(c.as_mut(), vt, wt), || panels_t(cb.as_mut(), vb, wb));
+    side_by_side(threads, || t_product(c.as_mut(), vt, wt), || t_product(cb.as_mut(), vb, wb));
     for j in 0..c.ncols() {
         for i in 0..c.nrows() {
             c[(i, j)] += cb[(i, j)];
@@ -76,8 +44,8 @@ fn tall_skinny_sub(w: MatMut<'_, f64>, v: MatRef<'_, f64>, c: MatRef<'_, f64>, p
     let (wt, wb) = w.split_at_row_mut(h);
     side_by_side(
         par.degree() >= 2 && n >= PAR_MIN_ROWS,
-        || panels_sub(wt, v.subrows(0, h), c),
-        || panels_sub(wb, v.subrows(h, n - h), c),
+        || sub_product(wt, v.subrows(0, h), c),
+        || sub_product(wb, v.subrows(h, n - h), c),
     );
 }
 

@@ -32,6 +32,7 @@ mod mass;
 pub mod ordering;
 mod slicing;
 mod supernodal_solve;
+mod tall_skinny;
 
 pub use dense::full_spectrum;
 pub use factor::{

@@ -1,0 +1,334 @@
+//! The two tall-skinny products of block Gram–Schmidt, `C = Vᵀ W` and `W −= V C`, for a basis
+//! `V` of n × J (J in the hundreds, column-major) and a block `W` of n × b (b ≈ 8–24).
+//!
+//! Both are bound by reading `V` once (8nJ bytes for 2nJb flops): about 12 GB/s on one core
+//! here, so the flop rate needed grows with `b`. faer's GEMM on these shapes (called on panels
+//! of 16 basis columns) read `V` at 9–10 GB/s for `b = 8` and fell to about 7.6 GB/s for
+//! `b = 16`, where it ran out of flops. Here the rows are taken in chunks of [`CHUNK`], the
+//! block's chunk is copied into rows of `RW` consecutive values (`RW` = b rounded up to 8, zero
+//! padded; 16–24 KB… 384 KB, resident in L2), and `P` basis columns at a time are streamed
+//! against it with the `P × RW` accumulators (or the `P` coefficient rows of `C`) in registers:
+//! `P = 8` with AVX-512 (pulp's `x86-v4` dispatch, 32 registers), fewer with AVX2.
+//! Measured on the 41k icosphere with J = 632 (one thread): 11–13 GB/s of `V` for `b = 8` and
+//! `b = 16`, 40–46 GFlop/s at `b = 16`.
+//!
+//! Rounding: every entry of `C` is one chain of fused multiply–adds over the rows in ascending
+//! order, and every entry of `W` one chain over the basis columns in ascending order, whatever
+//! `P`, the SIMD level or the chunking, so the results depend on neither the CPU's vector width
+//! nor the thread count (the callers split rows into fixed halves).
+
+use super::mass::{col, col_mut};
+use faer::{MatMut, MatRef};
+
+/// Rows per chunk: the chunk of the block (`CHUNK × RW` values, 128–384 KB) stays in L2 while
+/// the basis columns stream past it (whole columns at once, without chunking, ran at 6–8 GB/s).
+const CHUNK: usize = 2048;
+
+/// Widest row handled in one sweep of `V`; wider blocks are done in groups of columns.
+const MAX_RW: usize = 24;
+
+/// `C = Vᵀ W` (`C`: J × b).
+pub(super) fn t_product(mut c: MatMut<'_, f64>, v: MatRef<'_, f64>, w: MatRef<'_, f64>) {
+    let b = w.ncols();
+    let mut c0 = 0;
+    while c0 < b {
+        let g = (b - c0).min(MAX_RW);
+        let (cg, wg) = (c.as_mut().subcols_mut(c0, g), w.subcols(c0, g));
+        match g {
+            1..=8 => t_group::<8>(cg, v, wg),
+            9..=16 => t_group::<16>(cg, v, wg),
+            _ => t_group::<MAX_RW>(cg, v, wg),
+        }
+        c0 += g;
+    }
+}
+
+/// `W −= V C` (`C`: J × b).
+pub(super) fn sub_product(mut w: MatMut<'_, f64>, v: MatRef<'_, f64>, c: MatRef<'_, f64>) {
+    let b = w.ncols();
+    let mut c0 = 0;
+    while c0 < b {
+        let g = (b - c0).min(MAX_RW);
+        let (wg, cg) = (w.as_mut().subcols_mut(c0, g), c.subcols(c0, g));
+        match g {
+            1..=8 => sub_group::<8>(wg, v, cg),
+            9..=16 => sub_group::<16>(wg, v, cg),
+            _ => sub_group::<MAX_RW>(wg, v, cg),
+        }
+        c0 += g;
+    }
+}
+
+fn columns<'a>(v: MatRef<'a, f64>) -> Vec<&'a [f64]> {
+    (0..v.ncols()).map(|j| col(v, j)).collect()
+}
+
+fn t_group<const RW: usize>(mut c: MatMut<'_, f64>, v: MatRef<'_, f64>, w: MatRef<'_, f64>) {
+    let (n, g) = (w.nrows(), w.ncols());
+    let (vcols, wcols) = (columns(v), columns(w));
+    let mut acc = vec![[0.0f64; RW]; vcols.len()];
+    let mut rows = vec![[0.0f64; RW]; CHUNK.min(n)];
+    for r0 in (0..n).step_by(CHUNK) {
+        let len = CHUNK.min(n - r0);
+        for (i, row) in rows[..len].iter_mut().enumerate() {
+            for (x, wc) in row.iter_mut().zip(&wcols) {
+                *x = wc[r0 + i];
+            }
+        }
+        let op = Chunk { v: &vcols, r0, rows: &mut rows[..len], coef: &mut acc, sub: false };
+        pulp::Arch::new().dispatch(op);
+    }
+    for (j, a) in acc.iter().enumerate() {
+        for (l, &x) in a[..g].iter().enumerate() {
+            c[(j, l)] = x;
+        }
+    }
+}
+
+fn sub_group<const RW: usize>(w: MatMut<'_, f64>, v: MatRef<'_, f64>, c: MatRef<'_, f64>) {
+    let (n, g) = (w.nrows(), w.ncols());
+    let vcols = columns(v);
+    let mut coef: Vec<[f64; RW]> = (0..c.nrows())
+        .map(|j| std::array::from_fn(|l| if l < g { c[(j, l)] } else { 0.0 }))
+        .collect();
+    let mut wcols: Vec<&mut [f64]> = Vec::with_capacity(g);
+    let mut rest = w;
+    for _ in 0..g {
+        let (head, tail) = rest.split_at_col_mut(1);
+        rest = tail;
+        wcols.push(col_mut(head, 0));
+    }
+    let mut rows = vec![[0.0f64; RW]; CHUNK.min(n)];
+    for r0 in (0..n).step_by(CHUNK) {
+        let len = CHUNK.min(n - r0);
+        for (i, row) in rows[..len].iter_mut().enumerate() {
+            for (x, wc) in row.iter_mut().zip(&wcols) {
+                *x = wc[r0 + i];
+            }
+        }
+        let op = Chunk { v: &vcols, r0, rows: &mut rows[..len], coef: &mut coef, sub: true };
+        pulp::Arch::new().dispatch(op);
+        for (i, row) in rows[..len].iter().enumerate() {
+            for (&x, wc) in row.iter().zip(wcols.iter_mut()) {
+                wc[r0 + i] = x;
+            }
+        }
+    }
+}
+
+/// One chunk of rows against every basis column, as one operation for [`pulp::Arch::dispatch`]:
+/// `coef[j] += Σ_i v_j[r0 + i] rows[i]` (accumulating `C`), or with `sub`,
+/// `rows[i] −= Σ_j v_j[r0 + i] coef[j]`.
+struct Chunk<'s, 'v, const RW: usize> {
+    v: &'s [&'v [f64]],
+    r0: usize,
+    rows: &'s mut [[f64; RW]],
+    coef: &'s mut [[f64; RW]],
+    sub: bool,
+}
+
+impl<const RW: usize> pulp::WithSimd for Chunk<'_, '_, RW> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) {
+        // NV vectors per row and P basis columns per sweep, so that the P × NV accumulators
+        // (or coefficient vectors) and one row fit in the registers: 32 with AVX-512, 16 with
+        // AVX2. Other targets run the same arithmetic on scalars.
+        match (S::F64_LANES, RW) {
+            (8, 8) => sweep::<S, RW, 1, 8>(simd, self),
+            (8, 16) => sweep::<S, RW, 2, 8>(simd, self),
+            (8, 24) => sweep::<S, RW, 3, 8>(simd, self),
+            (4, 8) => sweep::<S, RW, 2, 4>(simd, self),
+            (4, 16) => sweep::<S, RW, 4, 2>(simd, self),
+            (4, 24) => sweep::<S, RW, 6, 1>(simd, self),
+            _ => sweep::<pulp::Scalar, RW, RW, 1>(pulp::Scalar::new(), self),
+        }
+    }
+}
+
+#[inline(always)]
+fn sweep<S: pulp::Simd, const RW: usize, const NV: usize, const P: usize>(
+    simd: S,
+    op: Chunk<'_, '_, RW>,
+) {
+    let Chunk { v, r0, rows, coef, sub } = op;
+    let len = rows.len();
+    let mut j = 0;
+    while j < v.len() {
+        if j + P <= v.len() {
+            let cols: [&[f64]; P] = std::array::from_fn(|p| &v[j + p][r0..r0 + len]);
+            let block: &mut [[f64; RW]; P] = (&mut coef[j..j + P]).try_into().expect("P rows");
+            if sub {
+                panel_sub::<S, RW, NV, P>(simd, &cols, rows, block)
+            } else {
+                panel_t::<S, RW, NV, P>(simd, &cols, rows, block)
+            }
+            j += P;
+        } else {
+            let cols = [&v[j][r0..r0 + len]];
+            let block: &mut [[f64; RW]; 1] = (&mut coef[j..j + 1]).try_into().expect("one row");
+            if sub {
+                panel_sub::<S, RW, NV, 1>(simd, &cols, rows, block)
+            } else {
+                panel_t::<S, RW, NV, 1>(simd, &cols, rows, block)
+            }
+            j += 1;
+        }
+    }
+}
+
+/// A row as `NV` SIMD vectors (`RW = NV × lanes`).
+#[inline(always)]
+fn load<S: pulp::Simd, const NV: usize>(row: &[f64]) -> [S::f64s; NV] {
+    let (v, _) = S::as_simd_f64s(row);
+    std::array::from_fn(|q| v[q])
+}
+
+#[inline(always)]
+fn store<S: pulp::Simd, const NV: usize>(row: &mut [f64], x: &[S::f64s; NV]) {
+    let (v, _) = S::as_mut_simd_f64s(row);
+    v[..NV].copy_from_slice(x);
+}
+
+/// `out[p] += Σ_i cols[p][i] rows[i]`, one fused chain per entry in ascending `i`.
+#[inline(always)]
+fn panel_t<S: pulp::Simd, const RW: usize, const NV: usize, const P: usize>(
+    simd: S,
+    cols: &[&[f64]; P],
+    rows: &[[f64; RW]],
+    out: &mut [[f64; RW]; P],
+) {
+    let len = rows.len();
+    let cols: [&[f64]; P] = std::array::from_fn(|p| &cols[p][..len]);
+    let mut acc: [[S::f64s; NV]; P] = std::array::from_fn(|p| load::<S, NV>(&out[p]));
+    for (i, z) in rows.iter().enumerate() {
+        let z = load::<S, NV>(z);
+        for p in 0..P {
+            let a = simd.splat_f64s(cols[p][i]);
+            for q in 0..NV {
+                acc[p][q] = simd.mul_add_f64s(a, z[q], acc[p][q]);
+            }
+        }
+    }
+    for p in 0..P {
+        store::<S, NV>(&mut out[p], &acc[p]);
+    }
+}
+
+/// `rows[i] −= Σ_p cols[p][i] coef[p]`, the columns in ascending order.
+#[inline(always)]
+fn panel_sub<S: pulp::Simd, const RW: usize, const NV: usize, const P: usize>(
+    simd: S,
+    cols: &[&[f64]; P],
+    rows: &mut [[f64; RW]],
+    coef: &mut [[f64; RW]; P],
+) {
+    let len = rows.len();
+    let cols: [&[f64]; P] = std::array::from_fn(|p| &cols[p][..len]);
+    let cs: [[S::f64s; NV]; P] = std::array::from_fn(|p| load::<S, NV>(&coef[p]));
+    for (i, row) in rows.iter_mut().enumerate() {
+        let mut x = load::<S, NV>(row);
+        for p in 0..P {
+            let a = simd.splat_f64s(-cols[p][i]);
+            for q in 0..NV {
+                x[q] = simd.mul_add_f64s(a, cs[p][q], x[q]);
+            }
+        }
+        store::<S, NV>(row, &x);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::Mat;
+
+    fn reference_t(v: MatRef<'_, f64>, w: MatRef<'_, f64>) -> Mat<f64> {
+        Mat::from_fn(v.ncols(), w.ncols(), |j, l| {
+            (0..v.nrows()).fold(0.0, |s, i| v[(i, j)].mul_add(w[(i, l)], s))
+        })
+    }
+
+    /// Both products against the textbook loops with the same summation order, for block widths
+    /// that exercise every row width (8, 16, 24, and groups past 24), basis widths that leave a
+    /// remainder panel, and row counts that leave a partial chunk: the results must agree bit
+    /// for bit, because each entry is the same chain of fused multiply–adds.
+    #[test]
+    fn products_match_the_textbook_loops_bit_for_bit() {
+        let mut rng = mesh_core::rng::SplitMix64::new(7);
+        for &(n, jn, b) in &[
+            (5000, 21, 8),
+            (4097, 19, 3),
+            (2049, 13, 16),
+            (3000, 9, 11),
+            (2100, 10, 24),
+            (1000, 7, 30),
+        ] {
+            let v = Mat::<f64>::from_fn(n, jn, |_, _| rng.next_signed());
+            let w = Mat::<f64>::from_fn(n, b, |_, _| rng.next_signed());
+            let mut c = Mat::<f64>::zeros(jn, b);
+            t_product(c.as_mut(), v.as_ref(), w.as_ref());
+            let want = reference_t(v.as_ref(), w.as_ref());
+            for j in 0..jn {
+                for l in 0..b {
+                    assert_eq!(
+                        c[(j, l)].to_bits(),
+                        want[(j, l)].to_bits(),
+                        "C[{j},{l}] n={n} b={b}"
+                    );
+                }
+            }
+            let mut w2 = w.clone();
+            sub_product(w2.as_mut(), v.as_ref(), c.as_ref());
+            for i in 0..n {
+                for l in 0..b {
+                    let want = (0..jn).fold(w[(i, l)], |x, j| (-v[(i, j)]).mul_add(c[(j, l)], x));
+                    assert_eq!(w2[(i, l)].to_bits(), want.to_bits(), "W[{i},{l}] n={n} b={b}");
+                }
+            }
+        }
+    }
+
+    /// One chunk through every SIMD level this CPU offers (scalar, AVX2, AVX-512) gives the same
+    /// bits: the accumulation order does not depend on the vector width.
+    #[test]
+    fn every_simd_level_gives_the_same_bits() {
+        fn run<S: pulp::Simd, const RW: usize>(
+            simd: S,
+            v: &[&[f64]],
+            z: &[[f64; RW]],
+            sub: bool,
+        ) -> Vec<[f64; RW]> {
+            let mut rows = z.to_vec();
+            let mut coef: Vec<[f64; RW]> = (0..v.len())
+                .map(|j| std::array::from_fn(|l| 0.25 * (j + l) as f64 - 1.0))
+                .collect();
+            simd.vectorize(Chunk { v, r0: 3, rows: &mut rows, coef: &mut coef, sub });
+            if sub { rows } else { coef }
+        }
+        fn check<const RW: usize>() {
+            let mut rng = mesh_core::rng::SplitMix64::new(RW as u64);
+            let cols: Vec<Vec<f64>> =
+                (0..11).map(|_| (0..503).map(|_| rng.next_signed()).collect()).collect();
+            let v: Vec<&[f64]> = cols.iter().map(|c| c.as_slice()).collect();
+            let z: Vec<[f64; RW]> =
+                (0..500).map(|_| std::array::from_fn(|_| rng.next_signed())).collect();
+            for sub in [false, true] {
+                let want = run(pulp::Scalar::new(), &v, &z, sub);
+                #[cfg(target_arch = "x86_64")]
+                {
+                    if let Some(s) = pulp::x86::V3::try_new() {
+                        assert_eq!(run(s, &v, &z, sub), want, "AVX2, RW = {RW}, sub = {sub}");
+                    }
+                    if let Some(s) = pulp::x86::V4::try_new() {
+                        assert_eq!(run(s, &v, &z, sub), want, "AVX-512, RW = {RW}, sub = {sub}");
+                    }
+                }
+            }
+        }
+        check::<8>();
+        check::<16>();
+        check::<24>();
+    }
+}
