@@ -12,8 +12,8 @@
 //! Measured on the 41k icosphere with J = 632 (one thread): 11–13 GB/s of `V` for `b = 8` and
 //! `b = 16`, 40–46 GFlop/s at `b = 16`.
 //!
-//! Rounding: every entry of `C` is one chain of fused multiply–adds over the rows in ascending
-//! order, and every entry of `W` one chain over the basis columns in ascending order, whatever
+//! Rounding: every entry of `C` is a chain of fused multiply–adds over each chunk's rows in
+//! ascending order, the chunks' sums added in order, and every entry of `W` one chain over the basis columns in ascending order, whatever
 //! `P`, the SIMD level or the chunking, so the results depend on neither the CPU's vector width
 //! nor the thread count (the callers split rows into fixed halves).
 
@@ -191,7 +191,9 @@ fn store<S: pulp::Simd, const NV: usize>(row: &mut [f64], x: &[S::f64s; NV]) {
     v[..NV].copy_from_slice(x);
 }
 
-/// `out[p] += Σ_i cols[p][i] rows[i]`, one fused chain per entry in ascending `i`.
+/// `out[p] += Σ_i cols[p][i] rows[i]`: one fused chain per entry over the chunk's rows in
+/// ascending `i`, added to `out` at the end (blocked summation: the rounding error grows with
+/// the chunk length plus the number of chunks, not with n).
 #[inline(always)]
 fn panel_t<S: pulp::Simd, const RW: usize, const NV: usize, const P: usize>(
     simd: S,
@@ -201,7 +203,8 @@ fn panel_t<S: pulp::Simd, const RW: usize, const NV: usize, const P: usize>(
 ) {
     let len = rows.len();
     let cols: [&[f64]; P] = std::array::from_fn(|p| &cols[p][..len]);
-    let mut acc: [[S::f64s; NV]; P] = std::array::from_fn(|p| load::<S, NV>(&out[p]));
+    let zero = simd.splat_f64s(0.0);
+    let mut acc: [[S::f64s; NV]; P] = [[zero; NV]; P];
     for (i, z) in rows.iter().enumerate() {
         let z = load::<S, NV>(z);
         for p in 0..P {
@@ -212,7 +215,9 @@ fn panel_t<S: pulp::Simd, const RW: usize, const NV: usize, const P: usize>(
         }
     }
     for p in 0..P {
-        store::<S, NV>(&mut out[p], &acc[p]);
+        let prev = load::<S, NV>(&out[p]);
+        let sum: [S::f64s; NV] = std::array::from_fn(|q| simd.add_f64s(prev[q], acc[p][q]));
+        store::<S, NV>(&mut out[p], &sum);
     }
 }
 
@@ -244,9 +249,13 @@ mod tests {
     use super::*;
     use faer::Mat;
 
+    /// Chunked sums: a fused chain over each chunk's rows, the chunks' sums added in order.
     fn reference_t(v: MatRef<'_, f64>, w: MatRef<'_, f64>) -> Mat<f64> {
         Mat::from_fn(v.ncols(), w.ncols(), |j, l| {
-            (0..v.nrows()).fold(0.0, |s, i| v[(i, j)].mul_add(w[(i, l)], s))
+            (0..v.nrows()).step_by(CHUNK).fold(0.0, |total, r0| {
+                let rows = r0..(r0 + CHUNK).min(v.nrows());
+                total + rows.fold(0.0, |s, i| v[(i, j)].mul_add(w[(i, l)], s))
+            })
         })
     }
 
