@@ -95,14 +95,19 @@ impl Mass<'_> {
     }
 }
 
-/// `out = A x` for a sparse matrix and a block of columns (column-major CSC traversal; the sum
-/// order is fixed, so the result does not depend on threads). With faer's global parallelism at
-/// two or more threads and at least 8 columns, the two halves of the block run side by side
-/// (each column is computed exactly as on one thread).
+/// `out = A x` for a sparse matrix and a block of columns (CSC traversal; every entry of `out`
+/// sums its terms in the order of the columns of `A`, so the result does not depend on
+/// threads). The columns of `x` are taken eight at a time as rows of 8 values, so `A` is read
+/// once per eight columns and each scattered update touches one cache line (the 301 residuals of
+/// a 300-pair run at 41k unknowns: 0.27 s with one column at a time). With faer's global
+/// parallelism at two or more threads and at least 8 columns, the two halves of the block run
+/// side by side (each column is computed exactly as on one thread).
 pub fn sparse_apply(a: &SparseMatrix, x: MatRef<'_, f64>, out: MatMut<'_, f64>) {
     let nc = x.ncols();
     let threads = nc >= 8 && faer::get_global_parallelism().degree() >= 2;
-    let half = nc / 2;
+    // Halves at a multiple of 8, so the groups of columns are the same on any thread count.
+    let half = (nc / 2).div_ceil(APPLY_GROUP) * APPLY_GROUP;
+    let half = half.min(nc);
     let (left, right) = out.split_at_col_mut(half);
     super::side_by_side(
         threads,
@@ -111,22 +116,46 @@ pub fn sparse_apply(a: &SparseMatrix, x: MatRef<'_, f64>, out: MatMut<'_, f64>) 
     );
 }
 
+/// Columns of `x` per pass over `A` in [`sparse_apply`] (one cache line of each row).
+const APPLY_GROUP: usize = 8;
+
 fn sparse_apply_seq(a: &SparseMatrix, x: MatRef<'_, f64>, out: MatMut<'_, f64>) {
     let mut out = out;
+    let nc = x.ncols();
+    let mut c0 = 0;
+    while c0 < nc {
+        let g = (nc - c0).min(APPLY_GROUP);
+        apply_group(a, x.subcols(c0, g), out.as_mut().subcols_mut(c0, g));
+        c0 += g;
+    }
+}
+
+/// `out = A x` for at most [`APPLY_GROUP`] columns, through rows of 8 values (zero padded).
+fn apply_group(a: &SparseMatrix, x: MatRef<'_, f64>, mut out: MatMut<'_, f64>) {
+    let g = x.ncols();
     let (sym, val) = a.parts();
     let rows = sym.row_idx();
-    for c in 0..x.ncols() {
-        let xc = col(x, c);
-        let oc = col_mut(out.as_mut(), c);
-        oc.fill(0.0);
-        for (j, &xj) in xc.iter().enumerate() {
-            if xj == 0.0 {
-                continue;
+    let xcols: Vec<&[f64]> = (0..g).map(|l| col(x, l)).collect();
+    let xs: Vec<[f64; APPLY_GROUP]> = (0..x.nrows())
+        .map(|j| std::array::from_fn(|l| if l < g { xcols[l][j] } else { 0.0 }))
+        .collect();
+    let mut acc = vec![[0.0f64; APPLY_GROUP]; a.nrows()];
+    for (j, xj) in xs.iter().enumerate() {
+        if xj.iter().all(|&v| v == 0.0) {
+            continue;
+        }
+        let r = sym.col_range(j);
+        for (&i, &v) in rows[r.clone()].iter().zip(&val[r]) {
+            let o = &mut acc[i];
+            for l in 0..APPLY_GROUP {
+                o[l] += v * xj[l];
             }
-            let r = sym.col_range(j);
-            for (&i, &v) in rows[r.clone()].iter().zip(&val[r]) {
-                oc[i] += v * xj;
-            }
+        }
+    }
+    for l in 0..g {
+        let oc = col_mut(out.as_mut(), l);
+        for (o, a) in oc.iter_mut().zip(&acc) {
+            *o = a[l];
         }
     }
 }
@@ -158,4 +187,44 @@ pub fn diagonal_of(a: &SparseMatrix) -> Vec<f64> {
 /// Frobenius norm of a sparse matrix.
 pub fn frobenius(a: &SparseMatrix) -> f64 {
     a.val().iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::Mat;
+    use mesh_core::rng::SplitMix64;
+
+    /// The grouped product (rows of 8 values, 8 columns per pass over `A`) against one column at
+    /// a time with the same summation order: equal bits, for a column count that leaves a
+    /// partial group, on a non-symmetric pattern.
+    #[test]
+    fn grouped_sparse_product_matches_column_at_a_time() {
+        let mut rng = SplitMix64::new(11);
+        let (nr, nc) = (37, 29);
+        let mut t = Vec::new();
+        for j in 0..nc {
+            for i in 0..nr {
+                if (i * 7 + j * 3) % 5 == 0 {
+                    t.push(faer::sparse::Triplet::new(i, j, rng.next_signed()));
+                }
+            }
+        }
+        let a = mesh_core::sparse::from_triplets(nr, nc, &t).unwrap();
+        let x = Mat::<f64>::from_fn(nc, 11, |_, _| rng.next_signed());
+        let mut out = Mat::<f64>::zeros(nr, 11);
+        sparse_apply(&a, x.as_ref(), out.as_mut());
+        let (sym, val) = a.parts();
+        for l in 0..11 {
+            let mut want = vec![0.0f64; nr];
+            for j in 0..nc {
+                for p in sym.col_range(j) {
+                    want[sym.row_idx()[p]] += val[p] * x[(j, l)];
+                }
+            }
+            for i in 0..nr {
+                assert_eq!(out[(i, l)].to_bits(), want[i].to_bits(), "row {i}, column {l}");
+            }
+        }
+    }
 }

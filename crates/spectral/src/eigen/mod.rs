@@ -433,9 +433,12 @@ fn solve_lanczos(
             }
         }
         if certified {
+            let mut vectors = out.vectors;
+            // Column-major storage: dropping the trailing (guard) columns moves nothing.
+            vectors.truncate(n, r);
             return Ok(EigenInfo {
                 values: values[..r].to_vec(),
-                vectors: out.vectors.as_ref().subcols(0, r).to_owned(),
+                vectors,
                 residuals: Vec::new(),
                 iterations: out.restarts,
                 shift: sigma,
@@ -529,52 +532,58 @@ fn finish(k_mat: &SparseMatrix, m: &Mass<'_>, info: &mut EigenInfo) {
     let n = info.vectors.nrows();
     let r = info.vectors.ncols();
     for j in 0..r {
-        let v = mass::col_mut(info.vectors.as_mut(), j);
-        let mut best = 0usize;
-        let mut bmax = 0.0f64;
-        for (i, x) in v.iter().enumerate() {
-            if x.abs() > bmax * (1.0 + 1e-12) {
-                bmax = x.abs();
-                best = i;
-            }
-        }
-        if v[best] < 0.0 {
-            v.iter_mut().for_each(|x| *x = -*x);
-        }
+        normalise_sign(mass::col_mut(info.vectors.as_mut(), j));
     }
-    let mut kx = Mat::<f64>::zeros(n, r);
-    let mut mx = Mat::<f64>::zeros(n, r);
-    sparse_apply(k_mat, info.vectors.as_ref(), kx.as_mut());
-    m.apply(info.vectors.as_ref(), mx.as_mut());
     let kf = mass::frobenius(k_mat);
     let mf = m.frobenius();
-    info.residuals = (0..r)
-        .map(|j| {
-            let lam = info.values[j];
-            let (kc, mc) = (mass::col(kx.as_ref(), j), mass::col(mx.as_ref(), j));
-            let x = mass::col(info.vectors.as_ref(), j);
-            let num: f64 = kc.iter().zip(mc).map(|(a, b)| (a - lam * b) * (a - lam * b)).sum();
-            let xx: f64 = x.iter().map(|a| a * a).sum();
-            num.sqrt() / ((kf + lam.abs() * mf) * xx.sqrt())
-        })
-        .collect();
-    let mut g = Mat::<f64>::zeros(r, r);
-    faer::linalg::matmul::matmul(
-        g.as_mut(),
-        faer::Accum::Replace,
-        info.vectors.transpose(),
-        mx.as_ref(),
-        1.0,
-        Par::Seq,
-    );
+    // By groups of columns: `KX` and `MX` for one group at a time (no n × r temporaries), and
+    // the Gram matrix `ΦᵀMΦ` by its upper block columns `Φ[:, ..c0+w]ᵀ (MΦ_group)` (half the
+    // flops of the full product; it is symmetric up to rounding).
+    let group = FINISH_GROUP.min(r);
+    let mut kx = Mat::<f64>::zeros(n, group);
+    let mut mx = Mat::<f64>::zeros(n, group);
+    let mut residuals = Vec::with_capacity(r);
     let mut err = 0.0f64;
-    for i in 0..r {
-        for j in 0..r {
-            let target = if i == j { 1.0 } else { 0.0 };
-            err = err.max((g[(i, j)] - target).abs());
+    let x = info.vectors.as_ref();
+    for c0 in (0..r).step_by(group.max(1)) {
+        let w = group.min(r - c0);
+        let xg = x.subcols(c0, w);
+        sparse_apply(k_mat, xg, kx.as_mut().subcols_mut(0, w));
+        m.apply(xg, mx.as_mut().subcols_mut(0, w));
+        for j in 0..w {
+            let lam = info.values[c0 + j];
+            let (kc, mc) = (mass::col(kx.as_ref(), j), mass::col(mx.as_ref(), j));
+            let num: f64 = kc.iter().zip(mc).map(|(a, b)| (a - lam * b) * (a - lam * b)).sum();
+            let xx: f64 = mass::col(xg, j).iter().map(|a| a * a).sum();
+            residuals.push(num.sqrt() / ((kf + lam.abs() * mf) * xx.sqrt()));
+        }
+        let mut g = Mat::<f64>::zeros(c0 + w, w);
+        let (lhs, rhs) = (x.subcols(0, c0 + w).transpose(), mx.as_ref().subcols(0, w));
+        faer::linalg::matmul::matmul(g.as_mut(), faer::Accum::Replace, lhs, rhs, 1.0, Par::Seq);
+        for j in 0..w {
+            for i in 0..=c0 + j {
+                let target = if i == c0 + j { 1.0 } else { 0.0 };
+                err = err.max((g[(i, j)] - target).abs());
+            }
         }
     }
+    info.residuals = residuals;
     info.orthogonality_error = err;
+}
+
+/// Columns per group in [`finish`] (64: the basis is read about r/128 times for the Gram
+/// matrix, and the temporaries stay at n × 64).
+const FINISH_GROUP: usize = 64;
+
+/// Flip `v` so that its entry of largest magnitude is positive; among entries within a
+/// relative 10⁻¹² of the largest magnitude, the lowest index decides (deterministic for the
+/// symmetric ties of symmetric meshes).
+fn normalise_sign(v: &mut [f64]) {
+    let big = v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    let Some(&lead) = v.iter().find(|x| x.abs() * (1.0 + 1e-12) >= big) else { return };
+    if lead < 0.0 {
+        v.iter_mut().for_each(|x| *x = -*x);
+    }
 }
 
 /// Per-pair relative residual `‖Kφ − λMφ‖₂ / ‖Kφ‖₂`, the measure `eigsh_peer.py` reports for
