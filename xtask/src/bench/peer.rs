@@ -40,7 +40,17 @@ pub fn run_json(
     script: &str,
     args: &[&OsStr],
 ) -> Result<serde_json::Value, BoxError> {
-    run_script_json(env, &paths::peers_dir().join(script), args)
+    run_json_threads(env, script, args, 1)
+}
+
+/// [`run_json`] with `threads` BLAS/OpenMP threads (for a multi-thread figure beside ours).
+pub fn run_json_threads(
+    env: &PeerEnv,
+    script: &str,
+    args: &[&OsStr],
+    threads: usize,
+) -> Result<serde_json::Value, BoxError> {
+    run_with_threads(env, &paths::peers_dir().join(script), args, threads)
 }
 
 /// [`run_json`] for a script given by its path (the project's own peers live in `xtask/peers/`).
@@ -49,13 +59,23 @@ pub fn run_script_json(
     path: &std::path::Path,
     args: &[&OsStr],
 ) -> Result<serde_json::Value, BoxError> {
+    run_with_threads(env, path, args, 1)
+}
+
+fn run_with_threads(
+    env: &PeerEnv,
+    path: &std::path::Path,
+    args: &[&OsStr],
+    threads: usize,
+) -> Result<serde_json::Value, BoxError> {
     let script = path.display();
+    let threads = threads.to_string();
     let output = Command::new(&env.python)
         .arg(path)
         .args(args)
-        .env("OMP_NUM_THREADS", "1")
-        .env("OPENBLAS_NUM_THREADS", "1")
-        .env("MKL_NUM_THREADS", "1")
+        .env("OMP_NUM_THREADS", &threads)
+        .env("OPENBLAS_NUM_THREADS", &threads)
+        .env("MKL_NUM_THREADS", &threads)
         .env_remove("OPENBLAS_CORETYPE")
         .env_remove("OPENBLAS_L2_SIZE")
         .output()?;

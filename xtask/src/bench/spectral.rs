@@ -3,13 +3,13 @@
 //! `../shared/peers/eigsh_peer.py`) on the same MatrixMarket files, and operator assembly
 //! against libigl's `cotmatrix` (`cotan_peer.py`).
 //!
-//! Threads are pinned and equal: ours with `faer::Par::Seq`, scipy with one BLAS/OpenMP thread.
-//! Our two-thread figure is reported beside it. Accuracy is compared with the peer's own
+//! Threads are pinned and equal: ours with `faer::Par::Seq` against scipy with one BLAS/OpenMP
+//! thread, and beside it ours on two faer threads against scipy with two (the `_mt` rows). Accuracy is compared with the peer's own
 //! measure, `max ‖Kφ − λMφ‖ / ‖Kφ‖` over non-zero λ (both rows' notes give it).
 
 use super::BenchRow;
 use super::cpu::best_of;
-use super::peer::{PeerEnv, run_json};
+use super::peer::{PeerEnv, run_json, run_json_threads};
 use crate::fixtures::BoxError;
 use mesh_core::generate::{IcosphereParams, TorusParams, icosphere, torus};
 use mesh_core::io::{self, AnyMesh};
@@ -164,12 +164,12 @@ pub fn run(dir: &Path, peer: bool) -> Result<Vec<BenchRow>, BoxError> {
             let seq = solve(&s, &m, k, faer::Par::Seq, repeat)?;
             let peak = peak_rss_mib();
             eprintln!("bench spectral: {label} k={k}, two threads");
-            let mt = solve(&s, &m, k, faer::Par::rayon(2), 1)?;
+            let mt = solve(&s, &m, k, faer::Par::rayon(2), repeat)?;
             let floor = lower_bound(&s, &m, k)?;
             let mut peer_s = None;
             let mut peer_res = None;
+            let mut peer_mt = None;
             if with_peer && let Some(e) = env.as_ref() {
-                eprintln!("bench spectral: {label} k={k}, scipy eigsh (one thread)");
                 let ks = k.to_string();
                 let reps = repeat.to_string();
                 let args = [
@@ -180,12 +180,16 @@ pub fn run(dir: &Path, peer: bool) -> Result<Vec<BenchRow>, BoxError> {
                     "--repeat".as_ref(),
                     reps.as_ref(),
                 ];
-                match run_json(e, "eigsh_peer.py", &args) {
-                    Ok(j) => {
-                        peer_s = j.get("seconds").and_then(serde_json::Value::as_f64);
-                        peer_res = j.get("max_relres").and_then(serde_json::Value::as_f64);
+                for threads in [1, 2] {
+                    eprintln!("bench spectral: {label} k={k}, scipy eigsh ({threads} thread(s))");
+                    match run_json_threads(e, "eigsh_peer.py", &args, threads) {
+                        Ok(j) if threads == 1 => {
+                            peer_s = j.get("seconds").and_then(serde_json::Value::as_f64);
+                            peer_res = j.get("max_relres").and_then(serde_json::Value::as_f64);
+                        }
+                        Ok(j) => peer_mt = j.get("seconds").and_then(serde_json::Value::as_f64),
+                        Err(err) => eprintln!("bench spectral: peer failed: {err}"),
                     }
-                    Err(err) => eprintln!("bench spectral: peer failed: {err}"),
                 }
             }
             let peer_note = match (peer_s, peer_res) {
@@ -215,11 +219,12 @@ pub fn run(dir: &Path, peer: bool) -> Result<Vec<BenchRow>, BoxError> {
                 name: format!("eigen_{label}_k{k}_mt"),
                 value: mt.seconds,
                 unit: "s".into(),
-                peer: None,
-                peer_value: None,
-                ratio: None,
+                peer: peer_mt
+                    .map(|_| format!("scipy eigsh sigma=-1e-8 (2 threads, best of {repeat})")),
+                peer_value: peer_mt,
+                ratio: peer_mt.map(|p| p / mt.seconds),
                 notes: format!(
-                    "ours two threads (faer rayon), max_relres {:.1e}; {}",
+                    "ours two threads (faer rayon), best of {repeat}, max_relres {:.1e}; {}",
                     mt.relres,
                     breakdown(&mt.info)
                 ),

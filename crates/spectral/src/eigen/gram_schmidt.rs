@@ -21,14 +21,26 @@ const PAR_MIN_ROWS: usize = 8192;
 /// order, whatever the thread count (so the result does not depend on it); the halves run on
 /// two threads when `par` has two and there are at least [`PAR_MIN_ROWS`] rows. The products are
 /// bound by reading `V` (about 12 GB/s on one core here, 14.5 GB/s on two).
-fn tall_skinny_t(mut c: MatMut<'_, f64>, v: MatRef<'_, f64>, w: MatRef<'_, f64>, par: Par) {
+/// With `scale`, `C = Vᵀ diag(scale) W`.
+fn tall_skinny_t(
+    mut c: MatMut<'_, f64>,
+    v: MatRef<'_, f64>,
+    w: MatRef<'_, f64>,
+    scale: Option<&[f64]>,
+    par: Par,
+) {
     let n = v.nrows();
     let h = n / 2;
     let (vt, vb) = (v.subrows(0, h), v.subrows(h, n - h));
     let (wt, wb) = (w.subrows(0, h), w.subrows(h, n - h));
+    let (st, sb) = (scale.map(|s| &s[..h]), scale.map(|s| &s[h..]));
     let mut cb = Mat::<f64>::zeros(c.nrows(), c.ncols());
     let threads = par.degree() >= 2 && n >= PAR_MIN_ROWS;
-    side_by_side(threads, || t_product(c.as_mut(), vt, wt), || t_product(cb.as_mut(), vb, wb));
+    side_by_side(
+        threads,
+        || t_product(c.as_mut(), vt, wt, st),
+        || t_product(cb.as_mut(), vb, wb, sb),
+    );
     for j in 0..c.ncols() {
         for i in 0..c.nrows() {
             c[(i, j)] += cb[(i, j)];
@@ -68,10 +80,20 @@ pub(crate) fn orthogonalize_against(
     let b = w.ncols();
     let nb = v.ncols();
     let mut h = Mat::<f64>::zeros(nb, b);
+    // A diagonal M is applied inside the products and the norms (no `MW` pass over the block).
+    let diag = match m {
+        Mass::Diagonal(d) => Some(*d),
+        Mass::Sparse(_) => None,
+    };
     let pass = |h: &mut Mat<f64>, w: &mut Mat<f64>, mw: &mut Mat<f64>, start: usize| {
         let vs = v.subcols(start, nb - start);
         let mut c = Mat::<f64>::zeros(nb - start, b);
-        tall_skinny_t(c.as_mut(), vs, mw.as_ref(), par);
+        if diag.is_some() {
+            tall_skinny_t(c.as_mut(), vs, w.as_ref(), diag, par);
+        } else {
+            m.apply(w.as_ref(), mw.as_mut());
+            tall_skinny_t(c.as_mut(), vs, mw.as_ref(), None, par);
+        }
         tall_skinny_sub(w.as_mut(), vs, c.as_ref(), par);
         for j in 0..b {
             for i in 0..nb - start {
@@ -79,17 +101,23 @@ pub(crate) fn orthogonalize_against(
             }
         }
     };
-    let norms = |w: &Mat<f64>, mw: &Mat<f64>| -> Vec<f64> {
-        (0..b).map(|j| dot(col(w.as_ref(), j), col(mw.as_ref(), j))).collect()
+    // Squared M-norms of the columns.
+    let norms = |w: &Mat<f64>, mw: &mut Mat<f64>| -> Vec<f64> {
+        (0..b)
+            .map(|j| match diag {
+                Some(d) => col(w.as_ref(), j).iter().zip(d).map(|(x, di)| di * x * x).sum(),
+                None => {
+                    m.apply(w.as_ref().subcols(j, 1), mw.as_mut().subcols_mut(j, 1));
+                    dot(col(w.as_ref(), j), col(mw.as_ref(), j))
+                }
+            })
+            .collect()
     };
     match local {
         Some(start) if start < nb => {
-            m.apply(w.as_ref(), mw.as_mut());
             pass(&mut h, w, mw, start);
-            m.apply(w.as_ref(), mw.as_mut());
             let before = norms(w, mw);
             pass(&mut h, w, mw, 0);
-            m.apply(w.as_ref(), mw.as_mut());
             let after = norms(w, mw);
             if before.iter().zip(&after).any(|(b0, a)| *a < 0.5 * b0) {
                 pass(&mut h, w, mw, 0);
@@ -97,7 +125,6 @@ pub(crate) fn orthogonalize_against(
         }
         _ => {
             for _ in 0..2 {
-                m.apply(w.as_ref(), mw.as_mut());
                 pass(&mut h, w, mw, 0);
             }
         }

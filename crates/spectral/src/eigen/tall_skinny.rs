@@ -27,17 +27,23 @@ const CHUNK: usize = 2048;
 /// Widest row handled in one sweep of `V`; wider blocks are done in groups of columns.
 const MAX_RW: usize = 24;
 
-/// `C = Vᵀ W` (`C`: J × b).
-pub(super) fn t_product(mut c: MatMut<'_, f64>, v: MatRef<'_, f64>, w: MatRef<'_, f64>) {
+/// `C = Vᵀ D W` (`C`: J × b), `D = diag(scale)` when given (a diagonal mass applied while the
+/// block's chunk is copied, with the rounding of `D W` formed first), else `D = I`.
+pub(super) fn t_product(
+    mut c: MatMut<'_, f64>,
+    v: MatRef<'_, f64>,
+    w: MatRef<'_, f64>,
+    scale: Option<&[f64]>,
+) {
     let b = w.ncols();
     let mut c0 = 0;
     while c0 < b {
         let g = (b - c0).min(MAX_RW);
         let (cg, wg) = (c.as_mut().subcols_mut(c0, g), w.subcols(c0, g));
         match g {
-            1..=8 => t_group::<8>(cg, v, wg),
-            9..=16 => t_group::<16>(cg, v, wg),
-            _ => t_group::<MAX_RW>(cg, v, wg),
+            1..=8 => t_group::<8>(cg, v, wg, scale),
+            9..=16 => t_group::<16>(cg, v, wg, scale),
+            _ => t_group::<MAX_RW>(cg, v, wg, scale),
         }
         c0 += g;
     }
@@ -63,7 +69,12 @@ fn columns<'a>(v: MatRef<'a, f64>) -> Vec<&'a [f64]> {
     (0..v.ncols()).map(|j| col(v, j)).collect()
 }
 
-fn t_group<const RW: usize>(mut c: MatMut<'_, f64>, v: MatRef<'_, f64>, w: MatRef<'_, f64>) {
+fn t_group<const RW: usize>(
+    mut c: MatMut<'_, f64>,
+    v: MatRef<'_, f64>,
+    w: MatRef<'_, f64>,
+    scale: Option<&[f64]>,
+) {
     let (n, g) = (w.nrows(), w.ncols());
     let (vcols, wcols) = (columns(v), columns(w));
     let mut acc = vec![[0.0f64; RW]; vcols.len()];
@@ -71,8 +82,9 @@ fn t_group<const RW: usize>(mut c: MatMut<'_, f64>, v: MatRef<'_, f64>, w: MatRe
     for r0 in (0..n).step_by(CHUNK) {
         let len = CHUNK.min(n - r0);
         for (i, row) in rows[..len].iter_mut().enumerate() {
+            let d = scale.map_or(1.0, |s| s[r0 + i]);
             for (x, wc) in row.iter_mut().zip(&wcols) {
-                *x = wc[r0 + i];
+                *x = d * wc[r0 + i];
             }
         }
         let op = Chunk { v: &vcols, r0, rows: &mut rows[..len], coef: &mut acc, sub: false };
@@ -277,7 +289,7 @@ mod tests {
             let v = Mat::<f64>::from_fn(n, jn, |_, _| rng.next_signed());
             let w = Mat::<f64>::from_fn(n, b, |_, _| rng.next_signed());
             let mut c = Mat::<f64>::zeros(jn, b);
-            t_product(c.as_mut(), v.as_ref(), w.as_ref());
+            t_product(c.as_mut(), v.as_ref(), w.as_ref(), None);
             let want = reference_t(v.as_ref(), w.as_ref());
             for j in 0..jn {
                 for l in 0..b {
