@@ -35,33 +35,30 @@ pub(super) fn t_product(
     w: MatRef<'_, f64>,
     scale: Option<&[f64]>,
 ) {
-    let b = w.ncols();
-    let mut c0 = 0;
-    while c0 < b {
-        let g = (b - c0).min(MAX_RW);
+    for (c0, g) in column_groups(w.ncols()) {
         let (cg, wg) = (c.as_mut().subcols_mut(c0, g), w.subcols(c0, g));
         match g {
             1..=8 => t_group::<8>(cg, v, wg, scale),
             9..=16 => t_group::<16>(cg, v, wg, scale),
             _ => t_group::<MAX_RW>(cg, v, wg, scale),
         }
-        c0 += g;
     }
+}
+
+/// `(first column, width)` of the groups of at most [`MAX_RW`] block columns.
+fn column_groups(b: usize) -> impl Iterator<Item = (usize, usize)> {
+    (0..b).step_by(MAX_RW).map(move |c0| (c0, (b - c0).min(MAX_RW)))
 }
 
 /// `W −= V C` (`C`: J × b).
 pub(super) fn sub_product(mut w: MatMut<'_, f64>, v: MatRef<'_, f64>, c: MatRef<'_, f64>) {
-    let b = w.ncols();
-    let mut c0 = 0;
-    while c0 < b {
-        let g = (b - c0).min(MAX_RW);
+    for (c0, g) in column_groups(w.ncols()) {
         let (wg, cg) = (w.as_mut().subcols_mut(c0, g), c.subcols(c0, g));
         match g {
             1..=8 => sub_group::<8>(wg, v, cg),
             9..=16 => sub_group::<16>(wg, v, cg),
             _ => sub_group::<MAX_RW>(wg, v, cg),
         }
-        c0 += g;
     }
 }
 
