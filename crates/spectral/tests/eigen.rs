@@ -247,3 +247,62 @@ fn a_small_user_set_space_still_converges() {
     // Measured 19 restarts; the bound leaves room for rounding-level changes of the iteration.
     assert!(info.iterations < 40, "{} restarts", info.iterations);
 }
+
+/// A sparse (non-diagonal) SPD mass on the plate, 80 pairs by Lanczos against the dense path:
+/// exercises the sparse-mass branch of the Gram–Schmidt (one `MW` product per pass) and the
+/// grouped output checks (80 > 64 columns), whose orthogonality error must equal the maximum
+/// over the full Gram matrix.
+#[test]
+fn sparse_mass_lanczos_matches_dense_and_reports_the_full_gram_error() {
+    let nn = 30;
+    let (k, lumped) = grid(nn);
+    let m = nn - 1;
+    let id = |i: usize, j: usize| i + j * m;
+    let h2 = lumped[0];
+    // h²(I + 0.1 × neighbours): at most 0.4 off the diagonal per row, so SPD.
+    let mut t = Vec::new();
+    for j in 0..m {
+        for i in 0..m {
+            t.push(Triplet::new(id(i, j), id(i, j), h2));
+            if i + 1 < m {
+                t.push(Triplet::new(id(i, j), id(i + 1, j), 0.1 * h2));
+                t.push(Triplet::new(id(i + 1, j), id(i, j), 0.1 * h2));
+            }
+            if j + 1 < m {
+                t.push(Triplet::new(id(i, j), id(i, j + 1), 0.1 * h2));
+                t.push(Triplet::new(id(i, j + 1), id(i, j), 0.1 * h2));
+            }
+        }
+    }
+    let ms = from_triplets(m * m, m * m, &t).unwrap();
+    let run = |method| {
+        let opts = EigenOptions { method, ..Default::default() };
+        lowest_eigenpairs(&k, Mass::Sparse(&ms), 80, &opts).unwrap()
+    };
+    let (dense, lan) = (run(Method::Dense), run(Method::Lanczos));
+    assert_eq!(dense.values.len(), lan.values.len());
+    // Both are converged to backward errors near 1e-15 (checked below); 1e-9 relative leaves
+    // room for the plate's clustered pairs, as in `lanczos_agrees_with_dense_as_a_multiset`.
+    for (a, b) in dense.values.iter().zip(&lan.values) {
+        assert!((a - b).abs() < 1e-9 * a.abs(), "{a} vs {b}");
+    }
+    assert!(lan.residuals.iter().all(|&r| r < 1e-12), "{:?}", lan.residuals);
+    let phi = lan.vectors.as_ref();
+    let mut mphi = faer::Mat::<f64>::zeros(phi.nrows(), phi.ncols());
+    spectral::eigen::sparse_apply(&ms, phi, mphi.as_mut());
+    let g = phi.transpose() * &mphi;
+    let mut full = 0.0f64;
+    for j in 0..g.ncols() {
+        for i in 0..g.nrows() {
+            full = full.max((g[(i, j)] - if i == j { 1.0 } else { 0.0 }).abs());
+        }
+    }
+    // The reported value is the maximum over the upper triangle; G is symmetric up to the
+    // rounding of its 841-term sums (about 1e-14 here), so the two agree to that.
+    assert!(
+        (lan.orthogonality_error - full).abs() < 1e-13,
+        "{} vs {full}",
+        lan.orthogonality_error
+    );
+    assert!(full < 1e-12, "{full}");
+}

@@ -80,19 +80,23 @@ pub(crate) fn orthogonalize_against(
     let b = w.ncols();
     let nb = v.ncols();
     let mut h = Mat::<f64>::zeros(nb, b);
-    // A diagonal M is applied inside the products and the norms (no `MW` pass over the block).
+    // A diagonal M is applied inside the products and the norms (no `MW` pass over the block);
+    // a sparse one by one product `MW` after every pass, which the norms and the next pass share.
     let diag = match m {
         Mass::Diagonal(d) => Some(*d),
         Mass::Sparse(_) => None,
     };
-    let pass = |h: &mut Mat<f64>, w: &mut Mat<f64>, mw: &mut Mat<f64>, start: usize| {
+    let refresh = |w: &Mat<f64>, mw: &mut Mat<f64>| {
+        if diag.is_none() {
+            m.apply(w.as_ref(), mw.as_mut());
+        }
+    };
+    let pass = |h: &mut Mat<f64>, w: &mut Mat<f64>, mw: &Mat<f64>, start: usize| {
         let vs = v.subcols(start, nb - start);
         let mut c = Mat::<f64>::zeros(nb - start, b);
-        if diag.is_some() {
-            tall_skinny_t(c.as_mut(), vs, w.as_ref(), diag, par);
-        } else {
-            m.apply(w.as_ref(), mw.as_mut());
-            tall_skinny_t(c.as_mut(), vs, mw.as_ref(), None, par);
+        match diag {
+            Some(_) => tall_skinny_t(c.as_mut(), vs, w.as_ref(), diag, par),
+            None => tall_skinny_t(c.as_mut(), vs, mw.as_ref(), None, par),
         }
         tall_skinny_sub(w.as_mut(), vs, c.as_ref(), par);
         for j in 0..b {
@@ -101,23 +105,23 @@ pub(crate) fn orthogonalize_against(
             }
         }
     };
-    // Squared M-norms of the columns.
-    let norms = |w: &Mat<f64>, mw: &mut Mat<f64>| -> Vec<f64> {
+    // Squared M-norms of the columns (`mw` current for a sparse M).
+    let norms = |w: &Mat<f64>, mw: &Mat<f64>| -> Vec<f64> {
         (0..b)
             .map(|j| match diag {
                 Some(d) => col(w.as_ref(), j).iter().zip(d).map(|(x, di)| di * x * x).sum(),
-                None => {
-                    m.apply(w.as_ref().subcols(j, 1), mw.as_mut().subcols_mut(j, 1));
-                    dot(col(w.as_ref(), j), col(mw.as_ref(), j))
-                }
+                None => dot(col(w.as_ref(), j), col(mw.as_ref(), j)),
             })
             .collect()
     };
     match local {
         Some(start) if start < nb => {
+            refresh(w, mw);
             pass(&mut h, w, mw, start);
+            refresh(w, mw);
             let before = norms(w, mw);
             pass(&mut h, w, mw, 0);
+            refresh(w, mw);
             let after = norms(w, mw);
             if before.iter().zip(&after).any(|(b0, a)| *a < 0.5 * b0) {
                 pass(&mut h, w, mw, 0);
@@ -125,6 +129,7 @@ pub(crate) fn orthogonalize_against(
         }
         _ => {
             for _ in 0..2 {
+                refresh(w, mw);
                 pass(&mut h, w, mw, 0);
             }
         }

@@ -98,19 +98,26 @@ impl Mass<'_> {
 /// `out = A x` for a sparse matrix and a block of columns (CSC traversal; every entry of `out`
 /// sums its terms in the order of the columns of `A`, so the result does not depend on
 /// threads). The columns of `x` are taken eight at a time as rows of 8 values, so `A` is read
-/// once per eight columns and each scattered update touches one cache line (the 301 residuals of
-/// a 300-pair run at 41k unknowns: 0.27 s with one column at a time). With faer's global
+/// once per eight columns and each scattered update touches one cache line. With faer's global
 /// parallelism at two or more threads and at least 8 columns, the two halves of the block run
 /// side by side (each column is computed exactly as on one thread).
 pub fn sparse_apply(a: &SparseMatrix, x: MatRef<'_, f64>, out: MatMut<'_, f64>) {
+    sparse_apply_on(a, x, out, faer::get_global_parallelism().degree() >= 2);
+}
+
+/// [`sparse_apply`] with the thread choice given. The split point depends on the column count
+/// only (at a multiple of 8 from 16 columns on, so both halves keep whole groups; in the middle
+/// below), and each half is the same computation on either thread count.
+fn sparse_apply_on(a: &SparseMatrix, x: MatRef<'_, f64>, out: MatMut<'_, f64>, threads: bool) {
     let nc = x.ncols();
-    let threads = nc >= 8 && faer::get_global_parallelism().degree() >= 2;
-    // Halves at a multiple of 8, so the groups of columns are the same on any thread count.
-    let half = (nc / 2).div_ceil(APPLY_GROUP) * APPLY_GROUP;
-    let half = half.min(nc);
+    let half = if nc >= 2 * APPLY_GROUP {
+        ((nc / 2).div_ceil(APPLY_GROUP) * APPLY_GROUP).min(nc)
+    } else {
+        nc / 2
+    };
     let (left, right) = out.split_at_col_mut(half);
     super::side_by_side(
-        threads,
+        threads && nc >= APPLY_GROUP,
         || sparse_apply_seq(a, x.subcols(0, half), left),
         || sparse_apply_seq(a, x.subcols(half, nc - half), right),
     );
@@ -196,8 +203,9 @@ mod tests {
     use mesh_core::rng::SplitMix64;
 
     /// The grouped product (rows of 8 values, 8 columns per pass over `A`) against one column at
-    /// a time with the same summation order: equal bits, for a column count that leaves a
-    /// partial group, on a non-symmetric pattern.
+    /// a time skipping zero entries of `x` (the previous code): equal bits, for column counts
+    /// below, at and past one group, with zero rows of `x`, on one and two threads, on a
+    /// non-symmetric pattern.
     #[test]
     fn grouped_sparse_product_matches_column_at_a_time() {
         let mut rng = SplitMix64::new(11);
@@ -211,19 +219,32 @@ mod tests {
             }
         }
         let a = mesh_core::sparse::from_triplets(nr, nc, &t).unwrap();
-        let x = Mat::<f64>::from_fn(nc, 11, |_, _| rng.next_signed());
-        let mut out = Mat::<f64>::zeros(nr, 11);
-        sparse_apply(&a, x.as_ref(), out.as_mut());
         let (sym, val) = a.parts();
-        for l in 0..11 {
-            let mut want = vec![0.0f64; nr];
-            for j in 0..nc {
-                for p in sym.col_range(j) {
-                    want[sym.row_idx()[p]] += val[p] * x[(j, l)];
+        for cols in [1, 7, 8, 11, 16, 21] {
+            // Rows 0..5 of x are zero in every column and row 6 in some: the group-level skip.
+            let x = Mat::<f64>::from_fn(nc, cols, |j, l| match j {
+                0..=4 => 0.0,
+                6 if l % 2 == 0 => 0.0,
+                _ => rng.next_signed(),
+            });
+            for threads in [false, true] {
+                let mut out = Mat::<f64>::zeros(nr, cols);
+                sparse_apply_on(&a, x.as_ref(), out.as_mut(), threads);
+                for l in 0..cols {
+                    let mut want = vec![0.0f64; nr];
+                    for j in 0..nc {
+                        if x[(j, l)] == 0.0 {
+                            continue;
+                        }
+                        for p in sym.col_range(j) {
+                            want[sym.row_idx()[p]] += val[p] * x[(j, l)];
+                        }
+                    }
+                    for i in 0..nr {
+                        let got = out[(i, l)].to_bits();
+                        assert_eq!(got, want[i].to_bits(), "row {i}, column {l} of {cols}");
+                    }
                 }
-            }
-            for i in 0..nr {
-                assert_eq!(out[(i, l)].to_bits(), want[i].to_bits(), "row {i}, column {l}");
             }
         }
     }

@@ -18,7 +18,8 @@
 //!    values around the gap have settled, overlapping the last Lanczos steps (`certificate`
 //!    module); the pairs past the returned set (the guard) need only a loose tolerance.
 //! 5. **Output.** Ascending λ, M-orthonormal vectors with a deterministic sign (the entry of
-//!    largest magnitude, lowest index among ties, is positive), per-pair normwise backward errors
+//!    largest magnitude is positive; among entries within a relative 10⁻¹² of it, the lowest
+//!    index decides), per-pair normwise backward errors
 //!    `‖Kφ − λMφ‖ / ((‖K‖_F + |λ| ‖M‖_F) ‖φ‖)`.
 //!
 //! Below [`DENSE_MAX`] unknowns (or on request) the dense path computes the full spectrum.
@@ -204,7 +205,7 @@ pub struct EigenInfo {
     pub method: Method,
     /// True when the last returned cluster may be incomplete (it reached the computed edge).
     pub cluster_cut: bool,
-    /// `max |ΦᵀMΦ − I|`.
+    /// `max |ΦᵀMΦ − I|`, taken over the upper triangle (`ΦᵀMΦ` is symmetric up to rounding).
     pub orthogonality_error: f64,
     /// Costs.
     pub stats: SolverStats,
@@ -615,4 +616,28 @@ pub fn relative_residuals(
             (num / den).sqrt()
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::normalise_sign;
+
+    /// The entry of largest magnitude decides the sign; among entries within 1e-12 (relative)
+    /// of it, the lowest index does, even when a later entry is larger by less than that.
+    #[test]
+    fn sign_follows_the_lowest_index_among_near_ties() {
+        let mut v = vec![0.5, -1.0, 1.0 + 1e-13, 0.25];
+        normalise_sign(&mut v);
+        assert_eq!(v, vec![-0.5, 1.0, -(1.0 + 1e-13), -0.25]);
+        let mut v = vec![1.0 - 1e-13, -1.0, 0.0];
+        normalise_sign(&mut v);
+        assert_eq!(v, vec![1.0 - 1e-13, -1.0, 0.0]);
+        // A clear maximum wins over an earlier entry outside the tolerance.
+        let mut v = vec![1.0, -1.0 - 1e-9];
+        normalise_sign(&mut v);
+        assert_eq!(v, vec![-1.0, 1.0 + 1e-9]);
+        let mut z = vec![0.0; 3];
+        normalise_sign(&mut z);
+        assert_eq!(z, vec![0.0; 3]);
+    }
 }

@@ -8,20 +8,22 @@
 //! right-hand sides are gathered, in the permuted order, into rows of `R` consecutive values
 //! (aligned to 64 bytes: one cache line for `R = 8`), so the scattered row updates of a
 //! supernode touch one line per row; the factor is streamed once per pass, four columns at a
-//! time, with the `R`-wide row operations in registers, compiled for AVX2/FMA through pulp's
-//! runtime dispatch.
+//! time, with the `R`-wide row operations in registers, compiled for AVX-512 or AVX2/FMA
+//! through pulp's runtime dispatch.
 //!
 //! Two threads gain nothing: splitting the substitutions over the two subtrees below the top
 //! nested-dissection separator (each thread streaming half the factor) left the shell's 152
 //! solves at 1.60–1.71 s against 1.61–1.67 s on one thread; the solve is bound by memory
 //! bandwidth, which a second core barely raises on this machine.
 //!
-//! AVX-512 gains nothing either (pulp's `x86-v4` dispatch, 512-bit rows: the 8-column solve
-//! below stayed at 4.6–4.8 ms), so pulp's default AVX2 level is kept.
+//! AVX-512 gains nothing over AVX2 either (512-bit rows: the 8-column solve below stayed at
+//! 4.6–4.8 ms); pulp's `x86-v4` level is enabled in the workspace for the Gram–Schmidt
+//! kernels, so the solve dispatches to it too, with the same per-entry arithmetic.
 //!
 //! Measured (one thread, idle machine): the 41k icosphere's 440 solves of a 100-pair run took
 //! 0.70 s with faer's solve and 0.40–0.50 s with this one (an 8-column solve alone: 4.8 ms on
-//! 2.4M factor entries, 38 MB streamed, about the 10 GB/s one core reads here, so the solve is
+//! 2.4M factor entries, 38 MB streamed, about 8 GB/s against the 10–12 GB/s a plain streaming
+//! loop reads on one core here, so the solve is
 //! bound by reading the factor; two 4-column chunks took 7.8–8.1 ms, a 16-column chunk spilled
 //! registers and was slower than two of 8); the 84k-unknown shell's 152 solves 1.94 s and
 //! 1.46–1.71 s.
@@ -134,7 +136,7 @@ fn chunk<const R: usize>(
         }
     }
     // The substitutions are plain loops over `[f64; R]` rows inlined into pulp's dispatch, so
-    // they are compiled for AVX2/FMA where the CPU has it.
+    // they are compiled for AVX-512 or AVX2/FMA where the CPU has it.
     pulp::Arch::new().dispatch(Substitute { sn, w: &mut *w });
     scatter(rhs, w, src);
     R

@@ -6,16 +6,17 @@
 //! of 16 basis columns) read `V` at 9–10 GB/s for `b = 8` and fell to about 7.6 GB/s for
 //! `b = 16`, where it ran out of flops. Here the rows are taken in chunks of [`CHUNK`], the
 //! block's chunk is copied into rows of `RW` consecutive values (`RW` = b rounded up to 8, zero
-//! padded; 16–24 KB… 384 KB, resident in L2), and `P` basis columns at a time are streamed
+//! padded; 128–384 KB, resident in L2), and `P` basis columns at a time are streamed
 //! against it with the `P × RW` accumulators (or the `P` coefficient rows of `C`) in registers:
 //! `P = 8` with AVX-512 (pulp's `x86-v4` dispatch, 32 registers), fewer with AVX2.
 //! Measured on the 41k icosphere with J = 632 (one thread): 11–13 GB/s of `V` for `b = 8` and
 //! `b = 16`, 40–46 GFlop/s at `b = 16`.
 //!
-//! Rounding: every entry of `C` is a chain of fused multiply–adds over each chunk's rows in
-//! ascending order, the chunks' sums added in order, and every entry of `W` one chain over the basis columns in ascending order, whatever
-//! `P`, the SIMD level or the chunking, so the results depend on neither the CPU's vector width
-//! nor the thread count (the callers split rows into fixed halves).
+//! Rounding: every entry of `C` is a chain of fused multiply–adds over each fixed 2048-row
+//! chunk's rows in ascending order, the chunks' sums added in order, and every entry of `W` one
+//! chain over the basis columns in ascending order, whatever `P` or the SIMD level, so the
+//! results depend on neither the CPU's vector width nor the thread count (the callers split
+//! rows into fixed halves).
 
 use super::mass::{col, col_mut};
 use faer::{MatMut, MatRef};
@@ -295,6 +296,17 @@ mod tests {
                         want[(j, l)].to_bits(),
                         "C[{j},{l}] n={n} b={b}"
                     );
+                }
+            }
+            // With a diagonal scale: the chunk copy forms `d w` (one rounding), then the same sums.
+            let d: Vec<f64> = (0..n).map(|_| 0.5 + rng.next_signed().abs()).collect();
+            let dw = Mat::<f64>::from_fn(n, b, |i, l| d[i] * w[(i, l)]);
+            let mut cd = Mat::<f64>::zeros(jn, b);
+            t_product(cd.as_mut(), v.as_ref(), w.as_ref(), Some(&d));
+            let want_d = reference_t(v.as_ref(), dw.as_ref());
+            for j in 0..jn {
+                for l in 0..b {
+                    assert_eq!(cd[(j, l)].to_bits(), want_d[(j, l)].to_bits(), "DC[{j},{l}] b={b}");
                 }
             }
             let mut w2 = w.clone();
