@@ -143,6 +143,7 @@ pub(crate) fn run(
 
     let mut act = 0usize;
     let mut restarts = 0usize;
+    let mut spare_block: Option<Mat<f64>> = None;
     // The first expansion after the start or a restart couples to every kept vector.
     let mut fresh = true;
     // Rayleigh–Ritz, convergence test and progress: the Ritz pairs and how many wanted pairs
@@ -217,7 +218,9 @@ pub(crate) fn run(
                     worst_residual: worst,
                 });
             }
-            let mut x = Mat::<f64>::zeros(n, p.wanted);
+            // The Ritz vectors go into the restart buffer when there is one (keep ≥ wanted).
+            let mut x = spare_block.take().unwrap_or_else(|| Mat::<f64>::zeros(n, p.wanted));
+            x.truncate(n, p.wanted);
             product(
                 x.as_mut(),
                 v.as_ref().subcols(0, act),
@@ -237,11 +240,14 @@ pub(crate) fn run(
         let spare = p.m_max - p.wanted;
         let share = if spare >= p.wanted { KEEP_SPARE } else { KEEP_SPARE_SMALL };
         let keep = (p.wanted + spare / share).min(p.m_max - b).max(p.wanted);
-        let mut kept = Mat::<f64>::zeros(n, keep);
+        // The same n × keep buffer at every restart (`keep` depends on the parameters only):
+        // a fresh one cost 14–45 ms of page faults each time at 41k unknowns.
+        let kept = spare_block.get_or_insert_with(|| Mat::<f64>::zeros(n, keep));
         product(kept.as_mut(), v.as_ref().subcols(0, act), rr.y.as_ref().subcols(0, keep), par);
-        let resid = v.as_ref().subcols(act, b).to_owned();
-        v.as_mut().subcols_mut(0, keep).copy_from(&kept);
-        v.as_mut().subcols_mut(keep, b).copy_from(&resid);
+        // The residual block moves down to follow the kept vectors (keep + b ≤ act: disjoint).
+        let (mut head, tail) = v.as_mut().split_at_col_mut(act);
+        head.as_mut().subcols_mut(keep, b).copy_from(tail.subcols(0, b));
+        head.subcols_mut(0, keep).copy_from(&*kept);
         t.fill(0.0);
         for i in 0..keep {
             t[(i, i)] = rr.theta[i];
