@@ -22,13 +22,18 @@ use super::mass::Mass;
 use crate::error::{Error, Result};
 use faer::Par;
 use mesh_core::sparse::SparseMatrix;
+use std::sync::atomic::{AtomicBool, Ordering as AtomicOrdering};
 use std::thread::{Scope, ScopedJoinHandle};
 use std::time::Instant;
 
-/// Relative Ritz residual below which the Ritz values around the gap are trusted for τ. At
-/// 10⁻⁴ the count on the 57k-dof StVK box started late enough that Lanczos waited 0.37 s for
-/// it; a guess that misses only costs the fallback count.
-pub(super) const SETTLED: f64 = 1e-3;
+/// Relative Ritz residual `‖r_i‖/θ_i` (not floored; see [`super::lanczos`]'s `Observer`)
+/// below which the Ritz values around the gap are trusted for τ. Measured on the 20-mode
+/// benchmarks: the count then starts 0.6–0.7 s into Lanczos and certifies on the 84k-dof shell
+/// and the 57k-dof StVK box. (With the convergence test's floored residual, whose floor is
+/// 10⁻³ of θ_max, a kernel and a shift just below it made every pair look settled after four
+/// blocks: τ landed at 4.6 λ₂₀ on the StVK box and the fallback count ran after Lanczos.) A
+/// guess that misses only costs the fallback count.
+pub(super) const SETTLED: f64 = 1e-2;
 
 /// A count running on its own thread.
 pub(super) struct Speculative<'scope> {
@@ -48,27 +53,36 @@ pub(super) struct Certified {
     pub waited: f64,
 }
 
+/// The pencil `(K, M)` a count is taken on, and the flag that tells Lanczos, while set, that
+/// the counting thread holds the second core.
+pub(super) struct Pencil<'env> {
+    pub k_mat: &'env SparseMatrix,
+    pub m: &'env Mass<'env>,
+    pub busy: &'env AtomicBool,
+}
+
 /// Start the count if the Ritz values (`values` ascending, `rel` their relative residuals) have
 /// settled around the gap after the first `r`; `None` when they have not yet.
 pub(super) fn speculate<'scope, 'env>(
     scope: &'scope Scope<'scope, 'env>,
-    k_mat: &'env SparseMatrix,
-    m: &'env Mass<'env>,
+    pencil: &Pencil<'env>,
     analysis: &Analysis,
     values: &[f64],
     rel: &[f64],
     r: usize,
 ) -> Option<Speculative<'scope>> {
+    let Pencil { k_mat, m, busy } = *pencil;
     if r == 0 || r >= values.len() || !rel[..=r].iter().all(|&x| x <= SETTLED) {
         return None;
     }
     let tau = 0.5 * (values[r - 1] + values[r]);
     let analysis = analysis.clone();
+    busy.store(true, AtomicOrdering::Relaxed);
     let handle = scope.spawn(move || {
         let t = Instant::now();
-        let a = shifted(k_mat, m, tau)?;
-        let count = count_below_on(&a, &analysis, Par::Seq)?;
-        Ok((count, t.elapsed().as_secs_f64()))
+        let count = shifted(k_mat, m, tau).and_then(|a| count_below_on(&a, &analysis, Par::Seq));
+        busy.store(false, AtomicOrdering::Relaxed);
+        Ok((count?, t.elapsed().as_secs_f64()))
     });
     Some(Speculative { tau, handle })
 }
@@ -81,10 +95,16 @@ impl Speculative<'_> {
         let t = Instant::now();
         let joined = self.handle.join();
         let waited = t.elapsed().as_secs_f64();
-        let (count, seconds) = joined.map_err(|_| Error::Factorization {
+        let (count, seconds) = match joined.map_err(|_| Error::Factorization {
             what: "speculative inertia count".into(),
             reason: "the counting thread panicked".into(),
-        })??;
+        })? {
+            Ok(x) => x,
+            // A τ too close to an eigenvalue can break the unpivoted LDLᵀ
+            // (`Error::UnreliableFactor`): the guess only loses, to the count at the final
+            // midpoint.
+            Err(_) => return Ok(None),
+        };
         let below = values.iter().filter(|&&l| l < self.tau).count();
         let holds = r > 0 && values[r - 1] < self.tau && below == count;
         Ok(holds.then_some(Certified { tau: self.tau, count, seconds, waited }))

@@ -9,7 +9,8 @@
 //! sequential ones for 8 columns: 496 solves took 6.0 s with two threads, 1.3 s with one).
 
 use super::mass::{Mass, sparse_apply};
-use super::ordering::{Ordering, inverse, nested_dissection};
+use super::ordering::{Ordering, inverse, nested_dissection_split};
+use super::split_cholesky::{SplitAnalysis, SplitFactor, SplitThresholds};
 use super::supernodal_solve::{Supernodes, solve_in_place};
 use crate::error::{Error, Result};
 use faer::dyn_stack::{MemBuffer, MemStack};
@@ -81,6 +82,9 @@ enum Kind {
 pub struct Analysis {
     symbolic: Arc<SymbolicCholesky<usize>>,
     ordering: Ordering,
+    /// The top nested-dissection split for `LLᵀ` factorisations
+    /// ([`super::split_cholesky`]), when it pays.
+    split: Option<Arc<SplitAnalysis>>,
 }
 
 impl Analysis {
@@ -94,7 +98,7 @@ impl Analysis {
     /// keeps whichever of AMD and nested dissection stores fewer factor entries
     /// ([`Analysis::factor_entries`]; AMD on a tie).
     pub fn with_ordering(a: &SparseMatrix, ordering: Ordering) -> Result<Analysis> {
-        symbolic_with(a, SupernodalThreshold::AUTO, ordering)
+        symbolic_with(a, SupernodalThreshold::AUTO, ordering, Some(SplitThresholds::DEFAULT))
     }
 
     /// Number of stored entries of the factor (faer's `len_val`: the nonzeros of `L` for a
@@ -107,6 +111,26 @@ impl Analysis {
     /// [`Ordering::Auto`], the one that won).
     pub fn ordering(&self) -> Ordering {
         self.ordering
+    }
+
+    /// Whether `LLᵀ` factorisations on this analysis go through the top split
+    /// ([`super::split_cholesky`]).
+    #[cfg(test)]
+    pub(crate) fn has_split(&self) -> bool {
+        self.split.is_some()
+    }
+
+    /// [`Ordering::NestedDissection`] with the split taken at the given thresholds (tests on small
+    /// matrices).
+    #[cfg(test)]
+    pub(crate) fn with_split(a: &SparseMatrix, at_least: SplitThresholds) -> Result<Analysis> {
+        symbolic_with(a, SupernodalThreshold::AUTO, Ordering::NestedDissection, Some(at_least))
+    }
+
+    /// The same analysis with the whole-matrix `LLᵀ` (no split), for comparisons.
+    #[cfg(test)]
+    pub(crate) fn without_split(&self) -> Analysis {
+        Analysis { split: None, ..self.clone() }
     }
 
     /// Reject a matrix whose size differs from the analysed pattern's.
@@ -138,6 +162,8 @@ impl std::fmt::Debug for Analysis {
 pub struct Factor {
     analysis: Analysis,
     values: Vec<f64>,
+    /// The factor by the top split (`LLᵀ` on an analysis that has one; `values` is then empty).
+    split: Option<SplitFactor>,
     kind: Kind,
     /// The factored matrix, kept for iterative refinement of LDLᵀ solves.
     matrix: Option<SparseMatrix>,
@@ -151,6 +177,7 @@ fn symbolic_with(
     a: &SparseMatrix,
     threshold: SupernodalThreshold,
     ordering: Ordering,
+    split: Option<SplitThresholds>,
 ) -> Result<Analysis> {
     let params =
         CholeskySymbolicParams { supernodal_flop_ratio_threshold: threshold, ..Default::default() };
@@ -159,15 +186,22 @@ fn symbolic_with(
             .map_err(|e| fail("K − σM (symbolic)", e))
     };
     let nd = |ordering| -> Result<Analysis> {
-        let fwd = nested_dissection(a.symbolic())?;
+        let (fwd, top) = nested_dissection_split(a.symbolic())?;
         let inv = inverse(&fwd);
         let perm = PermRef::new_checked(&fwd, &inv, a.nrows());
         let symbolic = Arc::new(analyse(SymmetricOrdering::Custom(perm))?);
-        Ok(Analysis { symbolic, ordering })
+        let split = match top {
+            Some(sizes) => match split {
+                Some(at_least) => SplitAnalysis::new(a, &fwd, sizes, at_least)?.map(Arc::new),
+                None => None,
+            },
+            None => None,
+        };
+        Ok(Analysis { symbolic, ordering, split })
     };
     let amd = || -> Result<Analysis> {
         let symbolic = Arc::new(analyse(SymmetricOrdering::Amd)?);
-        Ok(Analysis { symbolic, ordering: Ordering::Amd })
+        Ok(Analysis { symbolic, ordering: Ordering::Amd, split: None })
     };
     match ordering {
         Ordering::Amd => amd(),
@@ -205,6 +239,15 @@ impl Factor {
     /// search factors `K − σM` for several σ with one analysis).
     pub fn cholesky_analysed(a: &SparseMatrix, analysis: &Analysis) -> Result<Option<Factor>> {
         analysis.check(a)?;
+        if let Some(sa) = &analysis.split {
+            return Ok(SplitFactor::new(a, sa)?.map(|f| Factor {
+                analysis: analysis.clone(),
+                values: Vec::new(),
+                split: Some(f),
+                kind: Kind::Llt,
+                matrix: None,
+            }));
+        }
         let symbolic = &*analysis.symbolic;
         let mut values = vec![0.0f64; symbolic.len_val()];
         let par = faer::get_global_parallelism();
@@ -223,6 +266,7 @@ impl Factor {
         Ok(r.is_ok().then(|| Factor {
             analysis: analysis.clone(),
             values,
+            split: None,
             kind: Kind::Llt,
             matrix: None,
         }))
@@ -253,10 +297,20 @@ impl Factor {
                 Default::default(),
             )
             .map_err(|e| fail("K − σM (LDLᵀ)", e))?;
-        Ok(Factor { analysis: analysis.clone(), values, kind: Kind::Ldlt, matrix: Some(a.clone()) })
+        Ok(Factor {
+            analysis: analysis.clone(),
+            values,
+            split: None,
+            kind: Kind::Ldlt,
+            matrix: Some(a.clone()),
+        })
     }
 
-    fn raw_solve(&self, rhs: MatMut<'_, f64>) {
+    fn raw_solve(&self, rhs: MatMut<'_, f64>, par: Par) {
+        if let (Some(f), Some(sa)) = (&self.split, &self.analysis.split) {
+            f.solve_in_place(sa, rhs, par.degree() >= 2);
+            return;
+        }
         let par = Par::Seq;
         let symbolic = &*self.analysis.symbolic;
         if let SymbolicCholeskyRaw::Supernodal(s) = symbolic.raw() {
@@ -295,15 +349,22 @@ impl Factor {
     /// If `rhs` does not have as many rows as the factored matrix (a caller's bug, not bad
     /// data: the dimension is the caller's own).
     pub fn solve_in_place(&self, rhs: MatMut<'_, f64>) {
+        self.solve_in_place_on(rhs, faer::get_global_parallelism());
+    }
+
+    /// [`Factor::solve_in_place`] with at most the threads of `par`: a split factor
+    /// ([`super::split_cholesky`]) runs its two halves side by side when `par` has two, with
+    /// the same arithmetic either way; other factors always solve on one thread.
+    pub(crate) fn solve_in_place_on(&self, rhs: MatMut<'_, f64>, par: Par) {
         let n = self.analysis.symbolic.nrows();
         assert_eq!(rhs.nrows(), n, "right-hand sides of {} rows for a factor of {n}", rhs.nrows());
         let mut rhs = rhs;
         let Some(a) = &self.matrix else {
-            self.raw_solve(rhs);
+            self.raw_solve(rhs, par);
             return;
         };
         let b = rhs.to_owned();
-        self.raw_solve(rhs.as_mut());
+        self.raw_solve(rhs.as_mut(), par);
         let mut r = Mat::<f64>::zeros(b.nrows(), b.ncols());
         sparse_apply(a, rhs.as_ref(), r.as_mut());
         for j in 0..b.ncols() {
@@ -311,7 +372,7 @@ impl Factor {
                 r[(i, j)] = b[(i, j)] - r[(i, j)];
             }
         }
-        self.raw_solve(r.as_mut());
+        self.raw_solve(r.as_mut(), par);
         for j in 0..b.ncols() {
             for i in 0..b.nrows() {
                 rhs[(i, j)] += r[(i, j)];
@@ -457,7 +518,8 @@ mod tests {
         let k2 = from_triplets(g * g, g * g, &t).unwrap();
         let ones2 = vec![1.0; g * g];
         let a2 = shifted(&k2, &Mass::Diagonal(&ones2), 0.3).unwrap();
-        let sym = symbolic_with(&a2, SupernodalThreshold::FORCE_SUPERNODAL, Ordering::Amd).unwrap();
+        let sym =
+            symbolic_with(&a2, SupernodalThreshold::FORCE_SUPERNODAL, Ordering::Amd, None).unwrap();
         let f = Factor::ldlt_analysed(&a2, &sym, Par::Seq).unwrap();
         assert!(matches!(f.analysis.symbolic.raw(), SymbolicCholeskyRaw::Supernodal(_)));
         let e = |a: usize| 2.0 - 2.0 * (a as f64 * std::f64::consts::PI / (g + 1) as f64).cos();
@@ -466,9 +528,13 @@ mod tests {
         assert_eq!(f.negative_pivots(), Some(exact));
         // The same count on a nested-dissection analysis (the 100² grid is large enough to be
         // dissected: 10⁴ unknowns > LEAF_WEIGHT).
-        let sym =
-            symbolic_with(&a2, SupernodalThreshold::FORCE_SUPERNODAL, Ordering::NestedDissection)
-                .unwrap();
+        let sym = symbolic_with(
+            &a2,
+            SupernodalThreshold::FORCE_SUPERNODAL,
+            Ordering::NestedDissection,
+            None,
+        )
+        .unwrap();
         assert_eq!(sym.ordering(), Ordering::NestedDissection);
         let f = Factor::ldlt_analysed(&a2, &sym, Par::Seq).unwrap();
         assert_eq!(f.negative_pivots(), Some(exact));
@@ -537,8 +603,8 @@ mod tests {
         for (sigma, definite) in [(-0.5, true), (6.1, false)] {
             let a = shifted(&k, &m, sigma).unwrap();
             for ordering in [Ordering::Amd, Ordering::NestedDissection] {
-                let an =
-                    symbolic_with(&a, SupernodalThreshold::FORCE_SUPERNODAL, ordering).unwrap();
+                let an = symbolic_with(&a, SupernodalThreshold::FORCE_SUPERNODAL, ordering, None)
+                    .unwrap();
                 let f = if definite {
                     Factor::cholesky_analysed(&a, &an).unwrap().unwrap()
                 } else {
@@ -549,7 +615,7 @@ mod tests {
                     let b =
                         Mat::<f64>::from_fn(n, r, |i, j| ((i * 37 + j * 101) % 89) as f64 - 44.0);
                     let (mut ours, mut theirs) = (b.clone(), b.clone());
-                    f.raw_solve(ours.as_mut());
+                    f.raw_solve(ours.as_mut(), Par::Seq);
                     faer_solve(&f, theirs.as_mut());
                     let scale = theirs.norm_max();
                     let diff = (&ours - &theirs).norm_max();

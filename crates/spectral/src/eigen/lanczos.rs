@@ -29,6 +29,7 @@ use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatMut, MatRef, Par};
 use mesh_core::Progress;
 use mesh_core::rng::SplitMix64;
+use std::sync::atomic::{AtomicBool, Ordering as AtomicOrdering};
 use std::time::Instant;
 
 /// Parameters of one Lanczos run.
@@ -65,7 +66,8 @@ pub(crate) struct Costs {
 /// What a caller learns at every Rayleigh–Ritz step, and what it decides.
 ///
 /// `observe(theta, relres)` receives the Ritz values θ (ordered by decreasing |θ|) and their
-/// relative Ritz residuals `‖r_i‖ / |θ_i|`, and returns how many leading pairs must meet the
+/// relative Ritz residuals `‖r_i‖ / |θ_i|` (not floored, unlike the convergence test's), and
+/// returns how many leading pairs must meet the
 /// strict tolerance [`LanczosParams::tol`]; the remaining pairs up to `wanted` need only
 /// [`LanczosParams::loose_tol`] (guard pairs that only locate a gap). The caller may also start
 /// work of its own from these estimates (the speculative inertia certificate does).
@@ -122,9 +124,14 @@ pub(crate) fn run(
     m: &Mass<'_>,
     p: &LanczosParams,
     par: Par,
+    busy: &AtomicBool,
     progress: &dyn Progress,
     observe: &mut Observer<'_>,
 ) -> Result<LanczosOut> {
+    // While `busy` (a concurrent inertia certificate holds the second core), the blocked
+    // kernels run on one thread: their second half would only time-share that core. The
+    // kernels do the same arithmetic on one thread or two, so this changes no result.
+    let par_now = || if busy.load(AtomicOrdering::Relaxed) { Par::Seq } else { par };
     let n = m.n();
     let b = p.block;
     // Random start vectors and deflation replacements: uniform in [−1, 1).
@@ -156,7 +163,11 @@ pub(crate) fn run(
         // Residual relative to |θ| (floored at 10⁻³ of the largest |θ|).
         let rel: Vec<f64> =
             (0..act).map(|i| rr.res[i] / rr.theta[i].abs().max(1e-3 * theta_max)).collect();
-        let strict = observe(&rr.theta, &rel).min(p.wanted);
+        // The observer gets `‖r_i‖ / |θ_i|` without the floor: with a kernel and a shift just
+        // below it, θ_max is huge and the floored measure says nothing about the other pairs.
+        let raw: Vec<f64> =
+            (0..act).map(|i| rr.res[i] / rr.theta[i].abs().max(f64::MIN_POSITIVE)).collect();
+        let strict = observe(&rr.theta, &raw).min(p.wanted);
         let ok = |i: usize| rel[i] <= if i < strict { p.tol } else { p.loose_tol };
         let converged = (0..p.wanted).filter(|&i| ok(i)).count();
         progress.report("eigenpairs", converged as u64, p.wanted as u64);
@@ -176,8 +187,14 @@ pub(crate) fn run(
             let basis = act + b;
             let local = if fresh { None } else { Some(act - b) };
             fresh = false;
-            let h =
-                orthogonalize_against(v.as_ref().subcols(0, basis), &mut w, m, &mut mw, local, par);
+            let h = orthogonalize_against(
+                v.as_ref().subcols(0, basis),
+                &mut w,
+                m,
+                &mut mw,
+                local,
+                par_now(),
+            );
             for j in 0..b {
                 for i in 0..basis {
                     t[(i, act + j)] = h[(i, j)];
@@ -225,7 +242,7 @@ pub(crate) fn run(
                 x.as_mut(),
                 v.as_ref().subcols(0, act),
                 rr.y.as_ref().subcols(0, p.wanted),
-                par,
+                par_now(),
             );
             return Ok(LanczosOut {
                 theta: rr.theta[..p.wanted].to_vec(),
@@ -243,7 +260,12 @@ pub(crate) fn run(
         // The same n × keep buffer at every restart (`keep` depends on the parameters only):
         // a fresh one cost 14–45 ms of page faults each time at 41k unknowns.
         let kept = spare_block.get_or_insert_with(|| Mat::<f64>::zeros(n, keep));
-        product(kept.as_mut(), v.as_ref().subcols(0, act), rr.y.as_ref().subcols(0, keep), par);
+        product(
+            kept.as_mut(),
+            v.as_ref().subcols(0, act),
+            rr.y.as_ref().subcols(0, keep),
+            par_now(),
+        );
         // The residual block moves down to follow the kept vectors (keep + b ≤ act: disjoint).
         let (mut head, tail) = v.as_mut().split_at_col_mut(act);
         head.as_mut().subcols_mut(keep, b).copy_from(tail.subcols(0, b));

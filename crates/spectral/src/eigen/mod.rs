@@ -32,6 +32,7 @@ mod lanczos;
 mod mass;
 pub mod ordering;
 mod slicing;
+mod split_cholesky;
 mod supernodal_solve;
 mod tall_skinny;
 
@@ -45,14 +46,28 @@ pub use mass::{Mass, diagonal_of, sparse_apply};
 /// when `threads`, otherwise `first` then `second`. Each half does the same arithmetic either
 /// way, so the results do not depend on the thread count.
 fn side_by_side(threads: bool, first: impl FnOnce() + Send, second: impl FnOnce() + Send) {
+    side_by_side_with(threads, first, second);
+}
+
+/// [`side_by_side`] for two halves that return values. A panic in `second` propagates when
+/// the scope joins it, as it would have on this thread.
+fn side_by_side_with<A: Send, B: Send>(
+    threads: bool,
+    first: impl FnOnce() -> A + Send,
+    second: impl FnOnce() -> B + Send,
+) -> (A, B) {
     if threads {
         std::thread::scope(|s| {
-            s.spawn(second);
-            first();
-        });
+            let h = s.spawn(second);
+            let a = first();
+            match h.join() {
+                Ok(b) => (a, b),
+                Err(e) => std::panic::resume_unwind(e),
+            }
+        })
     } else {
-        first();
-        second();
+        let a = first();
+        (a, second())
     }
 }
 
@@ -60,6 +75,7 @@ use crate::error::{Error, Result};
 use faer::{Mat, Par};
 use mesh_core::sparse::{SparseMatrix, symmetry_error};
 use mesh_core::{NoProgress, Progress};
+use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 /// Problems with at most this many unknowns use the dense path by default (`O(n³)`; about 0.3 s
@@ -378,9 +394,16 @@ fn solve_lanczos(
             max_restarts: opts.max_restarts,
             seed,
         };
-        let solve = |x: faer::MatMut<'_, f64>| llt.solve_in_place(x);
+        let busy = AtomicBool::new(false);
+        // A split factor solves its halves side by side, except while the concurrent
+        // certificate holds the second core.
+        let solve = |x: faer::MatMut<'_, f64>| {
+            let seq = busy.load(std::sync::atomic::Ordering::Relaxed);
+            llt.solve_in_place_on(x, if seq { Par::Seq } else { par })
+        };
         let analysis = llt.analysis();
         let concurrent = opts.certify && par.degree() >= 2;
+        let pencil = certificate::Pencil { k_mat, m, busy: &busy };
         let run = std::thread::scope(|scope| -> Result<_> {
             let mut early: Option<certificate::Speculative<'_>> = None;
             // The returned set (k extended to the end of its cluster) must meet the strict
@@ -389,11 +412,11 @@ fn solve_lanczos(
                 let values: Vec<f64> = theta.iter().map(|&t| sigma + 1.0 / t).collect();
                 let (r, _) = whole_clusters(&values, k, opts.cluster_tol, scale);
                 if concurrent && early.is_none() {
-                    early = certificate::speculate(scope, k_mat, m, &analysis, &values, rel, r);
+                    early = certificate::speculate(scope, &pencil, &analysis, &values, rel, r);
                 }
                 r
             };
-            let out = lanczos::run(&solve, m, &params, par, progress, &mut observe)?;
+            let out = lanczos::run(&solve, m, &params, par, &busy, progress, &mut observe)?;
             let values: Vec<f64> = out.theta.iter().map(|&t| sigma + 1.0 / t).collect();
             let (r, cut) = whole_clusters(&values, k, opts.cluster_tol, scale);
             let early = match early {

@@ -56,11 +56,29 @@ pub enum Ordering {
 /// ordering time grows; 16 is the compromise.
 pub const LEAF_WEIGHT: usize = 16;
 
+/// The top-level separator's weight midpoint must lie within `[TOP_BALANCE, 1 − TOP_BALANCE]`
+/// of the level structure (when some level does): the two halves below it are factored side
+/// by side ([`super::split_cholesky`]), so the larger half sets the time. On the 84k-dof torus
+/// shell the unconstrained ratio cut split 28k : 54k (separator 1 764) and the numeric
+/// factorisation took 0.82 s; at 0.4, 33k : 49k (separator 1 926), 0.66–0.76 s; at 0.45
+/// 37k : 45k, no faster (the separator grows).
+pub const TOP_BALANCE: f64 = 0.4;
+
 /// A nested-dissection elimination order of the symmetric pattern `pattern` (its upper,
 /// lower or both triangles; the diagonal is ignored): `perm[k]` is the original index of the
 /// `k`-th unknown eliminated, the forward array of faer's
 /// `SymmetricOrdering::Custom(PermRef::new_checked(&perm, &inverse, n))`.
 pub fn nested_dissection(pattern: SymbolicSparseColMatRef<'_, usize>) -> Result<Vec<usize>> {
+    Ok(nested_dissection_split(pattern)?.0)
+}
+
+/// [`nested_dissection`] with the sizes `[n₁, n₂, n_s]` (in unknowns) of its top-level split,
+/// when the whole graph is connected and was bisected: the order lists part `P₁` (positions
+/// `0..n₁`), then `P₂`, then the separator `S` (the last `n_s`), with no edge between `P₁` and
+/// `P₂`. `None` for a graph ordered as one leaf or split into components first.
+pub fn nested_dissection_split(
+    pattern: SymbolicSparseColMatRef<'_, usize>,
+) -> Result<(Vec<usize>, Option<[usize; 3]>)> {
     let n = pattern.ncols();
     if pattern.nrows() != n {
         return Err(Error::Shape {
@@ -73,7 +91,12 @@ pub fn nested_dissection(pattern: SymbolicSparseColMatRef<'_, usize>) -> Result<
     let (cg, members) = compress(g);
     let mut nd = Dissection::new(&cg);
     nd.dissect((0..cg.len()).collect(), 0);
-    Ok(nd.out.iter().flat_map(|&s| members[s].iter().copied()).collect())
+    let unknowns = |nodes: &[usize]| nodes.iter().map(|&s| members[s].len()).sum::<usize>();
+    let split = nd.top.map(|(a, b)| {
+        let (n1, n2) = (unknowns(&nd.out[..a]), unknowns(&nd.out[a..b]));
+        [n1, n2, n - n1 - n2]
+    });
+    Ok((nd.out.iter().flat_map(|&s| members[s].iter().copied()).collect(), split))
 }
 
 /// The inverse of a permutation: `inv[perm[k]] = k`.
@@ -97,6 +120,8 @@ struct Dissection<'a> {
     /// Local index of a node inside a leaf.
     local: Vec<usize>,
     out: Vec<usize>,
+    /// Ends of `P₁` and `P₂` in `out` for the top-level bisection (module docs).
+    top: Option<(usize, usize)>,
 }
 
 /// A breadth-first level structure: `order` lists the nodes by level, level `k` is
@@ -127,6 +152,7 @@ impl<'a> Dissection<'a> {
             epoch: 0,
             local: vec![0; n],
             out: Vec::with_capacity(n),
+            top: None,
         }
     }
 
@@ -165,7 +191,11 @@ impl<'a> Dissection<'a> {
                     self.region[v] = u32::MAX;
                 }
                 self.dissect(a, ra);
+                let end_a = self.out.len();
                 self.dissect(b, rb);
+                if r == 0 {
+                    self.top = Some((end_a, self.out.len()));
+                }
                 s.sort_unstable();
                 self.out.extend(s);
             }
@@ -264,18 +294,26 @@ impl<'a> Dissection<'a> {
         // midpoint lies within 40–60 % (leaves of 256, trimmed separators): factors 1.5–9.5 %
         // smaller on the four matrices of the `Analysis` docs (windows 30–70 %, 35–65 %,
         // 45–55 % and the cost w(S) / min(w(A), w(B)) were in between or worse).
-        let mut best: Option<(f64, usize)> = None;
-        let mut before = 0usize;
-        for (k, &wk) in lw.iter().enumerate() {
-            if (1..h - 1).contains(&k) {
-                let (wa, wb) = (before as f64, (total - before - wk) as f64);
-                let cost = wk as f64 / (wa * wb);
-                if best.is_none_or(|b| cost < b.0) {
-                    best = Some((cost, k));
+        // At the top level (`r == 0`) only balanced levels ([`TOP_BALANCE`]) compete, unless
+        // none is.
+        let choose = |balance: bool| {
+            let mut best: Option<(f64, usize)> = None;
+            let mut before = 0usize;
+            for (k, &wk) in lw.iter().enumerate() {
+                let mid = (before as f64 + 0.5 * wk as f64) / total as f64;
+                let balanced = !balance || (TOP_BALANCE..=1.0 - TOP_BALANCE).contains(&mid);
+                if (1..h - 1).contains(&k) && balanced {
+                    let (wa, wb) = (before as f64, (total - before - wk) as f64);
+                    let cost = wk as f64 / (wa * wb);
+                    if best.is_none_or(|b| cost < b.0) {
+                        best = Some((cost, k));
+                    }
                 }
+                before += wk;
             }
-            before += wk;
-        }
+            best
+        };
+        let best = if r == 0 { choose(true).or_else(|| choose(false)) } else { choose(false) };
         let s_level = best?.1;
         // Levels 1..h−2 leave both sides non-empty.
         let a = lv.order[..lv.start[s_level]].to_vec();

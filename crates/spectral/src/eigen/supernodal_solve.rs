@@ -117,10 +117,8 @@ fn chunk<const R: usize>(
 ) -> usize {
     let n = rhs.nrows();
     let src = |i: usize| fwd.map_or(i, |f| f[i]);
-    // Rows of R values starting on a 64-byte boundary: a row of 8 is one cache line.
-    let mut storage = vec![0.0f64; n * R + 7];
-    let off = (8 - (storage.as_ptr() as usize % 64) / 8) % 8;
-    let (w, _) = storage[off..off + n * R].as_chunks_mut::<R>();
+    let mut rows = Rows::<R>::zeros(n);
+    let w = rows.get_mut();
     let r = rhs.as_ref();
     match std::array::from_fn::<_, R, _>(|l| r.col(l).try_as_col_major().map(|c| c.as_slice())) {
         cols if cols.iter().all(Option::is_some) => {
@@ -140,6 +138,62 @@ fn chunk<const R: usize>(
     pulp::Arch::new().dispatch(Substitute { sn, w: &mut *w });
     scatter(rhs, w, src);
     R
+}
+
+/// `n` rows of `R` values starting on a 64-byte boundary (a row of 8 is one cache line), zeroed.
+pub(crate) struct Rows<const R: usize> {
+    storage: Vec<f64>,
+    off: usize,
+    n: usize,
+}
+
+impl<const R: usize> Rows<R> {
+    pub fn zeros(n: usize) -> Self {
+        let storage = vec![0.0f64; n * R + 7];
+        let off = (8 - (storage.as_ptr() as usize % 64) / 8) % 8;
+        Rows { storage, off, n }
+    }
+
+    pub fn get_mut(&mut self) -> &mut [[f64; R]] {
+        self.storage[self.off..self.off + self.n * R].as_chunks_mut::<R>().0
+    }
+}
+
+/// One substitution pass over the columns `0..limit` of an `LLᵀ` factor, for
+/// [`pulp::Arch::dispatch`]: forward (`L₁₁ y₁ = b₁`, and the rows from `limit` on receive
+/// `b₂ − L₂₁ y₁`) or backward (`L₁₁ᵀ x₁ = y₁ − L₂₁ᵀ x₂`, with `x₂` already in the rows from
+/// `limit` on).
+struct Pass<'s, 'a, const R: usize> {
+    sn: &'s Supernodes<'a>,
+    w: &'s mut [[f64; R]],
+    limit: usize,
+    forward: bool,
+}
+
+impl<const R: usize> pulp::WithSimd for Pass<'_, '_, R> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        if self.forward {
+            forward::<R>(self.sn, self.w, self.limit);
+        } else {
+            backward::<R>(self.sn, self.w, self.limit);
+        }
+    }
+}
+
+/// Forward substitution with the first `limit` columns of an `LLᵀ` factor (`w` in the
+/// factor's own order; see [`Pass`]).
+pub(crate) fn forward_upto<const R: usize>(sn: &Supernodes<'_>, w: &mut [[f64; R]], limit: usize) {
+    debug_assert!(!sn.unit);
+    pulp::Arch::new().dispatch(Pass { sn, w, limit, forward: true });
+}
+
+/// Back substitution with the first `limit` columns of an `LLᵀ` factor (see [`Pass`]).
+pub(crate) fn backward_upto<const R: usize>(sn: &Supernodes<'_>, w: &mut [[f64; R]], limit: usize) {
+    debug_assert!(!sn.unit);
+    pulp::Arch::new().dispatch(Pass { sn, w, limit, forward: false });
 }
 
 /// `rhs[src(i), ·] = w[i]`, through column slices when the columns are contiguous.
@@ -181,7 +235,7 @@ impl<const R: usize> pulp::WithSimd for Substitute<'_, '_, R> {
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, _simd: S) {
         let Substitute { sn, w } = self;
-        forward::<R>(sn, w);
+        forward::<R>(sn, w, usize::MAX);
         if sn.unit {
             for s in 0..sn.len() {
                 let node = sn.get(s);
@@ -191,7 +245,7 @@ impl<const R: usize> pulp::WithSimd for Substitute<'_, '_, R> {
                 }
             }
         }
-        backward::<R>(sn, w);
+        backward::<R>(sn, w, usize::MAX);
     }
 }
 
@@ -216,13 +270,17 @@ fn axpy<const R: usize>(y: &mut [f64; R], a: f64, x: &[f64; R]) {
 }
 
 #[inline(always)]
-/// `L y = b`, column-oriented: each solved row updates the rows below it.
-fn forward<const R: usize>(sn: &Supernodes<'_>, w: &mut [[f64; R]]) {
+/// `L y = b`, column-oriented: each solved row updates the rows below it. Only the columns
+/// before `limit` are eliminated (all for `usize::MAX`).
+fn forward<const R: usize>(sn: &Supernodes<'_>, w: &mut [[f64; R]], limit: usize) {
     for s in 0..sn.len() {
         let node = sn.get(s);
+        if node.start >= limit {
+            break;
+        }
         let (b, c, ld) = (node.start, node.width, node.ld());
         let blk = node.block;
-        for (j, g) in groups(c) {
+        for (j, g) in groups(c.min(limit - b)) {
             // The triangle of the group.
             for jj in j..j + g {
                 let colv = &blk[jj * ld..(jj + 1) * ld];
@@ -269,13 +327,17 @@ fn forward<const R: usize>(sn: &Supernodes<'_>, w: &mut [[f64; R]]) {
 
 #[inline(always)]
 /// `Lᵀ x = y`, row-oriented: each row of `Lᵀ` (column of `L`) is a dot product with the rows
-/// already solved, the supernodes and their groups taken in reverse.
-fn backward<const R: usize>(sn: &Supernodes<'_>, w: &mut [[f64; R]]) {
+/// already solved, the supernodes and their groups taken in reverse. Only the columns before
+/// `limit` are solved for; the rows from `limit` on are read as known.
+fn backward<const R: usize>(sn: &Supernodes<'_>, w: &mut [[f64; R]], limit: usize) {
     for s in (0..sn.len()).rev() {
         let node = sn.get(s);
+        if node.start >= limit {
+            continue;
+        }
         let (b, c, ld) = (node.start, node.width, node.ld());
         let blk = node.block;
-        for (j, g) in groups(c).rev() {
+        for (j, g) in groups(c.min(limit - b)).rev() {
             let mut acc: [[f64; R]; GROUP] = [[0.0; R]; GROUP];
             for t in 0..g {
                 acc[t] = w[b + j + t];
