@@ -134,6 +134,11 @@ impl Subspace {
         Ok(())
     }
 
+    /// Whether `P = I` (no constraint: every full coordinate is a column, in order).
+    pub fn is_identity(&self) -> bool {
+        self.dim() == self.n_full && self.selection().is_some()
+    }
+
     /// `P y` (length `n_full`).
     pub fn expand(&self, y: &[f64]) -> Result<Vec<f64>> {
         self.check_len("reduced vector", self.dim(), y.len())?;
@@ -261,5 +266,12 @@ mod tests {
         let mut c = Constraints::new(12, 3);
         c.slide(2, &[1.0, 1.0, 0.0]).unwrap();
         assert!(c.subspace().unwrap().selection().is_none());
+        assert!(!c.subspace().unwrap().is_identity());
+        // No constraint: P = I, and PᵀAP is A entry for entry (what `linearise` skips).
+        assert!(!s.is_identity());
+        let id = Subspace::full(12, 3).unwrap();
+        assert!(id.is_identity());
+        let p = id.project(&a).unwrap();
+        assert_eq!((p.col_ptr(), p.row_idx(), p.val()), (a.col_ptr(), a.row_idx(), a.val()));
     }
 }

@@ -211,7 +211,8 @@ pub fn linearise_with_progress(
     let at_rest = base == model.rest.as_slice();
     let k =
         if at_rest { model.potential.rest_hessian()? } else { model.potential.hessian(base)? };
-    let k_c = subspace.project(&k)?;
+    // P = I: K itself (the copy of an 84k-dof shell Hessian cost 0.05 s).
+    let k_c = if subspace.is_identity() { k } else { subspace.project(&k)? };
     let m_c = subspace.project_diagonal(&model.mass)?;
     let assembly = start.elapsed().as_secs_f64();
     progress.report("hessian", 1, 1);

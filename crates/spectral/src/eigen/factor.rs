@@ -3,13 +3,16 @@
 //! spectrum, and `LDLᵀ` (no pivoting) inside it, whose negative pivots count the eigenvalues
 //! below σ (Sylvester's law of inertia).
 //!
-//! Solves always run on one thread: supernodal factors through [`super::supernodal_solve`]
+//! Large `LLᵀ` factors with a balanced top separator are computed by the split of
+//! [`super::split_cholesky`] (the two halves side by side). Solves run on one thread, except
+//! a split factor's two halves: supernodal factors through [`super::supernodal_solve`]
 //! (1.1–1.7× faster than faer's for the 8-column blocks Lanczos uses), simplicial ones through
 //! faer's, sequentially (faer's parallel sparse triangular solves were 4–8× slower than its
 //! sequential ones for 8 columns: 496 solves took 6.0 s with two threads, 1.3 s with one).
 
 use super::mass::{Mass, sparse_apply};
 use super::ordering::{Ordering, inverse, nested_dissection_split};
+use super::side_by_side_with;
 use super::split_cholesky::{SplitAnalysis, SplitFactor, SplitThresholds};
 use super::supernodal_solve::{Supernodes, solve_in_place};
 use crate::error::{Error, Result};
@@ -63,7 +66,7 @@ enum Kind {
 /// sparsity pattern, shared by every numeric factorisation of a matrix with that pattern.
 ///
 /// Factor entries ([`Analysis::factor_entries`]) measured with AMD and with nested dissection
-/// ([`nested_dissection`]), and faer's numeric `LLᵀ` on one thread (`cargo xtask bench
+/// ([`nested_dissection`](super::ordering::nested_dissection)), and faer's numeric `LLᵀ` on one thread (`cargo xtask bench
 /// ordering`, idle machine):
 ///
 /// | matrix (unknowns) | AMD | nested dissection | LLᵀ AMD → ND |
@@ -89,14 +92,16 @@ pub struct Analysis {
 
 impl Analysis {
     /// Analyse the pattern of `a` (its lower triangle is used) with [`Ordering::Auto`]: both
-    /// AMD and nested dissection, keeping the smaller factor.
+    /// AMD and nested dissection, keeping the smaller factor (nested dissection alone from
+    /// [`LARGE_PATTERN`] entries on).
     pub fn new(a: &SparseMatrix) -> Result<Analysis> {
         Analysis::with_ordering(a, Ordering::Auto)
     }
 
     /// Analyse the pattern of `a` with the given fill-reducing ordering. [`Ordering::Auto`]
     /// keeps whichever of AMD and nested dissection stores fewer factor entries
-    /// ([`Analysis::factor_entries`]; AMD on a tie).
+    /// ([`Analysis::factor_entries`]; AMD on a tie), or takes nested dissection alone for
+    /// patterns of at least [`LARGE_PATTERN`] entries.
     pub fn with_ordering(a: &SparseMatrix, ordering: Ordering) -> Result<Analysis> {
         symbolic_with(a, SupernodalThreshold::AUTO, ordering, Some(SplitThresholds::DEFAULT))
     }
@@ -173,6 +178,12 @@ fn fail(what: &str, e: impl std::fmt::Debug) -> Error {
     Error::Factorization { what: what.into(), reason: format!("{e:?}") }
 }
 
+/// Patterns with at least this many stored entries are ordered by nested dissection alone under
+/// [`Ordering::Auto`]: on every such matrix measured (the shell, the StVK box, the 252k torus
+/// Laplacian; table above) it stored 0.61–0.78× AMD's entries, and skipping AMD frees the
+/// second core for the split analysis (shell: analyses 0.27 → 0.18 s).
+pub const LARGE_PATTERN: usize = super::split_cholesky::MIN_NONZEROS;
+
 fn symbolic_with(
     a: &SparseMatrix,
     threshold: SupernodalThreshold,
@@ -189,14 +200,16 @@ fn symbolic_with(
         let (fwd, top) = nested_dissection_split(a.symbolic())?;
         let inv = inverse(&fwd);
         let perm = PermRef::new_checked(&fwd, &inv, a.nrows());
-        let symbolic = Arc::new(analyse(SymmetricOrdering::Custom(perm))?);
-        let split = match top {
-            Some(sizes) => match split {
-                Some(at_least) => SplitAnalysis::new(a, &fwd, sizes, at_least)?.map(Arc::new),
-                None => None,
+        // The whole-matrix analysis and the split's (itself two halves) are independent.
+        let (symbolic, split) = side_by_side_with(
+            faer::get_global_parallelism().degree() >= 2,
+            || analyse(SymmetricOrdering::Custom(perm)),
+            || match (top, split) {
+                (Some(sizes), Some(at_least)) => SplitAnalysis::new(a, &fwd, sizes, at_least),
+                _ => Ok(None),
             },
-            None => None,
-        };
+        );
+        let (symbolic, split) = (Arc::new(symbolic?), split?.map(Arc::new));
         Ok(Analysis { symbolic, ordering, split })
     };
     let amd = || -> Result<Analysis> {
@@ -206,6 +219,8 @@ fn symbolic_with(
     match ordering {
         Ordering::Amd => amd(),
         Ordering::NestedDissection => nd(Ordering::NestedDissection),
+        // Large patterns: nested dissection alone (see `LARGE_PATTERN`).
+        Ordering::Auto if a.col_ptr()[a.ncols()] >= LARGE_PATTERN => nd(Ordering::NestedDissection),
         Ordering::Auto => {
             // Both analyses are independent and deterministic: side by side when faer may use
             // two threads (the shell: 0.3 s of analyses, about half hidden).

@@ -38,9 +38,11 @@ mod tall_skinny;
 
 pub use dense::full_spectrum;
 pub use factor::{
-    Analysis, FACTOR_CHECK, Factor, count_below, count_below_analysed, count_below_on, shifted,
+    Analysis, FACTOR_CHECK, Factor, LARGE_PATTERN, count_below, count_below_analysed,
+    count_below_on, shifted,
 };
 pub use mass::{Mass, diagonal_of, sparse_apply};
+pub use split_cholesky::{MAX_SEPARATOR, MIN_ENTRIES, MIN_NONZEROS};
 
 /// Run two independent halves of a block operation: `second` on a scoped thread beside `first`
 /// when `threads`, otherwise `first` then `second`. Each half does the same arithmetic either

@@ -58,7 +58,7 @@ pub const LEAF_WEIGHT: usize = 16;
 
 /// The top-level separator's weight midpoint must lie within `[TOP_BALANCE, 1 − TOP_BALANCE]`
 /// of the level structure (when some level does): the two halves below it are factored side
-/// by side ([`super::split_cholesky`]), so the larger half sets the time. On the 84k-dof torus
+/// by side (the split factorisation; see [`MIN_ENTRIES`](super::MIN_ENTRIES)), so the larger half sets the time. On the 84k-dof torus
 /// shell the unconstrained ratio cut split 28k : 54k (separator 1 764) and the numeric
 /// factorisation took 0.82 s; at 0.4, 33k : 49k (separator 1 926), 0.66–0.76 s; at 0.45
 /// 37k : 45k, no faster (the separator grows).

@@ -41,18 +41,22 @@ use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 use faer::{Accum, Mat, MatMut, Par, Side};
 use mesh_core::sparse::SparseMatrix;
 
-/// Separators larger than this many unknowns are not factored densely (`n_s³/3` flops and
-/// `8 n_s²` bytes: 1.6 GFlop and 23 MB at 1 700, the 84k-dof shell's).
+/// The split `LLᵀ` factorisation (the two halves below the top nested-dissection separator
+/// factored side by side, the separator's Schur complement densely; `docs/spectral.md`) is not
+/// used for separators larger than this many unknowns, which would be factored densely (`n_s³/3` flops and
+/// `8 n_s²` bytes: 2.4 GFlop and 30 MB at 1 926, the 84k-dof shell's).
 pub const MAX_SEPARATOR: usize = 4000;
 
-/// Factors with fewer stored entries (both halves) are computed whole: below about a tenth of
+/// `LLᵀ` factors whose two halves store fewer entries than this are computed whole, not split
+/// (see [`MAX_SEPARATOR`]): below about a tenth of
 /// a second of numeric factorisation the halves' analyses, the dense Schur complement and the
 /// extra separator pass of every solve do not repay. The four matrices of the
 /// [`Analysis`](super::Analysis) docs: the 41k icosphere Laplacian (2.4M entries whole) stays
 /// whole; the 252k torus Laplacian (18M), the shell (34M) and the StVK box (45M) split.
 pub const MIN_ENTRIES: usize = 8_000_000;
 
-/// Patterns with fewer stored entries are not even analysed for a split (a factor of the
+/// Patterns with fewer stored entries are not even analysed for a split (see
+/// [`MAX_SEPARATOR`]; a factor of the
 /// sizes above needs more than a million nonzeros in `A`).
 pub const MIN_NONZEROS: usize = 1_000_000;
 
@@ -89,7 +93,7 @@ pub(crate) struct SplitAnalysis {
 }
 
 impl SplitAnalysis {
-    /// Analyse `a` (symmetric, both triangles stored) under the nested-dissection order `fwd`
+    /// Analyse `a` (symmetric; its lower triangle is read) under the nested-dissection order `fwd`
     /// with top-level split `sizes = [n₁, n₂, n_s]`; `Ok(None)` when the split does not pay
     /// (below `at_least`, a separator above [`MAX_SEPARATOR`], halves below a fifth of the
     /// unknowns) or a half is not supernodal.
@@ -222,34 +226,63 @@ impl Part {
     }
 }
 
-/// The bordered matrix `a[idx, idx]`, both triangles (`local` the inverse map of `idx`,
-/// `u32::MAX` outside it; faer's symbolic analysis with the identity ordering reads the
-/// triangle it needs from a symmetric pattern); rows sorted when `sorted` (for the symbolic analysis), in `a`'s
-/// order otherwise (faer's numeric factorisation sums a column's entries in any order).
+/// The bordered matrix `a[idx, idx]` with both triangles stored, built from the lower
+/// triangle of `a` (the triangle every factorisation here reads; `local` is the inverse map of
+/// `idx`, `u32::MAX` outside it). Rows sorted when `sorted` (for the symbolic analysis), in
+/// scatter order otherwise (faer's numeric factorisation sums a column's entries in any order).
 fn bordered(a: &SparseMatrix, idx: &[usize], local: &[u32], sorted: bool) -> SparseMatrix {
     let m = idx.len();
-    let mut col_ptr = Vec::with_capacity(m + 1);
-    let (mut rows, mut vals) = (Vec::new(), Vec::new());
-    col_ptr.push(0);
     let (sym, val) = a.parts();
-    let mut col: Vec<(usize, f64)> = Vec::new();
-    for &j in idx {
+    // The lower-triangle entries of `a` inside `B`, as (local row, local column, value).
+    let inside = |j: usize| {
         let range = sym.col_range(j);
-        col.clear();
-        for (p, &i) in range.clone().zip(&sym.row_idx()[range]) {
-            let il = local[i];
-            if il != u32::MAX {
-                col.push((il as usize, val[p]));
+        range.clone().zip(&sym.row_idx()[range]).filter_map(move |(p, &i)| {
+            let (il, jl) = (local[i], local[j]);
+            (i >= j && il != u32::MAX).then_some((il as usize, jl as usize, val[p]))
+        })
+    };
+    let mut count = vec![0usize; m + 1];
+    for &j in idx {
+        for (il, jl, _) in inside(j) {
+            count[jl + 1] += 1;
+            if il != jl {
+                count[il + 1] += 1;
             }
         }
-        if sorted {
-            col.sort_unstable_by_key(|x| x.0);
-        }
-        rows.extend(col.iter().map(|x| x.0));
-        vals.extend(col.iter().map(|x| x.1));
-        col_ptr.push(rows.len());
     }
-    // Rows are in range and (after sorting) strictly increasing: `a` has no repeated entries.
+    for c in 0..m {
+        count[c + 1] += count[c];
+    }
+    let col_ptr = count.clone();
+    let mut next = count;
+    let nnz = col_ptr[m];
+    let (mut rows, mut vals) = (vec![0usize; nnz], vec![0.0f64; nnz]);
+    let mut put = |col: usize, row: usize, v: f64| {
+        rows[next[col]] = row;
+        vals[next[col]] = v;
+        next[col] += 1;
+    };
+    for &j in idx {
+        for (il, jl, v) in inside(j) {
+            put(jl, il, v);
+            if il != jl {
+                put(il, jl, v);
+            }
+        }
+    }
+    if sorted {
+        for c in 0..m {
+            let (lo, hi) = (col_ptr[c], col_ptr[c + 1]);
+            let mut col: Vec<(usize, f64)> =
+                rows[lo..hi].iter().copied().zip(vals[lo..hi].iter().copied()).collect();
+            col.sort_unstable_by_key(|x| x.0);
+            for (k, (r, v)) in col.into_iter().enumerate() {
+                rows[lo + k] = r;
+                vals[lo + k] = v;
+            }
+        }
+    }
+    // Rows are in range; `a` has no repeated entries, so neither has `B`.
     let symbolic = SymbolicSparseColMat::new_unsorted_checked(m, m, col_ptr, None, rows);
     SparseColMat::new(symbolic, vals)
 }
@@ -284,14 +317,17 @@ impl SplitFactor {
                 s[(i, j)] += c2[(i, j)];
             }
         }
+        // A₃₃ from the lower triangle of `a`.
         let (sym, val) = a.parts();
         let off = p1.own;
-        for (t, &j) in sa.sep.iter().enumerate() {
+        for &j in &sa.sep {
+            let tj = p1.local[j] as usize - off;
             let range = sym.col_range(j);
             for (p, &i) in range.clone().zip(&sym.row_idx()[range]) {
                 let il = p1.local[i];
-                if il != u32::MAX && il as usize >= off + t {
-                    s[(il as usize - off, t)] -= val[p];
+                if i >= j && il != u32::MAX && il as usize >= off {
+                    let ti = il as usize - off;
+                    s[(ti.max(tj), ti.min(tj))] -= val[p];
                 }
             }
         }
@@ -450,6 +486,14 @@ mod tests {
         let mut x1 = b.clone();
         one.solve_in_place(x1.as_mut());
         assert!(x1 == xs, "the split factor depends on the thread count");
+        // Only the lower triangle is read: a lower-triangle input gives the same factor.
+        let lower: Vec<_> =
+            mesh_core::sparse::to_triplets(&a).into_iter().filter(|t| t.row >= t.col).collect();
+        let a_lower = from_triplets(n, n, &lower).unwrap();
+        let from_lower = Factor::cholesky_analysed(&a_lower, &an).unwrap().unwrap();
+        let mut xl = b.clone();
+        from_lower.solve_in_place(xl.as_mut());
+        assert!(xl == xs, "a lower-triangle input changed the split factor");
         // Above the lowest eigenvalue (about 3 (2 − 2 cos(π/29)) ≈ 0.035) `a` is indefinite.
         let indefinite = shifted(&k, &m, 0.5).unwrap();
         assert!(Factor::cholesky_analysed(&indefinite, &an).unwrap().is_none());

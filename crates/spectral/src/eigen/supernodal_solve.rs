@@ -11,10 +11,12 @@
 //! time, with the `R`-wide row operations in registers, compiled for AVX-512 or AVX2/FMA
 //! through pulp's runtime dispatch.
 //!
-//! Two threads gain nothing: splitting the substitutions over the two subtrees below the top
-//! nested-dissection separator (each thread streaming half the factor) left the shell's 152
-//! solves at 1.60–1.71 s against 1.61–1.67 s on one thread; the solve is bound by memory
-//! bandwidth, which a second core barely raises on this machine.
+//! On one factor the substitutions run on one thread. A factor split at the top
+//! nested-dissection separator ([`super::split_cholesky`]) runs its two halves' passes
+//! ([`forward_upto`], [`backward_upto`]) side by side: on the 84k-dof shell, with balanced
+//! halves (33k : 49k unknowns), 152 solves took 1.20–1.29 s against 1.45–1.50 s on one thread.
+//! (An earlier trial over the subtrees of the unbalanced split, 28k : 54k, gained nothing: the
+//! larger half set the time.)
 //!
 //! AVX-512 gains nothing over AVX2 either (512-bit rows: the 8-column solve below stayed at
 //! 4.6–4.8 ms); pulp's `x86-v4` level is enabled in the workspace for the Gram–Schmidt
