@@ -26,14 +26,16 @@ use std::sync::atomic::{AtomicBool, Ordering as AtomicOrdering};
 use std::thread::{Scope, ScopedJoinHandle};
 use std::time::Instant;
 
-/// Relative Ritz residual `‖r_i‖/θ_i` (not floored; see [`super::lanczos`]'s `Observer`)
-/// below which the Ritz values around the gap are trusted for τ. Measured on the 20-mode
-/// benchmarks: the count then starts 0.6–0.7 s into Lanczos and certifies on the 84k-dof shell
-/// and the 57k-dof StVK box. (With the convergence test's floored residual, whose floor is
-/// 10⁻³ of θ_max, a kernel and a shift just below it made every pair look settled after four
-/// blocks: τ landed at 4.6 λ₂₀ on the StVK box and the fallback count ran after Lanczos.) A
-/// guess that misses only costs the fallback count.
-pub(super) const SETTLED: f64 = 1e-2;
+/// Relative Ritz residual (the convergence test's, floored at 10⁻³ θ_max) below which the Ritz
+/// values around the gap are trusted for τ. With a rigid kernel and a shift just below it the
+/// floor dominates, so this amounts to "a few blocks past the first convergence check", which
+/// placed τ well on both 20-mode benchmarks. Measured and dropped: 10⁻⁴ (the count on the
+/// 57k-dof StVK box started late enough that Lanczos waited 0.37 s for it); 10⁻² (τ at 4.6 λ₂₀
+/// on the StVK box after four blocks, so the fallback count ran after Lanczos); the unfloored
+/// `‖r_i‖/θ_i` below 10⁻² (placed τ correctly but started the StVK count later: waits
+/// 0.63–1.77 s against 0.36–0.69 s in alternating runs). A guess that misses only costs the
+/// fallback count.
+pub(super) const SETTLED: f64 = 1e-3;
 
 /// A count running on its own thread.
 pub(super) struct Speculative<'scope> {
