@@ -7,8 +7,8 @@
 //! midpoint: **any** τ certifies the computed set if the number of eigenvalues below τ
 //! (Sylvester's law of inertia) equals the number of computed eigenvalues below τ and τ lies
 //! above the last returned one. So at the first Rayleigh–Ritz step where the returned set and
-//! the next pair have relative residuals below [`SETTLED`] (Ritz values then within about
-//! 10⁻⁶ / gap relative: error ≈ residual² / gap), τ is placed in that gap and the count starts on a
+//! the next pair have relative residuals below [`SETTLED`] (Ritz values then within a few
+//! 10⁻³ θ² / gap: error ≈ residual² / gap), τ is placed in that gap and the count starts on a
 //! scoped thread (one thread, `Par::Seq`). Thick-restart Ritz values of the shift-inverted
 //! operator from below the spectrum only decrease toward the eigenvalues, so the last returned
 //! eigenvalue stays below τ; the final check in `solve_lanczos` verifies both conditions, and
@@ -26,16 +26,22 @@ use std::sync::atomic::{AtomicBool, Ordering as AtomicOrdering};
 use std::thread::{Scope, ScopedJoinHandle};
 use std::time::Instant;
 
-/// Relative Ritz residual (the convergence test's, floored at 10⁻³ θ_max) below which the Ritz
-/// values around the gap are trusted for τ. With a rigid kernel and a shift just below it the
-/// floor dominates, so this amounts to "a few blocks past the first convergence check", which
-/// placed τ well on both 20-mode benchmarks. Measured and dropped: 10⁻⁴ (the count on the
-/// 57k-dof StVK box started late enough that Lanczos waited 0.37 s for it); 10⁻² (τ at 4.6 λ₂₀
-/// on the StVK box after four blocks, so the fallback count ran after Lanczos); the unfloored
-/// `‖r_i‖/θ_i` below 10⁻² (placed τ correctly but started the StVK count later: waits
-/// 0.63–1.77 s against 0.36–0.69 s in alternating runs). A guess that misses only costs the
-/// fallback count.
-pub(super) const SETTLED: f64 = 1e-3;
+/// Relative Ritz residual `‖r_i‖/θ_i` (not floored; see [`super::lanczos`]'s observer) below
+/// which the Ritz values around the gap are trusted for τ. Measured on the two 20-mode
+/// benchmarks (the block where the count starts; all certified):
+///
+/// | rule | 84k-dof shell | 57k-dof StVK box | StVK wait for the count |
+/// |---|---|---|---|
+/// | floored residual ≤ 10⁻³ (the previous rule) | 80 vectors | 56 | 0.36–1.02 s |
+/// | floored ≤ 10⁻² | 64 | 32: τ at 4.6 λ₂₀, the count taken again | — |
+/// | unfloored ≤ 10⁻² | 72 | 80 | 0.63–1.77 s |
+/// | unfloored ≤ 0.06 (this) | 56 | 64–72 | 0.41 s (shell: none) |
+/// | unfloored ≤ 0.15 | 48 | 56 | 0.52 s |
+///
+/// With a rigid kernel and a shift just below it, the convergence test's floor (10⁻³ θ_max)
+/// hides how far the other pairs are from converged. A guess that misses only costs the
+/// fallback count; `solve_lanczos` checks every guess.
+pub(super) const SETTLED: f64 = 0.06;
 
 /// A count running on its own thread.
 pub(super) struct Speculative<'scope> {

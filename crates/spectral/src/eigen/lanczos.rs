@@ -66,7 +66,8 @@ pub(crate) struct Costs {
 /// What a caller learns at every Rayleigh–Ritz step, and what it decides.
 ///
 /// `observe(theta, relres)` receives the Ritz values θ (ordered by decreasing |θ|) and their
-/// relative Ritz residuals `‖r_i‖ / |θ_i|` (as the convergence test floors them), and returns how many leading pairs must meet the
+/// relative Ritz residuals `‖r_i‖ / |θ_i|` (not floored, unlike the convergence test's), and
+/// returns how many leading pairs must meet the
 /// strict tolerance [`LanczosParams::tol`]; the remaining pairs up to `wanted` need only
 /// [`LanczosParams::loose_tol`] (guard pairs that only locate a gap). The caller may also start
 /// work of its own from these estimates (the speculative inertia certificate does).
@@ -162,7 +163,11 @@ pub(crate) fn run(
         // Residual relative to |θ| (floored at 10⁻³ of the largest |θ|).
         let rel: Vec<f64> =
             (0..act).map(|i| rr.res[i] / rr.theta[i].abs().max(1e-3 * theta_max)).collect();
-        let strict = observe(&rr.theta, &rel).min(p.wanted);
+        // The observer gets `‖r_i‖ / |θ_i|` without the floor: with a rigid kernel and a shift
+        // just below it, θ_max is huge and the floored measure says little about the rest.
+        let raw: Vec<f64> =
+            (0..act).map(|i| rr.res[i] / rr.theta[i].abs().max(f64::MIN_POSITIVE)).collect();
+        let strict = observe(&rr.theta, &raw).min(p.wanted);
         let ok = |i: usize| rel[i] <= if i < strict { p.tol } else { p.loose_tol };
         let converged = (0..p.wanted).filter(|&i| ok(i)).count();
         progress.report("eigenpairs", converged as u64, p.wanted as u64);
