@@ -26,9 +26,11 @@ struct Measured {
     solve: f64,
 }
 
-fn measure(a: &SparseMatrix, ordering: Ordering) -> Result<Measured, BoxError> {
+/// Whole-matrix factorisations (`split = false`: the ordering alone) or, for nested
+/// dissection, the split factorisation where the analysis has one.
+fn measure(a: &SparseMatrix, ordering: Ordering, split: bool) -> Result<Measured, BoxError> {
     let (ta, an) = best_of(1, || Analysis::with_ordering(a, ordering));
-    let an = an?;
+    let an = if split { an? } else { an?.without_split() };
     let (tf, f) = best_of(1, || Factor::cholesky_analysed(a, &an));
     let f = f?.ok_or("K − σM is not positive definite")?;
     let mut x = faer::Mat::<f64>::from_fn(a.nrows(), 8, |i, j| ((i * 31 + j * 17) % 97) as f64);
@@ -67,8 +69,8 @@ pub fn run(_dir: &Path, _peer: bool) -> Result<Vec<BenchRow>, BoxError> {
     let mut rows = Vec::new();
     for (label, a) in &cases {
         eprintln!("bench ordering: {label} ({} unknowns)", a.nrows());
-        let amd = measure(a, Ordering::Amd)?;
-        let nd = measure(a, Ordering::NestedDissection)?;
+        let amd = measure(a, Ordering::Amd, false)?;
+        let nd = measure(a, Ordering::NestedDissection, false)?;
         let note = |m: &Measured| {
             format!(
                 "{} unknowns; factor entries {} ; analysis {:.3} s; 8-rhs solve {:.4} s; one thread",
@@ -102,6 +104,29 @@ pub fn run(_dir: &Path, _peer: bool) -> Result<Vec<BenchRow>, BoxError> {
             ),
         });
     }
+    // The split factorisation (where the analysis has one) on two threads against the whole
+    // nested-dissection factor on two threads, same run.
     faer::set_global_parallelism(faer::Par::rayon(0));
+    for (label, a) in &cases {
+        let an = Analysis::with_ordering(a, Ordering::NestedDissection)?;
+        if !an.has_split() {
+            continue;
+        }
+        eprintln!("bench ordering: {label}, split against whole, two threads");
+        let whole = measure(a, Ordering::NestedDissection, false)?;
+        let split = measure(a, Ordering::NestedDissection, true)?;
+        rows.push(BenchRow {
+            name: format!("ordering_{label}_nd_split_llt_mt"),
+            value: split.factor,
+            unit: "s".into(),
+            peer: Some("whole nested-dissection factor, two threads (same run)".into()),
+            peer_value: Some(whole.factor),
+            ratio: Some(whole.factor / split.factor),
+            notes: format!(
+                "numeric LLᵀ split at the top separator, halves side by side; analysis {:.3} s (whole {:.3} s); 8-rhs solve {:.4} s (whole {:.4} s); two threads",
+                split.analysis, whole.analysis, split.solve, whole.solve
+            ),
+        });
+    }
     Ok(rows)
 }

@@ -118,10 +118,10 @@ impl Analysis {
         self.ordering
     }
 
-    /// Whether `LLᵀ` factorisations on this analysis go through the top split
-    /// ([`super::split_cholesky`]).
-    #[cfg(test)]
-    pub(crate) fn has_split(&self) -> bool {
+    /// Whether `LLᵀ` factorisations on this analysis go through the top split (the two
+    /// halves below the top nested-dissection separator factored side by side; see
+    /// [`MIN_ENTRIES`](super::MIN_ENTRIES)).
+    pub fn has_split(&self) -> bool {
         self.split.is_some()
     }
 
@@ -132,9 +132,9 @@ impl Analysis {
         symbolic_with(a, SupernodalThreshold::AUTO, Ordering::NestedDissection, Some(at_least))
     }
 
-    /// The same analysis with the whole-matrix `LLᵀ` (no split), for comparisons.
-    #[cfg(test)]
-    pub(crate) fn without_split(&self) -> Analysis {
+    /// The same analysis with whole-matrix `LLᵀ` factorisations (no split), for comparing
+    /// orderings or factorisations alone.
+    pub fn without_split(&self) -> Analysis {
         Analysis { split: None, ..self.clone() }
     }
 
