@@ -465,7 +465,9 @@ mod tests {
         assert!(!Analysis::new(&a).unwrap().has_split(), "below the thresholds: whole");
         let split = Factor::cholesky_analysed(&a, &an).unwrap().unwrap();
         let whole = Factor::cholesky_analysed(&a, &an.without_split()).unwrap().unwrap();
-        // Every chunk width of the solve: 8 + 4 + 2 + 1 columns.
+        // Every chunk width of the solve: 8 + 4 + 2 + 1 columns. On this grid each half has one
+        // supernode straddling the separator boundary (faer merged the part's last columns
+        // with the separator's), so the partial-supernode passes are exercised too.
         let b = Mat::<f64>::from_fn(n, 15, |i, j| (((i * 7 + j * 13) % 17) as f64) - 8.0);
         let (mut xs, mut xw) = (b.clone(), b.clone());
         split.solve_in_place(xs.as_mut());
