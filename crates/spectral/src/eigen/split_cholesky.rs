@@ -24,7 +24,9 @@
 //! ([`super::supernodal_solve`]), stopped at the separator, with the dense `L₃₃` in between.
 
 use super::side_by_side_with as side_by_side;
-use super::supernodal_solve::{Rows, Supernodes, backward_upto, forward_upto};
+use super::supernodal_solve::{
+    ChunkSolve, Rows, Supernodes, backward_upto, forward_upto, in_chunks,
+};
 use crate::error::{Error, Result};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::{cholesky_in_place, cholesky_in_place_scratch};
@@ -331,38 +333,16 @@ impl SplitFactor {
                 }
             }
         }
-        let mut mem =
-            MemBuffer::new(cholesky_in_place_scratch::<f64>(ns, Par::Seq, Default::default()));
-        let ok = cholesky_in_place(
-            s.as_mut(),
-            Default::default(),
-            Par::Seq,
-            MemStack::new(&mut mem),
-            Default::default(),
-        );
-        if ok.is_err() {
-            return Ok(None);
-        }
-        Ok(Some(SplitFactor { values: [v1, v2], l33: s }))
+        Ok(dense_llt(s.as_mut()).then_some(SplitFactor { values: [v1, v2], l33: s }))
     }
 
-    /// Solve `a X = B` in place, in chunks of 8, 4, 2 and 1 columns.
-    pub fn solve_in_place(&self, sa: &SplitAnalysis, mut rhs: MatMut<'_, f64>, threads: bool) {
-        let r = rhs.ncols();
-        let mut c0 = 0;
-        while c0 < r {
-            let left = r - c0;
-            let cols = rhs.as_mut().subcols_mut(c0, left.min(8));
-            c0 += match left {
-                8.. => self.chunk::<8>(sa, cols, threads),
-                4..8 => self.chunk::<4>(sa, cols, threads),
-                2..4 => self.chunk::<2>(sa, cols, threads),
-                _ => self.chunk::<1>(sa, cols, threads),
-            };
-        }
+    /// Solve `a X = B` in place, in chunks of 8, 4, 2 and 1 columns, the halves side by side
+    /// when `threads`.
+    pub fn solve_in_place(&self, sa: &SplitAnalysis, rhs: MatMut<'_, f64>, threads: bool) {
+        in_chunks(&Split { f: self, sa, threads }, rhs);
     }
 
-    fn chunk<const R: usize>(
+    fn solve_chunk<const R: usize>(
         &self,
         sa: &SplitAnalysis,
         mut rhs: MatMut<'_, f64>,
@@ -416,6 +396,28 @@ impl SplitFactor {
             }
         }
         R
+    }
+}
+
+/// `S = LLᵀ` in place (lower triangle, one thread); false when `S` is not positive definite.
+fn dense_llt(s: MatMut<'_, f64>) -> bool {
+    let par = Par::Seq;
+    let mut mem =
+        MemBuffer::new(cholesky_in_place_scratch::<f64>(s.nrows(), par, Default::default()));
+    cholesky_in_place(s, Default::default(), par, MemStack::new(&mut mem), Default::default())
+        .is_ok()
+}
+
+/// A split factor with its analysis, as a [`ChunkSolve`].
+struct Split<'s> {
+    f: &'s SplitFactor,
+    sa: &'s SplitAnalysis,
+    threads: bool,
+}
+
+impl ChunkSolve for Split<'_> {
+    fn chunk<const R: usize>(&self, rhs: MatMut<'_, f64>) -> usize {
+        self.f.solve_chunk::<R>(self.sa, rhs, self.threads)
     }
 }
 

@@ -94,21 +94,44 @@ impl<'a> Supernodes<'a> {
     }
 }
 
-/// Solve `A X = B` in place (`B` given in `rhs`), with `fwd` the fill-reducing permutation
-/// (`(P b)_i = b_fwd[i]`; `None` for the identity). Chunks of 8, 4, 2 and 1 columns.
-pub(crate) fn solve_in_place(sn: &Supernodes<'_>, fwd: Option<&[usize]>, mut rhs: MatMut<'_, f64>) {
+/// A solve of `R` right-hand sides at a time (rows of `R` values in registers).
+pub(crate) trait ChunkSolve {
+    /// Solve the first `R` columns of `rhs` in place; returns `R`.
+    fn chunk<const R: usize>(&self, rhs: MatMut<'_, f64>) -> usize;
+}
+
+/// Solve all the columns of `rhs` with `solver`, in chunks of 8, 4, 2 and 1 columns.
+pub(crate) fn in_chunks(solver: &impl ChunkSolve, mut rhs: MatMut<'_, f64>) {
     let r = rhs.ncols();
     let mut c0 = 0;
     while c0 < r {
         let left = r - c0;
         let cols = rhs.as_mut().subcols_mut(c0, left.min(8));
         c0 += match left {
-            8.. => chunk::<8>(sn, fwd, cols),
-            4..8 => chunk::<4>(sn, fwd, cols),
-            2..4 => chunk::<2>(sn, fwd, cols),
-            _ => chunk::<1>(sn, fwd, cols),
+            8.. => solver.chunk::<8>(cols),
+            4..8 => solver.chunk::<4>(cols),
+            2..4 => solver.chunk::<2>(cols),
+            _ => solver.chunk::<1>(cols),
         };
     }
+}
+
+/// A whole supernodal factor with its fill-reducing permutation.
+struct Whole<'s, 'a> {
+    sn: &'s Supernodes<'a>,
+    fwd: Option<&'s [usize]>,
+}
+
+impl ChunkSolve for Whole<'_, '_> {
+    fn chunk<const R: usize>(&self, rhs: MatMut<'_, f64>) -> usize {
+        chunk::<R>(self.sn, self.fwd, rhs)
+    }
+}
+
+/// Solve `A X = B` in place (`B` given in `rhs`), with `fwd` the fill-reducing permutation
+/// (`(P b)_i = b_fwd[i]`; `None` for the identity). Chunks of 8, 4, 2 and 1 columns.
+pub(crate) fn solve_in_place(sn: &Supernodes<'_>, fwd: Option<&[usize]>, rhs: MatMut<'_, f64>) {
+    in_chunks(&Whole { sn, fwd }, rhs);
 }
 
 /// Solve for the first `R` columns of `rhs`; returns `R`.
