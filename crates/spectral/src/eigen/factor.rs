@@ -106,8 +106,10 @@ impl Analysis {
         symbolic_with(a, SupernodalThreshold::AUTO, ordering, Some(SplitThresholds::DEFAULT))
     }
 
-    /// Number of stored entries of the factor (faer's `len_val`: the nonzeros of `L` for a
-    /// simplicial factor, the dense supernode blocks for a supernodal one).
+    /// Number of stored entries of the whole-matrix factor (faer's `len_val`: the nonzeros of
+    /// `L` for a simplicial factor, the dense supernode blocks for a supernodal one), as every
+    /// `LDLᵀ` stores it; a split `LLᵀ` ([`Analysis::has_split`]) stores its halves' blocks and
+    /// the dense separator instead (39.4M + 3.7M against 33.7M on the 84k-dof shell).
     pub fn factor_entries(&self) -> usize {
         self.symbolic.len_val()
     }

@@ -120,7 +120,7 @@ fn check_interval(act: usize, n: usize, b: usize) -> usize {
 }
 
 pub(crate) fn run(
-    solve: &dyn Fn(MatMut<'_, f64>),
+    solve: &dyn Fn(MatMut<'_, f64>, Par),
     m: &Mass<'_>,
     p: &LanczosParams,
     par: Par,
@@ -129,8 +129,9 @@ pub(crate) fn run(
     observe: &mut Observer<'_>,
 ) -> Result<LanczosOut> {
     // While `busy` (a concurrent inertia certificate holds the second core), the blocked
-    // kernels run on one thread: their second half would only time-share that core. The
-    // kernels do the same arithmetic on one thread or two, so this changes no result.
+    // kernels and the solves (`solve(x, par)`: a split factor's halves side by side at two
+    // threads) run on one thread: their second half would only time-share that core. They do
+    // the same arithmetic on one thread or two, so this changes no result.
     let par_now = || if busy.load(AtomicOrdering::Relaxed) { Par::Seq } else { par };
     let n = m.n();
     let b = p.block;
@@ -180,7 +181,7 @@ pub(crate) fn run(
         while act + b <= p.m_max {
             let t1 = Instant::now();
             m.apply(v.as_ref().subcols(act, b), w.as_mut());
-            solve(w.as_mut());
+            solve(w.as_mut(), par_now());
             costs.solve_seconds += t1.elapsed().as_secs_f64();
             costs.solves += b;
             let t2 = Instant::now();

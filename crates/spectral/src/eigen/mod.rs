@@ -397,12 +397,7 @@ fn solve_lanczos(
             seed,
         };
         let busy = AtomicBool::new(false);
-        // A split factor solves its halves side by side, except while the concurrent
-        // certificate holds the second core.
-        let solve = |x: faer::MatMut<'_, f64>| {
-            let seq = busy.load(std::sync::atomic::Ordering::Relaxed);
-            llt.solve_in_place_on(x, if seq { Par::Seq } else { par })
-        };
+        let solve = |x: faer::MatMut<'_, f64>, par: Par| llt.solve_in_place_on(x, par);
         let analysis = llt.analysis();
         let concurrent = opts.certify && par.degree() >= 2;
         let pencil = certificate::Pencil { k_mat, m, busy: &busy };

@@ -36,7 +36,7 @@ pub(super) struct Sliced {
 
 #[allow(clippy::too_many_arguments)]
 fn run_slice(
-    solve: &dyn Fn(MatMut<'_, f64>),
+    solve: &dyn Fn(MatMut<'_, f64>, Par),
     m: &Mass<'_>,
     sigma: f64,
     wanted: usize,
@@ -126,7 +126,7 @@ pub(super) fn solve_sliced(
     let (sigma0, llt) = find_shift(k_mat, m, opts.shift, scale, &mut stats)?;
     // Every shifted matrix of the slices has the pattern of the first factor.
     let analysis = llt.analysis();
-    let solve = |x: MatMut<'_, f64>| llt.solve_in_place(x);
+    let solve = |x: MatMut<'_, f64>, par: Par| llt.solve_in_place_on(x, par);
     let (vals, vecs, mut restarts) =
         run_slice(&solve, m, sigma0, p + guard, b, opts, opts.seed, n, &mut stats, progress)?;
     drop(llt);
@@ -157,7 +157,7 @@ pub(super) fn solve_sliced(
             )?;
             stats.factorizations += 1;
             stats.factor_seconds += t.elapsed().as_secs_f64();
-            let solve = |x: MatMut<'_, f64>| ldlt.solve_in_place(x);
+            let solve = |x: MatMut<'_, f64>, par: Par| ldlt.solve_in_place_on(x, par);
             let (vals, vecs, r) = run_slice(
                 &solve,
                 m,
