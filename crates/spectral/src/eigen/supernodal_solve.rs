@@ -7,9 +7,9 @@
 //! of block Lanczos most supernodes are small and those calls' fixed cost dominates. Here the
 //! right-hand sides are gathered, in the permuted order, into rows of `R` consecutive values
 //! (aligned to 64 bytes: one cache line for `R = 8`), so the scattered row updates of a
-//! supernode touch one line per row; the factor is streamed once per pass, four columns at a
-//! time, with the `R`-wide row operations in registers, compiled for AVX-512 or AVX2/FMA
-//! through pulp's runtime dispatch.
+//! supernode touch one line per row; the factor is streamed once per pass, eight columns at a
+//! time ([`GROUP`]), each row loaded, updated in registers and stored once, compiled for
+//! AVX-512 or AVX2/FMA through pulp's runtime dispatch.
 //!
 //! On one factor the substitutions run on one thread. A factor split at the top
 //! nested-dissection separator ([`super::split_cholesky`]) runs its two halves' passes
@@ -274,17 +274,24 @@ impl<const R: usize> pulp::WithSimd for Substitute<'_, '_, R> {
     }
 }
 
-/// Width of the column groups: four factor columns are streamed together, so each target
-/// row is read and written once per four columns. (Rows of 16 values with groups of two, for
-/// blocks of 16, solved 16 columns in 1.44× the time of 8: compute-bound, and block-16 Lanczos
-/// needs more solves, so the shell's eigensolve was slower: 3.58–3.67 s against 3.18–3.25 s.)
-const GROUP: usize = 4;
+/// Width of the column groups: `GROUP` factor columns are streamed together, so each target
+/// row is read and written once per `GROUP` columns; a supernode's last `width mod GROUP`
+/// columns form one narrower group. Measured on the 84k-dof shell's split factor (an
+/// 8-column solve, fastest of 20, one thread / two): groups of 4 with the remainder one
+/// column at a time and the rows stored after every column 78–79 / 48–50 ms; one store per
+/// row 67–68 ms on one thread; groups of 8 with one remainder group 60–61 / 39–41 ms; groups
+/// of 12 no faster forward and slower backward (12 accumulators spill). (Rows of 16 values
+/// with groups of two, for blocks of 16, solved 16 columns in 1.44× the time of 8:
+/// compute-bound, and block-16 Lanczos needs more solves, so the shell's eigensolve was
+/// slower: 3.58–3.67 s against 3.18–3.25 s.)
+const GROUP: usize = 8;
 
+/// Groups of columns of a supernode: `[0, G), [G, 2G), …`, then the remainder as one group.
 #[inline(always)]
-/// Groups of columns of a supernode: `[0, 4), [4, 8), …` then the rest one at a time.
 fn groups(width: usize) -> impl DoubleEndedIterator<Item = (usize, usize)> {
     let full = width / GROUP;
-    (0..full).map(|g| (g * GROUP, GROUP)).chain((full * GROUP..width).map(|j| (j, 1)))
+    let rem = width % GROUP;
+    (0..full).map(|g| (g * GROUP, GROUP)).chain((rem > 0).then_some((full * GROUP, rem)))
 }
 
 #[inline(always)]
@@ -292,6 +299,46 @@ fn axpy<const R: usize>(y: &mut [f64; R], a: f64, x: &[f64; R]) {
     for l in 0..R {
         y[l] = (-a).mul_add(x[l], y[l]);
     }
+}
+
+/// Run `$body` with the const `$g` bound to the group width `g` (1 ..= [`GROUP`]).
+macro_rules! with_group {
+    ($g:expr, $G:ident => $body:expr) => {
+        match $g {
+            8 => {
+                const $G: usize = 8;
+                $body
+            }
+            7 => {
+                const $G: usize = 7;
+                $body
+            }
+            6 => {
+                const $G: usize = 6;
+                $body
+            }
+            5 => {
+                const $G: usize = 5;
+                $body
+            }
+            4 => {
+                const $G: usize = 4;
+                $body
+            }
+            3 => {
+                const $G: usize = 3;
+                $body
+            }
+            2 => {
+                const $G: usize = 2;
+                $body
+            }
+            _ => {
+                const $G: usize = 1;
+                $body
+            }
+        }
+    };
 }
 
 #[inline(always)]
@@ -303,50 +350,54 @@ fn forward<const R: usize>(sn: &Supernodes<'_>, w: &mut [[f64; R]], limit: usize
         if node.start >= limit {
             break;
         }
-        let (b, c, ld) = (node.start, node.width, node.ld());
-        let blk = node.block;
-        for (j, g) in groups(c.min(limit - b)) {
-            // The triangle of the group.
-            for jj in j..j + g {
-                let colv = &blk[jj * ld..(jj + 1) * ld];
-                let mut x = w[b + jj];
-                if !sn.unit {
-                    let inv = 1.0 / colv[jj];
-                    x.iter_mut().for_each(|v| *v *= inv);
-                }
-                w[b + jj] = x;
-                for ii in jj + 1..j + g {
-                    axpy(&mut w[b + ii], colv[ii], &x);
-                }
-            }
-            if g == GROUP {
-                let xs: [[f64; R]; GROUP] = std::array::from_fn(|t| w[b + j + t]);
-                let cs: [&[f64]; GROUP] =
-                    std::array::from_fn(|t| &blk[(j + t) * ld..(j + t + 1) * ld]);
-                for ii in j + GROUP..c {
-                    let y = &mut w[b + ii];
-                    for t in 0..GROUP {
-                        axpy(y, cs[t][ii], &xs[t]);
-                    }
-                }
-                let below: [&[f64]; GROUP] = std::array::from_fn(|t| &cs[t][c..]);
-                for (q, &p) in node.pattern.iter().enumerate() {
-                    let y = &mut w[p];
-                    for t in 0..GROUP {
-                        axpy(y, below[t][q], &xs[t]);
-                    }
-                }
-            } else {
-                let colv = &blk[j * ld..(j + 1) * ld];
-                let x = w[b + j];
-                for ii in j + 1..c {
-                    axpy(&mut w[b + ii], colv[ii], &x);
-                }
-                for (q, &p) in node.pattern.iter().enumerate() {
-                    axpy(&mut w[p], colv[c + q], &x);
-                }
-            }
+        for (j, g) in groups(node.width.min(limit - node.start)) {
+            with_group!(g, G => forward_group::<R, G>(&node, sn.unit, w, j));
         }
+    }
+}
+
+/// The forward step of columns `j..j + G` of `node`: the triangle of the group, then every
+/// row below it (in the supernode, then its pattern) loaded once, updated by the `G` columns
+/// in registers and stored once. (Updating a row through its reference stored it after every
+/// column, and the pass was store-bound: an 8-column solve of the shell's split factor took
+/// 77–79 ms on one thread, 67–68 ms with one store per row.)
+#[inline(always)]
+fn forward_group<const R: usize, const G: usize>(
+    node: &Supernode<'_>,
+    unit: bool,
+    w: &mut [[f64; R]],
+    j: usize,
+) {
+    let (b, c, ld) = (node.start, node.width, node.ld());
+    let blk = node.block;
+    for jj in j..j + G {
+        let colv = &blk[jj * ld..(jj + 1) * ld];
+        let mut x = w[b + jj];
+        if !unit {
+            let inv = 1.0 / colv[jj];
+            x.iter_mut().for_each(|v| *v *= inv);
+        }
+        w[b + jj] = x;
+        for ii in jj + 1..j + G {
+            axpy(&mut w[b + ii], colv[ii], &x);
+        }
+    }
+    let xs: [[f64; R]; G] = std::array::from_fn(|t| w[b + j + t]);
+    let cs: [&[f64]; G] = std::array::from_fn(|t| &blk[(j + t) * ld..(j + t + 1) * ld]);
+    for ii in j + G..c {
+        let mut y = w[b + ii];
+        for t in 0..G {
+            axpy(&mut y, cs[t][ii], &xs[t]);
+        }
+        w[b + ii] = y;
+    }
+    let below: [&[f64]; G] = std::array::from_fn(|t| &cs[t][c..]);
+    for (q, &p) in node.pattern.iter().enumerate() {
+        let mut y = w[p];
+        for t in 0..G {
+            axpy(&mut y, below[t][q], &xs[t]);
+        }
+        w[p] = y;
     }
 }
 
@@ -360,52 +411,50 @@ fn backward<const R: usize>(sn: &Supernodes<'_>, w: &mut [[f64; R]], limit: usiz
         if node.start >= limit {
             continue;
         }
-        let (b, c, ld) = (node.start, node.width, node.ld());
-        let blk = node.block;
-        for (j, g) in groups(c.min(limit - b)).rev() {
-            let mut acc: [[f64; R]; GROUP] = [[0.0; R]; GROUP];
-            for t in 0..g {
-                acc[t] = w[b + j + t];
-            }
-            if g == GROUP {
-                let cs: [&[f64]; GROUP] =
-                    std::array::from_fn(|t| &blk[(j + t) * ld..(j + t + 1) * ld]);
-                let below: [&[f64]; GROUP] = std::array::from_fn(|t| &cs[t][c..]);
-                for (q, &p) in node.pattern.iter().enumerate() {
-                    let y = &w[p];
-                    for t in 0..GROUP {
-                        axpy(&mut acc[t], below[t][q], y);
-                    }
-                }
-                for ii in j + GROUP..c {
-                    let y = &w[b + ii];
-                    for t in 0..GROUP {
-                        axpy(&mut acc[t], cs[t][ii], y);
-                    }
-                }
-            } else {
-                let colv = &blk[j * ld..(j + 1) * ld];
-                for (q, &p) in node.pattern.iter().enumerate() {
-                    axpy(&mut acc[0], colv[c + q], &w[p]);
-                }
-                for ii in j + 1..c {
-                    axpy(&mut acc[0], colv[ii], &w[b + ii]);
-                }
-            }
-            // The triangle of the group, last row first.
-            for t in (0..g).rev() {
-                let colv = &blk[(j + t) * ld..(j + t + 1) * ld];
-                for u in t + 1..g {
-                    let x = w[b + j + u];
-                    axpy(&mut acc[t], colv[j + u], &x);
-                }
-                let mut x = acc[t];
-                if !sn.unit {
-                    let inv = 1.0 / colv[j + t];
-                    x.iter_mut().for_each(|v| *v *= inv);
-                }
-                w[b + j + t] = x;
-            }
+        for (j, g) in groups(node.width.min(limit - node.start)).rev() {
+            with_group!(g, G => backward_group::<R, G>(&node, sn.unit, w, j));
         }
+    }
+}
+
+/// The backward step of columns `j..j + G` of `node`: `G` dot products with the rows of
+/// its pattern and of the supernode below the group (each row read once), then the triangle
+/// of the group, last row first.
+#[inline(always)]
+fn backward_group<const R: usize, const G: usize>(
+    node: &Supernode<'_>,
+    unit: bool,
+    w: &mut [[f64; R]],
+    j: usize,
+) {
+    let (b, c, ld) = (node.start, node.width, node.ld());
+    let blk = node.block;
+    let mut acc: [[f64; R]; G] = std::array::from_fn(|t| w[b + j + t]);
+    let cs: [&[f64]; G] = std::array::from_fn(|t| &blk[(j + t) * ld..(j + t + 1) * ld]);
+    let below: [&[f64]; G] = std::array::from_fn(|t| &cs[t][c..]);
+    for (q, &p) in node.pattern.iter().enumerate() {
+        let y = &w[p];
+        for t in 0..G {
+            axpy(&mut acc[t], below[t][q], y);
+        }
+    }
+    for ii in j + G..c {
+        let y = &w[b + ii];
+        for t in 0..G {
+            axpy(&mut acc[t], cs[t][ii], y);
+        }
+    }
+    for t in (0..G).rev() {
+        let colv = cs[t];
+        for u in t + 1..G {
+            let x = w[b + j + u];
+            axpy(&mut acc[t], colv[j + u], &x);
+        }
+        let mut x = acc[t];
+        if !unit {
+            let inv = 1.0 / colv[j + t];
+            x.iter_mut().for_each(|v| *v *= inv);
+        }
+        w[b + j + t] = x;
     }
 }
