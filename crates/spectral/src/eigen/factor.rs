@@ -427,13 +427,18 @@ impl Factor {
     /// the matrix this factor was computed from. A backward-stable factor gives about 10⁻¹⁶; an
     /// unpivoted LDLᵀ broken by a near-zero pivot (whose pivot signs, and so the inertia count,
     /// can then be wrong) gives a large value or NaN. See [`FACTOR_CHECK`].
+    ///
+    /// The solve is the factor's own, without the refinement step of
+    /// [`Factor::solve_in_place`]: refinement would hide part of a factor's error (a factor
+    /// with backward error ε solves to about ε² after one step), and it doubled the check's
+    /// cost (0.16 → 0.08 s of the 1.0 s inertia count on the 84k-dof shell).
     pub fn test_solve_residual(&self, a: &SparseMatrix) -> f64 {
         let n = a.nrows();
         let x0 = Mat::<f64>::from_fn(n, 1, |i, _| ((i as f64 + 1.0) * 0.754_877_666).fract() - 0.5);
         let mut b = Mat::<f64>::zeros(n, 1);
         sparse_apply(a, x0.as_ref(), b.as_mut());
         let mut x = b.clone();
-        self.solve_in_place(x.as_mut());
+        self.raw_solve(x.as_mut(), Par::Seq);
         let mut r = Mat::<f64>::zeros(n, 1);
         sparse_apply(a, x.as_ref(), r.as_mut());
         let norm1 = (0..n)
