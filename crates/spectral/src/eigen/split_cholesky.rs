@@ -25,15 +25,12 @@
 
 use super::side_by_side_with as side_by_side;
 use super::supernodal_solve::{
-    ChunkSolve, Rows, Supernodes, backward_upto, forward_upto, in_chunks,
+    ChunkSolve, Rows, Supernodes, backward_upto, dense_solve, forward_upto, in_chunks,
 };
 use crate::error::{Error, Result};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::{cholesky_in_place, cholesky_in_place_scratch};
 use faer::linalg::matmul::triangular::{self, BlockStructure};
-use faer::linalg::triangular_solve::{
-    solve_lower_triangular_in_place, solve_upper_triangular_in_place,
-};
 use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::linalg::cholesky::{
     CholeskySymbolicParams, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering,
@@ -153,9 +150,9 @@ impl Part {
     }
 
     /// Factor `B` (one thread) and return its values with `A₃₃ − L₃₁L₃₁ᵀ` (lower triangle,
-    /// dense `n_s × n_s`; see [`Part::separator_product`]); `None` when `B` is not
+    /// dense `n_s × n_s` column-major; see [`Part::separator_product`]); `None` when `B` is not
     /// positive definite.
-    fn factor(&self, a: &SparseMatrix) -> Result<Option<(Vec<f64>, Mat<f64>)>> {
+    fn factor(&self, a: &SparseMatrix) -> Result<Option<(Vec<f64>, Vec<f64>)>> {
         let b = bordered(a, &self.idx, &self.local, false);
         let mut values = vec![0.0f64; self.symbolic.len_val()];
         let mut mem = MemBuffer::new(
@@ -191,7 +188,7 @@ impl Part {
     /// triangular product (`n_s³/3` flops) recovers them; multiplying out `L₃₁L₃₁ᵀ` from the
     /// part's supernodes instead cost three times as much on the shell (many medium panels
     /// against most of the separator's rows).
-    fn separator_product(&self, values: &[f64]) -> Mat<f64> {
+    fn separator_product(&self, values: &[f64]) -> Vec<f64> {
         let ns = self.idx.len() - self.own;
         let mut l = Mat::<f64>::zeros(ns, ns);
         let nodes = self.supernodes(values);
@@ -212,9 +209,9 @@ impl Part {
                 }
             }
         }
-        let mut g = Mat::<f64>::zeros(ns, ns);
+        let mut g = vec![0.0f64; ns * ns];
         triangular::matmul(
-            g.as_mut(),
+            MatMut::from_column_major_slice_mut(&mut g, ns, ns),
             BlockStructure::TriangularLower,
             Accum::Replace,
             l.as_ref(),
@@ -293,8 +290,9 @@ fn bordered(a: &SparseMatrix, idx: &[usize], local: &[u32], sorted: bool) -> Spa
 /// `L₃₃`.
 pub(crate) struct SplitFactor {
     values: [Vec<f64>; 2],
-    /// `L₃₃` (lower triangle; the strict upper triangle is not referenced).
-    l33: Mat<f64>,
+    /// `L₃₃`, `n_s × n_s` column-major (lower triangle; the strict upper triangle is not
+    /// referenced).
+    l33: Vec<f64>,
 }
 
 impl SplitFactor {
@@ -316,7 +314,7 @@ impl SplitFactor {
         let mut s = c1;
         for j in 0..ns {
             for i in j..ns {
-                s[(i, j)] += c2[(i, j)];
+                s[i + j * ns] += c2[i + j * ns];
             }
         }
         // A₃₃ from the lower triangle of `a`.
@@ -329,11 +327,12 @@ impl SplitFactor {
                 let il = p1.local[i];
                 if i >= j && il != u32::MAX && il as usize >= off {
                     let ti = il as usize - off;
-                    s[(ti.max(tj), ti.min(tj))] -= val[p];
+                    s[ti.max(tj) + ti.min(tj) * ns] -= val[p];
                 }
             }
         }
-        Ok(dense_llt(s.as_mut()).then_some(SplitFactor { values: [v1, v2], l33: s }))
+        let ok = dense_llt(MatMut::from_column_major_slice_mut(&mut s, ns, ns));
+        Ok(ok.then_some(SplitFactor { values: [v1, v2], l33: s }))
     }
 
     /// Solve `a X = B` in place, in chunks of 8, 4, 2 and 1 columns, the halves side by side
@@ -362,23 +361,25 @@ impl SplitFactor {
             rows
         };
         let (mut h0, mut h1) = side_by_side(threads, || forward(p0, v0), || forward(p1, v1));
-        let mut y3 = Mat::<f64>::from_fn(ns, R, |t, l| b[(sa.sep[t], l)]);
+        // The separator: b₃ plus both halves' updates, in this order, then L₃₃L₃₃ᵀ y₃ = ….
+        let mut sep = Rows::<R>::zeros(ns);
+        let y3 = sep.get_mut();
+        for (t, y) in y3.iter_mut().enumerate() {
+            *y = std::array::from_fn(|l| b[(sa.sep[t], l)]);
+        }
         for (p, rows) in [(p0, &mut h0), (p1, &mut h1)] {
             let w = rows.get_mut();
-            for t in 0..ns {
+            for (y, u) in y3.iter_mut().zip(&w[p.own..]) {
                 for l in 0..R {
-                    y3[(t, l)] += w[p.own + t][l];
+                    y[l] += u[l];
                 }
             }
         }
-        solve_lower_triangular_in_place(self.l33.as_ref(), y3.as_mut(), Par::Seq);
-        solve_upper_triangular_in_place(self.l33.transpose(), y3.as_mut(), Par::Seq);
-        let y3r = y3.as_ref();
+        dense_solve(&self.l33, ns, y3);
+        let y3: &[[f64; R]] = y3;
         let backward = |p: &Part, v: &[f64], rows: &mut Rows<R>| {
             let w = rows.get_mut();
-            for t in 0..ns {
-                w[p.own + t] = std::array::from_fn(|l| y3r[(t, l)]);
-            }
+            w[p.own..].copy_from_slice(y3);
             backward_upto(&p.supernodes(v), w, p.own);
         };
         side_by_side(threads, || backward(p0, v0, &mut h0), || backward(p1, v1, &mut h1));
@@ -392,7 +393,7 @@ impl SplitFactor {
         }
         for (t, &i) in sa.sep.iter().enumerate() {
             for l in 0..R {
-                rhs[(i, l)] = y3[(t, l)];
+                rhs[(i, l)] = y3[t][l];
             }
         }
         R

@@ -350,9 +350,20 @@ fn forward<const R: usize>(sn: &Supernodes<'_>, w: &mut [[f64; R]], limit: usize
         if node.start >= limit {
             break;
         }
-        for (j, g) in groups(node.width.min(limit - node.start)) {
-            with_group!(g, G => forward_group::<R, G>(&node, sn.unit, w, j));
-        }
+        forward_node(&node, sn.unit, w, node.width.min(limit - node.start));
+    }
+}
+
+/// The forward step of the first `width` columns of `node`.
+#[inline(always)]
+fn forward_node<const R: usize>(
+    node: &Supernode<'_>,
+    unit: bool,
+    w: &mut [[f64; R]],
+    width: usize,
+) {
+    for (j, g) in groups(width) {
+        with_group!(g, G => forward_group::<R, G>(node, unit, w, j));
     }
 }
 
@@ -411,9 +422,48 @@ fn backward<const R: usize>(sn: &Supernodes<'_>, w: &mut [[f64; R]], limit: usiz
         if node.start >= limit {
             continue;
         }
-        for (j, g) in groups(node.width.min(limit - node.start)).rev() {
-            with_group!(g, G => backward_group::<R, G>(&node, sn.unit, w, j));
-        }
+        backward_node(&node, sn.unit, w, node.width.min(limit - node.start));
+    }
+}
+
+/// The backward step of the first `width` columns of `node`.
+#[inline(always)]
+fn backward_node<const R: usize>(
+    node: &Supernode<'_>,
+    unit: bool,
+    w: &mut [[f64; R]],
+    width: usize,
+) {
+    for (j, g) in groups(width).rev() {
+        with_group!(g, G => backward_group::<R, G>(node, unit, w, j));
+    }
+}
+
+/// `L Lᵀ x = b` in place for a dense lower-triangular `L` (`n × n`, column-major in `l`, its
+/// strict upper triangle not read) and `n` rows of `R` right-hand sides: the substitutions of
+/// one supernode without a pattern (the split factor's separator block).
+pub(crate) fn dense_solve<const R: usize>(l: &[f64], n: usize, w: &mut [[f64; R]]) {
+    debug_assert_eq!(l.len(), n * n);
+    debug_assert_eq!(w.len(), n);
+    pulp::Arch::new().dispatch(Dense { l, n, w });
+}
+
+/// [`dense_solve`] for [`pulp::Arch::dispatch`].
+struct Dense<'s, const R: usize> {
+    l: &'s [f64],
+    n: usize,
+    w: &'s mut [[f64; R]],
+}
+
+impl<const R: usize> pulp::WithSimd for Dense<'_, R> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        let Dense { l, n, w } = self;
+        let node = Supernode { start: 0, width: n, pattern: &[], block: l };
+        forward_node(&node, false, w, n);
+        backward_node(&node, false, w, n);
     }
 }
 
