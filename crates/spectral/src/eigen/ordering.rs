@@ -26,7 +26,9 @@
 //! 4. **Leaves** (at most [`LEAF_WEIGHT`] unknowns) are ordered by faer's AMD on the induced
 //!    subgraph; separators last in ascending index order.
 //!
-//! Deterministic: no hashing of iteration order, no threads; ties go to the lowest index.
+//! Deterministic: no hashing of iteration order; ties go to the lowest index. The two halves
+//! below the top separator are ordered side by side when faer may use two threads, with the
+//! same result (`Dissection::dissect_halves`).
 
 mod supervariables;
 
@@ -87,9 +89,19 @@ pub fn nested_dissection_split(
             got: pattern.nrows(),
         });
     }
+    let threads = faer::get_global_parallelism().degree() >= 2;
+    nested_dissection_on(pattern, threads)
+}
+
+/// [`nested_dissection_split`] with the top halves ordered side by side when `threads`.
+fn nested_dissection_on(
+    pattern: SymbolicSparseColMatRef<'_, usize>,
+    threads: bool,
+) -> Result<(Vec<usize>, Option<[usize; 3]>)> {
+    let n = pattern.ncols();
     let g = Graph::symmetric(pattern);
     let (cg, members) = compress(g);
-    let mut nd = Dissection::new(&cg);
+    let mut nd = Dissection::new(&cg, threads);
     nd.dissect((0..cg.len()).collect(), 0);
     let unknowns = |nodes: &[usize]| nodes.iter().map(|&s| members[s].len()).sum::<usize>();
     let split = nd.top.map(|(a, b)| {
@@ -122,6 +134,8 @@ struct Dissection<'a> {
     out: Vec<usize>,
     /// Ends of `P₁` and `P₂` in `out` for the top-level bisection (module docs).
     top: Option<(usize, usize)>,
+    /// Order the top halves side by side ([`Dissection::dissect_halves`]).
+    threads: bool,
 }
 
 /// A breadth-first level structure: `order` lists the nodes by level, level `k` is
@@ -142,7 +156,7 @@ impl Levels {
 }
 
 impl<'a> Dissection<'a> {
-    fn new(g: &'a Graph) -> Self {
+    fn new(g: &'a Graph, threads: bool) -> Self {
         let n = g.len();
         Dissection {
             g,
@@ -153,6 +167,7 @@ impl<'a> Dissection<'a> {
             local: vec![0; n],
             out: Vec::with_capacity(n),
             top: None,
+            threads,
         }
     }
 
@@ -190,16 +205,42 @@ impl<'a> Dissection<'a> {
                 for &v in &s {
                     self.region[v] = u32::MAX;
                 }
-                self.dissect(a, ra);
-                let end_a = self.out.len();
-                self.dissect(b, rb);
                 if r == 0 {
-                    self.top = Some((end_a, self.out.len()));
+                    self.dissect_halves(a, ra, b, rb);
+                } else {
+                    self.dissect(a, ra);
+                    self.dissect(b, rb);
                 }
                 s.sort_unstable();
                 self.out.extend(s);
             }
         }
+    }
+
+    /// The two halves below the top-level separator, the second on a scoped thread beside the
+    /// first when `threads` (faer may use two threads; the 84k-dof shell's halves took 0.026 s
+    /// one after the other, 0.016 s side by side, of the 0.06 s ordering). The second runs on its own state (a copy of the
+    /// region labels, fresh search stamps and leaf indices, its own output): a recursion reads
+    /// and writes the labels of its own nodes only and reads the separator's, it compares
+    /// labels and stamps only for equality, and no edge joins the halves, so each half's order
+    /// is the same as in one shared state, whatever the thread count.
+    fn dissect_halves(&mut self, a: Vec<usize>, ra: u32, b: Vec<usize>, rb: u32) {
+        let n = self.g.len();
+        let mut other = Dissection {
+            g: self.g,
+            region: self.region.clone(),
+            next_region: self.next_region,
+            seen: vec![0; n],
+            epoch: 0,
+            local: vec![0; n],
+            out: Vec::with_capacity(b.len()),
+            top: None,
+            threads: false,
+        };
+        super::side_by_side(self.threads, || self.dissect(a, ra), || other.dissect(b, rb));
+        let end_a = self.out.len();
+        self.out.extend_from_slice(&other.out);
+        self.top = Some((end_a, self.out.len()));
     }
 
     fn start_search(&mut self) {

@@ -194,3 +194,34 @@ fn nested_dissection_beats_amd_on_3d_grids() {
         assert_eq!((auto, won), (nd, Ordering::NestedDissection), "block {block}");
     }
 }
+
+/// The top halves ordered side by side give the order of one thread (`dissect_halves`), on a
+/// grid large enough to be bisected several levels deep, and its top split lists part 1, part
+/// 2 and the separator with no edge between the parts.
+#[test]
+fn top_halves_side_by_side_give_the_one_thread_order() {
+    let (n, e) = grid3(14);
+    let a = matrix(n, &e, 3);
+    let (one, split1) = nested_dissection_on(a.symbolic(), false).unwrap();
+    let (two, split2) = nested_dissection_on(a.symbolic(), true).unwrap();
+    assert_eq!(one, two);
+    assert_eq!(split1, split2);
+    let [n1, n2, ns] = split1.expect("the grid is bisected");
+    assert_eq!(n1 + n2 + ns, a.nrows());
+    assert!(is_permutation(&one, a.nrows()));
+    let mut part = vec![0u8; a.nrows()];
+    for (k, &v) in one.iter().enumerate() {
+        part[v] = if k < n1 {
+            1
+        } else if k < n1 + n2 {
+            2
+        } else {
+            3
+        };
+    }
+    for j in 0..a.ncols() {
+        for i in a.symbolic().row_idx_of_col(j) {
+            assert!(part[i] * part[j] != 2, "edge ({i}, {j}) joins the two parts");
+        }
+    }
+}
