@@ -146,7 +146,12 @@ fn apply_group(a: &SparseMatrix, x: MatRef<'_, f64>, mut out: MatMut<'_, f64>) {
     let xs: Vec<[f64; APPLY_GROUP]> = (0..x.nrows())
         .map(|j| std::array::from_fn(|l| if l < g { xcols[l][j] } else { 0.0 }))
         .collect();
-    let mut acc = vec![[0.0f64; APPLY_GROUP]; a.nrows()];
+    // Zeroed by writing, not by `vec!` (calloc): the scatter reads each row before writing it,
+    // and a calloc'd page read first maps the shared zero page, so its first write takes a
+    // second fault and a TLB shootdown on the other core (20 columns of the 84k-dof shell's K:
+    // 50 → 27 ms).
+    let mut acc: Vec<[f64; APPLY_GROUP]> = Vec::with_capacity(a.nrows());
+    acc.resize(a.nrows(), [0.0; APPLY_GROUP]);
     for (j, xj) in xs.iter().enumerate() {
         if xj.iter().all(|&v| v == 0.0) {
             continue;
