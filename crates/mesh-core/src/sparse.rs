@@ -184,11 +184,36 @@ pub fn symmetry_error(m: &SparseMatrix) -> f64 {
             Err(_) => 0.0,
         }
     };
-    let mut err = 0.0f64;
+    // Each strictly lower entry against its mirror. When every strictly upper entry is such a
+    // mirror (as many found as the upper triangle stores: distinct lower entries have distinct
+    // mirrors), that covers every pair; otherwise an upper entry stands alone and the upper
+    // triangle is checked too. Half the lookups of checking both triangles.
+    let (mut err, mut mirrored, mut upper) = (0.0f64, 0usize, 0usize);
     for j in 0..n {
         let range = sym.col_range(j);
         for (p, &i) in range.clone().zip(&sym.row_idx()[range]) {
-            if i != j {
+            if i > j {
+                let r = sym.col_range(i);
+                let mirror = match sym.row_idx()[r.clone()].binary_search(&j) {
+                    Ok(q) => {
+                        mirrored += 1;
+                        val[r.start + q]
+                    }
+                    Err(_) => 0.0,
+                };
+                err = err.max((val[p] - mirror).abs());
+            } else if i < j {
+                upper += 1;
+            }
+        }
+    }
+    if mirrored == upper {
+        return err;
+    }
+    for j in 0..n {
+        let range = sym.col_range(j);
+        for (p, &i) in range.clone().zip(&sym.row_idx()[range]) {
+            if i < j {
                 err = err.max((val[p] - at(j, i)).abs());
             }
         }
@@ -339,6 +364,10 @@ mod tests {
                 .fold(0.0f64, f64::max);
             assert_eq!(symmetry_error(&m), want, "seed {seed}");
         }
+        // As many strictly lower as strictly upper entries, none mirrored: the larger lone
+        // entry is the upper one, which the lower-triangle pass alone would miss.
+        let t = [Triplet::new(2, 0, 1.0), Triplet::new(0, 1, 2.0), Triplet::new(1, 1, 5.0)];
+        assert_eq!(symmetry_error(&from_triplets(3, 3, &t).unwrap()), 2.0);
     }
 
     #[test]
