@@ -151,6 +151,19 @@ pub trait Energy: Send + Sync {
     fn add_hessian(&self, x: &[f64], acc: &mut HessianAssembler);
     /// Add `d²V(x̄)` at the energy's own rest state by Lemma 1 (first derivatives only).
     fn add_rest_hessian(&self, acc: &mut HessianAssembler);
+    /// Add `dV(x̄)` to `g` and `d²V(x̄)` (Lemma 1) to `acc` at the rest state `rest` (the
+    /// energy's own, by the contract of [`crate::potential::Potential::rest_hessian`]), bit
+    /// for bit as [`Energy::add_gradient`] at `rest` and [`Energy::add_rest_hessian`]; cell
+    /// energies evaluate each cell's Jacobian once for both.
+    fn add_rest_gradient_and_hessian(
+        &self,
+        rest: &[f64],
+        g: &mut [f64],
+        acc: &mut HessianAssembler,
+    ) {
+        self.add_gradient(rest, g);
+        self.add_rest_hessian(acc);
+    }
 }
 
 /// A [`CellEnergy`] together with its rest state, as an [`Energy`].
@@ -202,6 +215,29 @@ impl<F: CellFunctions<N, R>, const N: usize, const R: usize> Energy for RestedCe
 
     fn add_hessian(&self, x: &[f64], acc: &mut HessianAssembler) {
         self.energy.hessian(x).accumulate(acc);
+    }
+
+    fn add_rest_gradient_and_hessian(
+        &self,
+        _rest: &[f64],
+        g: &mut [f64],
+        acc: &mut HessianAssembler,
+    ) {
+        let e = &self.energy;
+        // The arithmetic of `add_gradient` and `CellEnergy::rest_hessian` on one Jacobian.
+        let local = crate::assembly::ordered_map(e.n_cells(), |c| {
+            let (f, j) = e.jacobian(c, &self.rest_state);
+            let r = SVector::<f64, R>::from_fn(|k, _| e.weights[c][k] * (f[k] - e.rest[c][k]));
+            let w = SMatrix::<f64, R, R>::from_diagonal(&SVector::from(e.weights[c]));
+            (e.functions.coords(c), j.transpose() * r, j.transpose() * w * j)
+        });
+        acc.reserve(local.len(), N);
+        for (idx, v, h) in &local {
+            for a in 0..N {
+                g[idx[a]] += v[a];
+            }
+            acc.add_cell(idx, h.as_slice());
+        }
     }
 
     fn add_rest_hessian(&self, acc: &mut HessianAssembler) {

@@ -207,10 +207,12 @@ pub fn linearise_with_progress(
             got: subspace.n_full,
         });
     }
-    let gradient = model.potential.gradient(base)?;
     let at_rest = base == model.rest.as_slice();
-    let k =
-        if at_rest { model.potential.rest_hessian()? } else { model.potential.hessian(base)? };
+    let (gradient, k) = if at_rest {
+        model.potential.rest_gradient_and_hessian(base)?
+    } else {
+        (model.potential.gradient(base)?, model.potential.hessian(base)?)
+    };
     // P = I: K itself (the copy of an 84k-dof shell Hessian cost 0.05 s).
     let k_c = if subspace.is_identity() { k } else { subspace.project(&k)? };
     let m_c = subspace.project_diagonal(&model.mass)?;

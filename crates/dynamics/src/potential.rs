@@ -119,4 +119,18 @@ impl Potential {
         }
         acc.finish()
     }
+
+    /// `(dV(x̄), d²V(x̄))` at the rest state `rest` shared by the energies, equal bit for bit to
+    /// [`Potential::gradient`] at `rest` and [`Potential::rest_hessian`], from one Jacobian
+    /// per cell (gradient and rest Hessian one after the other against this: the 84k-dof
+    /// shell 0.27 → 0.24 s, the 57k-dof StVK box 0.29 → 0.24 s).
+    pub fn rest_gradient_and_hessian(&self, rest: &[f64]) -> Result<(Vec<f64>, SparseMatrix)> {
+        self.check(rest)?;
+        let mut g = self.external.clone();
+        let mut acc = HessianAssembler::new(self.dim);
+        for e in &self.energies {
+            e.add_rest_gradient_and_hessian(rest, &mut g, &mut acc);
+        }
+        Ok((g, acc.finish()?))
+    }
 }

@@ -93,6 +93,21 @@ fn lemma1_rest_hessian_equals_full_hessian() {
 }
 
 #[test]
+fn rest_gradient_and_hessian_in_one_pass_equal_the_separate_ones_bit_for_bit() {
+    for m in [
+        MeshModel::shell(&sphere(), &SHELL, 9.81).unwrap(),
+        MeshModel::stvk(&cube(), &STVK, 9.81).unwrap(),
+    ] {
+        let (g, k) = m.potential.rest_gradient_and_hessian(&m.rest).unwrap();
+        assert_eq!(g, m.potential.gradient(&m.rest).unwrap());
+        let separate = m.potential.rest_hessian().unwrap();
+        assert_eq!(k.col_ptr(), separate.col_ptr());
+        assert_eq!(k.row_idx(), separate.row_idx());
+        assert_eq!(k.val(), separate.val());
+    }
+}
+
+#[test]
 fn stvk_rest_hessian_is_linear_elasticity() {
     let mesh =
         generate::tet_box(&TetBoxParams { size: [1.0, 2.0, 0.5], n: [2, 2, 1] }).unwrap().mesh;
