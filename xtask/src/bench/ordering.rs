@@ -29,7 +29,12 @@ struct Measured {
 /// Whole-matrix factorisations (`split = false`: the ordering alone) or, for nested
 /// dissection, the split factorisation where the analysis has one.
 fn measure(a: &SparseMatrix, ordering: Ordering, split: bool) -> Result<Measured, BoxError> {
-    let (ta, an) = best_of(1, || Analysis::with_ordering(a, ordering));
+    // The whole-matrix analysis is deferred beside a split (to the split factorisation's idle
+    // thread); it is forced here so that the analysis time includes it, as it did when it ran
+    // beside the split's.
+    let (ta, an) = best_of(1, || {
+        Analysis::with_ordering(a, ordering).and_then(|an| an.factor_entries().map(|_| an))
+    });
     let an = if split { an? } else { an?.without_split() };
     let (tf, f) = best_of(1, || Factor::cholesky_analysed(a, &an));
     let f = f?.ok_or("K − σM is not positive definite")?;
@@ -37,7 +42,7 @@ fn measure(a: &SparseMatrix, ordering: Ordering, split: bool) -> Result<Measured
     let (ts, ()) = best_of(3, || f.solve_in_place(x.as_mut()));
     Ok(Measured {
         analysis: ta.wall,
-        entries: an.factor_entries(),
+        entries: an.factor_entries()?,
         factor: tf.wall,
         solve: ts.wall,
     })

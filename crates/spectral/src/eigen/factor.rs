@@ -12,7 +12,6 @@
 
 use super::mass::{Mass, sparse_apply};
 use super::ordering::{Ordering, inverse, nested_dissection_split};
-use super::side_by_side_with;
 use super::split_cholesky::{SplitAnalysis, SplitFactor, SplitThresholds};
 use super::supernodal_solve::{Supernodes, solve_in_place};
 use crate::error::{Error, Result};
@@ -25,9 +24,10 @@ use faer::sparse::linalg::cholesky::{
     CholeskySymbolicParams, LdltRef, LltRef, SymbolicCholesky, SymbolicCholeskyRaw,
     SymmetricOrdering, factorize_symbolic_cholesky,
 };
+use faer::sparse::{SymbolicSparseColMat, SymbolicSparseColMatRef};
 use faer::{Conj, Mat, MatMut, Par, Side};
 use mesh_core::sparse::{SparseMatrix, from_triplets, to_triplets};
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 /// `K − σM` assembled as a sparse matrix. With a diagonal `M` and a `K` that stores its whole
 /// diagonal (every assembled stiffness does), the values are copied and the diagonal shifted in
@@ -83,7 +83,8 @@ enum Kind {
 /// or twice may prefer [`Ordering::Amd`] (as `cmc`'s inertia counts do).
 #[derive(Clone)]
 pub struct Analysis {
-    symbolic: Arc<SymbolicCholesky<usize>>,
+    n: usize,
+    whole: Arc<Whole>,
     ordering: Ordering,
     /// The top nested-dissection split for `LLᵀ` factorisations
     /// ([`super::split_cholesky`]), when it pays.
@@ -110,8 +111,12 @@ impl Analysis {
     /// `L` for a simplicial factor, the dense supernode blocks for a supernodal one), as every
     /// `LDLᵀ` stores it; a split `LLᵀ` ([`Analysis::has_split`]) stores its halves' blocks and
     /// the dense separator instead (39.4M + 3.7M against 33.7M on the 84k-dof shell).
-    pub fn factor_entries(&self) -> usize {
-        self.symbolic.len_val()
+    ///
+    /// Beside a split the whole-matrix analysis is deferred to the split factorisation (its
+    /// thread that finishes first computes it, for later `LDLᵀ` counts); this computes it if
+    /// no factorisation has yet.
+    pub fn factor_entries(&self) -> Result<usize> {
+        Ok(self.whole.get()?.len_val())
     }
 
     /// The ordering used: [`Ordering::Amd`] or [`Ordering::NestedDissection`] (for
@@ -142,25 +147,81 @@ impl Analysis {
 
     /// Reject a matrix whose size differs from the analysed pattern's.
     fn check(&self, a: &SparseMatrix) -> Result<()> {
-        if a.nrows() == self.symbolic.nrows() {
+        if a.nrows() == self.n {
             return Ok(());
         }
         Err(Error::Shape {
             what: "matrix of a symbolic analysis",
-            expected: self.symbolic.nrows(),
+            expected: self.n,
             got: a.nrows(),
         })
     }
 }
 
+/// The whole-matrix symbolic factorisation, which every `LDLᵀ` and every unsplit `LLᵀ` uses.
+/// Beside a split it is deferred: the split factorisation computes it on the thread whose half
+/// finishes first ([`SplitFactor::new`]; on the 84k-dof shell the halves took 0.45 and 0.61 s,
+/// and the analysis 0.09 s, which had run beside the split's analyses before it and lengthened
+/// them from about 0.08 to 0.12 s), or the first use does (one thread).
+struct Whole {
+    cell: OnceLock<std::result::Result<Arc<SymbolicCholesky<usize>>, String>>,
+    /// The pattern, the elimination order and the supernodal threshold to analyse, when deferred.
+    deferred: Option<(SymbolicSparseColMat<usize>, Vec<usize>, SupernodalThreshold)>,
+}
+
+impl Whole {
+    fn ready(symbolic: SymbolicCholesky<usize>) -> Whole {
+        let cell = OnceLock::new();
+        let _ = cell.set(Ok(Arc::new(symbolic)));
+        Whole { cell, deferred: None }
+    }
+
+    /// The analysis, computed on first use when deferred.
+    fn get(&self) -> Result<Arc<SymbolicCholesky<usize>>> {
+        let r = self.cell.get_or_init(|| match &self.deferred {
+            Some((pattern, fwd, threshold)) => analyse_in_order(pattern.as_ref(), fwd, *threshold)
+                .map(Arc::new)
+                .map_err(|e| e.to_string()),
+            None => Err("no pattern to analyse".into()),
+        });
+        r.clone()
+            .map_err(|reason| Error::Factorization { what: "K − σM (symbolic)".into(), reason })
+    }
+}
+
+/// faer's symbolic Cholesky of `pattern` (lower triangle) under the elimination order `fwd`.
+fn analyse_in_order(
+    pattern: SymbolicSparseColMatRef<'_, usize>,
+    fwd: &[usize],
+    threshold: SupernodalThreshold,
+) -> Result<SymbolicCholesky<usize>> {
+    let inv = inverse(fwd);
+    let perm = PermRef::new_checked(fwd, &inv, pattern.nrows());
+    analyse(pattern, SymmetricOrdering::Custom(perm), threshold)
+}
+
+fn analyse(
+    pattern: SymbolicSparseColMatRef<'_, usize>,
+    ordering: SymmetricOrdering<'_, usize>,
+    threshold: SupernodalThreshold,
+) -> Result<SymbolicCholesky<usize>> {
+    let params =
+        CholeskySymbolicParams { supernodal_flop_ratio_threshold: threshold, ..Default::default() };
+    factorize_symbolic_cholesky(pattern, Side::Lower, ordering, params)
+        .map_err(|e| fail("K − σM (symbolic)", e))
+}
+
 impl std::fmt::Debug for Analysis {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let entries = match self.whole.cell.get() {
+            Some(Ok(s)) => s.len_val().to_string(),
+            Some(Err(_)) => "failed".into(),
+            None => "deferred".into(),
+        };
         write!(
             f,
-            "Analysis {{ n: {}, ordering: {:?}, factor_entries: {} }}",
-            self.symbolic.nrows(),
-            self.ordering,
-            self.factor_entries()
+            "Analysis {{ n: {}, ordering: {:?}, factor_entries: {entries} }}",
+            self.n, self.ordering
         )
     }
 }
@@ -168,12 +229,18 @@ impl std::fmt::Debug for Analysis {
 /// A numeric factorisation of a symmetric sparse matrix, owning its symbolic structure.
 pub struct Factor {
     analysis: Analysis,
-    values: Vec<f64>,
-    /// The factor by the top split (`LLᵀ` on an analysis that has one; `values` is then empty).
-    split: Option<SplitFactor>,
+    storage: Storage,
     kind: Kind,
     /// The factored matrix, kept for iterative refinement of LDLᵀ solves.
     matrix: Option<SparseMatrix>,
+}
+
+/// Where a factor's values live.
+enum Storage {
+    /// faer's factor on the whole-matrix symbolic analysis.
+    Whole { symbolic: Arc<SymbolicCholesky<usize>>, values: Vec<f64> },
+    /// The top split's factor (`LLᵀ` on an analysis that has one).
+    Split { analysis: Arc<SplitAnalysis>, factor: SplitFactor },
 }
 
 fn fail(what: &str, e: impl std::fmt::Debug) -> Error {
@@ -192,31 +259,25 @@ fn symbolic_with(
     ordering: Ordering,
     split: Option<SplitThresholds>,
 ) -> Result<Analysis> {
-    let params =
-        CholeskySymbolicParams { supernodal_flop_ratio_threshold: threshold, ..Default::default() };
-    let analyse = |ord: SymmetricOrdering<'_, usize>| {
-        factorize_symbolic_cholesky(a.symbolic(), Side::Lower, ord, params)
-            .map_err(|e| fail("K − σM (symbolic)", e))
-    };
     let nd = |ordering| -> Result<Analysis> {
         let (fwd, top) = nested_dissection_split(a.symbolic())?;
-        let inv = inverse(&fwd);
-        let perm = PermRef::new_checked(&fwd, &inv, a.nrows());
-        // The whole-matrix analysis and the split's (itself two halves) are independent.
-        let (symbolic, split) = side_by_side_with(
-            faer::get_global_parallelism().degree() >= 2,
-            || analyse(SymmetricOrdering::Custom(perm)),
-            || match (top, split) {
-                (Some(sizes), Some(at_least)) => SplitAnalysis::new(a, &fwd, sizes, at_least),
-                _ => Ok(None),
-            },
-        );
-        let (symbolic, split) = (Arc::new(symbolic?), split?.map(Arc::new));
-        Ok(Analysis { symbolic, ordering, split })
+        let split = match (top, split) {
+            (Some(sizes), Some(at_least)) => SplitAnalysis::new(a, &fwd, sizes, at_least)?,
+            _ => None,
+        };
+        let whole = match split {
+            // Computed later by the split factorisation (see `Whole`).
+            Some(_) => {
+                let pattern = a.symbolic().to_owned().map_err(|e| fail("K − σM (pattern)", e))?;
+                Whole { cell: OnceLock::new(), deferred: Some((pattern, fwd, threshold)) }
+            }
+            None => Whole::ready(analyse_in_order(a.symbolic(), &fwd, threshold)?),
+        };
+        Ok(Analysis { n: a.nrows(), whole: Arc::new(whole), ordering, split: split.map(Arc::new) })
     };
     let amd = || -> Result<Analysis> {
-        let symbolic = Arc::new(analyse(SymmetricOrdering::Amd)?);
-        Ok(Analysis { symbolic, ordering: Ordering::Amd, split: None })
+        let whole = Whole::ready(analyse(a.symbolic(), SymmetricOrdering::Amd, threshold)?);
+        Ok(Analysis { n: a.nrows(), whole: Arc::new(whole), ordering: Ordering::Amd, split: None })
     };
     match ordering {
         Ordering::Amd => amd(),
@@ -240,7 +301,7 @@ fn symbolic_with(
                 (Ok(amd()), nd(Ordering::NestedDissection))
             };
             let (by_amd, by_nd) = (by_amd??, by_nd?);
-            Ok(if by_nd.factor_entries() < by_amd.factor_entries() { by_nd } else { by_amd })
+            Ok(if by_nd.factor_entries()? < by_amd.factor_entries()? { by_nd } else { by_amd })
         }
     }
 }
@@ -257,15 +318,19 @@ impl Factor {
     pub fn cholesky_analysed(a: &SparseMatrix, analysis: &Analysis) -> Result<Option<Factor>> {
         analysis.check(a)?;
         if let Some(sa) = &analysis.split {
-            return Ok(SplitFactor::new(a, sa)?.map(|f| Factor {
+            // The whole-matrix analysis (deferred, see `Whole`) on the thread whose half of the
+            // split finishes first; an error is kept for its first real use.
+            let whole = || {
+                let _ = analysis.whole.get();
+            };
+            return Ok(SplitFactor::new(a, sa, &whole)?.map(|factor| Factor {
                 analysis: analysis.clone(),
-                values: Vec::new(),
-                split: Some(f),
+                storage: Storage::Split { analysis: sa.clone(), factor },
                 kind: Kind::Llt,
                 matrix: None,
             }));
         }
-        let symbolic = &*analysis.symbolic;
+        let symbolic = analysis.whole.get()?;
         let mut values = vec![0.0f64; symbolic.len_val()];
         let par = faer::get_global_parallelism();
         let mut mem =
@@ -282,8 +347,7 @@ impl Factor {
         // The numeric factorisation fails only on a non-positive pivot.
         Ok(r.is_ok().then(|| Factor {
             analysis: analysis.clone(),
-            values,
-            split: None,
+            storage: Storage::Whole { symbolic, values },
             kind: Kind::Llt,
             matrix: None,
         }))
@@ -299,7 +363,7 @@ impl Factor {
     /// (several factorisations can then run side by side, each on one thread).
     pub fn ldlt_analysed(a: &SparseMatrix, analysis: &Analysis, par: Par) -> Result<Factor> {
         analysis.check(a)?;
-        let symbolic = &analysis.symbolic;
+        let symbolic = analysis.whole.get()?;
         let mut values = vec![0.0f64; symbolic.len_val()];
         let mut mem =
             MemBuffer::new(symbolic.factorize_numeric_ldlt_scratch::<f64>(par, Default::default()));
@@ -316,22 +380,23 @@ impl Factor {
             .map_err(|e| fail("K − σM (LDLᵀ)", e))?;
         Ok(Factor {
             analysis: analysis.clone(),
-            values,
-            split: None,
+            storage: Storage::Whole { symbolic, values },
             kind: Kind::Ldlt,
             matrix: Some(a.clone()),
         })
     }
 
     fn raw_solve(&self, rhs: MatMut<'_, f64>, par: Par) {
-        if let (Some(f), Some(sa)) = (&self.split, &self.analysis.split) {
-            f.solve_in_place(sa, rhs, par.degree() >= 2);
-            return;
-        }
+        let (symbolic, values) = match &self.storage {
+            Storage::Split { analysis, factor } => {
+                factor.solve_in_place(analysis, rhs, par.degree() >= 2);
+                return;
+            }
+            Storage::Whole { symbolic, values } => (&**symbolic, values),
+        };
         let par = Par::Seq;
-        let symbolic = &*self.analysis.symbolic;
         if let SymbolicCholeskyRaw::Supernodal(s) = symbolic.raw() {
-            let nodes = Supernodes::new(s, &self.values, self.kind == Kind::Ldlt);
+            let nodes = Supernodes::new(s, values, self.kind == Kind::Ldlt);
             let fwd = symbolic.perm().map(|p| p.arrays().0);
             solve_in_place(&nodes, fwd, rhs);
             return;
@@ -339,18 +404,12 @@ impl Factor {
         let mut mem = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(rhs.ncols(), par));
         let stack = MemStack::new(&mut mem);
         match self.kind {
-            Kind::Llt => LltRef::new(symbolic, &self.values).solve_in_place_with_conj(
-                Conj::No,
-                rhs,
-                par,
-                stack,
-            ),
-            Kind::Ldlt => LdltRef::new(symbolic, &self.values).solve_in_place_with_conj(
-                Conj::No,
-                rhs,
-                par,
-                stack,
-            ),
+            Kind::Llt => {
+                LltRef::new(symbolic, values).solve_in_place_with_conj(Conj::No, rhs, par, stack)
+            }
+            Kind::Ldlt => {
+                LdltRef::new(symbolic, values).solve_in_place_with_conj(Conj::No, rhs, par, stack)
+            }
         }
     }
 
@@ -373,7 +432,7 @@ impl Factor {
     /// ([`super::split_cholesky`]) runs its two halves side by side when `par` has two, with
     /// the same arithmetic either way; other factors always solve on one thread.
     pub(crate) fn solve_in_place_on(&self, rhs: MatMut<'_, f64>, par: Par) {
-        let n = self.analysis.symbolic.nrows();
+        let n = self.analysis.n;
         assert_eq!(rhs.nrows(), n, "right-hand sides of {} rows for a factor of {n}", rhs.nrows());
         let mut rhs = rhs;
         let Some(a) = &self.matrix else {
@@ -400,12 +459,14 @@ impl Factor {
     /// The pivots `D` of an LDLᵀ factor (the diagonal of the simplicial factor, or of each
     /// supernode's diagonal block; faer stores `D` there with an implicit unit diagonal of L).
     fn pivots(&self) -> Vec<f64> {
-        match self.analysis.symbolic.raw() {
+        // Split factors are `LLᵀ`: no pivots to count.
+        let Storage::Whole { symbolic, values } = &self.storage else { return Vec::new() };
+        match symbolic.raw() {
             SymbolicCholeskyRaw::Simplicial(s) => {
-                (0..s.nrows()).map(|j| self.values[s.col_ptr()[j]]).collect()
+                (0..s.nrows()).map(|j| values[s.col_ptr()[j]]).collect()
             }
             SymbolicCholeskyRaw::Supernodal(s) => {
-                let nodes = Supernodes::new(s, &self.values, true);
+                let nodes = Supernodes::new(s, values, true);
                 let mut d = Vec::with_capacity(s.nrows());
                 for k in 0..nodes.len() {
                     let node = nodes.get(k);
@@ -543,7 +604,9 @@ mod tests {
         let sym =
             symbolic_with(&a2, SupernodalThreshold::FORCE_SUPERNODAL, Ordering::Amd, None).unwrap();
         let f = Factor::ldlt_analysed(&a2, &sym, Par::Seq).unwrap();
-        assert!(matches!(f.analysis.symbolic.raw(), SymbolicCholeskyRaw::Supernodal(_)));
+        assert!(
+            matches!(&f.storage, Storage::Whole { symbolic, .. } if matches!(symbolic.raw(), SymbolicCholeskyRaw::Supernodal(_)))
+        );
         let e = |a: usize| 2.0 - 2.0 * (a as f64 * std::f64::consts::PI / (g + 1) as f64).cos();
         let exact =
             (1..=g).flat_map(|a| (1..=g).map(move |b| e(a) + e(b))).filter(|&l| l < 0.3).count();
@@ -573,17 +636,18 @@ mod tests {
 
     /// faer's own supernodal solve, the reference for ours.
     fn faer_solve(f: &Factor, mut rhs: MatMut<'_, f64>) {
-        let symbolic = &*f.analysis.symbolic;
+        let Storage::Whole { symbolic, values } = &f.storage else { panic!("a split factor") };
+        let symbolic = &**symbolic;
         let mut mem = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(rhs.ncols(), Par::Seq));
         let stack = MemStack::new(&mut mem);
         match f.kind {
-            Kind::Llt => LltRef::new(symbolic, &f.values).solve_in_place_with_conj(
+            Kind::Llt => LltRef::new(symbolic, values).solve_in_place_with_conj(
                 Conj::No,
                 rhs.as_mut(),
                 Par::Seq,
                 stack,
             ),
-            Kind::Ldlt => LdltRef::new(symbolic, &f.values).solve_in_place_with_conj(
+            Kind::Ldlt => LdltRef::new(symbolic, values).solve_in_place_with_conj(
                 Conj::No,
                 rhs.as_mut(),
                 Par::Seq,
@@ -632,7 +696,9 @@ mod tests {
                 } else {
                     Factor::ldlt_analysed(&a, &an, Par::Seq).unwrap()
                 };
-                assert!(matches!(f.analysis.symbolic.raw(), SymbolicCholeskyRaw::Supernodal(_)));
+                assert!(
+                    matches!(&f.storage, Storage::Whole { symbolic, .. } if matches!(symbolic.raw(), SymbolicCholeskyRaw::Supernodal(_)))
+                );
                 for r in [1, 3, 8, 13, 19] {
                     let b =
                         Mat::<f64>::from_fn(n, r, |i, j| ((i * 37 + j * 101) % 89) as f64 - 44.0);

@@ -39,6 +39,7 @@ use faer::sparse::linalg::cholesky::{
 use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 use faer::{Accum, Mat, MatMut, Par, Side};
 use mesh_core::sparse::SparseMatrix;
+use std::sync::atomic::{AtomicBool, Ordering as AtomicOrdering};
 
 /// The split `LLᵀ` factorisation (the two halves below the top nested-dissection separator
 /// factored side by side, the separator's Schur complement densely; `docs/spectral.md`) is not
@@ -297,14 +298,25 @@ pub(crate) struct SplitFactor {
 
 impl SplitFactor {
     /// `a = LLᵀ` through the split `sa` (module docs), the halves side by side when faer may
-    /// use two threads; `Ok(None)` when `a` is not positive definite.
-    pub fn new(a: &SparseMatrix, sa: &SplitAnalysis) -> Result<Option<SplitFactor>> {
+    /// use two threads; `Ok(None)` when `a` is not positive definite. With two threads,
+    /// `idle` runs on the thread whose half finishes first (other work that would otherwise
+    /// wait: the halves are rarely equal; the shell's took 0.45 and 0.61 s).
+    pub fn new(
+        a: &SparseMatrix,
+        sa: &SplitAnalysis,
+        idle: &(dyn Fn() + Sync),
+    ) -> Result<Option<SplitFactor>> {
         let [p1, p2] = &sa.parts;
-        let (f1, f2) = side_by_side(
-            faer::get_global_parallelism().degree() >= 2,
-            || p1.factor(a),
-            || p2.factor(a),
-        );
+        let threads = faer::get_global_parallelism().degree() >= 2;
+        let claimed = AtomicBool::new(false);
+        let then_idle = |r| {
+            if threads && !claimed.swap(true, AtomicOrdering::Relaxed) {
+                idle();
+            }
+            r
+        };
+        let (f1, f2) =
+            side_by_side(threads, || then_idle(p1.factor(a)), || then_idle(p2.factor(a)));
         let (Some((v1, c1)), Some((v2, c2))) = (f1?, f2?) else {
             return Ok(None);
         };
@@ -424,7 +436,7 @@ impl ChunkSolve for Split<'_> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::factor::{Analysis, Factor, shifted};
+    use super::super::factor::{Analysis, Factor, count_below_analysed, shifted};
     use super::super::mass::{Mass, sparse_apply};
     use super::SplitThresholds;
     use faer::Mat;
@@ -502,5 +514,16 @@ mod tests {
         // Above the lowest eigenvalue (about 3 (2 − 2 cos(π/29)) ≈ 0.035) `a` is indefinite.
         let indefinite = shifted(&k, &m, 0.5).unwrap();
         assert!(Factor::cholesky_analysed(&indefinite, &an).unwrap().is_none());
+        // The deferred whole-matrix analysis (see `factor::Whole`) serves LDLᵀ counts, on a
+        // fresh split analysis too (computed at first use when no split factorisation ran),
+        // with the count of an analysis that never split.
+        let tau = 0.5;
+        let plain = Analysis::new(&indefinite).unwrap();
+        let want = count_below_analysed(&indefinite, &plain).unwrap();
+        assert!(want > 0);
+        assert_eq!(count_below_analysed(&indefinite, &an).unwrap(), want);
+        let fresh = Analysis::with_split(&a, SplitThresholds { nonzeros: 0, entries: 0 }).unwrap();
+        assert_eq!(count_below_analysed(&shifted(&k, &m, tau).unwrap(), &fresh).unwrap(), want);
+        assert_eq!(fresh.factor_entries().unwrap(), an.factor_entries().unwrap());
     }
 }

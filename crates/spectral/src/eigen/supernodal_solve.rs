@@ -14,7 +14,8 @@
 //! On one factor the substitutions run on one thread. A factor split at the top
 //! nested-dissection separator ([`super::split_cholesky`]) runs its two halves' passes
 //! ([`forward_upto`], [`backward_upto`]) side by side: on the 84k-dof shell, with balanced
-//! halves (33k : 49k unknowns), 152 solves took 1.20–1.29 s against 1.45–1.50 s on one thread.
+//! halves (33k : 49k unknowns), 152 solves took 1.20–1.29 s against 1.45–1.50 s on one thread
+//! (with the earlier groups of four; see below).
 //! (An earlier trial over the subtrees of the unbalanced split, 28k : 54k, gained nothing: the
 //! larger half set the time.)
 //!
@@ -28,7 +29,10 @@
 //! loop reads on one core here, so the solve is
 //! bound by reading the factor; two 4-column chunks took 7.8–8.1 ms, a 16-column chunk spilled
 //! registers and was slower than two of 8); the 84k-unknown shell's 152 solves 1.94 s and
-//! 1.46–1.71 s.
+//! 1.46–1.71 s. Those figures are of groups of four columns whose target rows were stored
+//! after every column; with groups of eight and one store per row ([`GROUP`]) the icosphere's
+//! 440 solves take 0.32–0.35 s and the shell's split 8-column solve 58–59 ms on one thread
+//! (78–79 ms before), 37.5 ms on two (48–50 ms).
 //!
 //! The arithmetic is the textbook column-oriented forward and row-oriented backward
 //! substitution in a fixed order, with fused multiply–adds (`f64::mul_add`, correctly rounded

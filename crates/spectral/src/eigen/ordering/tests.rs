@@ -76,7 +76,8 @@ fn fills(a: &SparseMatrix) -> (usize, usize, usize, Ordering) {
     let auto = Analysis::new(a).unwrap();
     assert_eq!(amd.ordering(), Ordering::Amd);
     assert_eq!(nd.ordering(), Ordering::NestedDissection);
-    (amd.factor_entries(), nd.factor_entries(), auto.factor_entries(), auto.ordering())
+    let entries = |an: &Analysis| an.factor_entries().unwrap();
+    (entries(&amd), entries(&nd), entries(&auto), auto.ordering())
 }
 
 proptest! {
