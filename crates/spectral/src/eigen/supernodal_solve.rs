@@ -305,38 +305,17 @@ fn axpy<const R: usize>(y: &mut [f64; R], a: f64, x: &[f64; R]) {
     }
 }
 
-/// Run `$body` with the const `$g` bound to the group width `g` (1 ..= [`GROUP`]).
+/// Run `$body` with the const `$G` bound to the group width `$g` (1 ..= [`GROUP`]).
 macro_rules! with_group {
     ($g:expr, $G:ident => $body:expr) => {
+        with_group!(@arms $g, $G, $body, 8 7 6 5 4 3 2)
+    };
+    (@arms $g:expr, $G:ident, $body:expr, $($w:literal)*) => {
         match $g {
-            8 => {
-                const $G: usize = 8;
+            $($w => {
+                const $G: usize = $w;
                 $body
-            }
-            7 => {
-                const $G: usize = 7;
-                $body
-            }
-            6 => {
-                const $G: usize = 6;
-                $body
-            }
-            5 => {
-                const $G: usize = 5;
-                $body
-            }
-            4 => {
-                const $G: usize = 4;
-                $body
-            }
-            3 => {
-                const $G: usize = 3;
-                $body
-            }
-            2 => {
-                const $G: usize = 2;
-                $body
-            }
+            })*
             _ => {
                 const $G: usize = 1;
                 $body
