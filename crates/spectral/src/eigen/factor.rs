@@ -362,6 +362,15 @@ impl Factor {
     /// one analysis for `K − σ₁M` and `K − σ₂M`), with the numeric factorisation run at `par`
     /// (several factorisations can then run side by side, each on one thread).
     pub fn ldlt_analysed(a: &SparseMatrix, analysis: &Analysis, par: Par) -> Result<Factor> {
+        let mut f = Factor::ldlt_unrefined(a, analysis, par)?;
+        f.matrix = Some(a.clone());
+        Ok(f)
+    }
+
+    /// [`Factor::ldlt_analysed`] without the copy of `a` that refined solves use: for inertia
+    /// counts, which read the pivots and make one unrefined test solve (the copy of the
+    /// shell's `K − τM` is 54 MB of fresh memory).
+    fn ldlt_unrefined(a: &SparseMatrix, analysis: &Analysis, par: Par) -> Result<Factor> {
         analysis.check(a)?;
         let symbolic = analysis.whole.get()?;
         let mut values = vec![0.0f64; symbolic.len_val()];
@@ -382,7 +391,7 @@ impl Factor {
             analysis: analysis.clone(),
             storage: Storage::Whole { symbolic, values },
             kind: Kind::Ldlt,
-            matrix: Some(a.clone()),
+            matrix: None,
         })
     }
 
@@ -536,7 +545,7 @@ pub fn count_below_analysed(a: &SparseMatrix, analysis: &Analysis) -> Result<usi
 /// run side by side, each on one thread): the negative pivots of `a = LDLᵀ`, refused with
 /// [`Error::UnreliableFactor`] when the factor fails its test solve ([`FACTOR_CHECK`]).
 pub fn count_below_on(a: &SparseMatrix, analysis: &Analysis, par: Par) -> Result<usize> {
-    let f = Factor::ldlt_analysed(a, analysis, par)?;
+    let f = Factor::ldlt_unrefined(a, analysis, par)?;
     let residual = f.test_solve_residual(a);
     if residual.is_nan() || residual > FACTOR_CHECK {
         return Err(Error::UnreliableFactor { residual });
