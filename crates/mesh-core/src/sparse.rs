@@ -177,48 +177,38 @@ pub fn symmetry_error(m: &SparseMatrix) -> f64 {
             Err(_) => f64::INFINITY,
         };
     }
-    let at = |i: usize, j: usize| -> f64 {
+    // The stored entry `(i, j)`, if any.
+    let stored = |i: usize, j: usize| -> Option<f64> {
         let range = sym.col_range(j);
-        match sym.row_idx()[range.clone()].binary_search(&i) {
-            Ok(p) => val[range.start + p],
-            Err(_) => 0.0,
-        }
+        sym.row_idx()[range.clone()].binary_search(&i).ok().map(|p| val[range.start + p])
     };
-    // Each strictly lower entry against its mirror. When every strictly upper entry is such a
-    // mirror (as many found as the upper triangle stores: distinct lower entries have distinct
-    // mirrors), that covers every pair; otherwise an upper entry stands alone and the upper
-    // triangle is checked too. Half the lookups of checking both triangles.
-    let (mut err, mut mirrored, mut upper) = (0.0f64, 0usize, 0usize);
-    for j in 0..n {
-        let range = sym.col_range(j);
-        for (p, &i) in range.clone().zip(&sym.row_idx()[range]) {
-            if i > j {
-                let r = sym.col_range(i);
-                let mirror = match sym.row_idx()[r.clone()].binary_search(&j) {
-                    Ok(q) => {
-                        mirrored += 1;
-                        val[r.start + q]
-                    }
-                    Err(_) => 0.0,
-                };
-                err = err.max((val[p] - mirror).abs());
-            } else if i < j {
-                upper += 1;
+    // Each stored entry of the strict triangle `keep(i, j)` against its mirror (0 when absent);
+    // how many mirrors were stored, and how many entries the other strict triangle holds.
+    let pass = |keep: fn(usize, usize) -> bool| {
+        let (mut err, mut mirrored, mut other) = (0.0f64, 0usize, 0usize);
+        for j in 0..n {
+            let range = sym.col_range(j);
+            for (p, &i) in range.clone().zip(&sym.row_idx()[range]) {
+                if keep(i, j) {
+                    let mirror = stored(j, i);
+                    mirrored += usize::from(mirror.is_some());
+                    err = err.max((val[p] - mirror.unwrap_or(0.0)).abs());
+                } else if i != j {
+                    other += 1;
+                }
             }
         }
-    }
+        (err, mirrored, other)
+    };
+    // The strictly lower entries against their mirrors. When every strictly upper entry is such
+    // a mirror (as many found as the upper triangle stores: distinct lower entries have distinct
+    // mirrors), that covers every pair; otherwise an upper entry stands alone and the upper
+    // triangle is checked too. Half the lookups of checking both triangles.
+    let (err, mirrored, upper) = pass(|i, j| i > j);
     if mirrored == upper {
         return err;
     }
-    for j in 0..n {
-        let range = sym.col_range(j);
-        for (p, &i) in range.clone().zip(&sym.row_idx()[range]) {
-            if i < j {
-                err = err.max((val[p] - at(j, i)).abs());
-            }
-        }
-    }
-    err
+    err.max(pass(|i, j| i < j).0)
 }
 
 /// True when `m` is square and `|a_ij − a_ji| <= tol · max |a_ij|` for all entries.
