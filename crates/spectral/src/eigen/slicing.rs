@@ -222,7 +222,6 @@ pub(super) fn solve_sliced(
             });
         }
     }
-    let _ = Par::Seq;
     Ok(Sliced { values, vectors, restarts, sigma0, last_gap, stats })
 }
 
