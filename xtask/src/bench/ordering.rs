@@ -24,6 +24,8 @@ struct Measured {
     entries: usize,
     factor: f64,
     solve: f64,
+    /// Whether the analysis has a top split (`Analysis::has_split`), whichever was measured.
+    splits: bool,
 }
 
 /// Whole-matrix factorisations (`split = false`: the ordering alone) or, for nested
@@ -35,7 +37,9 @@ fn measure(a: &SparseMatrix, ordering: Ordering, split: bool) -> Result<Measured
     let (ta, an) = best_of(1, || {
         Analysis::with_ordering(a, ordering).and_then(|an| an.factor_entries().map(|_| an))
     });
-    let an = if split { an? } else { an?.without_split() };
+    let an = an?;
+    let splits = an.has_split();
+    let an = if split { an } else { an.without_split() };
     let (tf, f) = best_of(1, || Factor::cholesky_analysed(a, &an));
     let f = f?.ok_or("K − σM is not positive definite")?;
     let mut x = faer::Mat::<f64>::from_fn(a.nrows(), 8, |i, j| ((i * 31 + j * 17) % 97) as f64);
@@ -45,6 +49,7 @@ fn measure(a: &SparseMatrix, ordering: Ordering, split: bool) -> Result<Measured
         entries: an.factor_entries()?,
         factor: tf.wall,
         solve: ts.wall,
+        splits,
     })
 }
 
@@ -72,10 +77,12 @@ pub fn run(_dir: &Path, _peer: bool) -> Result<Vec<BenchRow>, BoxError> {
 
     faer::set_global_parallelism(faer::Par::Seq);
     let mut rows = Vec::new();
+    let mut splits = Vec::with_capacity(cases.len());
     for (label, a) in &cases {
         eprintln!("bench ordering: {label} ({} unknowns)", a.nrows());
         let amd = measure(a, Ordering::Amd, false)?;
         let nd = measure(a, Ordering::NestedDissection, false)?;
+        splits.push(nd.splits);
         let note = |m: &Measured| {
             format!(
                 "{} unknowns; factor entries {} ; analysis {:.3} s; 8-rhs solve {:.4} s; one thread",
@@ -112,11 +119,7 @@ pub fn run(_dir: &Path, _peer: bool) -> Result<Vec<BenchRow>, BoxError> {
     // The split factorisation (where the analysis has one) on two threads against the whole
     // nested-dissection factor on two threads, same run.
     faer::set_global_parallelism(faer::Par::rayon(0));
-    for (label, a) in &cases {
-        let an = Analysis::with_ordering(a, Ordering::NestedDissection)?;
-        if !an.has_split() {
-            continue;
-        }
+    for ((label, a), _) in cases.iter().zip(&splits).filter(|(_, s)| **s) {
         eprintln!("bench ordering: {label}, split against whole, two threads");
         let whole = measure(a, Ordering::NestedDissection, false)?;
         let split = measure(a, Ordering::NestedDissection, true)?;
