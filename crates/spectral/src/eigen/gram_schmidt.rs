@@ -1,6 +1,7 @@
 //! Block classical Gram–Schmidt in the M-inner product for block Lanczos: `W −= V (Vᵀ M W)`
-//! against the basis `V` (local recurrence blocks first, one full pass, a second only by the
-//! DGKS criterion), and the M-orthonormalisation of a block (Cholesky QR twice, with a
+//! against the basis `V` (two full passes; the block steps of a Lanczos cycle remove their local
+//! recurrence and defer the full pass's update instead, `super::deferred`), and the
+//! M-orthonormalisation of a block (Cholesky QR twice, with a
 //! deflating modified Gram–Schmidt fallback). The tall-skinny products (`super::tall_skinny`)
 //! run over two fixed halves of the rows, so their rounding does not depend on the thread
 //! count.
@@ -15,14 +16,14 @@ use mesh_core::rng::SplitMix64;
 
 /// Rows below which the Gram–Schmidt products stay on one thread (a thread start costs about
 /// as much as a product over this many rows of a 100-column basis).
-const PAR_MIN_ROWS: usize = 8192;
+pub(super) const PAR_MIN_ROWS: usize = 8192;
 
 /// `C = Vᵀ W` as the sum of the products over the top and the bottom half of the rows, in that
 /// order, whatever the thread count (so the result does not depend on it); the halves run on
 /// two threads when `par` has two and there are at least [`PAR_MIN_ROWS`] rows. The products are
 /// bound by reading `V` (about 12 GB/s on one core here, 14.5 GB/s on two).
 /// With `scale`, `C = Vᵀ diag(scale) W`.
-fn tall_skinny_t(
+pub(super) fn tall_skinny_t(
     mut c: MatMut<'_, f64>,
     v: MatRef<'_, f64>,
     w: MatRef<'_, f64>,
@@ -50,7 +51,12 @@ fn tall_skinny_t(
 
 /// `W −= V C` over the two halves of the rows, as in [`tall_skinny_t`] (on two threads when
 /// `par` has two and there are at least [`PAR_MIN_ROWS`] rows; the same products either way).
-fn tall_skinny_sub(w: MatMut<'_, f64>, v: MatRef<'_, f64>, c: MatRef<'_, f64>, par: Par) {
+pub(super) fn tall_skinny_sub(
+    w: MatMut<'_, f64>,
+    v: MatRef<'_, f64>,
+    c: MatRef<'_, f64>,
+    par: Par,
+) {
     let n = v.nrows();
     let h = n / 2;
     let (wt, wb) = w.split_at_row_mut(h);
@@ -62,75 +68,35 @@ fn tall_skinny_sub(w: MatMut<'_, f64>, v: MatRef<'_, f64>, c: MatRef<'_, f64>, p
 }
 
 /// Block classical Gram–Schmidt in the M-inner product, `W −= V (Vᵀ M W)`, returning the
-/// accumulated coefficients `Vᵀ M W` (the new column block of `T`).
-///
-/// With `local = Some(s)` (a block whose recurrence is known to involve only the columns
-/// `s..` — the previous and current block of the Lanczos recurrence), those are removed first
-/// (cheap), then one full pass removes what rounding left, and a second full pass runs only if
-/// a column lost more than `1 − 1/√2` of its M-norm in the full pass (the DGKS criterion of
-/// Daniel, Gragg, Kaufman & Stewart 1976). Without `local`, two full passes ("twice is enough").
+/// accumulated coefficients `Vᵀ M W` (the new column block of `T`): two full passes ("twice is
+/// enough"). Used where the block has no known recurrence (the first step of a Lanczos cycle,
+/// which couples to every kept vector; fresh random vectors) and on the immediate path of
+/// `super::deferred`; the other block steps remove their local recurrence first and defer
+/// the full pass's update (`super::deferred`).
 pub(crate) fn orthogonalize_against(
     v: MatRef<'_, f64>,
     w: &mut Mat<f64>,
     m: &Mass<'_>,
     mw: &mut Mat<f64>,
-    local: Option<usize>,
     par: Par,
 ) -> Mat<f64> {
     let b = w.ncols();
     let nb = v.ncols();
     let mut h = Mat::<f64>::zeros(nb, b);
-    // A diagonal M is applied inside the products and the norms (no `MW` pass over the block);
-    // a sparse one by one product `MW` after every pass, which the norms and the next pass share.
-    let diag = match m {
-        Mass::Diagonal(d) => Some(*d),
-        Mass::Sparse(_) => None,
-    };
-    let refresh = |w: &Mat<f64>, mw: &mut Mat<f64>| {
-        if diag.is_none() {
-            m.apply(w.as_ref(), mw.as_mut());
+    for _ in 0..2 {
+        // A diagonal M is applied inside the product; a sparse one by one product `MW`.
+        let mut c = Mat::<f64>::zeros(nb, b);
+        match m {
+            Mass::Diagonal(d) => tall_skinny_t(c.as_mut(), v, w.as_ref(), Some(d), par),
+            Mass::Sparse(_) => {
+                m.apply(w.as_ref(), mw.as_mut());
+                tall_skinny_t(c.as_mut(), v, mw.as_ref(), None, par)
+            }
         }
-    };
-    let pass = |h: &mut Mat<f64>, w: &mut Mat<f64>, mw: &Mat<f64>, start: usize| {
-        let vs = v.subcols(start, nb - start);
-        let mut c = Mat::<f64>::zeros(nb - start, b);
-        match diag {
-            Some(_) => tall_skinny_t(c.as_mut(), vs, w.as_ref(), diag, par),
-            None => tall_skinny_t(c.as_mut(), vs, mw.as_ref(), None, par),
-        }
-        tall_skinny_sub(w.as_mut(), vs, c.as_ref(), par);
+        tall_skinny_sub(w.as_mut(), v, c.as_ref(), par);
         for j in 0..b {
-            for i in 0..nb - start {
-                h[(start + i, j)] += c[(i, j)];
-            }
-        }
-    };
-    // Squared M-norms of the columns (`mw` current for a sparse M).
-    let norms = |w: &Mat<f64>, mw: &Mat<f64>| -> Vec<f64> {
-        (0..b)
-            .map(|j| match diag {
-                Some(d) => col(w.as_ref(), j).iter().zip(d).map(|(x, di)| di * x * x).sum(),
-                None => dot(col(w.as_ref(), j), col(mw.as_ref(), j)),
-            })
-            .collect()
-    };
-    match local {
-        Some(start) if start < nb => {
-            refresh(w, mw);
-            pass(&mut h, w, mw, start);
-            refresh(w, mw);
-            let before = norms(w, mw);
-            pass(&mut h, w, mw, 0);
-            refresh(w, mw);
-            let after = norms(w, mw);
-            if before.iter().zip(&after).any(|(b0, a)| *a < 0.5 * b0) {
-                pass(&mut h, w, mw, 0);
-            }
-        }
-        _ => {
-            for _ in 0..2 {
-                refresh(w, mw);
-                pass(&mut h, w, mw, 0);
+            for i in 0..nb {
+                h[(i, j)] += c[(i, j)];
             }
         }
     }
@@ -158,7 +124,7 @@ pub(crate) fn orthonormalize_block(
     mgs_with_deflation(v, w, m, rng)
 }
 
-fn chol_qr2(w: &mut Mat<f64>, m: &Mass<'_>) -> Option<Mat<f64>> {
+pub(super) fn chol_qr2(w: &mut Mat<f64>, m: &Mass<'_>) -> Option<Mat<f64>> {
     // One thread, so the rounding does not depend on how faer threads the Gram product (it
     // gave the same bits on two threads when measured, but nothing in faer promises it); the
     // block is n × b with b ≈ 8, cheap.
@@ -232,7 +198,7 @@ fn mgs_with_deflation(
             dependent = true;
             let mut fresh = Mat::<f64>::from_fn(n, 1, |_, _| rng.next_signed());
             let mut mcol = Mat::<f64>::zeros(n, 1);
-            orthogonalize_against(v, &mut fresh, m, &mut mcol, None, Par::Seq);
+            orthogonalize_against(v, &mut fresh, m, &mut mcol, Par::Seq);
             w.as_mut().subcols_mut(j, 1).copy_from(&fresh);
         }
     }

@@ -8,7 +8,10 @@
 //!   classical Gram–Schmidt (`super::gram_schmidt`; BLAS-3: `C = Vᵀ(MW)`, `W −= VC`; the local
 //!   recurrence blocks, one full pass, a second only by the DGKS criterion; two full passes
 //!   after a restart), then an M-orthonormalisation inside the block with deflation (a
-//!   dependent column is replaced by a fresh random vector).
+//!   dependent column is replaced by a fresh random vector). After the first step of a cycle
+//!   the full pass's update is deferred to the next step's sweep over the basis
+//!   (`super::deferred`: one read of the basis per step instead of two, the Lanczos relation
+//!   kept exact); the residual block is corrected before a restart.
 //! - Rayleigh–Ritz on the projected matrix `T = VᵀMAV` (dense, size ≤ `m_max`).
 //! - Thick restart (Wu & Simon 2000; block form as in Zhou & Saad 2008): keep the `keep` best Ritz
 //!   vectors and the residual block, so `T` restarts as `diag(θ)` plus the coupling.
@@ -20,6 +23,7 @@
 //! A block of `b` vectors recovers eigenvalue multiplicities up to `b` directly; completeness is
 //! certified afterwards by an LDLᵀ inertia count (see `super::lowest_eigenpairs`).
 
+use super::deferred;
 use super::dense::symmetric_eigen;
 use super::gram_schmidt::{orthogonalize_against, orthonormalize_block};
 use super::mass::Mass;
@@ -141,6 +145,8 @@ pub(crate) fn run(
     let mut t = Mat::<f64>::zeros(p.m_max + b, p.m_max + b);
     let mut costs = Costs::default();
     let mut mw = Mat::<f64>::zeros(n, b);
+    let mut backup = Mat::<f64>::zeros(n, b);
+    let mut pending: Option<deferred::Pending> = None;
 
     // Start block: random, M-orthonormal.
     let mut w = Mat::<f64>::from_fn(n, b, |_, _| rng.next_signed());
@@ -179,6 +185,22 @@ pub(crate) fn run(
         let mut since_check = 0usize;
         let mut early: Option<Ritz> = None;
         while act + b <= p.m_max {
+            let t0 = Instant::now();
+            // A pending correction of the stored block is applied now when the solve would
+            // amplify it too much (see `super::deferred`).
+            let td = match pending.take() {
+                Some(pd) => {
+                    let td = deferred::t_times(&t, act, b, pd.d.as_ref());
+                    if deferred::too_much_junk(&td, &t, act, b) {
+                        deferred::correct(v.as_mut(), act, b, pd.d.as_ref(), par_now());
+                        None
+                    } else {
+                        Some((pd, td))
+                    }
+                }
+                None => None,
+            };
+            costs.ortho_seconds += t0.elapsed().as_secs_f64();
             let t1 = Instant::now();
             m.apply(v.as_ref().subcols(act, b), w.as_mut());
             solve(w.as_mut(), par_now());
@@ -186,22 +208,37 @@ pub(crate) fn run(
             costs.solves += b;
             let t2 = Instant::now();
             let basis = act + b;
-            let local = if fresh { None } else { Some(act - b) };
+            let (h, r) = if fresh {
+                let h = orthogonalize_against(
+                    v.as_ref().subcols(0, basis),
+                    &mut w,
+                    m,
+                    &mut mw,
+                    par_now(),
+                );
+                let r = orthonormalize_block(v.as_ref().subcols(0, basis), &mut w, m, &mut rng);
+                (h, r)
+            } else {
+                let st = deferred::step(
+                    v.as_mut().subcols_mut(0, basis + b),
+                    act,
+                    &mut w,
+                    m,
+                    &mut mw,
+                    &mut backup,
+                    td,
+                    par_now(),
+                    &mut rng,
+                );
+                pending = st.pending;
+                (st.h, st.r)
+            };
             fresh = false;
-            let h = orthogonalize_against(
-                v.as_ref().subcols(0, basis),
-                &mut w,
-                m,
-                &mut mw,
-                local,
-                par_now(),
-            );
             for j in 0..b {
                 for i in 0..basis {
                     t[(i, act + j)] = h[(i, j)];
                 }
             }
-            let r = orthonormalize_block(v.as_ref().subcols(0, basis), &mut w, m, &mut rng);
             for j in 0..b {
                 for i in 0..b {
                     t[(basis + i, act + j)] = r[(i, j)];
@@ -267,6 +304,9 @@ pub(crate) fn run(
             rr.y.as_ref().subcols(0, keep),
             par_now(),
         );
+        if let Some(pd) = pending.take() {
+            deferred::correct(v.as_mut(), act, b, pd.d.as_ref(), par_now());
+        }
         // The residual block moves down to follow the kept vectors (keep + b ≤ act: disjoint).
         let (mut head, tail) = v.as_mut().split_at_col_mut(act);
         head.as_mut().subcols_mut(keep, b).copy_from(tail.subcols(0, b));

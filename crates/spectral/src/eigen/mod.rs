@@ -25,6 +25,7 @@
 //! Below [`DENSE_MAX`] unknowns (or on request) the dense path computes the full spectrum.
 
 mod certificate;
+mod deferred;
 mod dense;
 mod factor;
 mod gram_schmidt;

@@ -126,6 +126,178 @@ fn sub_group<const RW: usize>(w: MatMut<'_, f64>, v: MatRef<'_, f64>, c: MatRef<
     }
 }
 
+/// The fused sweep of deferred Gram–Schmidt (`super::deferred`): with one read of `V`
+/// (J columns), `Q −= V D` (the pending correction of the block `Q`, n × g) and
+/// `C = [V Q]ᵀ S W` (`C`: (J + g) × g, `S = diag(scale)` or `I`), the projection of `W` onto
+/// `V` and onto the corrected `Q`. Each entry has the rounding of [`sub_product`] followed by
+/// [`t_product`] on `[V Q]` (tested bit for bit), so the result is that of the two passes.
+/// `g` is at most [`MAX_RW`].
+pub(super) fn fused_product(
+    mut c: MatMut<'_, f64>,
+    v: MatRef<'_, f64>,
+    q: MatMut<'_, f64>,
+    d: MatRef<'_, f64>,
+    w: MatRef<'_, f64>,
+    scale: Option<&[f64]>,
+) {
+    match w.ncols() {
+        1..=8 => fused_group::<8>(c.as_mut(), v, q, d, w, scale),
+        9..=16 => fused_group::<16>(c.as_mut(), v, q, d, w, scale),
+        _ => fused_group::<MAX_RW>(c.as_mut(), v, q, d, w, scale),
+    }
+}
+
+fn fused_group<const RW: usize>(
+    mut c: MatMut<'_, f64>,
+    v: MatRef<'_, f64>,
+    q: MatMut<'_, f64>,
+    d: MatRef<'_, f64>,
+    w: MatRef<'_, f64>,
+    scale: Option<&[f64]>,
+) {
+    let (n, g) = (w.nrows(), w.ncols());
+    assert!(g <= RW && q.ncols() == g && d.ncols() == g && d.nrows() == v.ncols());
+    let (vcols, wcols) = (columns(v), columns(w));
+    let mut dcoef: Vec<[f64; RW]> = (0..d.nrows())
+        .map(|j| std::array::from_fn(|l| if l < g { d[(j, l)] } else { 0.0 }))
+        .collect();
+    let mut qcols: Vec<&mut [f64]> = Vec::with_capacity(g);
+    let mut rest = q;
+    for _ in 0..g {
+        let (head, tail) = rest.split_at_col_mut(1);
+        rest = tail;
+        qcols.push(col_mut(head, 0));
+    }
+    let jn = vcols.len();
+    let mut acc = vec![[0.0f64; RW]; jn + g];
+    let mut wrows = vec![[0.0f64; RW]; CHUNK.min(n)];
+    let mut qrows = vec![[0.0f64; RW]; CHUNK.min(n)];
+    for r0 in (0..n).step_by(CHUNK) {
+        let len = CHUNK.min(n - r0);
+        for i in 0..len {
+            let s = scale.map_or(1.0, |s| s[r0 + i]);
+            for l in 0..g {
+                wrows[i][l] = s * wcols[l][r0 + i];
+                qrows[i][l] = qcols[l][r0 + i];
+            }
+        }
+        let (av, aq) = acc.split_at_mut(jn);
+        let op = Fused {
+            v: &vcols,
+            r0,
+            wrows: &wrows[..len],
+            qrows: &mut qrows[..len],
+            acc: av,
+            dcoef: &mut dcoef,
+        };
+        pulp::Arch::new().dispatch(op);
+        for (i, row) in qrows[..len].iter().enumerate() {
+            for (&x, qc) in row.iter().zip(qcols.iter_mut()) {
+                qc[r0 + i] = x;
+            }
+        }
+        // The projection onto the corrected chunk of `Q`, as `t_product` does it.
+        let qref: Vec<&[f64]> = qcols.iter().map(|c| &c[..]).collect();
+        let op = Chunk { v: &qref, r0, rows: &mut wrows[..len], coef: aq, sub: false };
+        pulp::Arch::new().dispatch(op);
+    }
+    for (j, a) in acc.iter().enumerate() {
+        for (l, &x) in a[..g].iter().enumerate() {
+            c[(j, l)] = x;
+        }
+    }
+}
+
+/// One chunk of the fused sweep, as one operation for [`pulp::Arch::dispatch`]:
+/// `acc[j] += Σ_i v_j[r0 + i] wrows[i]` and `qrows[i] −= Σ_j v_j[r0 + i] dcoef[j]`.
+struct Fused<'s, 'v, const RW: usize> {
+    v: &'s [&'v [f64]],
+    r0: usize,
+    wrows: &'s [[f64; RW]],
+    qrows: &'s mut [[f64; RW]],
+    acc: &'s mut [[f64; RW]],
+    dcoef: &'s mut [[f64; RW]],
+}
+
+impl<const RW: usize> pulp::WithSimd for Fused<'_, '_, RW> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) {
+        // P basis columns per sweep so that the P × NV accumulators, the P × NV coefficient
+        // vectors and two rows fit in the registers.
+        match (S::F64_LANES, RW) {
+            (8, 8) => fused_sweep::<S, RW, 1, 8>(simd, self),
+            (8, 16) => fused_sweep::<S, RW, 2, 4>(simd, self),
+            (8, 24) => fused_sweep::<S, RW, 3, 2>(simd, self),
+            (4, 8) => fused_sweep::<S, RW, 2, 2>(simd, self),
+            (4, 16) => fused_sweep::<S, RW, 4, 1>(simd, self),
+            (4, 24) => fused_sweep::<S, RW, 6, 1>(simd, self),
+            _ => fused_sweep::<pulp::Scalar, RW, RW, 1>(pulp::Scalar::new(), self),
+        }
+    }
+}
+
+#[inline(always)]
+fn fused_sweep<S: pulp::Simd, const RW: usize, const NV: usize, const P: usize>(
+    simd: S,
+    op: Fused<'_, '_, RW>,
+) {
+    let Fused { v, r0, wrows, qrows, acc, dcoef } = op;
+    let len = wrows.len();
+    let mut j = 0;
+    while j < v.len() {
+        if j + P <= v.len() {
+            let cols: [&[f64]; P] = std::array::from_fn(|p| &v[j + p][r0..r0 + len]);
+            let a: &mut [[f64; RW]; P] = (&mut acc[j..j + P]).try_into().expect("P rows");
+            let dc: &mut [[f64; RW]; P] = (&mut dcoef[j..j + P]).try_into().expect("P rows");
+            panel_fused::<S, RW, NV, P>(simd, &cols, wrows, qrows, a, dc);
+            j += P;
+        } else {
+            let cols = [&v[j][r0..r0 + len]];
+            let a: &mut [[f64; RW]; 1] = (&mut acc[j..j + 1]).try_into().expect("one row");
+            let dc: &mut [[f64; RW]; 1] = (&mut dcoef[j..j + 1]).try_into().expect("one row");
+            panel_fused::<S, RW, NV, 1>(simd, &cols, wrows, qrows, a, dc);
+            j += 1;
+        }
+    }
+}
+
+/// [`panel_t`] on `wrows` and [`panel_sub`] on `qrows` with one load of each basis value.
+#[inline(always)]
+fn panel_fused<S: pulp::Simd, const RW: usize, const NV: usize, const P: usize>(
+    simd: S,
+    cols: &[&[f64]; P],
+    wrows: &[[f64; RW]],
+    qrows: &mut [[f64; RW]],
+    out: &mut [[f64; RW]; P],
+    coef: &mut [[f64; RW]; P],
+) {
+    let len = wrows.len();
+    let cols: [&[f64]; P] = std::array::from_fn(|p| &cols[p][..len]);
+    let cs: [[S::f64s; NV]; P] = std::array::from_fn(|p| load::<S, NV>(&coef[p]));
+    let zero = simd.splat_f64s(0.0);
+    let mut acc: [[S::f64s; NV]; P] = [[zero; NV]; P];
+    for (i, (z, row)) in wrows.iter().zip(qrows.iter_mut()).enumerate() {
+        let z = load::<S, NV>(z);
+        let mut x = load::<S, NV>(row);
+        for p in 0..P {
+            let a = cols[p][i];
+            let (ap, an) = (simd.splat_f64s(a), simd.splat_f64s(-a));
+            for q in 0..NV {
+                acc[p][q] = simd.mul_add_f64s(ap, z[q], acc[p][q]);
+                x[q] = simd.mul_add_f64s(an, cs[p][q], x[q]);
+            }
+        }
+        store::<S, NV>(row, &x);
+    }
+    for p in 0..P {
+        let prev = load::<S, NV>(&out[p]);
+        let sum: [S::f64s; NV] = std::array::from_fn(|q| simd.add_f64s(prev[q], acc[p][q]));
+        store::<S, NV>(&mut out[p], &sum);
+    }
+}
+
 /// One chunk of rows against every basis column, as one operation for [`pulp::Arch::dispatch`]:
 /// `coef[j] += Σ_i v_j[r0 + i] rows[i]` (accumulating `C`), or with `sub`,
 /// `rows[i] −= Σ_j v_j[r0 + i] coef[j]`.
@@ -318,6 +490,90 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The fused sweep gives the bits of its two passes: `Q −= V D` by [`sub_product`], then
+    /// `[V Q]ᵀ S W` by [`t_product`], for every row width and a partial chunk.
+    #[test]
+    fn fused_sweep_matches_its_two_passes_bit_for_bit() {
+        let mut rng = mesh_core::rng::SplitMix64::new(11);
+        for &(n, jn, b) in &[(5000, 21, 8), (4097, 19, 3), (2049, 13, 16), (2100, 10, 24)] {
+            let v = Mat::<f64>::from_fn(n, jn, |_, _| rng.next_signed());
+            let q = Mat::<f64>::from_fn(n, b, |_, _| rng.next_signed());
+            let d = Mat::<f64>::from_fn(jn, b, |_, _| 1e-3 * rng.next_signed());
+            let w = Mat::<f64>::from_fn(n, b, |_, _| rng.next_signed());
+            let s: Vec<f64> = (0..n).map(|_| 0.5 + rng.next_signed().abs()).collect();
+            for scale in [None, Some(s.as_slice())] {
+                let mut q2 = q.clone();
+                sub_product(q2.as_mut(), v.as_ref(), d.as_ref());
+                let vq = Mat::<f64>::from_fn(n, jn + b, |i, j| {
+                    if j < jn { v[(i, j)] } else { q2[(i, j - jn)] }
+                });
+                let mut want = Mat::<f64>::zeros(jn + b, b);
+                t_product(want.as_mut(), vq.as_ref(), w.as_ref(), scale);
+                let mut q1 = q.clone();
+                let mut got = Mat::<f64>::zeros(jn + b, b);
+                fused_product(got.as_mut(), v.as_ref(), q1.as_mut(), d.as_ref(), w.as_ref(), scale);
+                for l in 0..b {
+                    for i in 0..n {
+                        assert_eq!(q1[(i, l)].to_bits(), q2[(i, l)].to_bits(), "Q[{i},{l}] b={b}");
+                    }
+                    for j in 0..jn + b {
+                        assert_eq!(
+                            got[(j, l)].to_bits(),
+                            want[(j, l)].to_bits(),
+                            "C[{j},{l}] b={b}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    /// One chunk of the fused sweep through every SIMD level this CPU offers gives the same bits.
+    #[test]
+    fn every_simd_level_gives_the_same_bits_in_the_fused_sweep() {
+        fn run<S: pulp::Simd, const RW: usize>(
+            simd: S,
+            v: &[&[f64]],
+            z: &[[f64; RW]],
+        ) -> (Vec<[f64; RW]>, Vec<[f64; RW]>) {
+            let mut qrows: Vec<[f64; RW]> = z.iter().map(|r| r.map(|x| 0.5 - x)).collect();
+            let mut acc: Vec<[f64; RW]> = vec![[0.0; RW]; v.len()];
+            let mut dcoef: Vec<[f64; RW]> = (0..v.len())
+                .map(|j| std::array::from_fn(|l| 0.125 * (j + 2 * l) as f64 - 1.0))
+                .collect();
+            simd.vectorize(Fused {
+                v,
+                r0: 3,
+                wrows: z,
+                qrows: &mut qrows,
+                acc: &mut acc,
+                dcoef: &mut dcoef,
+            });
+            (qrows, acc)
+        }
+        fn check<const RW: usize>() {
+            let mut rng = mesh_core::rng::SplitMix64::new(RW as u64 + 1);
+            let cols: Vec<Vec<f64>> =
+                (0..11).map(|_| (0..503).map(|_| rng.next_signed()).collect()).collect();
+            let v: Vec<&[f64]> = cols.iter().map(|c| c.as_slice()).collect();
+            let z: Vec<[f64; RW]> =
+                (0..500).map(|_| std::array::from_fn(|_| rng.next_signed())).collect();
+            let want = run(pulp::Scalar::new(), &v, &z);
+            #[cfg(target_arch = "x86_64")]
+            {
+                if let Some(s) = pulp::x86::V3::try_new() {
+                    assert!(run(s, &v, &z) == want, "AVX2, RW = {RW}");
+                }
+                if let Some(s) = pulp::x86::V4::try_new() {
+                    assert!(run(s, &v, &z) == want, "AVX-512, RW = {RW}");
+                }
+            }
+        }
+        check::<8>();
+        check::<16>();
+        check::<24>();
     }
 
     /// One chunk through every SIMD level this CPU offers (scalar, AVX2, AVX-512) gives the same
