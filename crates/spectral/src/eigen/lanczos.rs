@@ -157,7 +157,6 @@ pub(crate) fn run(
 
     let mut act = 0usize;
     let mut restarts = 0usize;
-    let mut spare_block: Option<Mat<f64>> = None;
     // The first expansion after the start or a restart couples to every kept vector.
     let mut fresh = true;
     // Rayleigh–Ritz, convergence test and progress: the Ritz pairs and how many wanted pairs
@@ -273,18 +272,12 @@ pub(crate) fn run(
                     worst_residual: worst,
                 });
             }
-            // The Ritz vectors go into the restart buffer when there is one (keep ≥ wanted).
-            let mut x = spare_block.take().unwrap_or_else(|| Mat::<f64>::zeros(n, p.wanted));
-            x.truncate(n, p.wanted);
-            product(
-                x.as_mut(),
-                v.as_ref().subcols(0, act),
-                rr.y.as_ref().subcols(0, p.wanted),
-                par_now(),
-            );
+            // The Ritz vectors replace the basis in its own memory (no fresh n × wanted block).
+            ritz_in_place(v.as_mut(), act, rr.y.as_ref().subcols(0, p.wanted), par_now());
+            v.truncate(n, p.wanted);
             return Ok(LanczosOut {
                 theta: rr.theta[..p.wanted].to_vec(),
-                vectors: x,
+                vectors: v,
                 restarts,
                 stats: costs,
             });
@@ -295,22 +288,17 @@ pub(crate) fn run(
         let spare = p.m_max - p.wanted;
         let share = if spare >= p.wanted { KEEP_SPARE } else { KEEP_SPARE_SMALL };
         let keep = (p.wanted + spare / share).min(p.m_max - b).max(p.wanted);
-        // The same n × keep buffer at every restart (`keep` depends on the parameters only):
-        // a fresh one cost 14–45 ms of page faults each time at 41k unknowns.
-        let kept = spare_block.get_or_insert_with(|| Mat::<f64>::zeros(n, keep));
-        product(
-            kept.as_mut(),
-            v.as_ref().subcols(0, act),
-            rr.y.as_ref().subcols(0, keep),
-            par_now(),
-        );
+        // The residual block's pending correction reads the basis before it is replaced.
         if let Some(pd) = pending.take() {
             deferred::correct(v.as_mut(), act, b, pd.d.as_ref(), par_now());
         }
+        // The kept Ritz vectors replace the basis in place (a separate n × keep buffer cost
+        // 14–45 ms of first-touch page faults at 41k unknowns, and up to about 0.35 s when this
+        // virtual machine's memory had gone back to the host).
+        ritz_in_place(v.as_mut(), act, rr.y.as_ref().subcols(0, keep), par_now());
         // The residual block moves down to follow the kept vectors (keep + b ≤ act: disjoint).
         let (mut head, tail) = v.as_mut().split_at_col_mut(act);
         head.as_mut().subcols_mut(keep, b).copy_from(tail.subcols(0, b));
-        head.subcols_mut(0, keep).copy_from(&*kept);
         t.fill(0.0);
         for i in 0..keep {
             t[(i, i)] = rr.theta[i];
@@ -319,6 +307,27 @@ pub(crate) fn run(
         fresh = true;
         restarts += 1;
         costs.restart_seconds += t4.elapsed().as_secs_f64();
+    }
+}
+
+/// Rows per chunk of [`ritz_in_place`] (a 2048 × 355 chunk of the kept vectors is 5.8 MB).
+const RITZ_ROWS: usize = 2048;
+
+/// `V[:, 0..c] = V[:, 0..act] Y` in place (`Y`: act × c, c ≤ act): row `i` of the product needs
+/// only row `i` of `V`, so the rows are done by chunks of [`RITZ_ROWS`] through a small buffer.
+/// Each chunk is one [`product`], so the rounding does not depend on the thread count.
+fn ritz_in_place(mut v: MatMut<'_, f64>, act: usize, y: MatRef<'_, f64>, par: Par) {
+    let (n, c) = (v.nrows(), y.ncols());
+    let mut buf = Mat::<f64>::zeros(RITZ_ROWS.min(n), c);
+    for r0 in (0..n).step_by(RITZ_ROWS) {
+        let len = RITZ_ROWS.min(n - r0);
+        product(
+            buf.as_mut().subrows_mut(0, len),
+            v.as_ref().subrows(r0, len).subcols(0, act),
+            y,
+            par,
+        );
+        v.as_mut().subrows_mut(r0, len).subcols_mut(0, c).copy_from(buf.as_ref().subrows(0, len));
     }
 }
 
