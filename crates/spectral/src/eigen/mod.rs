@@ -120,7 +120,7 @@ pub struct EigenOptions {
     /// Block size (default 8: on this machine it minimised the total time; see the bench notes). Multiplicities up to the block size are
     /// found directly.
     pub block: Option<usize>,
-    /// Largest Ritz space (default `max(2k′, k′ + 10b)`, k′ = k plus a guard).
+    /// Largest Ritz space (default `max(⌈9k′/4⌉, k′ + 10b)`, k′ = k plus a guard).
     pub max_dim: Option<usize>,
     /// Restarts before [`Error::NotConverged`].
     pub max_restarts: usize,
@@ -483,12 +483,16 @@ fn solve_lanczos(
 /// residual² / gap), far inside [`EigenOptions::cluster_tol`] = 10⁻⁸.
 const GUARD_TOL: f64 = 1e-6;
 
-/// Default Ritz-space size for `wanted` pairs in blocks of `b`: `max(2·wanted, wanted + 10b)`.
+/// Default Ritz-space size for `wanted` pairs in blocks of `b`: `max(⌈9·wanted/4⌉, wanted + 10b)`.
 /// The `10b` term matters for few pairs: for 20 modes of an 84k-dof shell a space of 48 needed
 /// 200 solves and 19 restarts, one of 80–112 needed 152 (convergence is tested inside a cycle,
-/// so a larger space costs no extra solves).
+/// so a larger space costs no extra solves). With the deferred Gram–Schmidt update and in-place
+/// restarts, 2.25·wanted beat 2·wanted (ARPACK's rule) for 300 pairs at 41k unknowns, one
+/// thread, interleaved runs: 4.64–4.65 s (space 712, 976 solves, one restart) against
+/// 4.86–4.90 s (632, 984 solves, two restarts); 720 and 800 gave 4.70–4.92 and 4.82–5.03 s in
+/// a slower window where 632 took 4.88–5.07 s; for 100 pairs 248 and 216 tied (1.36–1.37 s).
 fn default_max_dim(wanted: usize, b: usize) -> usize {
-    (2 * wanted).max(wanted + 10 * b)
+    (9 * wanted).div_ceil(4).max(wanted + 10 * b)
 }
 
 /// Find σ below the spectrum and the Cholesky factor of `K − σM`.
