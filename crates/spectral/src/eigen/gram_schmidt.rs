@@ -131,11 +131,20 @@ pub(super) fn chol_qr2(w: &mut Mat<f64>, m: &Mass<'_>) -> Option<Mat<f64>> {
     let par = Par::Seq;
     let b = w.ncols();
     let mut r_total = Mat::<f64>::identity(b, b);
-    let mut mw = Mat::<f64>::zeros(w.nrows(), b);
+    let mut mw = match m {
+        Mass::Diagonal(_) => Mat::<f64>::zeros(0, 0),
+        Mass::Sparse(_) => Mat::<f64>::zeros(w.nrows(), b),
+    };
     for _pass in 0..2 {
-        m.apply(w.as_ref(), mw.as_mut());
         let mut g = Mat::<f64>::zeros(b, b);
-        matmul(g.as_mut(), Accum::Replace, w.as_ref().transpose(), mw.as_ref(), 1.0, par);
+        match m {
+            // A diagonal M inside the product (no `MW` pass over the block).
+            Mass::Diagonal(d) => t_product(g.as_mut(), w.as_ref(), w.as_ref(), Some(d)),
+            Mass::Sparse(_) => {
+                m.apply(w.as_ref(), mw.as_mut());
+                matmul(g.as_mut(), Accum::Replace, w.as_ref().transpose(), mw.as_ref(), 1.0, par);
+            }
+        }
         let g = Mat::<f64>::from_fn(b, b, |i, j| 0.5 * (g[(i, j)] + g[(j, i)]));
         let llt = g.llt(Side::Lower).ok()?;
         let l = llt.L();

@@ -123,6 +123,12 @@ fn check_interval(act: usize, n: usize, b: usize) -> usize {
     (9.0 * act * act / (n as f64 * b as f64)).ceil().max(1.0) as usize
 }
 
+/// While fewer than half the wanted pairs met their tolerance at the last convergence check,
+/// the checks inside a cycle are this many times further apart: such a check cannot end the
+/// run. Measured on the 41k icosphere, one thread: Rayleigh–Ritz 0.38–0.40 → 0.25 s for 300
+/// pairs (1 → 3; 2 gave 0.25–0.33 s) and 0.09 → 0.05 s for 100, the same solves (976, 440).
+const FAR_CHECKS: usize = 3;
+
 pub(crate) fn run(
     solve: &dyn Fn(MatMut<'_, f64>, Par),
     m: &Mass<'_>,
@@ -157,6 +163,7 @@ pub(crate) fn run(
 
     let mut act = 0usize;
     let mut restarts = 0usize;
+    let mut last_converged = 0usize;
     // The first expansion after the start or a restart couples to every kept vector.
     let mut fresh = true;
     // Rayleigh–Ritz, convergence test and progress: the Ritz pairs and how many wanted pairs
@@ -248,9 +255,11 @@ pub(crate) fn run(
             act += b;
             since_check += 1;
             let full = act + b > p.m_max;
-            if !full && act >= p.wanted + b && since_check >= check_interval(act, n, b) {
+            let spread = if 2 * last_converged < p.wanted { FAR_CHECKS } else { 1 };
+            if !full && act >= p.wanted + b && since_check >= spread * check_interval(act, n, b) {
                 since_check = 0;
                 let (rr, converged) = test(&t, act, &mut costs)?;
+                last_converged = converged;
                 if converged == p.wanted {
                     early = Some(rr);
                     break;
@@ -261,6 +270,7 @@ pub(crate) fn run(
             Some(rr) => (rr, p.wanted),
             None => test(&t, act, &mut costs)?,
         };
+        last_converged = converged;
         if converged == p.wanted || restarts >= p.max_restarts {
             if converged < p.wanted {
                 let worst =
