@@ -65,29 +65,41 @@ pub(crate) struct Step {
 /// triangle (contiguous): the upper part `t[i, c]` (i ≤ c) as axpys, its mirror below the
 /// diagonal as dot products down column `i`, and the newest coupling block `t[act.., act − b..]`.
 pub(crate) fn t_times(t: &Mat<f64>, act: usize, b: usize, d: MatRef<'_, f64>) -> Mat<f64> {
-    let rows = act + b;
-    let mut out = Mat::<f64>::zeros(rows, d.ncols());
-    for l in 0..d.ncols() {
-        let dl = super::mass::col(d, l);
-        let o = super::mass::col_mut(out.as_mut(), l);
-        for c in 0..act {
-            let tc = &super::mass::col(t.as_ref(), c)[..rows];
-            let x = dl[c];
-            // Upper part of column c (rows 0..=c) times D[c].
-            for (oi, ti) in o[..=c].iter_mut().zip(&tc[..=c]) {
-                *oi += ti * x;
+    let (rows, nd) = (act + b, d.ncols());
+    // D and the result by rows (nd consecutive values), so the inner loops run over the
+    // columns of D.
+    let dr: Vec<f64> = (0..act * nd).map(|k| d[(k / nd, k % nd)]).collect();
+    let mut o = vec![0.0f64; rows * nd];
+    let mut acc = vec![0.0f64; nd];
+    for c in 0..act {
+        let tc = &super::mass::col(t.as_ref(), c)[..rows];
+        let dc = &dr[c * nd..(c + 1) * nd];
+        // Upper part of column c (rows 0..=c) times D[c].
+        for (oi, &x) in o.chunks_exact_mut(nd).zip(&tc[..=c]) {
+            for (y, &dl) in oi.iter_mut().zip(dc) {
+                *y += x * dl;
             }
-            // Row c below the diagonal is the mirror of column c above it: o[c] += Σ_{i<c} t[i, c] D[i].
-            o[c] += tc[..c].iter().zip(&dl[..c]).map(|(ti, di)| ti * di).sum::<f64>();
-            // The coupling block of the newest block.
-            if c + b >= act {
-                for i in act..rows {
-                    o[i] += tc[i] * x;
+        }
+        // Row c below the diagonal is the mirror of column c above it: o[c] += Σ_{i<c} t[i, c] D[i].
+        acc.fill(0.0);
+        for (di, &x) in dr.chunks_exact(nd).zip(&tc[..c]) {
+            for (a, &dl) in acc.iter_mut().zip(di) {
+                *a += x * dl;
+            }
+        }
+        for (y, a) in o[c * nd..(c + 1) * nd].iter_mut().zip(&acc) {
+            *y += a;
+        }
+        // The coupling block of the newest block.
+        if c + b >= act {
+            for i in act..rows {
+                for (y, &dl) in o[i * nd..(i + 1) * nd].iter_mut().zip(dc) {
+                    *y += tc[i] * dl;
                 }
             }
         }
     }
-    out
+    Mat::<f64>::from_fn(rows, nd, |i, l| o[i * nd + l])
 }
 
 fn max_abs(x: MatRef<'_, f64>) -> f64 {
@@ -186,7 +198,6 @@ pub(crate) fn step(
     w: &mut Mat<f64>,
     m: &Mass<'_>,
     mw: &mut Mat<f64>,
-    backup: &mut Mat<f64>,
     pending: Option<(Pending, Mat<f64>)>,
     par: Par,
     rng: &mut SplitMix64,
@@ -219,9 +230,12 @@ pub(crate) fn step(
             }
         }
     }
-    backup.copy_from(&*w);
+    // `W_loc` stays recoverable for the immediate path: a failed Cholesky QR leaves it as it
+    // came, and after a successful one it is `Q′ R′`.
+    let mut q1r1: Option<Mat<f64>> = None;
     let deferred = (|| {
         let r1 = chol_qr2(w, m)?;
+        q1r1 = Some(r1.clone());
         let g1 = match &pending {
             Some((p, _)) => {
                 corrected = true;
@@ -278,7 +292,18 @@ pub(crate) fn step(
         None => {
             // The immediate path: the stored previous block corrected, two full passes, then
             // the block's orthonormalisation with deflation.
-            w.copy_from(&*backup);
+            if let Some(r1) = &q1r1 {
+                let mut x = Mat::<f64>::zeros(w.nrows(), b);
+                faer::linalg::matmul::matmul(
+                    x.as_mut(),
+                    faer::Accum::Replace,
+                    w.as_ref(),
+                    r1.as_ref(),
+                    1.0,
+                    Par::Seq,
+                );
+                w.copy_from(&x);
+            }
             if let (false, Some((p, _))) = (corrected, &pending) {
                 correct(v.as_mut(), act, b, p.d.as_ref(), par);
             }
@@ -298,6 +323,62 @@ pub(crate) fn step(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Both paths of [`step`] (without a pending correction on the stored block): the input
+    /// block is `W = V h + Q R` with `Q = Q″ − V D` M-orthonormal and M-orthogonal to `V`. A
+    /// random block takes the deferred path; one almost inside `span V` loses nearly all its
+    /// norm to the projection and takes the immediate path.
+    #[test]
+    fn both_paths_keep_the_block_relation() {
+        let mut rng = SplitMix64::new(5);
+        let (n, act, b) = (3000, 16, 8);
+        let mass: Vec<f64> = (0..n).map(|_| 0.5 + rng.next_signed().abs()).collect();
+        let m = Mass::Diagonal(&mass);
+        let mut v = Mat::<f64>::zeros(n, act + 2 * b);
+        for c in (0..act + b).step_by(b) {
+            let mut blk = Mat::<f64>::from_fn(n, b, |_, _| rng.next_signed());
+            let mut mw = Mat::<f64>::zeros(n, b);
+            orthogonalize_against(v.as_ref().subcols(0, c), &mut blk, &m, &mut mw, Par::Seq);
+            orthonormalize_block(v.as_ref().subcols(0, c), &mut blk, &m, &mut rng);
+            v.as_mut().subcols_mut(c, b).copy_from(&blk);
+        }
+        let basis = act + b;
+        let mix = Mat::<f64>::from_fn(basis, b, |_, _| rng.next_signed());
+        for (near, deferred_expected) in [(1.0, true), (1e-9, false)] {
+            let mut w = Mat::<f64>::from_fn(n, b, |_, _| near * rng.next_signed());
+            let vm = v.as_ref().subcols(0, basis) * &mix;
+            w += &vm;
+            let w_in = w.clone();
+            let mut vv = v.clone();
+            let mut mw = Mat::<f64>::zeros(n, b);
+            let st = step(vv.as_mut(), act, &mut w, &m, &mut mw, None, Par::Seq, &mut rng);
+            assert_eq!(st.pending.is_some(), deferred_expected, "path for near = {near}");
+            if let Some(p) = &st.pending {
+                let vd = v.as_ref().subcols(0, basis) * &p.d;
+                w -= &vd;
+            }
+            // W_in = V h + Q R.
+            let back = v.as_ref().subcols(0, basis) * &st.h + &w * &st.r;
+            let err = (0..b)
+                .flat_map(|j| (0..n).map(move |i| (i, j)))
+                .map(|(i, j)| (back[(i, j)] - w_in[(i, j)]).abs())
+                .fold(0.0, f64::max);
+            // Entries are O(1) sums over 24 basis columns: rounding leaves about 1e-14.
+            assert!(err < 1e-12, "relation error {err:e} (near = {near})");
+            // Q is M-orthonormal and M-orthogonal to V.
+            let all = Mat::<f64>::from_fn(n, basis + b, |i, j| {
+                if j < basis { v[(i, j)] } else { w[(i, j - basis)] }
+            });
+            for i in 0..basis + b {
+                for j in basis..basis + b {
+                    let g: f64 = (0..n).map(|r| all[(r, i)] * mass[r] * all[(r, j)]).sum();
+                    let want = if i == j { 1.0 } else { 0.0 };
+                    // A Gram entry is a sum of n = 3000 products: rounding leaves about 1e-14.
+                    assert!((g - want).abs() < 1e-12, "Gram ({i}, {j}) = {g:e} (near = {near})");
+                }
+            }
+        }
+    }
 
     /// [`t_times`] against the entrywise definition of the matrix it multiplies.
     #[test]

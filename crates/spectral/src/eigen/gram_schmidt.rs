@@ -124,6 +124,9 @@ pub(crate) fn orthonormalize_block(
     mgs_with_deflation(v, w, m, rng)
 }
 
+/// Cholesky QR twice (see [`orthonormalize_block`]): `W ← W R⁻¹`, returning `R`; `None`, with
+/// `W` as it came (up to the rounding of undoing a first pass), when a Gram matrix is too badly
+/// conditioned.
 pub(super) fn chol_qr2(w: &mut Mat<f64>, m: &Mass<'_>) -> Option<Mat<f64>> {
     // One thread, so the rounding does not depend on how faer threads the Gram product (it
     // gave the same bits on two threads when measured, but nothing in faer promises it); the
@@ -135,7 +138,15 @@ pub(super) fn chol_qr2(w: &mut Mat<f64>, m: &Mass<'_>) -> Option<Mat<f64>> {
         Mass::Diagonal(_) => Mat::<f64>::zeros(0, 0),
         Mass::Sparse(_) => Mat::<f64>::zeros(w.nrows(), b),
     };
-    for _pass in 0..2 {
+    for pass in 0..2 {
+        // A failed second pass gives `W` back as it came (`W_in = W R₁`).
+        let restore = |w: &mut Mat<f64>, r: &Mat<f64>| {
+            if pass == 1 {
+                let mut x = Mat::<f64>::zeros(w.nrows(), b);
+                matmul(x.as_mut(), Accum::Replace, w.as_ref(), r.as_ref(), 1.0, par);
+                w.copy_from(&x);
+            }
+        };
         let mut g = Mat::<f64>::zeros(b, b);
         match m {
             // A diagonal M inside the product (no `MW` pass over the block).
@@ -146,7 +157,10 @@ pub(super) fn chol_qr2(w: &mut Mat<f64>, m: &Mass<'_>) -> Option<Mat<f64>> {
             }
         }
         let g = Mat::<f64>::from_fn(b, b, |i, j| 0.5 * (g[(i, j)] + g[(j, i)]));
-        let llt = g.llt(Side::Lower).ok()?;
+        let Ok(llt) = g.llt(Side::Lower) else {
+            restore(w, &r_total);
+            return None;
+        };
         let l = llt.L();
         let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
         for i in 0..b {
@@ -155,6 +169,7 @@ pub(super) fn chol_qr2(w: &mut Mat<f64>, m: &Mass<'_>) -> Option<Mat<f64>> {
         }
         // NaN pivots also fail this test.
         if lo.is_nan() || lo <= 1e-6 * hi {
+            restore(w, &r_total);
             return None;
         }
         // W ← W L⁻ᵀ  ⇔  Wᵀ ← L⁻¹ Wᵀ.

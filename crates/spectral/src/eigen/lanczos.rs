@@ -151,7 +151,6 @@ pub(crate) fn run(
     let mut t = Mat::<f64>::zeros(p.m_max + b, p.m_max + b);
     let mut costs = Costs::default();
     let mut mw = Mat::<f64>::zeros(n, b);
-    let mut backup = Mat::<f64>::zeros(n, b);
     let mut pending: Option<deferred::Pending> = None;
 
     // Start block: random, M-orthonormal.
@@ -231,7 +230,6 @@ pub(crate) fn run(
                     &mut w,
                     m,
                     &mut mw,
-                    &mut backup,
                     td,
                     par_now(),
                     &mut rng,
