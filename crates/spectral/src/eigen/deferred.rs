@@ -139,13 +139,7 @@ fn correct_and_project(
     par: Par,
 ) -> Mat<f64> {
     let (n, b) = (x.nrows(), x.ncols());
-    let (scale, x) = match m {
-        Mass::Diagonal(d) => (Some(*d), x),
-        Mass::Sparse(_) => {
-            m.apply(x, mx.as_mut());
-            (None, mx.as_ref())
-        }
-    };
+    let (scale, x) = mass_split(x, m, mx);
     let h = n / 2;
     let (head, tail) = v.split_at_col_mut(act);
     let q = tail.subcols_mut(0, b);
@@ -177,14 +171,25 @@ fn project(
     par: Par,
 ) -> Mat<f64> {
     let mut c = Mat::<f64>::zeros(vs.ncols(), x.ncols());
+    let (scale, x) = mass_split(x, m, mx);
+    tall_skinny_t(c.as_mut(), vs, x, scale, par);
+    c
+}
+
+/// How the products apply M to `X`: a diagonal M as the products' row scale, a sparse one by
+/// one product `M X` into `mx`.
+fn mass_split<'a>(
+    x: MatRef<'a, f64>,
+    m: &Mass<'a>,
+    mx: &'a mut Mat<f64>,
+) -> (Option<&'a [f64]>, MatRef<'a, f64>) {
     match m {
-        Mass::Diagonal(d) => tall_skinny_t(c.as_mut(), vs, x, Some(d), par),
+        Mass::Diagonal(d) => (Some(*d), x),
         Mass::Sparse(_) => {
             m.apply(x, mx.as_mut());
-            tall_skinny_t(c.as_mut(), vs, mx.as_ref(), None, par)
+            (None, mx.as_ref())
         }
     }
-    c
 }
 
 /// One block step after the first of a cycle. `v` holds the corrected columns `0..act`, the

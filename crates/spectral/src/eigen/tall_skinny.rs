@@ -243,21 +243,43 @@ fn fused_sweep<S: pulp::Simd, const RW: usize, const NV: usize, const P: usize>(
     simd: S,
     op: Fused<'_, '_, RW>,
 ) {
+    struct Op<'s, S, const RW: usize, const NV: usize> {
+        simd: S,
+        wrows: &'s [[f64; RW]],
+        qrows: &'s mut [[f64; RW]],
+        acc: &'s mut [[f64; RW]],
+        dcoef: &'s mut [[f64; RW]],
+    }
+    impl<S: pulp::Simd, const RW: usize, const NV: usize> Panels for Op<'_, S, RW, NV> {
+        #[inline(always)]
+        fn panel<const Q: usize>(&mut self, cols: &[&[f64]; Q], j: usize) {
+            let a: &mut [[f64; RW]; Q] = (&mut self.acc[j..j + Q]).try_into().expect("Q rows");
+            let dc: &mut [[f64; RW]; Q] = (&mut self.dcoef[j..j + Q]).try_into().expect("Q rows");
+            panel_fused::<S, RW, NV, Q>(self.simd, cols, self.wrows, self.qrows, a, dc);
+        }
+    }
     let Fused { v, r0, wrows, qrows, acc, dcoef } = op;
     let len = wrows.len();
+    by_panels::<P>(v, r0, len, &mut Op::<S, RW, NV> { simd, wrows, qrows, acc, dcoef });
+}
+
+/// One group of basis columns (their slices of the chunk's rows), starting at column `j`.
+trait Panels {
+    fn panel<const Q: usize>(&mut self, cols: &[&[f64]; Q], j: usize);
+}
+
+/// The basis columns in groups of `P`, the last `len mod P` one by one, each group's rows
+/// `r0..r0 + len`, in ascending order (the order every entry's chain follows).
+#[inline(always)]
+fn by_panels<const P: usize>(v: &[&[f64]], r0: usize, len: usize, op: &mut impl Panels) {
     let mut j = 0;
     while j < v.len() {
         if j + P <= v.len() {
             let cols: [&[f64]; P] = std::array::from_fn(|p| &v[j + p][r0..r0 + len]);
-            let a: &mut [[f64; RW]; P] = (&mut acc[j..j + P]).try_into().expect("P rows");
-            let dc: &mut [[f64; RW]; P] = (&mut dcoef[j..j + P]).try_into().expect("P rows");
-            panel_fused::<S, RW, NV, P>(simd, &cols, wrows, qrows, a, dc);
+            op.panel::<P>(&cols, j);
             j += P;
         } else {
-            let cols = [&v[j][r0..r0 + len]];
-            let a: &mut [[f64; RW]; 1] = (&mut acc[j..j + 1]).try_into().expect("one row");
-            let dc: &mut [[f64; RW]; 1] = (&mut dcoef[j..j + 1]).try_into().expect("one row");
-            panel_fused::<S, RW, NV, 1>(simd, &cols, wrows, qrows, a, dc);
+            op.panel::<1>(&[&v[j][r0..r0 + len]], j);
             j += 1;
         }
     }
@@ -334,30 +356,26 @@ fn sweep<S: pulp::Simd, const RW: usize, const NV: usize, const P: usize>(
     simd: S,
     op: Chunk<'_, '_, RW>,
 ) {
-    let Chunk { v, r0, rows, coef, sub } = op;
-    let len = rows.len();
-    let mut j = 0;
-    while j < v.len() {
-        if j + P <= v.len() {
-            let cols: [&[f64]; P] = std::array::from_fn(|p| &v[j + p][r0..r0 + len]);
-            let block: &mut [[f64; RW]; P] = (&mut coef[j..j + P]).try_into().expect("P rows");
-            if sub {
-                panel_sub::<S, RW, NV, P>(simd, &cols, rows, block)
+    struct Op<'s, S, const RW: usize, const NV: usize> {
+        simd: S,
+        rows: &'s mut [[f64; RW]],
+        coef: &'s mut [[f64; RW]],
+        sub: bool,
+    }
+    impl<S: pulp::Simd, const RW: usize, const NV: usize> Panels for Op<'_, S, RW, NV> {
+        #[inline(always)]
+        fn panel<const Q: usize>(&mut self, cols: &[&[f64]; Q], j: usize) {
+            let block: &mut [[f64; RW]; Q] = (&mut self.coef[j..j + Q]).try_into().expect("Q rows");
+            if self.sub {
+                panel_sub::<S, RW, NV, Q>(self.simd, cols, self.rows, block)
             } else {
-                panel_t::<S, RW, NV, P>(simd, &cols, rows, block)
+                panel_t::<S, RW, NV, Q>(self.simd, cols, self.rows, block)
             }
-            j += P;
-        } else {
-            let cols = [&v[j][r0..r0 + len]];
-            let block: &mut [[f64; RW]; 1] = (&mut coef[j..j + 1]).try_into().expect("one row");
-            if sub {
-                panel_sub::<S, RW, NV, 1>(simd, &cols, rows, block)
-            } else {
-                panel_t::<S, RW, NV, 1>(simd, &cols, rows, block)
-            }
-            j += 1;
         }
     }
+    let Chunk { v, r0, rows, coef, sub } = op;
+    let len = rows.len();
+    by_panels::<P>(v, r0, len, &mut Op::<S, RW, NV> { simd, rows, coef, sub });
 }
 
 /// A row as `NV` SIMD vectors (`RW = NV × lanes`).
