@@ -42,8 +42,10 @@ use mesh_core::rng::SplitMix64;
 /// correction at once 49, 29, 24 and 23 times in 120 block steps, with the same solve count
 /// (984) and relative residuals 5.1e-12, 5.6e-12, 5.3e-12, 5.5e-12 (6.8e-12 with the update
 /// never deferred); the pending components grow about 100× per step, so a larger bound gains
-/// little, and 10⁻⁴ keeps the uncorrected block within a part in 10⁴ of the corrected one.
-pub(crate) const JUNK_MAX: f64 = 1e-4;
+/// little. 10⁻² keeps the uncorrected block within a part in a hundred of the corrected one,
+/// so the solve's rounding, relative to the whole block, stays at the level of the corrected
+/// block's.
+pub(crate) const JUNK_MAX: f64 = 1e-2;
 
 /// The correction pending on the newest stored block: `Q = Q″ − V[:, ..d.nrows()] D`.
 pub(crate) struct Pending {

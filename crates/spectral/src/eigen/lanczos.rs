@@ -49,7 +49,8 @@ pub(crate) struct LanczosParams {
     pub seed: u64,
 }
 
-/// Output of one run: θ (descending) and Ritz vectors for the `wanted` largest θ, plus costs.
+/// Output of one run: θ (descending) for the `wanted` largest θ, the Ritz vectors of the first
+/// `vectors_for(θ)` of them (see [`run`]), plus costs.
 pub(crate) struct LanczosOut {
     pub theta: Vec<f64>,
     pub vectors: Mat<f64>,
@@ -129,6 +130,10 @@ fn check_interval(act: usize, n: usize, b: usize) -> usize {
 /// pairs (1 → 3; 2 gave 0.25–0.33 s) and 0.09 → 0.05 s for 100, the same solves (976, 440).
 const FAR_CHECKS: usize = 3;
 
+/// One block thick-restart Lanczos run (module docs) for `p.wanted` pairs: `observe` sees every
+/// Rayleigh–Ritz step, and `vectors_for(θ)` of the converged θ says how many leading Ritz
+/// vectors to form (the returned set; the guard pairs past it need values only).
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn run(
     solve: &dyn Fn(MatMut<'_, f64>, Par),
     m: &Mass<'_>,
@@ -137,6 +142,7 @@ pub(crate) fn run(
     busy: &AtomicBool,
     progress: &dyn Progress,
     observe: &mut Observer<'_>,
+    vectors_for: &dyn Fn(&[f64]) -> usize,
 ) -> Result<LanczosOut> {
     // While `busy` (a concurrent inertia certificate holds the second core), the blocked
     // kernels and the solves (`solve(x, par)`: a split factor's halves side by side at two
@@ -280,9 +286,11 @@ pub(crate) fn run(
                     worst_residual: worst,
                 });
             }
-            // The Ritz vectors replace the basis in its own memory (no fresh n × wanted block).
-            ritz_in_place(v.as_mut(), act, rr.y.as_ref().subcols(0, p.wanted), par_now());
-            v.truncate(n, p.wanted);
+            // The Ritz vectors the caller keeps (`vectors_for` of the wanted θ; the guard pairs
+            // past them only place the certificate) replace the basis in its own memory.
+            let keep = vectors_for(&rr.theta[..p.wanted]).clamp(1, p.wanted);
+            ritz_in_place(v.as_mut(), act, rr.y.as_ref().subcols(0, keep), par_now());
+            v.truncate(n, keep);
             return Ok(LanczosOut {
                 theta: rr.theta[..p.wanted].to_vec(),
                 vectors: v,

@@ -414,7 +414,13 @@ fn solve_lanczos(
                 }
                 r
             };
-            let out = lanczos::run(&solve, m, &params, par, &busy, progress, &mut observe)?;
+            // Only the returned set's vectors are formed (k extended to its cluster).
+            let returned = |theta: &[f64]| {
+                let values: Vec<f64> = theta.iter().map(|&t| sigma + 1.0 / t).collect();
+                whole_clusters(&values, k, opts.cluster_tol, scale).0
+            };
+            let out =
+                lanczos::run(&solve, m, &params, par, &busy, progress, &mut observe, &returned)?;
             let values: Vec<f64> = out.theta.iter().map(|&t| sigma + 1.0 / t).collect();
             let (r, cut) = whole_clusters(&values, k, opts.cluster_tol, scale);
             let early = match early {

@@ -66,7 +66,8 @@ fn run_slice(
     };
     let par = faer::get_global_parallelism();
     let idle = std::sync::atomic::AtomicBool::new(false);
-    let out = lanczos::run(solve, m, &params, par, &idle, progress, &mut |_, _| wanted)?;
+    let out =
+        lanczos::run(solve, m, &params, par, &idle, progress, &mut |_, _| wanted, &|t| t.len())?;
     stats.add(&out.stats);
     stats.max_dim = stats.max_dim.max(m_max);
     let mut pairs: Vec<(f64, Vec<f64>)> = out
