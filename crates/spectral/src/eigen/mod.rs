@@ -212,7 +212,9 @@ impl SolverStats {
 pub struct EigenInfo {
     /// Eigenvalues, ascending.
     pub values: Vec<f64>,
-    /// Eigenvectors as columns, M-orthonormal, sign-normalised.
+    /// Eigenvectors as columns, M-orthonormal, sign-normalised. On the Lanczos path they are
+    /// formed in the Lanczos basis's own memory, so the matrix keeps that allocation (about
+    /// `n × max_dim` values; copy the columns out to hold only `n × k`).
     pub vectors: Mat<f64>,
     /// Normwise backward error of each pair.
     pub residuals: Vec<f64>,
