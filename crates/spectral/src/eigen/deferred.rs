@@ -25,8 +25,8 @@
 //!   `super::gram_schmidt`.
 
 use super::gram_schmidt::{
-    PAR_MIN_ROWS, chol_qr2, orthogonalize_against, orthonormalize_block, tall_skinny_sub,
-    tall_skinny_t,
+    PAR_MIN_ROWS, chol_qr2, mass_split, orthogonalize_against, orthonormalize_block,
+    tall_skinny_sub, tall_skinny_t, times_right,
 };
 use super::mass::Mass;
 use super::side_by_side;
@@ -63,9 +63,10 @@ pub(crate) struct Step {
 
 /// `T[0..act + b, 0..act] · D` for a pending `D` (rows `0..act`): `T` as the Lanczos relation of
 /// the columns `0..act` sees it — the stored upper triangle, its mirror below it, and the stored
-/// coupling block of the newest block (rows `act..`), whose mirror is not written yet — by columns of the stored
-/// triangle (contiguous): the upper part `t[i, c]` (i ≤ c) as axpys, its mirror below the
-/// diagonal as dot products down column `i`, and the newest coupling block `t[act.., act − b..]`.
+/// coupling block of the newest block (rows `act..`), whose mirror is not written yet — by
+/// columns of the stored triangle (contiguous), with `D` and the result held by rows: the upper
+/// part `t[i, c]` (i ≤ c) adds `t[i, c] D[c]` to row `i`, its mirror adds `Σ_{i<c} t[i, c] D[i]`
+/// to row `c`, and the newest coupling block `t[act.., act − b..]` its products.
 pub(crate) fn t_times(t: &Mat<f64>, act: usize, b: usize, d: MatRef<'_, f64>) -> Mat<f64> {
     let (rows, nd) = (act + b, d.ncols());
     // D and the result by rows (nd consecutive values), so the inner loops run over the
@@ -178,22 +179,6 @@ fn project(
     c
 }
 
-/// How the products apply M to `X`: a diagonal M as the products' row scale, a sparse one by
-/// one product `M X` into `mx`.
-fn mass_split<'a>(
-    x: MatRef<'a, f64>,
-    m: &Mass<'a>,
-    mx: &'a mut Mat<f64>,
-) -> (Option<&'a [f64]>, MatRef<'a, f64>) {
-    match m {
-        Mass::Diagonal(d) => (Some(*d), x),
-        Mass::Sparse(_) => {
-            m.apply(x, mx.as_mut());
-            (None, mx.as_ref())
-        }
-    }
-}
-
 /// One block step after the first of a cycle. `v` holds the corrected columns `0..act`, the
 /// previous block at `act..act + b` (as `Q″` when `pending`), and receives the new block at
 /// `act + b..`; `w` holds `A Q″` (the solve of the stored previous block); `td = T D` for the
@@ -222,7 +207,6 @@ pub(crate) fn step(
         }
     }
     // Bookkeeping of the pending correction: `A Q = A Q″ − T D`, and `Q″ H_b = Q H_b + V D H_b`.
-    let mut corrected = pending.is_none();
     if let Some((p, td)) = &pending {
         for j in 0..b {
             for i in 0..basis {
@@ -245,7 +229,6 @@ pub(crate) fn step(
         q1r1 = Some(r1.clone());
         let g1 = match &pending {
             Some((p, _)) => {
-                corrected = true;
                 correct_and_project(v.as_mut(), act, p.d.as_ref(), w.as_ref(), m, mw, par)
             }
             None => project(v.as_ref().subcols(0, basis), w.as_ref(), m, mw, par),
@@ -299,20 +282,14 @@ pub(crate) fn step(
         None => {
             // The immediate path: the stored previous block corrected, two full passes, then
             // the block's orthonormalisation with deflation.
-            if let Some(r1) = &q1r1 {
-                let mut x = Mat::<f64>::zeros(w.nrows(), b);
-                faer::linalg::matmul::matmul(
-                    x.as_mut(),
-                    faer::Accum::Replace,
-                    w.as_ref(),
-                    r1.as_ref(),
-                    1.0,
-                    Par::Seq,
-                );
-                w.copy_from(&x);
-            }
-            if let (false, Some((p, _))) = (corrected, &pending) {
-                correct(v.as_mut(), act, b, p.d.as_ref(), par);
+            // The deferred path corrected the stored block right after a successful Cholesky QR.
+            match &q1r1 {
+                Some(r1) => times_right(w, r1.as_ref()),
+                None => {
+                    if let Some((p, _)) = &pending {
+                        correct(v.as_mut(), act, b, p.d.as_ref(), par);
+                    }
+                }
             }
             let vs = v.as_ref().subcols(0, basis);
             let c = orthogonalize_against(vs, w, m, mw, par);

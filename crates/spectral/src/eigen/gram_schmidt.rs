@@ -67,6 +67,29 @@ pub(super) fn tall_skinny_sub(
     );
 }
 
+/// How the products apply M to `X`: a diagonal M as the products' row scale (no `MX` pass over
+/// the block), a sparse one by one product `M X` into `mx`.
+pub(super) fn mass_split<'a>(
+    x: MatRef<'a, f64>,
+    m: &Mass<'a>,
+    mx: &'a mut Mat<f64>,
+) -> (Option<&'a [f64]>, MatRef<'a, f64>) {
+    match m {
+        Mass::Diagonal(d) => (Some(*d), x),
+        Mass::Sparse(_) => {
+            m.apply(x, mx.as_mut());
+            (None, mx.as_ref())
+        }
+    }
+}
+
+/// `W ← W R` for a small `R` (b × b), on one thread.
+pub(super) fn times_right(w: &mut Mat<f64>, r: MatRef<'_, f64>) {
+    let mut x = Mat::<f64>::zeros(w.nrows(), r.ncols());
+    matmul(x.as_mut(), Accum::Replace, w.as_ref(), r, 1.0, Par::Seq);
+    w.copy_from(&x);
+}
+
 /// Block classical Gram–Schmidt in the M-inner product, `W −= V (Vᵀ M W)`, returning the
 /// accumulated coefficients `Vᵀ M W` (the new column block of `T`): two full passes ("twice is
 /// enough"). Used where the block has no known recurrence (the first step of a Lanczos cycle,
@@ -84,15 +107,9 @@ pub(crate) fn orthogonalize_against(
     let nb = v.ncols();
     let mut h = Mat::<f64>::zeros(nb, b);
     for _ in 0..2 {
-        // A diagonal M is applied inside the product; a sparse one by one product `MW`.
         let mut c = Mat::<f64>::zeros(nb, b);
-        match m {
-            Mass::Diagonal(d) => tall_skinny_t(c.as_mut(), v, w.as_ref(), Some(d), par),
-            Mass::Sparse(_) => {
-                m.apply(w.as_ref(), mw.as_mut());
-                tall_skinny_t(c.as_mut(), v, mw.as_ref(), None, par)
-            }
-        }
+        let (scale, x) = mass_split(w.as_ref(), m, mw);
+        tall_skinny_t(c.as_mut(), v, x, scale, par);
         tall_skinny_sub(w.as_mut(), v, c.as_ref(), par);
         for j in 0..b {
             for i in 0..nb {
@@ -142,9 +159,7 @@ pub(super) fn chol_qr2(w: &mut Mat<f64>, m: &Mass<'_>) -> Option<Mat<f64>> {
         // A failed second pass gives `W` back as it came (`W_in = W R₁`).
         let restore = |w: &mut Mat<f64>, r: &Mat<f64>| {
             if pass == 1 {
-                let mut x = Mat::<f64>::zeros(w.nrows(), b);
-                matmul(x.as_mut(), Accum::Replace, w.as_ref(), r.as_ref(), 1.0, par);
-                w.copy_from(&x);
+                times_right(w, r.as_ref());
             }
         };
         let mut g = Mat::<f64>::zeros(b, b);

@@ -5,13 +5,12 @@
 //! inside the spectrum (spectrum slicing) the largest |θ| are the eigenvalues nearest σ.
 //! - Block expansion: `W = A X` for a block `X` of `b` vectors (one multi-right-hand-side solve),
 //!   then full reorthogonalisation against the whole basis in the M-inner product by block
-//!   classical Gram–Schmidt (`super::gram_schmidt`; BLAS-3: `C = Vᵀ(MW)`, `W −= VC`; the local
-//!   recurrence blocks, one full pass, a second only by the DGKS criterion; two full passes
-//!   after a restart), then an M-orthonormalisation inside the block with deflation (a
-//!   dependent column is replaced by a fresh random vector). After the first step of a cycle
-//!   the full pass's update is deferred to the next step's sweep over the basis
-//!   (`super::deferred`: one read of the basis per step instead of two, the Lanczos relation
-//!   kept exact); the residual block is corrected before a restart.
+//!   classical Gram–Schmidt (BLAS-3: `C = Vᵀ(MW)`, `W −= VC`), then an M-orthonormalisation
+//!   inside the block with deflation (a dependent column is replaced by a fresh random vector).
+//!   The first step of a cycle takes two full passes (`super::gram_schmidt`); the others remove
+//!   the local recurrence blocks and defer the full pass's update to the next step's sweep over
+//!   the basis (`super::deferred`: one read of the basis per step instead of two, the Lanczos
+//!   relation kept exact); the residual block is corrected before a restart.
 //! - Rayleigh–Ritz on the projected matrix `T = VᵀMAV` (dense, size ≤ `m_max`).
 //! - Thick restart (Wu & Simon 2000; block form as in Zhou & Saad 2008): keep the `keep` best Ritz
 //!   vectors and the residual block, so `T` restarts as `diag(θ)` plus the coupling.

@@ -408,23 +408,25 @@ fn solve_lanczos(
             let mut early: Option<certificate::Speculative<'_>> = None;
             // The returned set (k extended to the end of its cluster) must meet the strict
             // tolerance; the guard pairs past it only locate the gap for the certificate.
-            let mut observe = |theta: &[f64], rel: &[f64]| -> usize {
+            // λ = σ + 1/θ, and the returned set: k extended to the end of its cluster (its size,
+            // and whether the cluster runs past the computed values).
+            let returned_set = |theta: &[f64]| {
                 let values: Vec<f64> = theta.iter().map(|&t| sigma + 1.0 / t).collect();
-                let (r, _) = whole_clusters(&values, k, opts.cluster_tol, scale);
+                let (r, cut) = whole_clusters(&values, k, opts.cluster_tol, scale);
+                (values, r, cut)
+            };
+            let mut observe = |theta: &[f64], rel: &[f64]| -> usize {
+                let (values, r, _) = returned_set(theta);
                 if concurrent && early.is_none() {
                     early = certificate::speculate(scope, &pencil, &analysis, &values, rel, r);
                 }
                 r
             };
-            // Only the returned set's vectors are formed (k extended to its cluster).
-            let returned = |theta: &[f64]| {
-                let values: Vec<f64> = theta.iter().map(|&t| sigma + 1.0 / t).collect();
-                whole_clusters(&values, k, opts.cluster_tol, scale).0
-            };
+            // Only the returned set's vectors are formed.
+            let returned = |theta: &[f64]| returned_set(theta).1;
             let out =
                 lanczos::run(&solve, m, &params, par, &busy, progress, &mut observe, &returned)?;
-            let values: Vec<f64> = out.theta.iter().map(|&t| sigma + 1.0 / t).collect();
-            let (r, cut) = whole_clusters(&values, k, opts.cluster_tol, scale);
+            let (values, r, cut) = returned_set(&out.theta);
             let early = match early {
                 Some(e) => e.finish(&values, r)?,
                 None => None,

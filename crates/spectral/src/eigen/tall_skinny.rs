@@ -17,6 +17,9 @@
 //! chain over the basis columns in ascending order, whatever `P` or the SIMD level, so the
 //! results depend on neither the CPU's vector width nor the thread count (the callers split
 //! rows into fixed halves).
+//!
+//! [`fused_product`] does both in one read of `V` for deferred Gram–Schmidt
+//! (`super::deferred`): a pending correction of one block and the projection of another.
 
 use super::mass::{col, col_mut};
 use faer::{MatMut, MatRef};
