@@ -7,9 +7,12 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
-    /// An error from the spectral crate (assembly, factorisation, eigensolver).
+    /// An error from the spectral crate (operator assembly).
     #[error(transparent)]
     Spectral(#[from] spectral::Error),
+    /// An error from the eigensolver or a factorisation (`eigen`).
+    #[error(transparent)]
+    Eigen(#[from] eigen::Error),
     /// An error from mesh-core (invalid mesh, sparse assembly).
     #[error(transparent)]
     Mesh(#[from] mesh_core::Error),

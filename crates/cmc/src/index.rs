@@ -25,12 +25,12 @@
 
 use crate::error::{Error, Result};
 use crate::jacobi::JacobiOperator;
-use faer::{Mat, Par};
-use mesh_core::sparse::SparseMatrix;
-use spectral::eigen::{
+use eigen::{
     Analysis, EigenOptions, Factor, Mass, Shift, count_below_on, full_spectrum, lowest_eigenpairs,
     ordering::Ordering, shifted,
 };
+use faer::{Mat, Par};
+use mesh_core::sparse::SparseMatrix;
 use std::time::Instant;
 
 /// Default `zero_tol`: 0.05. Discrete kernels are not exactly zero: the unit sphere's
@@ -47,7 +47,7 @@ pub const DENSE_LIMIT: usize = 8000;
 
 /// Largest accepted relative residual of the test solve of an LDLᵀ factor
 /// ([`Factor::test_solve_residual`], shared with `spectral`'s inertia certificate).
-pub use spectral::eigen::FACTOR_CHECK;
+pub use eigen::FACTOR_CHECK;
 
 /// How the index is counted.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -187,7 +187,7 @@ pub fn count_below(op: &JacobiOperator, tau: f64) -> Result<usize> {
 /// the refusal names τ.
 fn checked_ldlt(a: &SparseMatrix, tau: f64, analysis: &Analysis, par: Par) -> Result<usize> {
     count_below_on(a, analysis, par).map_err(|e| match e {
-        spectral::Error::UnreliableFactor { residual } => Error::UnreliableFactor { tau, residual },
+        eigen::Error::UnreliableFactor { residual } => Error::UnreliableFactor { tau, residual },
         e => e.into(),
     })
 }
@@ -285,7 +285,7 @@ fn shift_below(op: &JacobiOperator) -> Result<f64> {
         }
         sigma *= 2.0;
     }
-    Err(spectral::Error::NoShift { sigma }.into())
+    Err(eigen::Error::NoShift { sigma }.into())
 }
 
 fn by_dense(op: &JacobiOperator, eps: f64, opts: &IndexOptions) -> Result<StabilityIndex> {
@@ -295,7 +295,7 @@ fn by_dense(op: &JacobiOperator, eps: f64, opts: &IndexOptions) -> Result<Stabil
     }
     let m = Mass::Diagonal(&op.mass);
     let (values, vectors) = full_spectrum(&op.b, &m)?;
-    let worst = spectral::eigen::relative_residuals(&op.b, &m, &values, vectors.as_ref())
+    let worst = eigen::relative_residuals(&op.b, &m, &values, vectors.as_ref())
         .into_iter()
         .fold(0.0, f64::max);
     let vectors = opts.vectors.then_some(vectors);

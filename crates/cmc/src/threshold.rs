@@ -7,7 +7,7 @@
 
 use crate::error::{Error, Result};
 use crate::jacobi::JacobiOperator;
-use spectral::eigen::{EigenOptions, Mass, lowest_eigenpairs};
+use eigen::{EigenOptions, Mass, lowest_eigenpairs};
 
 /// The lowest eigenvalue λ₁ of `B φ = λ M φ`.
 pub fn lowest_eigenvalue(op: &JacobiOperator, opts: &EigenOptions) -> Result<f64> {

@@ -1,18 +1,18 @@
 //! The decoupled model of a small dense system (chains, reduced systems): `K φ = λ M φ` with
-//! `M` SPD, all pairs, by the dense path of the workspace solver (`spectral::eigen`,
+//! `M` SPD, all pairs, by the dense path of the workspace solver (`eigen`,
 //! `Method::Dense`: the Cholesky reduction `C = L⁻¹ K L⁻ᵀ` and a self-adjoint eigensolver).
 
 use crate::error::{Error, Result};
 use crate::linear::{LinearModel, Timing};
+use eigen::{EigenOptions, Mass, Method, lowest_eigenpairs};
 use faer::sparse::Triplet;
 use mesh_core::sparse::from_triplets;
 use nalgebra::DMatrix;
-use spectral::eigen::{EigenOptions, Mass, Method, lowest_eigenpairs};
 use std::time::Instant;
 
 /// All eigenpairs of `K φ = λ M φ`, ascending, M-orthonormal, sign normalised like
-/// `spectral::eigen` (largest-magnitude entry positive, lowest index among ties), with
-/// backward errors `‖Kφ − λMφ‖ / ((‖K‖_F + |λ| ‖M‖_F) ‖φ‖)` — `spectral::eigen`'s dense path on
+/// `eigen` (largest-magnitude entry positive, lowest index among ties), with
+/// backward errors `‖Kφ − λMφ‖ / ((‖K‖_F + |λ| ‖M‖_F) ‖φ‖)` — `eigen`'s dense path on
 /// the matrices converted once at this boundary.
 pub fn dense_generalized(
     k: &DMatrix<f64>,
@@ -33,7 +33,7 @@ pub fn dense_generalized(
         from_triplets(n, n, &t)
     };
     let (ks, ms) = (sparse(k)?, sparse(m)?);
-    let opts = EigenOptions { method: Method::Dense, ..Default::default() };
+    let opts = EigenOptions::default().with_method(Method::Dense);
     let info = lowest_eigenpairs(&ks, Mass::Sparse(&ms), n, &opts)?;
     let phi = DMatrix::from_fn(n, n, |i, j| info.vectors[(i, j)]);
     Ok((info.values, phi, info.residuals))

@@ -12,6 +12,9 @@ pub enum Error {
     Mesh(#[from] mesh_core::Error),
     /// An error from the eigensolver (includes non-convergence, which is never ignored).
     #[error(transparent)]
+    Eigen(#[from] eigen::Error),
+    /// An error from the spectral crate (operator assembly).
+    #[error(transparent)]
     Spectral(#[from] spectral::Error),
     /// An element is inverted or degenerate at the rest state.
     #[error("{kind} {element} is {reason} at the rest state")]

@@ -6,9 +6,9 @@
 use crate::constraints::Subspace;
 use crate::error::{Error, Result};
 use crate::model::MeshModel;
+use eigen::{EigenOptions, Mass, lowest_eigenpairs_with_progress};
 use mesh_core::sparse::SparseMatrix;
 use mesh_core::{NoProgress, Progress};
-use spectral::eigen::{EigenOptions, Mass, lowest_eigenpairs_with_progress};
 use std::time::Instant;
 
 /// Options of [`linearise`].
@@ -100,10 +100,10 @@ impl LinearModel {
 
 /// `s = max_i |K_ii| / M_ii`.
 fn kernel_scale(k: &SparseMatrix, m: &Mass<'_>) -> f64 {
-    let kd = spectral::eigen::diagonal_of(k);
+    let kd = eigen::diagonal_of(k);
     let md = match m {
         Mass::Diagonal(d) => d.to_vec(),
-        Mass::Sparse(s) => spectral::eigen::diagonal_of(s),
+        Mass::Sparse(s) => eigen::diagonal_of(s),
     };
     kd.iter().zip(&md).map(|(a, b)| a.abs() / b).fold(0.0, f64::max)
 }
@@ -111,19 +111,16 @@ fn kernel_scale(k: &SparseMatrix, m: &Mass<'_>) -> f64 {
 /// Eigensolver options with the rest shift of [`LinearOptions::rest_shift`], if it applies.
 fn rest_shift(k: &SparseMatrix, m: &Mass<'_>, opts: &LinearOptions) -> Option<EigenOptions> {
     let c = opts.rest_shift?;
-    if !matches!(opts.eigen.shift, spectral::eigen::Shift::Auto) {
+    if !matches!(opts.eigen.shift, eigen::Shift::Auto) {
         return None;
     }
-    let kd: f64 = spectral::eigen::diagonal_of(k).iter().sum();
+    let kd: f64 = eigen::diagonal_of(k).iter().sum();
     let md: f64 = match m {
         Mass::Diagonal(d) => d.iter().sum(),
-        Mass::Sparse(s) => spectral::eigen::diagonal_of(s).iter().sum(),
+        Mass::Sparse(s) => eigen::diagonal_of(s).iter().sum(),
     };
     let s = kd / md;
-    (s.is_finite() && s > 0.0).then(|| EigenOptions {
-        shift: spectral::eigen::Shift::Below(-c * s),
-        ..opts.eigen.clone()
-    })
+    (s.is_finite() && s > 0.0).then(|| opts.eigen.clone().with_shift(eigen::Shift::Below(-c * s)))
 }
 
 /// Solve `K y = λ M y` (constrained coordinates) and assemble the [`LinearModel`].
@@ -144,7 +141,7 @@ pub fn decouple(
     let k = opts.k.min(subspace.dim().saturating_sub(1)).max(1);
     let info = match rest_shift(k_c, &m_c, opts).filter(|_| at_rest) {
         Some(eigen) => match lowest_eigenpairs_with_progress(k_c, m_c, k, &eigen, progress) {
-            Err(spectral::Error::NoShift { .. }) => {
+            Err(eigen::Error::NoShift { .. }) => {
                 lowest_eigenpairs_with_progress(k_c, m_c, k, &opts.eigen, progress)?
             }
             r => r?,

@@ -179,7 +179,7 @@ impl ReducedSpace {
         }
         let v = Mat::<f64>::from_fn(n, d, |i, j| self.basis[j][i]);
         let mut kv = Mat::<f64>::zeros(n, d);
-        spectral::eigen::sparse_apply(k, v.as_ref(), kv.as_mut());
+        eigen::sparse_apply(k, v.as_ref(), kv.as_mut());
         let dot = |a: &dyn Fn(usize) -> f64, b: &dyn Fn(usize) -> f64| {
             (0..n).map(|i| a(i) * b(i)).sum::<f64>()
         };

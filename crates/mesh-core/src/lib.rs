@@ -26,9 +26,7 @@ pub mod geometry;
 pub mod io;
 pub mod mass;
 pub mod mtx;
-pub mod progress;
 pub mod repair;
-pub mod rng;
 pub mod sparse;
 pub mod stiffness;
 pub mod tetmesh;
@@ -36,6 +34,7 @@ pub mod topology;
 pub mod trimesh;
 
 pub use attributes::{ScalarField, VertexAttributes};
+pub use eigen::{progress, rng};
 pub use error::{Error, Location, Result};
 pub use progress::{NoProgress, Progress};
 pub use tetmesh::TetMesh;

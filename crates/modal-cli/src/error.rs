@@ -9,9 +9,12 @@ pub enum CliError {
     /// Reading, validating, generating or writing a mesh failed.
     #[error(transparent)]
     Mesh(#[from] mesh_core::Error),
-    /// An operator or eigensolver error.
+    /// An operator error.
     #[error(transparent)]
     Spectral(#[from] spectral::Error),
+    /// An eigensolver error (no convergence, singular mass, a missed pair, …).
+    #[error(transparent)]
+    Eigen(#[from] eigen::Error),
     /// A Jacobi-operator or index error (non-manifold mesh, methods that disagree, …).
     #[error(transparent)]
     Cmc(#[from] cmc::Error),

@@ -70,7 +70,7 @@ pub struct ModesOutput {
     /// The k that was asked for.
     pub requested_k: usize,
     /// `"dense"` or `"lanczos"`.
-    pub method: spectral::eigen::Method,
+    pub method: eigen::Method,
     /// The shift σ of shift-and-invert (`null` on the dense path).
     pub shift: Option<f64>,
     /// Thick restarts.

@@ -3,12 +3,12 @@
 //! progress bar, and writing per-vertex fields.
 
 use crate::error::{CliError, Result};
+use eigen::{EigenInfo, EigenOptions, Mass, lowest_eigenpairs_with_progress};
 use mesh_core::geometry::NormalWeighting;
 use mesh_core::io::{self, AnyMesh};
 use mesh_core::{ScalarField, TriMesh, VertexAttributes};
 use spectral::Boundary;
 use spectral::boundary::Restricted;
-use spectral::eigen::{EigenInfo, EigenOptions, Mass, lowest_eigenpairs_with_progress};
 use spectral::operator::OperatorKind;
 use std::path::Path;
 

@@ -6,9 +6,9 @@
 //! `(4/h²)(sin²(mπh/2) + sin²(nπh/2))`, orthogonality) and the solver's time breakdown.
 //! Run: `cargo run --release -p spectral --example plate_modes -- 160 300`.
 
+use eigen::{EigenOptions, Method};
 use mesh_core::generate::{PlateParams, plate};
 use spectral::Boundary;
-use spectral::eigen::{EigenOptions, Method};
 use spectral::operator::{OperatorKind, mesh_modes};
 use std::f64::consts::PI;
 
@@ -21,7 +21,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         faer::set_global_parallelism(faer::Par::Seq);
     }
     let g = plate(&PlateParams { n, ..Default::default() })?;
-    let opts = EigenOptions { method: Method::Lanczos, slice, ..Default::default() };
+    let opts = EigenOptions::default().with_method(Method::Lanczos).with_slice(slice);
     let m = mesh_modes(&g.mesh, OperatorKind::Laplace, Boundary::Dirichlet, k, &opts)?;
     let h = 1.0 / n as f64;
     let s = |q: usize| (q as f64 * PI * h / 2.0).sin().powi(2);

@@ -2,10 +2,10 @@
 //! mass M (lumped), which boundary condition, and the resulting lowest modes on mesh vertices.
 
 use crate::boundary::{Boundary, Restricted, restrict, scatter};
-use crate::eigen::{EigenInfo, EigenOptions, Mass, lowest_eigenpairs};
 use crate::error::Result;
 use crate::extended_dirichlet::extended_dirichlet;
 use crate::modified_dirichlet::modified_dirichlet_from;
+use eigen::{EigenInfo, EigenOptions, Mass, lowest_eigenpairs};
 use faer::Mat;
 use mesh_core::geometry::{NormalWeighting, vertex_normals};
 use mesh_core::sparse::SparseMatrix;

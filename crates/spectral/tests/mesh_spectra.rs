@@ -1,9 +1,9 @@
 //! Spectra of mesh operators against the oracles of oracles.md §1–2.
 
+use eigen::{EigenOptions, Method};
 use mesh_core::generate::{
     BentPlateParams, IcosphereParams, PlateParams, bent_plate, icosphere, plate,
 };
-use spectral::eigen::{EigenOptions, Method};
 use spectral::operator::{OperatorKind, mesh_modes};
 use spectral::{Boundary, Error};
 use std::f64::consts::PI;
@@ -22,7 +22,7 @@ fn exact_plate(n: usize, k: usize) -> Vec<f64> {
 fn plate_dirichlet_spectrum_is_exact_on_both_paths() {
     let g = plate(&PlateParams { n: 32, ..Default::default() }).unwrap();
     for method in [Method::Dense, Method::Lanczos] {
-        let opts = EigenOptions { method, ..Default::default() };
+        let opts = EigenOptions::default().with_method(method);
         let m = mesh_modes(&g.mesh, OperatorKind::Laplace, Boundary::Dirichlet, 20, &opts).unwrap();
         let exact = exact_plate(32, m.values.len());
         for (a, b) in m.values.iter().zip(&exact) {
@@ -66,7 +66,7 @@ fn sphere_multiplicities_are_complete() {
         OperatorKind::Laplace,
         Boundary::Free,
         36,
-        &EigenOptions { method: Method::Dense, ..Default::default() },
+        &EigenOptions::default().with_method(Method::Dense),
     )
     .unwrap();
     assert_eq!(d.values.len(), m.values.len());
@@ -148,7 +148,7 @@ fn torus_and_jittered_plate_agree_with_dense_as_multisets() {
             OperatorKind::Laplace,
             b,
             40,
-            &EigenOptions { method: Method::Lanczos, ..Default::default() },
+            &EigenOptions::default().with_method(Method::Lanczos),
         )
         .unwrap();
         let den = mesh_modes(
@@ -156,7 +156,7 @@ fn torus_and_jittered_plate_agree_with_dense_as_multisets() {
             OperatorKind::Laplace,
             b,
             40,
-            &EigenOptions { method: Method::Dense, ..Default::default() },
+            &EigenOptions::default().with_method(Method::Dense),
         )
         .unwrap();
         assert_eq!(lan.values.len(), den.values.len());
@@ -169,7 +169,7 @@ fn torus_and_jittered_plate_agree_with_dense_as_multisets() {
 #[test]
 fn eigenvalues_do_not_depend_on_the_thread_count() {
     let g = icosphere(&IcosphereParams { subdivisions: 4, radius: 1.0 }).unwrap();
-    let opts = EigenOptions { method: Method::Lanczos, ..Default::default() };
+    let opts = EigenOptions::default().with_method(Method::Lanczos);
     faer::set_global_parallelism(faer::Par::Seq);
     let one = mesh_modes(&g.mesh, OperatorKind::Laplace, Boundary::Free, 30, &opts).unwrap();
     faer::set_global_parallelism(faer::Par::rayon(2));

@@ -1,9 +1,9 @@
 //! Heat kernel and feature signatures and the feature distance on meshes with known answers.
 
+use eigen::EigenOptions;
 use mesh_core::generate::{BentPlateParams, IcosphereParams, bent_plate, icosphere};
 use spectral::Boundary;
 use spectral::distance::{feature_distance, similar_points};
-use spectral::eigen::EigenOptions;
 use spectral::operator::{OperatorKind, mesh_modes};
 use spectral::signature::{default_time_range, heat_kernel_signature, log_times};
 use std::f64::consts::PI;

@@ -13,10 +13,10 @@ use dynamics::linear::{LinearOptions, linearise};
 use dynamics::model::MeshModel;
 use dynamics::shell::ShellParams;
 use dynamics::stvk::{Material, StvkParams};
+use eigen::{EigenOptions, Mass, Shift, lowest_eigenpairs, relative_residuals};
 use mesh_core::generate::{TetBoxParams, TorusParams, tet_box, torus};
 use mesh_core::mtx::write_mtx;
 use mesh_core::sparse::diagonal;
-use spectral::eigen::{EigenOptions, Mass, Shift, lowest_eigenpairs, relative_residuals};
 use std::path::Path;
 
 const K: usize = 20;
@@ -50,8 +50,8 @@ fn case(
         .into_iter()
         .fold(0.0, f64::max);
     // The same eigenproblem on one thread, for the pinned comparison with scipy (one thread).
-    let tr = spectral::eigen::diagonal_of(&k).iter().sum::<f64>() / model.mass.iter().sum::<f64>();
-    let eig_opts = EigenOptions { shift: Shift::Below(-1e-8 * tr), ..Default::default() };
+    let tr = eigen::diagonal_of(&k).iter().sum::<f64>() / model.mass.iter().sum::<f64>();
+    let eig_opts = EigenOptions::default().with_shift(Shift::Below(-1e-8 * tr));
     let (_, two) = best_of(1, || lowest_eigenpairs(&k, Mass::Diagonal(&model.mass), K, &eig_opts));
     let two = two?;
     faer::set_global_parallelism(faer::Par::Seq);
@@ -117,7 +117,7 @@ fn case(
         peer_value: None,
         ratio: None,
         notes: format!(
-            "ours inside linearise: spectral::eigen with the rest shift σ = −1e-8 tr K/tr M and the inertia certificate, faer default threads ({} threads); a repeat outside linearise: {}",
+            "ours inside linearise: eigen with the rest shift σ = −1e-8 tr K/tr M and the inertia certificate, faer default threads ({} threads); a repeat outside linearise: {}",
             faer::get_global_parallelism().degree(),
             breakdown(&two)
         ),

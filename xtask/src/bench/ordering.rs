@@ -1,4 +1,4 @@
-//! `cargo xtask bench ordering`: the fill-reducing orderings of `spectral::eigen::factor`
+//! `cargo xtask bench ordering`: the fill-reducing orderings of `eigen::factor`
 //! (faer's AMD against our nested dissection) on the four matrices the other benchmarks factor:
 //! the StVK box and the discrete shell of `bench dynamics`, the 41k icosphere and 252k torus
 //! cotan Laplacians of `bench spectral`. Per ordering: the symbolic analysis, the stored factor
@@ -11,12 +11,12 @@ use crate::fixtures::BoxError;
 use dynamics::model::MeshModel;
 use dynamics::shell::ShellParams;
 use dynamics::stvk::{Material, StvkParams};
+use eigen::ordering::Ordering;
+use eigen::{Analysis, Factor, Mass, diagonal_of, shifted};
 use mesh_core::generate::{IcosphereParams, TetBoxParams, TorusParams, icosphere, tet_box, torus};
 use mesh_core::mass::lumped_mass;
 use mesh_core::sparse::SparseMatrix;
 use mesh_core::stiffness::cotan_stiffness;
-use spectral::eigen::ordering::Ordering;
-use spectral::eigen::{Analysis, Factor, Mass, diagonal_of, shifted};
 use std::path::Path;
 
 struct Measured {

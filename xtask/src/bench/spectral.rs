@@ -11,6 +11,7 @@ use super::BenchRow;
 use super::cpu::best_of;
 use super::peer::{PeerEnv, run_json, run_json_threads};
 use crate::fixtures::BoxError;
+use eigen::{EigenInfo, EigenOptions, Mass, lowest_eigenpairs, relative_residuals};
 use mesh_core::generate::{IcosphereParams, TorusParams, icosphere, torus};
 use mesh_core::io::{self, AnyMesh};
 use mesh_core::mass::lumped_mass;
@@ -18,7 +19,6 @@ use mesh_core::mtx::write_mtx;
 use mesh_core::sparse::diagonal;
 use mesh_core::stiffness::cotan_stiffness;
 use mesh_core::{TriMesh, VertexAttributes};
-use spectral::eigen::{EigenInfo, EigenOptions, Mass, lowest_eigenpairs, relative_residuals};
 use std::path::Path;
 use std::time::Instant;
 
@@ -86,7 +86,7 @@ fn lower_bound(
     use faer::linalg::solvers::SolveCore;
     faer::set_global_parallelism(faer::Par::Seq);
     let t = Instant::now();
-    let shifted = spectral::eigen::shifted(k, &Mass::Diagonal(m), -1e-4)?;
+    let shifted = eigen::shifted(k, &Mass::Diagonal(m), -1e-4)?;
     let llt = shifted.sp_cholesky(faer::Side::Lower).map_err(|e| format!("{e:?}"))?;
     let mut x = faer::Mat::<f64>::from_fn(k.nrows(), 8, |i, j| ((i * 31 + j * 17) % 97) as f64);
     for _ in 0..count.div_ceil(8) {

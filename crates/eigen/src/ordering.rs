@@ -56,7 +56,7 @@ pub enum Ordering {
 /// [`Analysis`](super::Analysis) docs: the factor shrinks as leaves shrink (against 16, leaves
 /// of 256 gave 1–6 % larger factors, 64 0.3–5 % larger, 8 up to 2.5 % smaller) while the
 /// ordering time grows; 16 is the compromise.
-pub const LEAF_WEIGHT: usize = 16;
+pub(crate) const LEAF_WEIGHT: usize = 16;
 
 /// The top-level separator's weight midpoint must lie within `[TOP_BALANCE, 1 − TOP_BALANCE]`
 /// of the level structure (when some level does): the two halves below it are factored side
@@ -64,7 +64,7 @@ pub const LEAF_WEIGHT: usize = 16;
 /// shell the unconstrained ratio cut split 28k : 54k (separator 1 764) and the numeric
 /// factorisation took 0.82 s; at 0.4, 33k : 49k (separator 1 926), 0.66–0.76 s; at 0.45
 /// 37k : 45k, no faster (the separator grows).
-pub const TOP_BALANCE: f64 = 0.4;
+pub(crate) const TOP_BALANCE: f64 = 0.4;
 
 /// A nested-dissection elimination order of the symmetric pattern `pattern` (its upper,
 /// lower or both triangles; the diagonal is ignored): `perm[k]` is the original index of the

@@ -31,9 +31,9 @@ use super::gram_schmidt::{
 use super::mass::Mass;
 use super::side_by_side;
 use super::tall_skinny::fused_product;
+use crate::rng::SplitMix64;
 use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
 use faer::{Mat, MatMut, MatRef, Par, Side};
-use mesh_core::rng::SplitMix64;
 
 /// Largest predicted `‖T D‖` (max norm), relative to the largest entry of the block's coupling
 /// `R`, at which the next solve may run on the uncorrected block `Q″ = Q + V D`.

@@ -9,10 +9,10 @@
 use super::mass::{Mass, col, col_mut};
 use super::side_by_side;
 use super::tall_skinny::{sub_product, t_product};
+use crate::rng::SplitMix64;
 use faer::linalg::matmul::matmul;
 use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
 use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
-use mesh_core::rng::SplitMix64;
 
 /// Rows below which the Gram–Schmidt products stay on one thread (a thread start costs about
 /// as much as a product over this many rows of a 100-column basis).

@@ -1,8 +1,8 @@
 //! Eigensolver against exact discrete spectra and the dense path.
 
+use eigen::sparse::{SparseMatrix, from_triplets};
+use eigen::{EigenOptions, Mass, Method, lowest_eigenpairs};
 use faer::sparse::Triplet;
-use mesh_core::sparse::{SparseMatrix, from_triplets};
-use spectral::eigen::{EigenOptions, Mass, Method, lowest_eigenpairs};
 use std::f64::consts::PI;
 
 /// 5-point Dirichlet Laplacian on the (N−1)² interior of the unit square grid (h = 1/N), as the
@@ -46,7 +46,7 @@ fn exact_grid(nn: usize, k: usize) -> Vec<f64> {
 fn lanczos_matches_exact_plate_spectrum() {
     let nn = 41;
     let (k, m) = grid(nn);
-    let opts = EigenOptions { method: Method::Lanczos, ..Default::default() };
+    let opts = EigenOptions::default().with_method(Method::Lanczos);
     let info = lowest_eigenpairs(&k, Mass::Diagonal(&m), 20, &opts).unwrap();
     let exact = exact_grid(nn, info.values.len());
     for (i, (a, b)) in info.values.iter().zip(&exact).enumerate() {
@@ -69,14 +69,14 @@ fn lanczos_agrees_with_dense_as_a_multiset() {
         &k,
         Mass::Diagonal(&m),
         40,
-        &EigenOptions { method: Method::Dense, ..Default::default() },
+        &EigenOptions::default().with_method(Method::Dense),
     )
     .unwrap();
     let lan = lowest_eigenpairs(
         &k,
         Mass::Diagonal(&m),
         40,
-        &EigenOptions { method: Method::Lanczos, ..Default::default() },
+        &EigenOptions::default().with_method(Method::Lanczos),
     )
     .unwrap();
     assert_eq!(dense.values.len(), lan.values.len());
@@ -110,7 +110,7 @@ fn kernel_of_free_problem_is_found() {
         &k,
         Mass::Diagonal(&m),
         4,
-        &EigenOptions { method: Method::Lanczos, ..Default::default() },
+        &EigenOptions::default().with_method(Method::Lanczos),
     )
     .unwrap();
     assert!(info.values[0].abs() < 1e-10 && info.values[1].abs() < 1e-10, "{:?}", info.values);
@@ -123,7 +123,7 @@ fn indefinite_matrix_gets_a_shift_below_the_spectrum() {
     let (k, m) = grid(40);
     // K − 60 M: eigenvalues shift down by 60, so the lowest are negative.
     let t: Vec<_> =
-        mesh_core::sparse::to_triplets(&k)
+        eigen::sparse::to_triplets(&k)
             .into_iter()
             .map(|x| {
                 if x.row == x.col { Triplet::new(x.row, x.col, x.val - 60.0 * m[x.row]) } else { x }
@@ -134,7 +134,7 @@ fn indefinite_matrix_gets_a_shift_below_the_spectrum() {
         &ks,
         Mass::Diagonal(&m),
         6,
-        &EigenOptions { method: Method::Lanczos, ..Default::default() },
+        &EigenOptions::default().with_method(Method::Lanczos),
     )
     .unwrap();
     let exact = exact_grid(40, info.values.len());
@@ -150,12 +150,12 @@ fn bad_requests_are_typed_errors() {
     let n = m.len();
     assert!(matches!(
         lowest_eigenpairs(&k, Mass::Diagonal(&m), n + 1, &EigenOptions::default()),
-        Err(spectral::Error::TooManyPairs { .. })
+        Err(eigen::Error::TooManyPairs { .. })
     ));
-    let lanczos = EigenOptions { method: Method::Lanczos, ..Default::default() };
+    let lanczos = EigenOptions::default().with_method(Method::Lanczos);
     assert!(matches!(
         lowest_eigenpairs(&k, Mass::Diagonal(&m), n, &lanczos),
-        Err(spectral::Error::TooManyPairs { .. })
+        Err(eigen::Error::TooManyPairs { .. })
     ));
     // The dense path gives the whole spectrum.
     let all = lowest_eigenpairs(&k, Mass::Diagonal(&m), n, &EigenOptions::default()).unwrap();
@@ -164,7 +164,7 @@ fn bad_requests_are_typed_errors() {
     bad[3] = 0.0;
     assert!(matches!(
         lowest_eigenpairs(&k, Mass::Diagonal(&bad), 3, &EigenOptions::default()),
-        Err(spectral::Error::SingularMass { row: 3, .. })
+        Err(eigen::Error::SingularMass { row: 3, .. })
     ));
 }
 
@@ -172,7 +172,7 @@ fn bad_requests_are_typed_errors() {
 fn spectrum_slicing_matches_exact_and_single_run() {
     let nn = 45;
     let (k, m) = grid(nn);
-    let sliced = EigenOptions { method: Method::Lanczos, slice: 30, ..Default::default() };
+    let sliced = EigenOptions::default().with_method(Method::Lanczos).with_slice(30);
     let info = lowest_eigenpairs(&k, Mass::Diagonal(&m), 120, &sliced).unwrap();
     let exact = exact_grid(nn, info.values.len());
     assert!(info.values.len() >= 120);
@@ -193,7 +193,7 @@ fn two_threads_give_the_same_bits_and_valid_certificates() {
     // Gram–Schmidt splits over two threads.
     let nn = 92;
     let (k, m) = grid(nn);
-    let opts = EigenOptions { method: Method::Lanczos, ..Default::default() };
+    let opts = EigenOptions::default().with_method(Method::Lanczos);
     faer::set_global_parallelism(faer::Par::Seq);
     let seq = lowest_eigenpairs(&k, Mass::Diagonal(&m), 40, &opts);
     faer::set_global_parallelism(faer::Par::rayon(2));
@@ -211,7 +211,7 @@ fn two_threads_give_the_same_bits_and_valid_certificates() {
         assert!(count >= info.values.len() && *info.values.last().unwrap() < tau);
     }
     // Results do not depend on the thread count: the same bits.
-    let bits = |i: &spectral::eigen::EigenInfo| -> Vec<u64> {
+    let bits = |i: &eigen::EigenInfo| -> Vec<u64> {
         let v = &i.vectors;
         let vals = i.values.iter().map(|x| x.to_bits());
         vals.chain((0..v.ncols()).flat_map(|j| (0..v.nrows()).map(move |r| v[(r, j)].to_bits())))
@@ -221,7 +221,7 @@ fn two_threads_give_the_same_bits_and_valid_certificates() {
     assert!(bits(&seq) == bits(&two), "values or vectors differ between one and two threads");
     // The dense path too (a 30-grid, interior 29² = 841 unknowns, the full spectrum).
     let (kd, md) = grid(30);
-    let dense = EigenOptions { method: Method::Dense, ..Default::default() };
+    let dense = EigenOptions::default().with_method(Method::Dense);
     faer::set_global_parallelism(faer::Par::Seq);
     let seq = lowest_eigenpairs(&kd, Mass::Diagonal(&md), 841, &dense).unwrap();
     faer::set_global_parallelism(faer::Par::rayon(2));
@@ -237,7 +237,7 @@ fn a_small_user_set_space_still_converges() {
     // space of 168). Here 44 wanted pairs in a space of 72.
     let nn = 61;
     let (k, m) = grid(nn);
-    let opts = EigenOptions { method: Method::Lanczos, max_dim: Some(72), ..Default::default() };
+    let opts = EigenOptions::default().with_method(Method::Lanczos).with_max_dim(72);
     let info = lowest_eigenpairs(&k, Mass::Diagonal(&m), 40, &opts).unwrap();
     let exact = exact_grid(nn, info.values.len());
     for (a, b) in info.values.iter().zip(&exact) {
@@ -276,7 +276,7 @@ fn sparse_mass_lanczos_matches_dense_and_reports_the_full_gram_error() {
     }
     let ms = from_triplets(m * m, m * m, &t).unwrap();
     let run = |method| {
-        let opts = EigenOptions { method, ..Default::default() };
+        let opts = EigenOptions::default().with_method(method);
         lowest_eigenpairs(&k, Mass::Sparse(&ms), 80, &opts).unwrap()
     };
     let (dense, lan) = (run(Method::Dense), run(Method::Lanczos));
@@ -289,7 +289,7 @@ fn sparse_mass_lanczos_matches_dense_and_reports_the_full_gram_error() {
     assert!(lan.residuals.iter().all(|&r| r < 1e-12), "{:?}", lan.residuals);
     let phi = lan.vectors.as_ref();
     let mut mphi = faer::Mat::<f64>::zeros(phi.nrows(), phi.ncols());
-    spectral::eigen::sparse_apply(&ms, phi, mphi.as_mut());
+    eigen::sparse_apply(&ms, phi, mphi.as_mut());
     let g = phi.transpose() * &mphi;
     let mut full = 0.0f64;
     for j in 0..g.ncols() {

@@ -15,6 +15,7 @@ use super::ordering::{Ordering, inverse, nested_dissection_split};
 use super::split_cholesky::{SplitAnalysis, SplitFactor, SplitThresholds};
 use super::supernodal_solve::{Supernodes, solve_in_place};
 use crate::error::{Error, Result};
+use crate::sparse::{SparseMatrix, from_triplets, to_triplets};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
 use faer::perm::PermRef;
@@ -26,7 +27,6 @@ use faer::sparse::linalg::cholesky::{
 };
 use faer::sparse::{SymbolicSparseColMat, SymbolicSparseColMatRef};
 use faer::{Conj, Mat, MatMut, Par, Side};
-use mesh_core::sparse::{SparseMatrix, from_triplets, to_triplets};
 use std::sync::{Arc, OnceLock};
 
 /// `K − σM` assembled as a sparse matrix. With a diagonal `M` and a `K` that stores its whole
@@ -251,7 +251,7 @@ fn fail(what: &str, e: impl std::fmt::Debug) -> Error {
 /// [`Ordering::Auto`]: on every such matrix measured (the shell, the StVK box, the 252k torus
 /// Laplacian; table above) it stored 0.61–0.78× AMD's entries, and skipping AMD frees the
 /// second core for the split analysis (shell: analyses 0.27 → 0.18 s).
-pub const LARGE_PATTERN: usize = super::split_cholesky::MIN_NONZEROS;
+pub(crate) const LARGE_PATTERN: usize = super::split_cholesky::MIN_NONZEROS;
 
 fn symbolic_with(
     a: &SparseMatrix,

@@ -2,8 +2,8 @@
 //! (consistent), and the block products `M X` the solver needs.
 
 use crate::error::{Error, Result};
+use crate::sparse::SparseMatrix;
 use faer::{MatMut, MatRef};
-use mesh_core::sparse::SparseMatrix;
 
 /// The mass matrix `M`: symmetric positive definite.
 #[derive(Debug, Clone, Copy)]
@@ -60,7 +60,13 @@ impl Mass<'_> {
     }
 
     /// `out = M x` for a block of columns.
+    ///
+    /// # Panics
+    /// If `x` does not have [`Mass::n`] rows or `out` does not have the shape of `x` (a kernel
+    /// of the solver's inner loop; [`Mass::check`] and the solver check user input).
+    #[track_caller]
     pub fn apply(&self, x: MatRef<'_, f64>, out: MatMut<'_, f64>) {
+        assert_product_shapes("Mass::apply", self.n(), self.n(), x, &out);
         match self {
             Mass::Diagonal(d) => {
                 let mut out = out;
@@ -82,7 +88,7 @@ impl Mass<'_> {
             Mass::Diagonal(d) => {
                 d.iter().enumerate().map(|(i, &v)| faer::sparse::Triplet::new(i, i, v)).collect()
             }
-            Mass::Sparse(m) => mesh_core::sparse::to_triplets(m),
+            Mass::Sparse(m) => crate::sparse::to_triplets(m),
         }
     }
 
@@ -101,7 +107,12 @@ impl Mass<'_> {
 /// once per eight columns and each scattered update touches one cache line. With faer's global
 /// parallelism at two or more threads and at least 8 columns, the two halves of the block run
 /// side by side (each column is computed exactly as on one thread).
+///
+/// # Panics
+/// If `x` does not have as many rows as `A` has columns, or `out` is not `A.nrows() × x.ncols()`.
+#[track_caller]
 pub fn sparse_apply(a: &SparseMatrix, x: MatRef<'_, f64>, out: MatMut<'_, f64>) {
+    assert_product_shapes("sparse_apply", a.nrows(), a.ncols(), x, &out);
     sparse_apply_on(a, x, out, faer::get_global_parallelism().degree() >= 2);
 }
 
@@ -120,6 +131,25 @@ fn sparse_apply_on(a: &SparseMatrix, x: MatRef<'_, f64>, out: MatMut<'_, f64>, t
         threads && nc >= APPLY_GROUP,
         || sparse_apply_seq(a, x.subcols(0, half), left),
         || sparse_apply_seq(a, x.subcols(half, nc - half), right),
+    );
+}
+
+/// Assert that `out = A x` is well formed for an `nrows × ncols` operator `A`.
+#[track_caller]
+fn assert_product_shapes(
+    what: &str,
+    nrows: usize,
+    ncols: usize,
+    x: MatRef<'_, f64>,
+    out: &MatMut<'_, f64>,
+) {
+    assert!(
+        x.nrows() == ncols && out.nrows() == nrows && out.ncols() == x.ncols(),
+        "{what}: a {nrows} × {ncols} operator cannot map a {} × {} block into {} × {}",
+        x.nrows(),
+        x.ncols(),
+        out.nrows(),
+        out.ncols()
     );
 }
 
@@ -204,8 +234,25 @@ pub fn frobenius(a: &SparseMatrix) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::rng::SplitMix64;
     use faer::Mat;
-    use mesh_core::rng::SplitMix64;
+
+    #[test]
+    #[should_panic(expected = "Mass::apply: a 3 × 3 operator cannot map a 2 × 1 block")]
+    fn mass_apply_panics_on_a_short_block() {
+        let d = [1.0, 2.0, 3.0];
+        let (x, mut out) = (Mat::<f64>::zeros(2, 1), Mat::<f64>::zeros(3, 1));
+        Mass::Diagonal(&d).apply(x.as_ref(), out.as_mut());
+    }
+
+    #[test]
+    #[should_panic(expected = "sparse_apply: a 2 × 3 operator cannot map a 3 × 2 block into 2 × 1")]
+    fn sparse_apply_panics_on_a_narrow_output() {
+        let t = [faer::sparse::Triplet::new(0, 2, 1.0)];
+        let a = crate::sparse::from_triplets(2, 3, &t).unwrap();
+        let (x, mut out) = (Mat::<f64>::zeros(3, 2), Mat::<f64>::zeros(2, 1));
+        sparse_apply(&a, x.as_ref(), out.as_mut());
+    }
 
     /// The grouped product (rows of 8 values, 8 columns per pass over `A`) against one column at
     /// a time skipping zero entries of `x` (the previous code): equal bits, for column counts
@@ -223,7 +270,7 @@ mod tests {
                 }
             }
         }
-        let a = mesh_core::sparse::from_triplets(nr, nc, &t).unwrap();
+        let a = crate::sparse::from_triplets(nr, nc, &t).unwrap();
         let (sym, val) = a.parts();
         for cols in [1, 7, 8, 11, 16, 21] {
             // Rows 0..5 of x are zero in every column and row 6 in some: the group-level skip.

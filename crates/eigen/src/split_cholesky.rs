@@ -28,6 +28,7 @@ use super::supernodal_solve::{
     ChunkSolve, Rows, Supernodes, backward_upto, dense_solve, forward_upto, in_chunks,
 };
 use crate::error::{Error, Result};
+use crate::sparse::SparseMatrix;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::{cholesky_in_place, cholesky_in_place_scratch};
 use faer::linalg::matmul::triangular::{self, BlockStructure};
@@ -38,14 +39,13 @@ use faer::sparse::linalg::cholesky::{
 };
 use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 use faer::{Accum, Mat, MatMut, Par, Side};
-use mesh_core::sparse::SparseMatrix;
 use std::sync::atomic::{AtomicBool, Ordering as AtomicOrdering};
 
 /// The split `LLᵀ` factorisation (the two halves below the top nested-dissection separator
 /// factored side by side, the separator's Schur complement densely; `docs/spectral.md`) is not
 /// used for separators larger than this many unknowns, which would be factored densely (`n_s³/3` flops and
 /// `8 n_s²` bytes: 2.4 GFlop and 30 MB at 1 926, the 84k-dof shell's).
-pub const MAX_SEPARATOR: usize = 4000;
+pub(crate) const MAX_SEPARATOR: usize = 4000;
 
 /// `LLᵀ` factors whose two halves store fewer entries than this are computed whole, not split
 /// (see [`MAX_SEPARATOR`]): below about a tenth of
@@ -53,12 +53,12 @@ pub const MAX_SEPARATOR: usize = 4000;
 /// extra separator pass of every solve do not repay. The four matrices of the
 /// [`Analysis`](super::Analysis) docs: the 41k icosphere Laplacian (2.4M entries whole) stays
 /// whole; the 252k torus Laplacian (18M), the shell (34M) and the StVK box (45M) split.
-pub const MIN_ENTRIES: usize = 8_000_000;
+pub(crate) const MIN_ENTRIES: usize = 8_000_000;
 
 /// Patterns with fewer stored entries are not even analysed for a split (see
 /// [`MAX_SEPARATOR`]; a factor of the
 /// sizes above needs more than a million nonzeros in `A`).
-pub const MIN_NONZEROS: usize = 1_000_000;
+pub(crate) const MIN_NONZEROS: usize = 1_000_000;
 
 /// When a split is used: at least `nonzeros` entries in `A` and `entries` in the halves'
 /// factors ([`MIN_NONZEROS`], [`MIN_ENTRIES`] by default).
@@ -439,9 +439,9 @@ mod tests {
     use super::super::factor::{Analysis, Factor, count_below_analysed, shifted};
     use super::super::mass::{Mass, sparse_apply};
     use super::SplitThresholds;
+    use crate::sparse::{SparseMatrix, from_triplets};
     use faer::Mat;
     use faer::sparse::Triplet;
-    use mesh_core::sparse::{SparseMatrix, from_triplets};
 
     /// 7-point Laplacian of a g³ grid (Dirichlet: diagonal 6), eigenvalues in (0, 12).
     fn grid3(g: usize) -> SparseMatrix {
@@ -505,7 +505,7 @@ mod tests {
         assert!(x1 == xs, "the split factor depends on the thread count");
         // Only the lower triangle is read: a lower-triangle input gives the same factor.
         let lower: Vec<_> =
-            mesh_core::sparse::to_triplets(&a).into_iter().filter(|t| t.row >= t.col).collect();
+            crate::sparse::to_triplets(&a).into_iter().filter(|t| t.row >= t.col).collect();
         let a_lower = from_triplets(n, n, &lower).unwrap();
         let from_lower = Factor::cholesky_analysed(&a_lower, &an).unwrap().unwrap();
         let mut xl = b.clone();

@@ -5,13 +5,13 @@
 
 use super::mass::Mass;
 use crate::error::{Error, Result};
+use crate::sparse::{SparseMatrix, to_triplets};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::evd::{ComputeEigenvectors, self_adjoint_evd, self_adjoint_evd_scratch};
 use faer::linalg::triangular_solve::{
     solve_lower_triangular_in_place, solve_upper_triangular_in_place,
 };
 use faer::{Mat, MatRef, Par, Side};
-use mesh_core::sparse::{SparseMatrix, to_triplets};
 
 fn to_dense(a: &SparseMatrix) -> Mat<f64> {
     let mut d = Mat::<f64>::zeros(a.nrows(), a.ncols());

@@ -27,11 +27,11 @@ use super::dense::symmetric_eigen;
 use super::gram_schmidt::{orthogonalize_against, orthonormalize_block};
 use super::mass::Mass;
 use super::side_by_side;
+use crate::Progress;
 use crate::error::{Error, Result};
+use crate::rng::SplitMix64;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatMut, MatRef, Par};
-use mesh_core::Progress;
-use mesh_core::rng::SplitMix64;
 use std::sync::atomic::{AtomicBool, Ordering as AtomicOrdering};
 use std::time::Instant;
 

@@ -3,9 +3,9 @@
 
 use super::supervariables::{Graph, compress, structurally_symmetric};
 use super::*;
-use crate::eigen::Analysis;
+use crate::Analysis;
+use crate::sparse::{SparseMatrix, from_triplets};
 use faer::sparse::Triplet;
-use mesh_core::sparse::{SparseMatrix, from_triplets};
 use proptest::prelude::*;
 
 /// The symmetric matrix with pattern `edges` (both triangles), `block × block` dense blocks
@@ -115,7 +115,7 @@ proptest! {
         }
         let a = matrix(n, &edges, block);
         let a = if lower_only {
-            let t: Vec<_> = mesh_core::sparse::to_triplets(&a).into_iter().filter(|t| t.row >= t.col).collect();
+            let t: Vec<_> = crate::sparse::to_triplets(&a).into_iter().filter(|t| t.row >= t.col).collect();
             from_triplets(a.nrows(), a.ncols(), &t).unwrap()
         } else { a };
         let p = nested_dissection(a.symbolic()).unwrap();
@@ -134,7 +134,7 @@ proptest! {
 fn graph_of_one_triangle_equals_graph_of_both() {
     let (n, e) = grid3(5);
     let full = matrix(n, &e, 2);
-    let t = mesh_core::sparse::to_triplets(&full);
+    let t = crate::sparse::to_triplets(&full);
     let lower: Vec<_> = t.iter().copied().filter(|t| t.row >= t.col).collect();
     let lower = from_triplets(full.nrows(), full.ncols(), &lower).unwrap();
     let (gf, gl) = (Graph::symmetric(full.symbolic()), Graph::symmetric(lower.symbolic()));

@@ -17,10 +17,10 @@
 
 use super::lanczos::{self, LanczosParams};
 use super::{EigenOptions, SolverStats, factor, find_shift, mass::Mass};
+use crate::Progress;
 use crate::error::{Error, Result};
+use crate::sparse::SparseMatrix;
 use faer::{Mat, MatMut, Par};
-use mesh_core::Progress;
-use mesh_core::sparse::SparseMatrix;
 use std::time::Instant;
 
 /// Accepted pairs of all slices so far.

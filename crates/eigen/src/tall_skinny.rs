@@ -468,7 +468,7 @@ mod tests {
     /// for bit, because each entry is the same chain of fused multiply–adds.
     #[test]
     fn products_match_the_textbook_loops_bit_for_bit() {
-        let mut rng = mesh_core::rng::SplitMix64::new(7);
+        let mut rng = crate::rng::SplitMix64::new(7);
         for &(n, jn, b) in &[
             (5000, 21, 8),
             (4097, 19, 3),
@@ -517,7 +517,7 @@ mod tests {
     /// `[V Q]ᵀ S W` by [`t_product`], for every row width and a partial chunk.
     #[test]
     fn fused_sweep_matches_its_two_passes_bit_for_bit() {
-        let mut rng = mesh_core::rng::SplitMix64::new(11);
+        let mut rng = crate::rng::SplitMix64::new(11);
         for &(n, jn, b) in &[(5000, 21, 8), (4097, 19, 3), (2049, 13, 16), (2100, 10, 24)] {
             let v = Mat::<f64>::from_fn(n, jn, |_, _| rng.next_signed());
             let q = Mat::<f64>::from_fn(n, b, |_, _| rng.next_signed());
@@ -575,7 +575,7 @@ mod tests {
             (qrows, acc)
         }
         fn check<const RW: usize>() {
-            let mut rng = mesh_core::rng::SplitMix64::new(RW as u64 + 1);
+            let mut rng = crate::rng::SplitMix64::new(RW as u64 + 1);
             let cols: Vec<Vec<f64>> =
                 (0..11).map(|_| (0..503).map(|_| rng.next_signed()).collect()).collect();
             let v: Vec<&[f64]> = cols.iter().map(|c| c.as_slice()).collect();
@@ -615,7 +615,7 @@ mod tests {
             if sub { rows } else { coef }
         }
         fn check<const RW: usize>() {
-            let mut rng = mesh_core::rng::SplitMix64::new(RW as u64);
+            let mut rng = crate::rng::SplitMix64::new(RW as u64);
             let cols: Vec<Vec<f64>> =
                 (0..11).map(|_| (0..503).map(|_| rng.next_signed()).collect()).collect();
             let v: Vec<&[f64]> = cols.iter().map(|c| c.as_slice()).collect();

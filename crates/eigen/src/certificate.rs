@@ -20,8 +20,8 @@
 use super::factor::{Analysis, count_below_on, shifted};
 use super::mass::Mass;
 use crate::error::{Error, Result};
+use crate::sparse::SparseMatrix;
 use faer::Par;
-use mesh_core::sparse::SparseMatrix;
 use std::sync::atomic::{AtomicBool, Ordering as AtomicOrdering};
 use std::thread::{Scope, ScopedJoinHandle};
 use std::time::Instant;

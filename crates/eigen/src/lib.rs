@@ -1,5 +1,51 @@
-//! The generalized symmetric eigensolver: the lowest `k` pairs of `K φ = λ M φ` for sparse
-//! symmetric `K` and SPD `M` (diagonal or sparse), generic over the matrices (no mesh types).
+//! # eigen
+//!
+//! The sparse symmetric(-definite) generalized eigensolver of the `modal` workspace: the lowest
+//! `k` pairs of `K φ = λ M φ` for sparse symmetric `K` and SPD `M` (diagonal or sparse), with
+//! their residuals, iteration counts and a completeness certificate. It knows nothing of meshes:
+//! a user with their own stiffness and mass matrices takes this crate alone, as they would
+//! scipy's `eigsh(K, k, M, sigma=…)`.
+//!
+//! ```
+//! use eigen::{EigenOptions, Mass, lowest_eigenpairs, sparse::from_triplets};
+//! use faer::sparse::Triplet;
+//! // The 1-D Dirichlet Laplacian on n points, h = 1/(n+1): λ_j = (4/h²) sin²(jπh/2).
+//! let n = 2000;
+//! let h = 1.0 / (n + 1) as f64;
+//! let mut t = Vec::new();
+//! for i in 0..n {
+//!     t.push(Triplet::new(i, i, 2.0 / (h * h)));
+//!     if i + 1 < n {
+//!         t.push(Triplet::new(i, i + 1, -1.0 / (h * h)));
+//!         t.push(Triplet::new(i + 1, i, -1.0 / (h * h)));
+//!     }
+//! }
+//! let k = from_triplets(n, n, &t)?;
+//! let m = vec![1.0; n];
+//! let info = lowest_eigenpairs(&k, Mass::Diagonal(&m), 6, &EigenOptions::default())?;
+//! for (j, &lambda) in info.values.iter().enumerate() {
+//!     let s = ((j + 1) as f64 * std::f64::consts::PI * h / 2.0).sin();
+//!     assert!((lambda - 4.0 * s * s / (h * h)).abs() < 1e-8 * lambda);
+//! }
+//! assert!(info.residuals.iter().all(|&r| r < 1e-10));
+//! # Ok::<(), eigen::Error>(())
+//! ```
+//!
+//! The modules, laid out as faer's sparse module is:
+//! - [`ordering`]: fill-reducing orderings (AMD with supervariable compression, nested
+//!   dissection) and the symbolic analysis;
+//! - factorisation (`factor`, `split_cholesky`): sparse Cholesky and LDLᵀ of `K − σM`, the
+//!   split (two-thread) Cholesky across a nested-dissection separator, inertia counts
+//!   ([`count_below`], [`Factor`], [`Analysis`]);
+//! - solve (`supernodal_solve`): multi-right-hand-side triangular solves with the supernodes;
+//! - Lanczos (`lanczos`, `deferred`, `gram_schmidt`, `tall_skinny`): shift-and-invert block
+//!   thick-restart Lanczos with full M-orthogonalisation by blocked Gram–Schmidt;
+//! - slicing (`slicing`): spectrum slicing for many pairs;
+//! - certificate (`certificate`): the Sylvester-inertia completeness check;
+//! - dense (`dense`): the full dense spectrum ([`full_spectrum`]) for small problems;
+//! - [`Mass`]: diagonal or sparse mass matrices; [`sparse`]: the CSC type and its helpers;
+//!   [`Progress`]: the progress callback the whole workspace shares; [`rng`]: the seeded
+//!   generator of start blocks.
 //!
 //! Method (see [`lowest_eigenpairs`]):
 //! 1. **Shift.** σ below the whole spectrum, found by attempting a sparse Cholesky of `K − σM`
@@ -27,23 +73,27 @@
 mod certificate;
 mod deferred;
 mod dense;
+pub mod error;
 mod factor;
 mod gram_schmidt;
 mod lanczos;
 mod mass;
 pub mod ordering;
+pub mod progress;
+pub mod rng;
 mod slicing;
+pub mod sparse;
 mod split_cholesky;
 mod supernodal_solve;
 mod tall_skinny;
 
 pub use dense::full_spectrum;
+pub use error::{Error, Result};
 pub use factor::{
-    Analysis, FACTOR_CHECK, Factor, LARGE_PATTERN, count_below, count_below_analysed,
-    count_below_on, shifted,
+    Analysis, FACTOR_CHECK, Factor, count_below, count_below_analysed, count_below_on, shifted,
 };
 pub use mass::{Mass, diagonal_of, sparse_apply};
-pub use split_cholesky::{MAX_SEPARATOR, MIN_ENTRIES, MIN_NONZEROS};
+pub use progress::{NoProgress, Progress};
 
 /// Run two independent halves of a block operation: `second` on a scoped thread beside `first`
 /// when `threads`, otherwise `first` then `second`. Each half does the same arithmetic either
@@ -74,10 +124,8 @@ fn side_by_side_with<A: Send, B: Send>(
     }
 }
 
-use crate::error::{Error, Result};
+use crate::sparse::{SparseMatrix, symmetry_error};
 use faer::{Mat, Par};
-use mesh_core::sparse::{SparseMatrix, symmetry_error};
-use mesh_core::{NoProgress, Progress};
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
@@ -111,6 +159,7 @@ pub enum Shift {
 /// Solver options. `Default` gives what a user should want: backward errors near 1e-14 and a
 /// certified, complete set.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct EigenOptions {
     /// Convergence tolerance on the Ritz residual relative to θ = 1/(λ − σ). Default 3·10⁻¹³:
     /// on the 41k icosphere it gives relative residuals `‖Kφ − λMφ‖/‖Kφ‖` of about 6·10⁻¹²
@@ -158,8 +207,65 @@ impl Default for EigenOptions {
     }
 }
 
+/// Builders: the options struct is `#[non_exhaustive]`, so code outside this crate starts from
+/// `EigenOptions::default()` and sets what it needs, e.g.
+/// `EigenOptions::default().with_method(Method::Lanczos).with_tol(1e-12)`.
+impl EigenOptions {
+    /// With the convergence tolerance [`EigenOptions::tol`] set.
+    pub fn with_tol(mut self, tol: f64) -> Self {
+        self.tol = tol;
+        self
+    }
+    /// With the block size [`EigenOptions::block`] set.
+    pub fn with_block(mut self, block: usize) -> Self {
+        self.block = Some(block);
+        self
+    }
+    /// With the largest Ritz space [`EigenOptions::max_dim`] set.
+    pub fn with_max_dim(mut self, max_dim: usize) -> Self {
+        self.max_dim = Some(max_dim);
+        self
+    }
+    /// With the restart limit [`EigenOptions::max_restarts`] set.
+    pub fn with_max_restarts(mut self, max_restarts: usize) -> Self {
+        self.max_restarts = max_restarts;
+        self
+    }
+    /// With the shift [`EigenOptions::shift`] set.
+    pub fn with_shift(mut self, shift: Shift) -> Self {
+        self.shift = shift;
+        self
+    }
+    /// With whether to certify completeness [`EigenOptions::certify`] set.
+    pub fn with_certify(mut self, certify: bool) -> Self {
+        self.certify = certify;
+        self
+    }
+    /// With the algorithm [`EigenOptions::method`] set.
+    pub fn with_method(mut self, method: Method) -> Self {
+        self.method = method;
+        self
+    }
+    /// With the start block's seed [`EigenOptions::seed`] set.
+    pub fn with_seed(mut self, seed: u64) -> Self {
+        self.seed = seed;
+        self
+    }
+    /// With the cluster tolerance [`EigenOptions::cluster_tol`] set.
+    pub fn with_cluster_tol(mut self, cluster_tol: f64) -> Self {
+        self.cluster_tol = cluster_tol;
+        self
+    }
+    /// With the pairs per slice [`EigenOptions::slice`] set.
+    pub fn with_slice(mut self, slice: usize) -> Self {
+        self.slice = slice;
+        self
+    }
+}
+
 /// Where the time went (seconds) and how much work was done.
 #[derive(Debug, Clone, Default, serde::Serialize)]
+#[non_exhaustive]
 pub struct SolverStats {
     /// Cholesky factorisations of `K − σM` attempted (shift search included).
     pub factorizations: usize,
@@ -209,6 +315,7 @@ impl SolverStats {
 
 /// The result of [`lowest_eigenpairs`].
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct EigenInfo {
     /// Eigenvalues, ascending.
     pub values: Vec<f64>,
@@ -506,7 +613,7 @@ fn default_max_dim(wanted: usize, b: usize) -> usize {
 }
 
 /// Find σ below the spectrum and the Cholesky factor of `K − σM`.
-pub(super) fn find_shift(
+pub(crate) fn find_shift(
     k_mat: &SparseMatrix,
     m: &Mass<'_>,
     shift: Shift,
