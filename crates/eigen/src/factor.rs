@@ -53,7 +53,7 @@ pub fn shifted(k: &SparseMatrix, m: &Mass<'_>, sigma: f64) -> Result<SparseMatri
     }
     let mut t = to_triplets(k);
     t.extend(m.triplets().into_iter().map(|x| Triplet::new(x.row, x.col, -sigma * x.val)));
-    Ok(from_triplets(k.nrows(), k.ncols(), &t)?)
+    from_triplets(k.nrows(), k.ncols(), &t)
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -94,7 +94,7 @@ pub struct Analysis {
 impl Analysis {
     /// Analyse the pattern of `a` (its lower triangle is used) with [`Ordering::Auto`]: both
     /// AMD and nested dissection, keeping the smaller factor (nested dissection alone from
-    /// [`LARGE_PATTERN`] entries on).
+    /// 10⁶ (`LARGE_PATTERN`) entries on).
     pub fn new(a: &SparseMatrix) -> Result<Analysis> {
         Analysis::with_ordering(a, Ordering::Auto)
     }
@@ -102,7 +102,7 @@ impl Analysis {
     /// Analyse the pattern of `a` with the given fill-reducing ordering. [`Ordering::Auto`]
     /// keeps whichever of AMD and nested dissection stores fewer factor entries
     /// ([`Analysis::factor_entries`]; AMD on a tie), or takes nested dissection alone for
-    /// patterns of at least [`LARGE_PATTERN`] entries.
+    /// patterns of at least 10⁶ (`LARGE_PATTERN`) entries.
     pub fn with_ordering(a: &SparseMatrix, ordering: Ordering) -> Result<Analysis> {
         symbolic_with(a, SupernodalThreshold::AUTO, ordering, Some(SplitThresholds::DEFAULT))
     }
@@ -127,7 +127,7 @@ impl Analysis {
 
     /// Whether `LLᵀ` factorisations on this analysis go through the top split (the two
     /// halves below the top nested-dissection separator factored side by side; see
-    /// [`MIN_ENTRIES`](super::MIN_ENTRIES)).
+    /// `MIN_ENTRIES`, 8·10⁶).
     pub fn has_split(&self) -> bool {
         self.split.is_some()
     }

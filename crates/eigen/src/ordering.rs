@@ -23,7 +23,7 @@
 //!    (+2.1 %); greedy Fiduccia–Mattheyses-style moves (`v` to a side when its neighbours on
 //!    the other side, which then join the separator, weigh less than `v`, keeping a 35/65
 //!    balance) changed nothing on top.
-//! 4. **Leaves** (at most [`LEAF_WEIGHT`] unknowns) are ordered by faer's AMD on the induced
+//! 4. **Leaves** (at most `LEAF_WEIGHT` = 16 unknowns) are ordered by faer's AMD on the induced
 //!    subgraph; separators last in ascending index order.
 //!
 //! Deterministic: no hashing of iteration order; ties go to the lowest index. The two halves
@@ -60,7 +60,7 @@ pub(crate) const LEAF_WEIGHT: usize = 16;
 
 /// The top-level separator's weight midpoint must lie within `[TOP_BALANCE, 1 − TOP_BALANCE]`
 /// of the level structure (when some level does): the two halves below it are factored side
-/// by side (the split factorisation; see [`MIN_ENTRIES`](super::MIN_ENTRIES)), so the larger half sets the time. On the 84k-dof torus
+/// by side (the split factorisation; see `MIN_ENTRIES`, 8·10⁶), so the larger half sets the time. On the 84k-dof torus
 /// shell the unconstrained ratio cut split 28k : 54k (separator 1 764) and the numeric
 /// factorisation took 0.82 s; at 0.4, 33k : 49k (separator 1 926), 0.66–0.76 s; at 0.45
 /// 37k : 45k, no faster (the separator grows).
