@@ -729,9 +729,10 @@ fn normalise_sign(v: &mut [f64]) {
     }
 }
 
-/// Per-pair relative residual `‖Kφ − λMφ‖₂ / ‖Kφ‖₂`, the measure `eigsh_peer.py` reports for
-/// scipy (pairs with `|λ| ≤ 10⁻⁸ max(1, |λ_max|)` get 0: the ratio is meaningless for a kernel
-/// vector). Used to compare solvers at the same accuracy.
+/// Per-pair relative residual `‖Kφ − λMφ‖₂ / ‖Kφ‖₂` of computed pairs (pairs with
+/// `|λ| ≤ 10⁻⁸ max(1, |λ_max|)` get 0: the ratio is meaningless for a kernel vector). It is the
+/// accuracy measure users of scipy's `eigsh` compute, so two solvers can be compared at the same
+/// accuracy; [`EigenInfo::residuals`] holds the normwise backward errors instead.
 pub fn relative_residuals(
     k_mat: &SparseMatrix,
     m: &Mass<'_>,
