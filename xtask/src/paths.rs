@@ -16,7 +16,7 @@ pub fn target_dir() -> PathBuf {
     }
 }
 
-/// The peer scripts shared by the project: `<workspace>/../shared/peers`.
+/// The Python peer scripts and their environment setup: `<workspace>/xtask/peers`.
 pub fn peers_dir() -> PathBuf {
-    workspace_root().join("..").join("shared").join("peers")
+    workspace_root().join("xtask").join("peers")
 }

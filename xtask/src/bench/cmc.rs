@@ -6,9 +6,8 @@
 
 use super::BenchRow;
 use super::cpu::best_of;
-use super::peer::{PeerEnv, run_script_json};
+use super::peer::{PeerEnv, run_json};
 use crate::fixtures::BoxError;
-use crate::paths;
 use cmc::{IndexOptions, JACOBI_T, Method, Normals, jacobi_operator, stability_index};
 use mesh_core::generate::{CatenoidParams, catenoid};
 use mesh_core::mtx::write_mtx;
@@ -88,7 +87,6 @@ pub fn run(dir: &Path, peer: bool) -> Result<Vec<BenchRow>, BoxError> {
     ));
 
     // The thesis's method at sizes where it fits.
-    let script = paths::workspace_root().join("xtask").join("peers").join("dense_eigh_peer.py");
     let mut last_peer: Option<(usize, f64)> = None;
     let mut last_ours: Option<(usize, f64)> = None;
     for (nu, nv) in DENSE {
@@ -106,7 +104,7 @@ pub fn run(dir: &Path, peer: bool) -> Result<Vec<BenchRow>, BoxError> {
             let eps = format!("{}", d.epsilon);
             let args: Vec<&OsStr> =
                 vec![kf.as_os_str(), mf.as_os_str(), OsStr::new("--eps"), OsStr::new(&eps)];
-            let j = run_script_json(env, &script, &args)?;
+            let j = run_json(env, "dense_eigh_peer.py", &args)?;
             let secs = j["seconds"].as_f64().ok_or("peer gave no seconds")?;
             if j["index"].as_u64() != Some(d.index as u64) {
                 return Err(format!(

@@ -1,7 +1,7 @@
 //! `cargo xtask bench dynamics`: the shell Hessian plus its 20 lowest vibration modes on a
 //! 28k-vertex mesh (goal ≤ 3 s; the thesis needed about 46 s per keyframe), StVK on a 100k-tet
 //! box (goal ≤ 5 s), each split into assembly and eigensolve; the StVK eigensolve against scipy
-//! `eigsh` (`../shared/peers/eigsh_peer.py`) on the same K, M written as MatrixMarket.
+//! `eigsh` (`xtask/peers/eigsh_peer.py`) on the same K, M written as MatrixMarket.
 
 use super::BenchRow;
 use super::cpu::best_of;

@@ -1,5 +1,5 @@
 //! The `io` benchmark: load a ≈1M-triangle OBJ and build its topology, against trimesh and
-//! libigl (`../shared/peers/load_peer.py`).
+//! libigl (`xtask/peers/load_peer.py`).
 
 use super::BenchRow;
 use super::cpu::{CPU_RESOLUTION_SECONDS, Timing, best_of};
@@ -53,7 +53,7 @@ pub fn run(dir: &Path, peer: bool) -> Result<Vec<BenchRow>, BoxError> {
         }
         Ok(None) => (
             None,
-            "peer not run: pass --peer (creates target/peer-venv with ../shared/peers/setup.sh, \
+            "peer not run: pass --peer (creates target/peer-venv with xtask/peers/setup.sh, \
              needs PyPI once)"
                 .to_string(),
         ),

@@ -2,7 +2,7 @@
 //! triangles (regular, and jittered by 1 % of the fillet radius), stage by stage — topology,
 //! curvature, feature graph (primitives + region growing + graph), patches (offset nodes, node
 //! curves, labels), feature-curve smoothing, offset curves — and end to end; the curvature stage against
-//! libigl's `principal_curvature` on the same mesh (`fixtures/patchlayout/peer_principal_curvature.py`).
+//! libigl's `principal_curvature` on the same mesh (`xtask/peers/principal_curvature_peer.py`).
 //!
 //! Seconds, best of 3, default options. Goal: end to end ≤ 3 s for 100k triangles.
 
@@ -10,7 +10,6 @@ use super::BenchRow;
 use super::cpu::best_of;
 use super::peer::{PeerEnv, run_json};
 use crate::fixtures::BoxError;
-use crate::paths;
 use mesh_core::generate::{RoundedBoxParams, rounded_box};
 use mesh_core::{NoProgress, Topology, TriMesh};
 use patchlayout::layout::patch_layout_from_graph;
@@ -126,11 +125,7 @@ pub fn run(dir: &Path, peer: bool) -> Result<Vec<BenchRow>, BoxError> {
         Some(env) => {
             let file = dir.join("patchlayout_box.obj");
             mesh_core::io::write_tri(&file, &mesh, &Default::default())?;
-            let script = paths::workspace_root()
-                .join("fixtures")
-                .join("patchlayout")
-                .join("peer_principal_curvature.py");
-            let v = run_json(&env, script.to_str().ok_or("non-UTF-8 path")?, &[file.as_os_str()])?;
+            let v = run_json(&env, "principal_curvature_peer.py", &[file.as_os_str()])?;
             let peer_value = v["principal_curvature_seconds"]
                 .as_f64()
                 .ok_or("peer: no principal_curvature_seconds")?;

@@ -1,4 +1,4 @@
-//! The Python peers of `../shared/peers/`: their environment (`target/peer-venv`, made by
+//! The Python peers of `xtask/peers/`: their environment (`target/peer-venv`, made by
 //! `setup.sh`) and running one script that prints a JSON object.
 
 use crate::fixtures::BoxError;
@@ -32,9 +32,9 @@ impl PeerEnv {
     }
 }
 
-/// Run `script` (a file of `../shared/peers/`) with one BLAS/OpenMP thread and parse its JSON.
-/// `OPENBLAS_CORETYPE` and `OPENBLAS_L2_SIZE` are removed for this command only, as the
-/// machine notes advise for benchmarking a current numpy.
+/// Run `script` (a file of `xtask/peers/`) with one BLAS/OpenMP thread and parse its JSON.
+/// `OPENBLAS_CORETYPE` and `OPENBLAS_L2_SIZE` are removed for this command only: some build
+/// machines set them to work around old OpenBLAS builds, and they slow a current numpy down.
 pub fn run_json(
     env: &PeerEnv,
     script: &str,
@@ -51,15 +51,6 @@ pub fn run_json_threads(
     threads: usize,
 ) -> Result<serde_json::Value, BoxError> {
     run_with_threads(env, &paths::peers_dir().join(script), args, threads)
-}
-
-/// [`run_json`] for a script given by its path (the project's own peers live in `xtask/peers/`).
-pub fn run_script_json(
-    env: &PeerEnv,
-    path: &std::path::Path,
-    args: &[&OsStr],
-) -> Result<serde_json::Value, BoxError> {
-    run_with_threads(env, path, args, 1)
 }
 
 fn run_with_threads(

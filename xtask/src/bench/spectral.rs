@@ -1,6 +1,6 @@
 //! The `spectral` benchmark: the lowest k eigenpairs of the cotan Laplacian (lumped mass)
 //! against scipy's `eigsh(K, k, M, sigma=−1e-8)` (ARPACK + SuperLU shift-and-invert,
-//! `../shared/peers/eigsh_peer.py`) on the same MatrixMarket files, and operator assembly
+//! `xtask/peers/eigsh_peer.py`) on the same MatrixMarket files, and operator assembly
 //! against libigl's `cotmatrix` (`cotan_peer.py`).
 //!
 //! Threads are pinned and equal: ours with `faer::Par::Seq` against scipy with one BLAS/OpenMP

@@ -2,7 +2,7 @@
 //! knots — end-condition solve, energy form with 3 soft constraints, evaluation at 100 times —
 //! single-threaded (`Parallelism::Sequential`) and on rayon's pool (`_mt` rows), on uniform and
 //! non-uniform knots; and the λ = δ = g = 0 case against `scipy.interpolate.CubicSpline` with
-//! clamped ends (`../shared/peers/cubic_peer.py`, same sizes, one thread).
+//! clamped ends (`xtask/peers/cubic_peer.py`, same sizes, one thread).
 //!
 //! Values are milliseconds, best of 5. The single-thread goals: solve ≤ 5 ms, energy
 //! form ≤ 20 ms, evaluation ≤ 10 ms (each row's notes say whether it is met).
