@@ -1,5 +1,5 @@
-//! The index, nullity and lowest Jacobi eigenvalues of the fixture surfaces (oracles §2–5), with
-//! averaged, area-weighted and exact normals, and the mean-curvature spread.
+//! The index, nullity and lowest Jacobi eigenvalues of the fixture surfaces (docs/oracles.md §2–5),
+//! with averaged, area-weighted and exact normals, and the mean-curvature spread.
 //!
 //! Run: `cargo run --release -p cmc --example index_table`.
 

@@ -1,5 +1,5 @@
 //! The discrete Jacobi operator `B(t) = E(t) = tA + (1 − t)S` on interior vertices (thesis §3.5,
-//! errata §1).
+//! docs/errata.md §1).
 //!
 //! With the cotan stiffness S (`fᵀSf = ∫|∇f|²` for piecewise-linear f) and the modified Dirichlet
 //! energy A (`a_ij = ⟨N_i, N_j⟩ s_ij`, `fᵀAf ≈ ∫|∇(fN)|² = ∫|∇f|² + |A|² f²`), the member
@@ -20,7 +20,7 @@ use spectral::boundary::{Boundary, restrict};
 use spectral::extended_dirichlet::extended_dirichlet;
 use spectral::modified_dirichlet::modified_dirichlet_from;
 
-/// The family member of the Jacobi operator of minimal and cmc surfaces (errata §1).
+/// The family member of the Jacobi operator of minimal and cmc surfaces (docs/errata.md §1).
 pub const JACOBI_T: f64 = -1.0;
 
 /// Which vertex normals enter A.

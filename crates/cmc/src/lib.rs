@@ -2,8 +2,8 @@
 //!
 //! The stability of minimal and constant-mean-curvature surfaces (thesis §3.5): the discrete
 //! Jacobi operator `B = 2S − A` (the member `t = −1` of the extended Dirichlet family; the thesis
-//! prints `t = −2`, which is wrong — errata §1) on the interior vertices, and its index (the
-//! number of negative eigenvalues of `B φ = λ M φ`) and nullity.
+//! prints `t = −2`, which is wrong — docs/errata.md §1) on the interior vertices, and its index
+//! (the number of negative eigenvalues of `B φ = λ M φ`) and nullity.
 //!
 //! - [`jacobi`]: the operator, with averaged, area-weighted or supplied vertex normals.
 //! - [`index`]: three independent counts — LDLᵀ inertia, shift-and-invert Lanczos, dense spectrum —

@@ -119,7 +119,7 @@ mod tests {
 
     #[test]
     fn brent_finds_t_tanh_t_equals_one() {
-        // t₀ tanh t₀ = 1 at t₀ = 1.1996786402577337 (oracles §3).
+        // t₀ tanh t₀ = 1 at t₀ = 1.1996786402577337 (docs/oracles.md §3).
         let c = zero_crossing(|t| Ok(t * t.tanh() - 1.0), 0.5, 2.0, 1e-13, 60).unwrap();
         assert!((c.x - 1.199_678_640_257_733_7).abs() < 1e-12, "{}", c.x);
         // Superlinear: far fewer evaluations than bisection's ~44.

@@ -57,7 +57,7 @@ fn eigen_method_values_match_the_dense_spectrum() {
     let opts = IndexOptions::default();
     let e = stability_index(&op, Method::Eigen, &opts).unwrap();
     let d = stability_index(&op, Method::Dense, &opts).unwrap();
-    // oracles.md §4: n = 2 past r₁ = 3^(1/4): index 3 (mode 0 once, m = 1 twice).
+    // docs/oracles.md §4: n = 2 past r₁ = 3^(1/4): index 3 (mode 0 once, m = 1 twice).
     assert_eq!(e.index, 3);
     let (ve, vd) = (e.negative_eigenvalues.unwrap(), d.negative_eigenvalues.unwrap());
     for (x, y) in ve.iter().zip(&vd) {

@@ -1,4 +1,4 @@
-//! The clamped StVK bar against Euler–Bernoulli under refinement (oracles.md §7):
+//! The clamped StVK bar against Euler–Bernoulli under refinement (docs/oracles.md §7):
 //! `cargo run --release -p dynamics --example cantilever`.
 
 fn main() -> Result<(), dynamics::Error> {

@@ -1,4 +1,4 @@
-//! The clamped tetrahedral bar against Euler–Bernoulli (oracles.md §7): the lowest bending
+//! The clamped tetrahedral bar against Euler–Bernoulli (docs/oracles.md §7): the lowest bending
 //! eigenvalues of a StVK cantilever at its rest state.
 //!
 //! For a clamped–free beam of length `L`, cross-section `A = w h`, `I = w h³/12` (bending about

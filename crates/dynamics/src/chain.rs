@@ -1,4 +1,4 @@
-//! Planar n-chains (thesis §2.3.1, Appendix, errata §9): the rod.
+//! Planar n-chains (thesis §2.3.1, Appendix, docs/errata.md §9): the rod.
 //!
 //! Points `p₀ … p_n ∈ ℝ²` with point masses `m_i`, `p_i = p_{i−1} + l_i (cos θ_i, sin θ_i)`.
 //! Generalized coordinates `x = (θ₁ … θ_n)` with the root `p₀` fixed at the origin, or

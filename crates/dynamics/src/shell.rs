@@ -2,7 +2,7 @@
 //!
 //! - flexural cells: interior edges with their two triangles (4 points), `f = θ_e` the signed
 //!   dihedral angle, `ω = α · 3 l̄_e² / Ā_e` (`Ā_e` the area of the two triangles at the edge;
-//!   errata §10: Grinspun's `‖ē‖/h̄_e` with `h̄_e` a third of the mean height);
+//!   docs/errata.md §10: Grinspun's `‖ē‖/h̄_e` with `h̄_e` a third of the mean height);
 //! - membrane cells: edges (2 points), `f = l_e`, `ω = β / l̄_e`, and triangles (3 points),
 //!   `f = A_t`, `ω = β / Ā_t`.
 //!

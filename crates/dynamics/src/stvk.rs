@@ -1,4 +1,5 @@
-//! St. Venant–Kirchhoff tetrahedral solids (thesis §2.3.3, errata §8), in the form of eq. (2.13).
+//! St. Venant–Kirchhoff tetrahedral solids (thesis §2.3.3, docs/errata.md §8), in the form of
+//! eq. (2.13).
 //!
 //! Per tetrahedron, `F = D_s D_m⁻¹` (`D_s = [x₁−x₀, x₂−x₀, x₃−x₀]`, `D_m` the same at rest),
 //! Green strain `E = ½(FᵀF − I)`, energy density `W = μ tr(E²) + (λ/2)(tr E)²`, energy `V̄ W`.

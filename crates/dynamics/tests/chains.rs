@@ -1,4 +1,4 @@
-//! n-chains: the pendulum oracles (oracles.md §7), kernels, the Jacobian against finite
+//! n-chains: the pendulum oracles (docs/oracles.md §7), kernels, the Jacobian against finite
 //! differences, derivatives of V against finite differences.
 
 use dynamics::chain::Rod;

@@ -1,4 +1,4 @@
-//! The Luxo lamp: kernel 2 (oracles.md §7), the rigid-body metric against a quadrature of
+//! The Luxo lamp: kernel 2 (docs/oracles.md §7), the rigid-body metric against a quadrature of
 //! finite-difference point Jacobians, derivatives of V against finite differences.
 
 use dynamics::luxo::{Luxo, luxo_linear_model};

@@ -1,6 +1,6 @@
 //! Tests of `mesh_core::generate`: closed-form counts, topology (Euler characteristic, boundary
 //! loops, orientation), exact normals, the parametrisations, and the analytic oracles of
-//! `oracles.md` (areas, the discrete-minimal catenoid, isometric bending, the trinoid's caps).
+//! `docs/oracles.md` (areas, the discrete-minimal catenoid, isometric bending, the trinoid's caps).
 //!
 //! The topology helpers are written here on purpose, independent of `mesh_core::Topology`; the
 //! generic surface check also cross-checks against `Topology`.
@@ -812,7 +812,7 @@ fn trinoid_default_boundary_on_the_cap_circles() {
         .norm()
         .min((rot(&pos[v0], -TAU / 3.0) - pos[v1]).norm());
     assert!(e < 1e-12, "{e}");
-    // The disk form of oracles §5: |z − ω/cos ρ| = tan ρ on the boundary.
+    // The disk form of docs/oracles.md §5: |z − ω/cos ρ| = tan ρ on the boundary.
     let rho: f64 = 0.42;
     for (v, nn) in g.normals.as_ref().unwrap().iter().enumerate() {
         if g.boundary[v] {
@@ -1197,7 +1197,7 @@ fn bad_parameters_are_rejected_by_name() {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Jacobi index of the minimal pieces (oracles §3–§5), as an end-to-end check of the meshes:
+// Jacobi index of the minimal pieces (docs/oracles.md §3–§5), as an end-to-end check of the meshes:
 // J = S − M |A|² on the interior vertices (cotan stiffness S, lumped mass M, the exact |A|² of
 // the smooth surface at the vertices); the index is the number of negative eigenvalues of J.
 // ---------------------------------------------------------------------------------------------
@@ -1263,7 +1263,7 @@ fn catenoid_and_enneper_jacobi_index() {
         println!("catenoid a = {a}: index {index}, lowest {ev:.4?}");
         assert_eq!(index, expected, "catenoid a = {a}");
     }
-    // Lowest eigenvalues against oracles §3 (a = 1: 0.59719, 1.47096 ×2; a = 1.5: −0.38684,
+    // Lowest eigenvalues against docs/oracles.md §3 (a = 1: 0.59719, 1.47096 ×2; a = 1.5: −0.38684,
     // 0.36320 ×2), on a finer mesh.
     for (a, l1, l2) in [(1.0, 0.59719, 1.47096), (1.5, -0.38684, 0.36320)] {
         let g =

@@ -21,7 +21,7 @@ pub enum KindArg {
     Modified,
     /// E(t) = tA + (1 − t)S (needs --t).
     Extended,
-    /// The Jacobi operator 2S − A = E(−1) (errata §1).
+    /// The Jacobi operator 2S − A = E(−1) (docs/errata.md §1).
     Jacobi,
 }
 

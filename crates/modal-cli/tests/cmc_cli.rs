@@ -1,4 +1,4 @@
-//! Integration tests of `modal index` against oracles.md §2–4.
+//! Integration tests of `modal index` against docs/oracles.md §2–4.
 
 mod common;
 
@@ -20,7 +20,7 @@ fn sphere_has_index_one_and_nullity_three_by_every_method() {
     let dir = common::scratch("cmc", "sphere");
     let p = generate(&dir, "sphere.ply", &["icosphere", "--subdivisions", "3"]);
     let j = ok_json(&["index", &p, "--json"]);
-    // oracles.md §2: −Δ − 2 on the unit sphere has −2 (×1), 0 (×3).
+    // docs/oracles.md §2: −Δ − 2 on the unit sphere has −2 (×1), 0 (×3).
     assert_eq!(j["index"], 1, "{j}");
     assert_eq!(j["nullity"], 3, "{j}");
     assert_eq!(j["method"], "all");
@@ -42,7 +42,7 @@ fn sphere_has_index_one_and_nullity_three_by_every_method() {
 #[test]
 fn catenoid_pieces_switch_at_the_threshold_and_modes_are_written() {
     let dir = common::scratch("cmc", "catenoid");
-    // oracles.md §3: index 0 below t₀ = 1.19968, 1 above.
+    // docs/oracles.md §3: index 0 below t₀ = 1.19968, 1 above.
     for (a, want) in [("1.0", 0), ("1.5", 1)] {
         let p = generate(
             &dir,
@@ -64,7 +64,7 @@ fn catenoid_pieces_switch_at_the_threshold_and_modes_are_written() {
     // Only one negative eigenfunction: --color 1 is a usage error.
     let r = modal(&["index", p.to_str().unwrap(), "--method", "eigen", "-o", o, "--color", "1"]);
     assert_eq!(r.status.code(), Some(2));
-    // The printed t = −2 reports a wrong index (errata §1) and is flagged.
+    // The printed t = −2 reports a wrong index (docs/errata.md §1) and is flagged.
     let j = ok_json(&["index", dir.join("c1.0.obj").to_str().unwrap(), "--t", "-2", "--json"]);
     assert_eq!(j["index"], 3, "{j}");
     assert!(j["warnings"].to_string().contains("not the Jacobi operator"));

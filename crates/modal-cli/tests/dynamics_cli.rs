@@ -62,12 +62,12 @@ fn pendulum_and_rod() {
         "--json",
     ]);
     let ev = floats(&j["eigenvalues"]);
-    // oracles.md §7: λ = g / l, exact to rounding.
+    // docs/oracles.md §7: λ = g / l, exact to rounding.
     assert!((ev[0] - 9.81 / 2.0).abs() < 1e-12, "{ev:?}");
     let j = ok_json(&["vib", "--model", "rod", "--links", "4", "--gravity", "9.81", "--json"]);
     assert_eq!(j["kernel_dim"], 2);
     assert_eq!(j["dofs"], 6);
-    // oracles.md §7: the Luxo lamp keeps the two planar translations.
+    // docs/oracles.md §7: the Luxo lamp keeps the two planar translations.
     let j = ok_json(&["vib", "--model", "luxo", "--gravity", "9.81", "--json"]);
     assert_eq!(j["kernel_dim"], 2, "{j}");
     assert_eq!(floats(&j["eigenvalues"]).len(), 6);

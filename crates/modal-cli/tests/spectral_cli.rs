@@ -23,8 +23,8 @@ fn modes_of_the_plate_are_the_exact_discrete_spectrum() {
     let exact = |m: f64, n: f64| {
         4.0 / (h * h) * ((m * PI * h / 2.0).sin().powi(2) + (n * PI * h / 2.0).sin().powi(2))
     };
-    // oracles.md §1: (1,1), (1,2)×2, (2,2), (1,3)×2 — k = 5 ends inside the (1,3) pair, so whole
-    // clusters give 6.
+    // docs/oracles.md §1: (1,1), (1,2)×2, (2,2), (1,3)×2 — k = 5 ends inside the (1,3) pair, so
+    // whole clusters give 6.
     let want =
         [exact(1., 1.), exact(1., 2.), exact(1., 2.), exact(2., 2.), exact(1., 3.), exact(1., 3.)];
     assert_eq!(ev.len(), 6, "{j}");

@@ -5,7 +5,7 @@
 //! Error measure: over vertices (or triangles, evaluated at the centroid projected onto the
 //! surface), the maximum and the root mean square of `|κ_est − κ_exact|` for each of κmax and
 //! κmin, and the angle between `dir_min` and the exact κmin direction.
-//! Reference numbers: `/work/shared/notes/patchlayout.md` §1.4 (independent numpy
+//! Reference numbers: `docs/patchlayout_reference.md` §2 (independent numpy
 //! implementation of the same operator on the same kinds of meshes).
 
 use mesh_core::generate::{IcosphereParams, TorusParams, icosphere, torus};
@@ -120,18 +120,20 @@ fn sphere_three_resolutions_and_jittered() {
             "sphere L{level} jitter {jitter}: vertex max {vmax:.4}/{vmax2:.4} rms {vrms:.4}; face max {fmax:.4}/{fmax2:.4} rms {frms:.4}"
         );
         if jitter == 0.0 {
-            // Notes §1.4: vertex max 0.135/0.143/0.145, per-tri max ≤ 0.047 and rms
-            // 0.027/0.013/0.007; 0.16 and 0.06 leave ~10–25 % margin for the different
+            // docs/patchlayout_reference.md §2: vertex max 0.135/0.143/0.145, per-tri max ≤ 0.047
+            // and rms 0.027/0.013/0.007; 0.16 and 0.06 leave ~10–25 % margin for the different
             // vertex-normal weighting.
             assert!(vmax < 0.16 && vmax2 < 0.16, "L{level}: vertex max {vmax} {vmax2}");
             assert!(fmax < 0.06 && fmax2 < 0.06, "L{level}: face max {fmax} {fmax2}");
-            // The per-triangle rms must shrink with refinement (it halves per level in §1.4).
+            // The per-triangle rms must shrink with refinement (it halves per level in
+            // docs/patchlayout_reference.md §2).
             assert!(frms < 0.8 * last_rms, "L{level}: rms {frms} did not shrink from {last_rms}");
             last_rms = frms;
         } else {
-            // Jittered: pointwise errors grow (HP converges as a measure, §1.4). The notes'
-            // jittered cylinder has per-tri rms 0.046–0.057 at 60 % jitter; we allow 0.07 here
-            // (measured 0.042 at 25 % jitter of the mean edge).
+            // Jittered: pointwise errors grow (HP converges as a measure,
+            // docs/patchlayout_reference.md §2). The reference's jittered cylinder has per-tri rms
+            // 0.046–0.057 at 60 % jitter; we allow 0.07 here (measured 0.042 at 25 % jitter of the
+            // mean edge).
             assert!(frms < 0.07, "jittered sphere rms {frms}");
         }
         // Umbilic: the mean trace is 2/R up to the inscribed polyhedron's bias (1.5 % at L2,
@@ -149,16 +151,17 @@ fn cylinder_regular_is_exact_and_jittered_is_close() {
         let topo = Topology::new(&m);
         let v = vertex_curvature(&m, &topo).unwrap();
         let ((e1, _), (e2, _)) = errors(&v, &vec![(1.0, 0.0); v.len()], &interior);
-        // Notes §1.4: exact (< 1e-4) on the regular grid. H(e) = 2 sin(φ/2)·|e| makes the
-        // ring edges' integrated curvature exact; what remains is round-off.
+        // docs/patchlayout_reference.md §2: exact (< 1e-4) on the regular grid.
+        // H(e) = 2 sin(φ/2)·|e| makes the ring edges' integrated curvature exact; what remains is
+        // round-off.
         assert!(e1 < 1e-4 && e2 < 1e-4, "n = {n}: {e1} {e2}");
         for (p, &k) in v.iter().zip(&interior) {
             if k {
                 assert!(angle_deg(&p.dir_min, &axis) < 1e-4, "dir_min {:?}", p.dir_min);
             }
         }
-        // Jittered by 60 % of the spacing (notes §1.4: per-tri max 0.16/0.41/0.30,
-        // rms 0.057/0.050/0.046; directions median 2–3°, p95 5.5–9°).
+        // Jittered by 60 % of the spacing (docs/patchlayout_reference.md §2: per-tri max
+        // 0.16/0.41/0.30, rms 0.057/0.050/0.046; directions median 2–3°, p95 5.5–9°).
         let (m, interior_v) = cylinder(n, 12, 0.6, 11 + n as u64);
         let topo = Topology::new(&m);
         let f = face_curvature(&m, &topo).unwrap();
@@ -175,7 +178,7 @@ fn cylinder_regular_is_exact_and_jittered_is_close() {
         eprintln!(
             "cylinder n={n} jittered: face max {fmax:.3} rms {frms:.3}/{frms2:.3}, dir median {med:.2}° p95 {p95:.2}°"
         );
-        // 1.5× the notes' worst values (different random jitter).
+        // 1.5× the reference's worst values (different random jitter).
         assert!(fmax < 0.6 && frms < 0.09 && frms2 < 0.09, "n = {n}: {fmax} {frms} {frms2}");
         assert!(med < 4.5 && p95 < 13.5, "n = {n}: direction median {med}° p95 {p95}°");
     }
@@ -202,8 +205,8 @@ fn torus_three_resolutions_and_jittered() {
         let all = vec![true; v.len()];
         let ((e1, _), (e2, _)) = errors(&v, &exact, &all);
         eprintln!("torus {nu}x{nv}: vertex max κ1 {e1:.4} κ2 {e2:.4}");
-        // Notes §1.4: 64×16: κ1 0.021, κ2 0.031; 128×32: 0.0055, 0.0078 (second order on
-        // this regular grid); 32×8 is not tabulated: 4× the 64×16 bound.
+        // docs/patchlayout_reference.md §2: 64×16: κ1 0.021, κ2 0.031; 128×32: 0.0055, 0.0078
+        // (second order on this regular grid); 32×8 is not tabulated: 4× the 64×16 bound.
         let bound = match nu {
             32 => (0.1, 0.13),
             64 => (0.025, 0.035),
@@ -258,7 +261,7 @@ fn torus_three_resolutions_and_jittered() {
 #[test]
 fn trace_equals_the_cotan_mean_curvature_normal() {
     // tr S(p)·A(p) = ⟨N(p), ∇_p Area⟩ with ∇_p Area = ½ Σ_q (cot α + cot β)(p − q), exactly
-    // (notes §1.1, checked there to 1e-16), on a jittered irregular torus.
+    // (docs/patchlayout_reference.md §1, checked there to 1e-16), on a jittered irregular torus.
     let g = torus(&TorusParams { major_radius: 2.0, minor_radius: 0.7, nu: 24, nv: 12 }).unwrap();
     let mut rng = Rng(3);
     let q: Vec<Vec3> = g

@@ -178,7 +178,8 @@ fn through_a_cone_apex_both_sides_get_half_the_angle() {
         assert!(end.face.is_multiple_of(3), "ends in an apex triangle");
         let out = (end.point - apex).normalize();
         let diff = (polar(3 * i, -d) - polar(end.face, out)).rem_euclid(theta);
-        // θ/2 to round-off of the angle sums (notes §2: 1e-6 checked; here 1e-12).
+        // θ/2 to round-off of the angle sums (docs/patchlayout_reference.md §4: 1e-6 checked; here
+        // 1e-12).
         assert!((diff - 0.5 * theta).abs() < 1e-12, "start {i}: {diff} vs {}", 0.5 * theta);
     }
 }

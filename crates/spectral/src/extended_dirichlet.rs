@@ -2,7 +2,7 @@
 //!
 //! `E(0) = S`, `E(1) = A`. For t ∈ [0, 1] it is PSD (a convex combination of PSD matrices); for
 //! t < 0 it is indefinite in general: `E(−1) = 2S − A` is the discrete Jacobi operator of
-//! minimal surfaces (errata §1; the printed t = −2 is wrong).
+//! minimal surfaces (docs/errata.md §1; the printed t = −2 is wrong).
 
 use crate::error::{Error, Result};
 use faer::sparse::Triplet;

@@ -2,11 +2,11 @@
 //! `A = Σ_{k=1..3} N̂_k S N̂_k` with `N̂_k = diag(N_1^k, …, N_n^k)` the k-th components of the unit
 //! vertex normals.
 //!
-//! A is symmetric positive semi-definite (a sum of congruences of the PSD S; errata §2), with
-//! `a_ii = s_ii`. Where the normals of two neighbours differ (a crease, a fold) the coupling
+//! A is symmetric positive semi-definite (a sum of congruences of the PSD S; docs/errata.md §2),
+//! with `a_ii = s_ii`. Where the normals of two neighbours differ (a crease, a fold) the coupling
 //! `a_ij` shrinks, so low modes of A can vary freely across features: that is what makes the
 //! feature signatures feature-aware. `C = A − S` has zero diagonal and is indefinite (the thesis
-//! claims PSD; errata §2).
+//! claims PSD; docs/errata.md §2).
 //!
 //! Non-manifold edges: S is still a sum over all incident triangles, and A multiplies that sum
 //! by `⟨N_i, N_j⟩` of the two endpoint normals (the normals average over all incident triangles).

@@ -6,7 +6,7 @@ use spectral::eigen::{EigenOptions, Mass, Method, lowest_eigenpairs};
 use std::f64::consts::PI;
 
 /// 5-point Dirichlet Laplacian on the (N−1)² interior of the unit square grid (h = 1/N), as the
-/// cotan stiffness of the regular split plate (oracles.md §1), with lumped mass h².
+/// cotan stiffness of the regular split plate (docs/oracles.md §1), with lumped mass h².
 fn grid(nn: usize) -> (SparseMatrix, Vec<f64>) {
     let m = nn - 1;
     let id = |i: usize, j: usize| i + j * m;
@@ -50,7 +50,7 @@ fn lanczos_matches_exact_plate_spectrum() {
     let info = lowest_eigenpairs(&k, Mass::Diagonal(&m), 20, &opts).unwrap();
     let exact = exact_grid(nn, info.values.len());
     for (i, (a, b)) in info.values.iter().zip(&exact).enumerate() {
-        // oracles.md §1: exact discrete values, relative agreement ~1e-10 expected.
+        // docs/oracles.md §1: exact discrete values, relative agreement ~1e-10 expected.
         assert!(((a - b) / b).abs() < 1e-10, "pair {i}: {a} vs {b}");
     }
     assert!(info.residuals.iter().all(|&r| r < 1e-12), "{:?}", info.residuals);
@@ -177,7 +177,7 @@ fn spectrum_slicing_matches_exact_and_single_run() {
     let exact = exact_grid(nn, info.values.len());
     assert!(info.values.len() >= 120);
     for (i, (a, b)) in info.values.iter().zip(&exact).enumerate() {
-        // oracles.md §1, as above; slices are certified by inertia, so no pair may be missing.
+        // docs/oracles.md §1, as above; slices are certified by inertia, so no pair may be missing.
         assert!(((a - b) / b).abs() < 1e-10, "pair {i}: {a} vs {b}");
     }
     assert!(info.residuals.iter().all(|&r| r < 1e-12), "{:?}", info.residuals);
@@ -241,7 +241,7 @@ fn a_small_user_set_space_still_converges() {
     let info = lowest_eigenpairs(&k, Mass::Diagonal(&m), 40, &opts).unwrap();
     let exact = exact_grid(nn, info.values.len());
     for (a, b) in info.values.iter().zip(&exact) {
-        // oracles.md §1: exact discrete values, relative agreement ~1e-10 expected.
+        // docs/oracles.md §1: exact discrete values, relative agreement ~1e-10 expected.
         assert!(((a - b) / b).abs() < 1e-10, "{a} vs {b}");
     }
     // Measured 19 restarts; the bound leaves room for rounding-level changes of the iteration.

@@ -1,4 +1,4 @@
-//! Spectra of mesh operators against the oracles of oracles.md §1–2.
+//! Spectra of mesh operators against the oracles of docs/oracles.md §1–2.
 
 use mesh_core::generate::{
     BentPlateParams, IcosphereParams, PlateParams, bent_plate, icosphere, plate,
@@ -26,7 +26,8 @@ fn plate_dirichlet_spectrum_is_exact_on_both_paths() {
         let m = mesh_modes(&g.mesh, OperatorKind::Laplace, Boundary::Dirichlet, 20, &opts).unwrap();
         let exact = exact_plate(32, m.values.len());
         for (a, b) in m.values.iter().zip(&exact) {
-            // oracles.md §1: the regular split plate's cotan spectrum is the 5-point stencil's.
+            // docs/oracles.md §1: the regular split plate's cotan spectrum is the 5-point
+            // stencil's.
             assert!(((a - b) / b).abs() < 1e-9, "{method:?}: {a} vs {b}");
         }
         assert!(m.info.residuals.iter().all(|&r| r < 1e-10), "{method:?}: {:?}", m.info.residuals);
@@ -84,7 +85,7 @@ fn bending_keeps_the_laplace_spectrum_and_changes_the_modified_one() {
     let lf = mesh_modes(&flat.mesh, OperatorKind::Laplace, Boundary::Free, 12, &opts).unwrap();
     let lb = mesh_modes(&bent.mesh, OperatorKind::Laplace, Boundary::Free, 12, &opts).unwrap();
     for (a, b) in lf.values.iter().zip(&lb.values) {
-        // oracles.md §1: the fold is an isometry of the triangulation: identical to rounding.
+        // docs/oracles.md §1: the fold is an isometry of the triangulation: identical to rounding.
         assert!((a - b).abs() < 1e-10 * a.abs().max(1.0), "{a} vs {b}");
     }
     let w = mesh_core::geometry::NormalWeighting::Uniform;

@@ -1,7 +1,7 @@
 //! Bases of the solution space of the Euler–Lagrange equation on one segment (thesis §2.5.1).
 //!
 //! On a segment `[t_k, t_{k+1}]` of length `h = 2κ` we use the *local, centred* time
-//! `s = t − (t_k + t_{k+1})/2 ∈ [−κ, κ]` (errata §5: global time overflows). The space
+//! `s = t − (t_k + t_{k+1})/2 ∈ [−κ, κ]` (docs/errata.md §5: global time overflows). The space
 //! `V = ker(L*L)`, `L = D² + 2δD + λ`, `L* = D² − 2δD + λ`, is spanned by `e^{r s}` for the
 //! roots `r ∈ {±δ ± √(δ² − λ)}` (eq. 2.24). Its real description changes at the case
 //! boundaries `δ = 0`, `δ² = λ`, `λ = 0` of §2.5.1, where roots coincide.

@@ -6,7 +6,7 @@
 //! `G = ∫ F Fᵀ ds` (`gram.rs`),
 //!
 //! * `E_L2 = ∫ ω² = ĉᵀ G ĉ` — including the constant part `c_i² (t_{k+1} − t_k)` of the
-//!   thesis' form (errata §7), since `ω` contains the particular solution,
+//!   thesis' form (docs/errata.md §7), since `ω` contains the particular solution,
 //! * `E_v = ∫ ω'² = ĉ₁ᵀ G ĉ₁`, `E_a = ∫ ω''² = ĉ₂ᵀ G ĉ₂`,
 //! * `E_f2 = ∫ (ω'' + 2δω' + λω + g)² = ĉ_fᵀ G ĉ_f`, `ĉ_f = ĉ₂ + 2δ ĉ₁ + λ ĉ + g e₆`.
 //!

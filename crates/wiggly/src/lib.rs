@@ -25,16 +25,17 @@
 //!
 //! i.e. `L*L ω = −λ g` with `L = D² + 2δD + λ`, `L* = D² − 2δD + λ`. Its characteristic roots
 //! are `±δ ± √(δ² − λ)` (eq. 2.24), and the particular solution is the rest position
-//! `ω = −g/λ` — so the thesis' constant is `c = g/λ`, not `g/|λ|` (errata §4). Two conditions
-//! are left after interpolation and C² (4m − 4 coefficients, 4m − 6 conditions); they are fixed
-//! by end conditions (eq. 2.33), by periodicity, or by minimising a regularised energy.
+//! `ω = −g/λ` — so the thesis' constant is `c = g/λ`, not `g/|λ|` (docs/errata.md §4). Two
+//! conditions are left after interpolation and C² (4m − 4 coefficients, 4m − 6 conditions); they
+//! are fixed by end conditions (eq. 2.33), by periodicity, or by minimising a regularised energy.
 //!
 //! ## The cases and how continuity is achieved
 //!
 //! §2.5.1 lists six closed forms, separated by the exact equalities `δ = 0`, `δ² = λ`, `λ = 0`
 //! (oscillating `e^{∓δt}{cos, sin} ηt`; exponential `e^{(±δ±η)t}`; `δ = 0`; `δ² = λ`; `λ = 0`;
 //! `λ = δ = 0`, the cubic spline) — see [`Case`]. A switch on those equalities is discontinuous
-//! in floating point (errata §6), and global time overflows (errata §5). This crate instead:
+//! in floating point (docs/errata.md §6), and global time overflows (docs/errata.md §5). This crate
+//! instead:
 //!
 //! 1. works in **local centred time** per segment, `s = t − (t_k + t_{k+1})/2 ∈ [−h/2, h/2]`;
 //! 2. uses bases made of **entire functions** (`sinh(x)/x`, `sin(x)/x`, `(cosh x − 1)/x²`,
@@ -61,8 +62,8 @@
 //!   `E_L2 = ∫ω²`, `E_v = ∫ω'²`, `E_a = ∫ω''²`, `E_f2 = ∫(ω'' + 2δω' + λω + g)²`, all over
 //!   `[t1, tm]` and computed exactly per segment (closed forms, or Gauss–Legendre where it is
 //!   exact to rounding). The thesis' `E_L2` per segment is `ωᵀB⁰⁰ω − 2c B⁰ω + c² (t_{k+1} − t_k)`
-//!   (errata §7: the constant term has the factor `h`); we integrate `ω²` itself, particular
-//!   solution included.
+//!   (docs/errata.md §7: the constant term has the factor `h`); we integrate `ω²` itself,
+//!   particular solution included.
 //! * [`WigglyProblem::solve_periodic`] — looping splines with C² closure.
 //! * [`BatchSolver`] — `d` splines on shared knots, allocation-free per spline, rayon-parallel
 //!   and bit-identical for any thread count.

@@ -15,8 +15,8 @@ pub const MAX_DELTA: f64 = 1e50;
 /// * `delta` — the damping `δ_i = ½(α + β λ_i)` of Rayleigh damping `αM + βK`
 ///   (see [`ModeParams::from_rayleigh`]); `δ < 0` is allowed (it can only come from `λ < 0`).
 /// * `g` — the modal component of the constant force `G` (the gradient of the potential at the
-///   linearisation point); the rest position of the mode is `−g/λ` (errata §4: `c = g/λ`, not
-///   `g/|λ|`).
+///   linearisation point); the rest position of the mode is `−g/λ` (docs/errata.md §4:
+///   `c = g/λ`, not `g/|λ|`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ModeParams {
     /// Stiffness eigenvalue `λ`.

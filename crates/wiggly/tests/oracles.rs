@@ -1,4 +1,4 @@
-//! The oracles of notes/oracles.md §6 and the defining properties of the spline (Lemma 2,
+//! The oracles of docs/oracles.md §6 and the defining properties of the spline (Lemma 2,
 //! interpolation, C²), on random problems.
 
 mod common;

@@ -48,7 +48,7 @@ impl Default for BentPlateParams {
 /// `(n + 1)²` vertices, `2 n²` triangles, same diagonal), and the vertices with `x > x_fold`
 /// are rotated about the fold line: `(x, y, 0) ↦ (x_fold + s cos θ, y, s sin θ)`, `s = x − x_fold`.
 /// Since the fold line is a line of mesh edges, every triangle is moved rigidly: all edge
-/// lengths, angles, cotan weights and masses are those of the flat plate (oracles §1).
+/// lengths, angles, cotan weights and masses are those of the flat plate (docs/oracles.md §1).
 /// `normals` is `None` (the crease has no normal) unless `angle_deg = 0`, where it is `+z`.
 ///
 /// **Filleted fold** (`fillet_radius = R > 0`, `fillet_segments = m`): the crease is replaced by

@@ -43,7 +43,7 @@ impl CatenoidParams {
 /// - Normals: exact, `N = (cos v, sin v, −sinh u) / cosh u ∝ x_v × x_u` (outward).
 /// - The area of the piece is `π [(u_max − u_min) + (sinh 2u_max − sinh 2u_min) / 2]`
 ///   (`dA = cosh² u du dv`), `π (2a + sinh 2a)` for `|u| < a`. The Dirichlet Jacobi index of
-///   `|u| < a` is 0 below `a = t₀ ≈ 1.19968` and 1 above (oracles §3).
+///   `|u| < a` is 0 below `a = t₀ ≈ 1.19968` and 1 above (docs/oracles.md §3).
 pub fn catenoid(p: &CatenoidParams) -> Result<Generated> {
     check_finite("u_min", p.u_min)?;
     check_finite("u_max", p.u_max)?;

@@ -28,7 +28,7 @@ impl Default for DiscreteCatenoidParams {
 }
 
 /// The exactly discrete-minimal catenoid of Polthier and Rossman ("Discrete constant mean
-/// curvature surfaces and their index", 2002; oracles §3).
+/// curvature surfaces and their index", 2002; docs/oracles.md §3).
 ///
 /// Ring `i = 0..rings` lies at height `z_i = z₀ + i δ` with `z₀ = −(rings − 1) δ / 2` (symmetric
 /// about `z = 0`), radius `R_i = r cosh(α z_i / r)` with

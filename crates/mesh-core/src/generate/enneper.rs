@@ -34,7 +34,7 @@ impl Default for EnneperParams {
 ///
 /// `X(w) = Re( w − w^(2n+1)/(2n+1),  i (w + w^(2n+1)/(2n+1)),  2 w^(n+1)/(n+1) )`.
 ///
-/// For `n = 1` this is `Re(w − w³/3, i (w + w³/3), w²)`, the normalisation of oracles §4
+/// For `n = 1` this is `Re(w − w³/3, i (w + w³/3), w²)`, the normalisation of docs/oracles.md §4
 /// (Dirichlet index 0 for `r ≤ 1`, 1 for `r > 1`); for general `n` the index steps at
 /// `r_m = ((n + m)/(n − m))^(1/(2n))`.
 ///

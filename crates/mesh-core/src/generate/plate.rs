@@ -40,7 +40,7 @@ impl Default for PlateParams {
 ///
 /// With `jitter = 0` the cotan stiffness is exactly the 5-point stencil (diagonal edges get
 /// weight 0, axis edges weight 1) and the lumped mass of an interior vertex is `h²`
-/// (oracles §1). Jitter moves interior vertices only, within the plane (see
+/// (docs/oracles.md §1). Jitter moves interior vertices only, within the plane (see
 /// [`PlateParams::jitter`]); the vertices are visited in index order with one generator seeded
 /// by `seed`, so the result is reproducible.
 pub fn plate(p: &PlateParams) -> Result<Generated> {

@@ -1,4 +1,4 @@
-//! A geodesic cap of the round sphere (the hemisphere and the caps of oracles §2).
+//! A geodesic cap of the round sphere (the hemisphere and the caps of docs/oracles.md §2).
 
 use super::enneper::disk_triangles;
 use super::{Generated, MAX_RESOLUTION, build_mesh, check_count, check_elements, invalid};

@@ -25,7 +25,7 @@ impl Default for TrinoidParams {
     }
 }
 
-/// The Jorge–Meeks trinoid (oracles §5) on the Riemann sphere minus three geodesic caps of
+/// The Jorge–Meeks trinoid (docs/oracles.md §5) on the Riemann sphere minus three geodesic caps of
 /// radius `ρ`, with the boundary exactly on the cap circles.
 ///
 /// **Surface.** Weierstrass data `g = z²`, `f dz = dz / (z³ − 1)²`, in closed form
