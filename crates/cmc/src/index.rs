@@ -166,8 +166,8 @@ pub fn stability_index_checked(
 
 /// Fill-reducing ordering for the inertia counts, which factor one pattern only twice: AMD. The
 /// nested dissection that `spectral`'s default analysis also tries gives a smaller factor, but
-/// on these surface meshes its ordering time is not repaid by two factorisations (250k-vertex
-/// catenoid, `cargo xtask bench cmc`: inertia 0.56 s with AMD, 0.78 s with both analyses).
+/// on these surface meshes its ordering time is not repaid by two factorisations (measured on
+/// the 250k-vertex catenoid: docs/cmc.md, Performance).
 const ONE_SHOT_ORDERING: Ordering = Ordering::Amd;
 
 /// Eigenvalues of `op` below τ from the negative pivots of `B − τM = LDLᵀ`, after the factor's
@@ -274,7 +274,7 @@ fn by_eigen(op: &JacobiOperator, eps: f64, opts: &IndexOptions) -> Result<Stabil
 /// attempt each). The solver's own search starts at `−10⁻⁴ tr B / tr M`, which is right for
 /// Laplacians but, for the index, lies far below the few negative eigenvalues; the wanted
 /// `θ = 1/(λ − σ)` are then nearly equal and Lanczos needs many restarts (measured on the
-/// 250k-vertex catenoid: 59 s with the solver's shift).
+/// 250k-vertex catenoid: docs/cmc.md, Performance).
 fn shift_below(op: &JacobiOperator) -> Result<f64> {
     let unit = 4.0 * std::f64::consts::PI / op.area;
     let m = Mass::Diagonal(&op.mass);

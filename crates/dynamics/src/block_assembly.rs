@@ -4,8 +4,8 @@
 //! `(3v, 3v+1, 3v+2)`. Collecting one 3 × 3 block per pair of cell vertices instead of one
 //! scalar pair per pair of coordinates gives 6 block pairs per 12-coordinate hinge instead of 66
 //! scalar pairs, so the bucket sort that turns contributions into compressed columns handles
-//! about nine times fewer entries (measured on the 84k-dof shell: the rest Hessian went from
-//! 0.69 s to 0.3 s, most of the old time being that sort and its page faults).
+//! about nine times fewer entries (that sort and its page faults were most of the scalar path's
+//! time; docs/dynamics.md).
 //!
 //! Determinism: contributions are summed in input order (cell order, energy by energy) for every
 //! entry, exactly as the scalar path of [`mesh_core::sparse::symmetric_from_pairs`] does, so the

@@ -122,8 +122,8 @@ impl Potential {
 
     /// `(dV(x̄), d²V(x̄))` at the rest state `rest` shared by the energies, equal bit for bit to
     /// [`Potential::gradient`] at `rest` and [`Potential::rest_hessian`], from one Jacobian
-    /// per cell (gradient and rest Hessian one after the other against this: the 84k-dof
-    /// shell 0.27 → 0.24 s, the 57k-dof StVK box 0.29 → 0.24 s).
+    /// per cell, faster than the gradient and the rest Hessian one after the other
+    /// (docs/dynamics.md, Performance).
     pub fn rest_gradient_and_hessian(&self, rest: &[f64]) -> Result<(Vec<f64>, SparseMatrix)> {
         self.check(rest)?;
         let mut g = self.external.clone();

@@ -2,12 +2,11 @@
 //! second thread while Lanczos is still converging.
 //!
 //! The certificate of completeness (module docs of [`super`], step 4) is a second sparse
-//! factorisation, as expensive as the first: for 20 modes of an 84k-dof shell about 1.5 s of
-//! 7 s. Its τ is only known once the Ritz values have settled, but it need not be the final
-//! midpoint: **any** τ certifies the computed set if the number of eigenvalues below τ
-//! (Sylvester's law of inertia) equals the number of computed eigenvalues below τ and τ lies
-//! above the last returned one. So at the first Rayleigh–Ritz step where the returned set and
-//! the next pair have relative residuals below [`SETTLED`] (Ritz values then within a few
+//! factorisation, as expensive as the first. Its τ is only known once the Ritz values have settled,
+//! but it need not be the final midpoint: **any** τ certifies the computed set if the number of
+//! eigenvalues below τ (Sylvester's law of inertia) equals the number of computed eigenvalues below
+//! τ and τ lies above the last returned one. So at the first Rayleigh–Ritz step where the returned
+//! set and the next pair have relative residuals below [`SETTLED`] (Ritz values then within a few
 //! 10⁻³ θ² / gap: error ≈ residual² / gap), τ is placed in that gap and the count starts on a
 //! scoped thread (one thread, `Par::Seq`). Thick-restart Ritz values of the shift-inverted
 //! operator from below the spectrum only decrease toward the eigenvalues, so the last returned
@@ -27,20 +26,11 @@ use std::thread::{Scope, ScopedJoinHandle};
 use std::time::Instant;
 
 /// Relative Ritz residual `‖r_i‖/θ_i` (not floored; see [`super::lanczos`]'s observer) below
-/// which the Ritz values around the gap are trusted for τ. Measured on the two 20-mode
-/// benchmarks (the block where the count starts; all certified):
-///
-/// | rule | 84k-dof shell | 57k-dof StVK box | StVK wait for the count |
-/// |---|---|---|---|
-/// | floored residual ≤ 10⁻³ (the previous rule) | 80 vectors | 56 | 0.36–1.02 s |
-/// | floored ≤ 10⁻² | 64 | 32: τ at 4.6 λ₂₀, the count taken again | — |
-/// | unfloored ≤ 10⁻² | 72 | 80 | 0.63–1.77 s |
-/// | unfloored ≤ 0.06 (this) | 56 | 64–72 | 0.41 s (shell: none) |
-/// | unfloored ≤ 0.15 | 48 | 56 | 0.52 s |
-///
-/// With a rigid kernel and a shift just below it, the convergence test's floor (10⁻³ θ_max)
-/// hides how far the other pairs are from converged. A guess that misses only costs the
-/// fallback count; `solve_lanczos` checks every guess.
+/// which the Ritz values around the gap are trusted for τ: small enough that the guess
+/// certifies, large enough that the count starts early and overlaps Lanczos (the rules tried on
+/// the two 20-mode benchmarks: docs/spectral.md). With a rigid kernel and a shift just below it,
+/// the convergence test's floor (10⁻³ θ_max) hides how far the other pairs are from converged. A
+/// guess that misses only costs the fallback count; `solve_lanczos` checks every guess.
 pub(super) const SETTLED: f64 = 0.06;
 
 /// A count running on its own thread.

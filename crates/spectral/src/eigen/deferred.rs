@@ -38,13 +38,10 @@ use mesh_core::rng::SplitMix64;
 /// Largest predicted `‖T D‖` (max norm), relative to the largest entry of the block's coupling
 /// `R`, at which the next solve may run on the uncorrected block `Q″ = Q + V D`.
 ///
-/// Measured on the 41k icosphere, 300 pairs, one thread: 10⁻⁸, 10⁻⁴, 10⁻², 10⁻¹ applied the
-/// correction at once 49, 29, 24 and 23 times in 120 block steps, with the same solve count
-/// (984) and relative residuals 5.1e-12, 5.6e-12, 5.3e-12, 5.5e-12 (6.8e-12 with the update
-/// never deferred); the pending components grow about 100× per step, so a larger bound gains
-/// little. 10⁻² keeps the uncorrected block within a part in a hundred of the corrected one,
-/// so the solve's rounding, relative to the whole block, stays at the level of the corrected
-/// block's.
+/// The pending components grow about 100× per step, so a larger bound gains little (bounds
+/// from 10⁻⁸ to 10⁻¹ gave the same solves and residuals; measurements: docs/spectral.md). 10⁻²
+/// keeps the uncorrected block within a part in a hundred of the corrected one, so the solve's
+/// rounding, relative to the whole block, stays at the level of the corrected block's.
 pub(crate) const JUNK_MAX: f64 = 1e-2;
 
 /// The correction pending on the newest stored block: `Q = Q″ − V[:, ..d.nrows()] D`.

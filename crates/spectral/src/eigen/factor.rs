@@ -6,9 +6,9 @@
 //! Large `LLᵀ` factors with a balanced top separator are computed by the split of
 //! [`super::split_cholesky`] (the two halves side by side). Solves run on one thread, except
 //! a split factor's two halves: supernodal factors through [`super::supernodal_solve`]
-//! (1.1–1.7× faster than faer's for the 8-column blocks Lanczos uses), simplicial ones through
-//! faer's, sequentially (faer's parallel sparse triangular solves were 4–8× slower than its
-//! sequential ones for 8 columns: 496 solves took 6.0 s with two threads, 1.3 s with one).
+//! (faster than faer's for the 8-column blocks Lanczos uses), simplicial ones through faer's,
+//! sequentially (faer's parallel sparse triangular solves were several times slower than its
+//! sequential ones for 8 columns; measurements: docs/spectral.md).
 
 use super::mass::{Mass, sparse_apply};
 use super::ordering::{Ordering, inverse, nested_dissection_split};
@@ -65,22 +65,14 @@ enum Kind {
 /// The symbolic analysis (fill-reducing ordering, elimination tree, supernodes) of a symmetric
 /// sparsity pattern, shared by every numeric factorisation of a matrix with that pattern.
 ///
-/// Factor entries ([`Analysis::factor_entries`]) measured with AMD and with nested dissection
-/// ([`nested_dissection`](super::ordering::nested_dissection)), and faer's numeric `LLᵀ` on one thread (`cargo xtask bench
-/// ordering`, idle machine):
-///
-/// | matrix (unknowns) | AMD | nested dissection | LLᵀ AMD → ND |
-/// |---|---|---|---|
-/// | StVK tet box 26×26×25 (56 862, 3 dofs/vertex) | 72 672 867 | 44 598 204 (0.61×) | 4.05 → 1.43 s |
-/// | discrete-shell torus 200×140 (84 000) | 47 198 088 | 33 761 052 (0.72×) | 1.41 → 0.81 s |
-/// | icosphere cotan Laplacian, 6 subdivisions (40 962) | 3 112 088 | 2 386 208 (0.77×) | 48 → 34 ms |
-/// | torus cotan Laplacian 720×350 (252 000) | 22 871 164 | 17 765 056 (0.78×) | 0.46 → 0.33 s |
-///
-/// [`Ordering::Auto`] (the default) picks nested dissection on all four; it costs a second
-/// symbolic analysis (run on a second thread when faer has two): the nested-dissection analysis
-/// took 0.08–0.36 s on these against 0.02–0.17 s for AMD, repaid by the first numeric
-/// factorisation on the two FEM matrices; a caller that factors a surface-mesh pattern only once
-/// or twice may prefer [`Ordering::Amd`] (as `cmc`'s inertia counts do).
+/// [`Ordering::Auto`] (the default) analyses with both AMD and nested dissection
+/// ([`nested_dissection`](super::ordering::nested_dissection)) and keeps the ordering with
+/// fewer factor entries ([`Analysis::factor_entries`]); on the FEM and mesh-Laplacian patterns
+/// measured that is nested dissection, with 0.61–0.78× AMD's entries (table and timings in
+/// docs/spectral.md, "Fill-reducing ordering"; `cargo xtask bench ordering` reproduces them).
+/// The second symbolic analysis (run on a second thread when faer has two) is repaid by the
+/// first numeric factorisation on large FEM matrices; a caller that factors a surface-mesh
+/// pattern only once or twice may prefer [`Ordering::Amd`] (as `cmc`'s inertia counts do).
 #[derive(Clone)]
 pub struct Analysis {
     n: usize,
@@ -160,9 +152,8 @@ impl Analysis {
 
 /// The whole-matrix symbolic factorisation, which every `LDLᵀ` and every unsplit `LLᵀ` uses.
 /// Beside a split it is deferred: the split factorisation computes it on the thread whose half
-/// finishes first ([`SplitFactor::new`]; on the 84k-dof shell the halves took 0.45 and 0.61 s,
-/// and the analysis 0.09 s, which had run beside the split's analyses before it and lengthened
-/// them from about 0.08 to 0.12 s), or the first use does (one thread).
+/// finishes first ([`SplitFactor::new`]; run beside the split's own analyses, it slowed them
+/// down), or the first use does (one thread).
 struct Whole {
     cell: OnceLock<std::result::Result<Arc<SymbolicCholesky<usize>>, String>>,
     /// The pattern, the elimination order and the supernodal threshold to analyse, when deferred.
@@ -249,8 +240,8 @@ fn fail(what: &str, e: impl std::fmt::Debug) -> Error {
 
 /// Patterns with at least this many stored entries are ordered by nested dissection alone under
 /// [`Ordering::Auto`]: on every such matrix measured (the shell, the StVK box, the 252k torus
-/// Laplacian; table above) it stored 0.61–0.78× AMD's entries, and skipping AMD frees the
-/// second core for the split analysis (shell: analyses 0.27 → 0.18 s).
+/// Laplacian) it stored 0.61–0.78× AMD's entries, and skipping AMD frees the second core for
+/// the split analysis (measurements: docs/spectral.md).
 pub const LARGE_PATTERN: usize = super::split_cholesky::MIN_NONZEROS;
 
 fn symbolic_with(
@@ -501,7 +492,7 @@ impl Factor {
     /// The solve is the factor's own, without the refinement step of
     /// [`Factor::solve_in_place`]: refinement would hide part of a factor's error (a factor
     /// with backward error ε solves to about ε² after one step), and it doubled the check's
-    /// cost (0.16 → 0.08 s of the 1.0 s inertia count on the 84k-dof shell).
+    /// cost.
     pub fn test_solve_residual(&self, a: &SparseMatrix) -> f64 {
         let n = a.nrows();
         let x0 = Mat::<f64>::from_fn(n, 1, |i, _| ((i as f64 + 1.0) * 0.754_877_666).fract() - 0.5);

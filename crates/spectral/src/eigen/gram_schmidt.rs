@@ -21,7 +21,7 @@ pub(super) const PAR_MIN_ROWS: usize = 8192;
 /// `C = Vᵀ W` as the sum of the products over the top and the bottom half of the rows, in that
 /// order, whatever the thread count (so the result does not depend on it); the halves run on
 /// two threads when `par` has two and there are at least [`PAR_MIN_ROWS`] rows. The products are
-/// bound by reading `V` (about 12 GB/s on one core here, 14.5 GB/s on two).
+/// bound by reading `V` (memory bandwidth; measurements: docs/spectral.md).
 /// With `scale`, `C = Vᵀ diag(scale) W`.
 pub(super) fn tall_skinny_t(
     mut c: MatMut<'_, f64>,

@@ -114,10 +114,8 @@ fn rayleigh_ritz(t: &Mat<f64>, act: usize, b: usize) -> Result<Ritz> {
 /// Block steps between convergence checks inside a cycle: a check (dense Rayleigh–Ritz, about
 /// `9·act³` flops) is done when it costs at most a quarter of the block steps since the last one
 /// (each at least `4·n·act·b` flops of Gram–Schmidt), so small Ritz spaces are checked after
-/// every block. Deterministic: it depends on sizes only. Measured on the 41k icosphere
-/// (`examples`-style probe, one thread): checking only at full spaces took 496 solves for 100
-/// pairs and 1088 for 300; this interval 424 and 1000; a twelfth-of-a-step budget 960 for 300
-/// pairs but 0.9 s of Rayleigh–Ritz.
+/// every block. Deterministic: it depends on sizes only. Checking only at full spaces costs
+/// solves, checking more often costs Rayleigh–Ritz time (measurements: docs/spectral.md).
 fn check_interval(act: usize, n: usize, b: usize) -> usize {
     let act = act as f64;
     (9.0 * act * act / (n as f64 * b as f64)).ceil().max(1.0) as usize
@@ -125,8 +123,7 @@ fn check_interval(act: usize, n: usize, b: usize) -> usize {
 
 /// While fewer than half the wanted pairs met their tolerance at the last convergence check,
 /// the checks inside a cycle are this many times further apart: such a check cannot end the
-/// run. Measured on the 41k icosphere, one thread: Rayleigh–Ritz 0.38–0.40 → 0.25 s for 300
-/// pairs (1 → 3; 2 gave 0.25–0.33 s) and 0.09 → 0.05 s for 100, the same solves (976, 440).
+/// run, so it only costs Rayleigh–Ritz time (measurements: docs/spectral.md).
 const FAR_CHECKS: usize = 3;
 
 /// One block thick-restart Lanczos run (module docs) for `p.wanted` pairs: `observe` sees every
@@ -363,9 +360,8 @@ fn product(x: MatMut<'_, f64>, v: MatRef<'_, f64>, y: MatRef<'_, f64>, par: Par)
 
 /// A thick restart keeps the wanted Ritz vectors plus `1/KEEP_SPARE` of the spare space
 /// (`m_max − wanted`) when the spare space is at least the wanted set, as the default spaces
-/// are. Measured on the 41k icosphere, one thread, 100 / 300 pairs: keeping half took
-/// 2.34 / 8.97 s (restarts 0.36 / 1.46 s), a sixth 2.00 / 7.30 s (0.22 / 0.77 s), none (only
-/// the wanted) 3.98 / 7.15 s (960 solves for 100 pairs instead of 432).
+/// are. Keeping more costs restart time, keeping only the wanted vectors costs solves
+/// (measurements: docs/spectral.md).
 const KEEP_SPARE: usize = 6;
 
 /// The share kept when the spare space is smaller than the wanted set (a user-set

@@ -81,8 +81,8 @@ use mesh_core::{NoProgress, Progress};
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
-/// Problems with at most this many unknowns use the dense path by default (`O(n³)`; about 0.3 s
-/// at n = 1500 on one core).
+/// Problems with at most this many unknowns use the dense path by default (`O(n³)` time,
+/// `O(n²)` memory; measurements: docs/spectral.md).
 pub const DENSE_MAX: usize = 1500;
 
 /// Which algorithm to use.
@@ -112,13 +112,12 @@ pub enum Shift {
 /// certified, complete set.
 #[derive(Debug, Clone)]
 pub struct EigenOptions {
-    /// Convergence tolerance on the Ritz residual relative to θ = 1/(λ − σ). Default 3·10⁻¹³:
-    /// on the 41k icosphere it gives relative residuals `‖Kφ − λMφ‖/‖Kφ‖` of about 6·10⁻¹²
-    /// (100 pairs), below scipy/ARPACK's 2.3·10⁻¹² … 3·10⁻¹¹ at its default tolerance; 10⁻¹²
-    /// gave 1–3·10⁻¹¹ once convergence was tested inside a cycle.
+    /// Convergence tolerance on the Ritz residual relative to θ = 1/(λ − σ). Default 3·10⁻¹³,
+    /// which keeps the relative residuals `‖Kφ − λMφ‖/‖Kφ‖` at or below scipy/ARPACK's at its
+    /// default tolerance (measurements: docs/spectral.md).
     pub tol: f64,
-    /// Block size (default 8: on this machine it minimised the total time; see the bench notes). Multiplicities up to the block size are
-    /// found directly.
+    /// Block size (default 8, the size that minimised the total time; measurements:
+    /// docs/spectral.md). Multiplicities up to the block size are found directly.
     pub block: Option<usize>,
     /// Largest Ritz space (default `max(⌈9k′/4⌉, k′ + 10b)`, k′ = k plus a guard).
     pub max_dim: Option<usize>,
@@ -135,9 +134,9 @@ pub struct EigenOptions {
     /// Two eigenvalues closer than `cluster_tol · max(|λ|, 10⁻¹⁰ s)` belong to one cluster.
     pub cluster_tol: f64,
     /// Pairs per slice for spectrum slicing ([`slicing`](self) docs); requests above
-    /// `3/2 · slice` pairs are sliced. 0 disables slicing. Default 200: on 40k unknowns one run
-    /// for 300 pairs (936 solves, 10.1 s) beat slices of 80 (1704 solves, 12.2 s), because
-    /// interior slices over-compute at their edges and need refined LDLᵀ solves.
+    /// `3/2 · slice` pairs are sliced. 0 disables slicing. Default 200: for fewer pairs one run
+    /// is faster than slices, which over-compute at their edges and need refined LDLᵀ solves
+    /// (measurements: docs/spectral.md).
     pub slice: usize,
 }
 
@@ -494,13 +493,9 @@ fn solve_lanczos(
 const GUARD_TOL: f64 = 1e-6;
 
 /// Default Ritz-space size for `wanted` pairs in blocks of `b`: `max(⌈9·wanted/4⌉, wanted + 10b)`.
-/// The `10b` term matters for few pairs: for 20 modes of an 84k-dof shell a space of 48 needed
-/// 200 solves and 19 restarts, one of 80–112 needed 152 (convergence is tested inside a cycle,
-/// so a larger space costs no extra solves). With the deferred Gram–Schmidt update and in-place
-/// restarts, 2.25·wanted beat 2·wanted (ARPACK's rule) for 300 pairs at 41k unknowns, one
-/// thread, interleaved runs: 4.64–4.65 s (space 712, 976 solves, one restart) against
-/// 4.86–4.90 s (632, 984 solves, two restarts); 720 and 800 gave 4.70–4.92 and 4.82–5.03 s in
-/// a slower window where 632 took 4.88–5.07 s; for 100 pairs 248 and 216 tied (1.36–1.37 s).
+/// The `10b` term matters for few pairs, where a small space restarts often (convergence is
+/// tested inside a cycle, so a larger space costs no extra solves); `9/4` rather than ARPACK's
+/// `2` saves a restart for hundreds of pairs (measurements: docs/spectral.md).
 fn default_max_dim(wanted: usize, b: usize) -> usize {
     (9 * wanted).div_ceil(4).max(wanted + 10 * b)
 }

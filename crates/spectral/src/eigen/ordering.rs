@@ -7,7 +7,7 @@
 //! `S` last. Eliminating `P₁` creates fill only inside `P₁ ∪ S`, so the factor is block-arrow
 //! shaped and, on a 3-D mesh of `n` vertices with `O(n^{2/3})` separators, holds `O(n^{4/3})`
 //! entries; minimum degree, a local greedy rule, has no such bound and does worse on 3-D meshes
-//! (measured in the [`Analysis`](super::Analysis) docs).
+//! (measured in docs/spectral.md, "Fill-reducing ordering").
 //!
 //! Steps, all on the symmetrised pattern of `A` without its diagonal:
 //! 1. **Supervariables.** Columns with identical closed adjacency (`adj(v) ∪ {v}`) are merged
@@ -18,7 +18,7 @@
 //!    `L₀, …, L_h`, and as separator the level `L_s` minimising the ratio cut
 //!    `w(L_s) / (w(A) · w(B))`, `A = L₀ ∪ … ∪ L_{s−1}`, `B = L_{s+1} ∪ … ∪ L_h`.
 //! 3. **No trimming or refinement** of the level separator. Measured on the four matrices of
-//!    the [`Analysis`](super::Analysis) docs: moving separator nodes that touch only one side
+//!    the fill table in docs/spectral.md: moving separator nodes that touch only one side
 //!    to that side changed the factor by −0.02…0 %, except on the 252k torus Laplacian
 //!    (+2.1 %); greedy Fiduccia–Mattheyses-style moves (`v` to a side when its neighbours on
 //!    the other side, which then join the separator, weigh less than `v`, keeping a 35/65
@@ -52,18 +52,18 @@ pub enum Ordering {
 }
 
 /// Subgraphs of at most this many unknowns (total supervariable weight) are not dissected
-/// further but ordered by minimum degree. Measured on the four matrices of the
-/// [`Analysis`](super::Analysis) docs: the factor shrinks as leaves shrink (against 16, leaves
-/// of 256 gave 1–6 % larger factors, 64 0.3–5 % larger, 8 up to 2.5 % smaller) while the
-/// ordering time grows; 16 is the compromise.
+/// further but ordered by minimum degree. Measured on the four matrices of the fill table in
+/// docs/spectral.md: the factor shrinks as leaves shrink (against 16, leaves of 256 gave 1–6 %
+/// larger factors, 64 0.3–5 % larger, 8 up to 2.5 % smaller) while the ordering time grows; 16
+/// is the compromise.
 pub const LEAF_WEIGHT: usize = 16;
 
 /// The top-level separator's weight midpoint must lie within `[TOP_BALANCE, 1 − TOP_BALANCE]`
 /// of the level structure (when some level does): the two halves below it are factored side
-/// by side (the split factorisation; see [`MIN_ENTRIES`](super::MIN_ENTRIES)), so the larger half sets the time. On the 84k-dof torus
-/// shell the unconstrained ratio cut split 28k : 54k (separator 1 764) and the numeric
-/// factorisation took 0.82 s; at 0.4, 33k : 49k (separator 1 926), 0.66–0.76 s; at 0.45
-/// 37k : 45k, no faster (the separator grows).
+/// by side (the split factorisation; see [`MIN_ENTRIES`](super::MIN_ENTRIES)), so the larger
+/// half sets the time. On the 84k-dof torus shell the unconstrained ratio cut split 28k : 54k;
+/// 0.4 gives 33k : 49k and a faster factorisation, 0.45 (37k : 45k) no faster, because the
+/// separator grows (measurements: docs/spectral.md).
 pub const TOP_BALANCE: f64 = 0.4;
 
 /// A nested-dissection elimination order of the symmetric pattern `pattern` (its upper,
@@ -218,10 +218,9 @@ impl<'a> Dissection<'a> {
     }
 
     /// The two halves below the top-level separator, the second on a scoped thread beside the
-    /// first when `threads` (faer may use two threads; the 84k-dof shell's halves took 0.026 s
-    /// one after the other, 0.016 s side by side, of the 0.06 s ordering). The second runs on its own state (a copy of the
-    /// region labels, fresh search stamps and leaf indices, its own output): a recursion reads
-    /// and writes the labels of its own nodes only and reads the separator's, it compares
+    /// first when `threads` (faer may use two threads). The second runs on its own state (a copy
+    /// of the region labels, fresh search stamps and leaf indices, its own output): a recursion
+    /// reads and writes the labels of its own nodes only and reads the separator's, it compares
     /// labels and stamps only for equality, and no edge joins the halves, so each half's order
     /// is the same as in one shared state, whatever the thread count.
     fn dissect_halves(&mut self, a: Vec<usize>, ra: u32, b: Vec<usize>, rb: u32) {

@@ -300,7 +300,7 @@ impl SplitFactor {
     /// `a = LLᵀ` through the split `sa` (module docs), the halves side by side when faer may
     /// use two threads; `Ok(None)` when `a` is not positive definite. With two threads,
     /// `idle` runs on the thread whose half finishes first (other work that would otherwise
-    /// wait: the halves are rarely equal; the shell's took 0.45 and 0.61 s).
+    /// wait: the halves are rarely equal).
     pub fn new(
         a: &SparseMatrix,
         sa: &SplitAnalysis,

@@ -13,26 +13,13 @@
 //!
 //! On one factor the substitutions run on one thread. A factor split at the top
 //! nested-dissection separator ([`super::split_cholesky`]) runs its two halves' passes
-//! ([`forward_upto`], [`backward_upto`]) side by side: on the 84k-dof shell, with balanced
-//! halves (33k : 49k unknowns), 152 solves took 1.20–1.29 s against 1.45–1.50 s on one thread
-//! (with the earlier groups of four; see below).
-//! (An earlier trial over the subtrees of the unbalanced split, 28k : 54k, gained nothing: the
-//! larger half set the time.)
+//! ([`forward_upto`], [`backward_upto`]) side by side, which pays when the halves are balanced
+//! (the larger half sets the time).
 //!
-//! AVX-512 gains nothing over AVX2 either (512-bit rows: the 8-column solve below stayed at
-//! 4.6–4.8 ms); pulp's `x86-v4` level is enabled in the workspace for the Gram–Schmidt
-//! kernels, so the solve dispatches to it too, with the same per-entry arithmetic.
-//!
-//! Measured (one thread, idle machine): the 41k icosphere's 440 solves of a 100-pair run took
-//! 0.70 s with faer's solve and 0.40–0.50 s with this one (an 8-column solve alone: 4.8 ms on
-//! 2.4M factor entries, 38 MB streamed, about 8 GB/s against the 10–12 GB/s a plain streaming
-//! loop reads on one core here, so the solve is
-//! bound by reading the factor; two 4-column chunks took 7.8–8.1 ms, a 16-column chunk spilled
-//! registers and was slower than two of 8); the 84k-unknown shell's 152 solves 1.94 s and
-//! 1.46–1.71 s. Those figures are of groups of four columns whose target rows were stored
-//! after every column; with groups of eight and one store per row ([`GROUP`]) the icosphere's
-//! 440 solves take 0.32–0.35 s and the shell's split 8-column solve 58–59 ms on one thread
-//! (78–79 ms before), 37.5 ms on two (48–50 ms).
+//! The solve is bound by reading the factor, so 512-bit rows gain nothing over AVX2; pulp's
+//! `x86-v4` level is enabled in the workspace for the Gram–Schmidt kernels, so the solve
+//! dispatches to it too, with the same per-entry arithmetic. The comparison with faer's solve
+//! and the variants tried are in docs/spectral.md.
 //!
 //! The arithmetic is the textbook column-oriented forward and row-oriented backward
 //! substitution in a fixed order, with fused multiply–adds (`f64::mul_add`, correctly rounded
@@ -280,14 +267,9 @@ impl<const R: usize> pulp::WithSimd for Substitute<'_, '_, R> {
 
 /// Width of the column groups: `GROUP` factor columns are streamed together, so each target
 /// row is read and written once per `GROUP` columns; a supernode's last `width mod GROUP`
-/// columns form one narrower group. Measured on the 84k-dof shell's split factor (an
-/// 8-column solve, fastest of 20, one thread / two): groups of 4 with the remainder one
-/// column at a time and the rows stored after every column 78–79 / 48–50 ms; one store per
-/// row 67–68 ms on one thread; groups of 8 with one remainder group 60–61 / 39–41 ms; groups
-/// of 12 no faster forward and slower backward (12 accumulators spill). (Rows of 16 values
-/// with groups of two, for blocks of 16, solved 16 columns in 1.44× the time of 8:
-/// compute-bound, and block-16 Lanczos needs more solves, so the shell's eigensolve was
-/// slower: 3.58–3.67 s against 3.18–3.25 s.)
+/// columns form one narrower group. 8 was the fastest width tried: narrower groups store each
+/// row more often, groups of 12 spill their accumulators, and rows of 16 values (for blocks of
+/// 16) are compute-bound (measurements: docs/spectral.md).
 const GROUP: usize = 8;
 
 /// Groups of columns of a supernode: `[0, G), [G, 2G), …`, then the remainder as one group.
@@ -353,8 +335,7 @@ fn forward_node<const R: usize>(
 /// The forward step of columns `j..j + G` of `node`: the triangle of the group, then every
 /// row below it (in the supernode, then its pattern) loaded once, updated by the `G` columns
 /// in registers and stored once. (Updating a row through its reference stored it after every
-/// column, and the pass was store-bound: an 8-column solve of the shell's split factor took
-/// 77–79 ms on one thread, 67–68 ms with one store per row.)
+/// column, and the pass was store-bound.)
 #[inline(always)]
 fn forward_group<const R: usize, const G: usize>(
     node: &Supernode<'_>,

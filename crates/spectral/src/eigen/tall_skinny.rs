@@ -1,16 +1,14 @@
 //! The two tall-skinny products of block Gram–Schmidt, `C = Vᵀ W` and `W −= V C`, for a basis
 //! `V` of n × J (J in the hundreds, column-major) and a block `W` of n × b (b ≈ 8–24).
 //!
-//! Both are bound by reading `V` once (8nJ bytes for 2nJb flops): about 12 GB/s on one core
-//! here, so the flop rate needed grows with `b`. faer's GEMM on these shapes (called on panels
-//! of 16 basis columns) read `V` at 9–10 GB/s for `b = 8` and fell to about 7.6 GB/s for
-//! `b = 16`, where it ran out of flops. Here the rows are taken in chunks of [`CHUNK`], the
-//! block's chunk is copied into rows of `RW` consecutive values (`RW` = b rounded up to 8, zero
-//! padded; 128–384 KB, resident in L2), and `P` basis columns at a time are streamed
+//! Both are bound by reading `V` once (8nJ bytes for 2nJb flops), so the flop rate needed to
+//! keep up with memory grows with `b`; faer's GEMM on these shapes read `V` below the streaming
+//! rate at `b = 8` and ran out of flops at `b = 16`. Here the rows are taken in chunks of
+//! [`CHUNK`], the block's chunk is copied into rows of `RW` consecutive values (`RW` = b rounded up
+//! to 8, zero padded; 128–384 KB, resident in L2), and `P` basis columns at a time are streamed
 //! against it with the `P × RW` accumulators (or the `P` coefficient rows of `C`) in registers:
-//! `P = 8` with AVX-512 (pulp's `x86-v4` dispatch, 32 registers), fewer with AVX2.
-//! Measured on the 41k icosphere with J = 632 (one thread): 11–13 GB/s of `V` for `b = 8` and
-//! `b = 16`, 40–46 GFlop/s at `b = 16`.
+//! `P = 8` with AVX-512 (pulp's `x86-v4` dispatch, 32 registers), fewer with AVX2
+//! (measurements: docs/spectral.md).
 //!
 //! Rounding: every entry of `C` is a chain of fused multiply–adds over each fixed 2048-row
 //! chunk's rows in ascending order, the chunks' sums added in order, and every entry of `W` one
@@ -25,7 +23,8 @@ use super::mass::{col, col_mut};
 use faer::{MatMut, MatRef};
 
 /// Rows per chunk: the chunk of the block (`CHUNK × RW` values, 128–384 KB) stays in L2 while
-/// the basis columns stream past it (whole columns at once, without chunking, ran at 6–8 GB/s).
+/// the basis columns stream past it (whole columns at once, without chunking, were markedly
+/// slower).
 const CHUNK: usize = 2048;
 
 /// Widest row handled in one sweep of `V`; wider blocks are done in groups of columns.
