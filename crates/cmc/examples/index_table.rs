@@ -7,13 +7,14 @@ use cmc::{
     IndexOptions, JACOBI_T, Method, Normals, jacobi_operator, mean_curvature_spread,
     stability_index_checked,
 };
+use mesh_core::curvature::NormalWeighting;
 use mesh_core::generate::{self, Generated};
 use std::f64::consts::PI;
 
 fn row(name: &str, g: &Generated) -> Result<(), Box<dyn std::error::Error>> {
     let choices = [
-        Normals::Averaged,
-        Normals::AreaWeighted,
+        Normals::Weighted(NormalWeighting::Uniform),
+        Normals::Weighted(NormalWeighting::Area),
         Normals::Given(g.normals.clone().ok_or("no exact normals")?),
     ];
     for normals in choices {

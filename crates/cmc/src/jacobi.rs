@@ -11,8 +11,7 @@
 //! lumped (barycentric) mass. A closed surface has no boundary, so every vertex is an unknown.
 
 use crate::error::{Error, Result};
-use crate::mean_curvature::vertex_mean_curvature;
-use mesh_core::geometry::{NormalWeighting, vertex_normals};
+use mesh_core::curvature::{NormalWeighting, vertex_mean_curvature, vertex_normals};
 use mesh_core::sparse::SparseMatrix;
 use mesh_core::trimesh::Vec3;
 use mesh_core::{Topology, TriMesh};
@@ -23,25 +22,37 @@ use spectral::modified_dirichlet::modified_dirichlet_from;
 /// The family member of the Jacobi operator of minimal and cmc surfaces (errata §1).
 pub const JACOBI_T: f64 = -1.0;
 
-/// Which vertex normals enter A.
-#[derive(Debug, Clone, PartialEq, Default)]
+/// Which vertex normals enter A (thesis §3.3): computed from the mesh, or supplied with it.
+#[derive(Debug, Clone, PartialEq)]
 pub enum Normals {
-    /// Unweighted average of the incident triangle normals (the thesis's choice, §3.3).
-    #[default]
-    Averaged,
-    /// Area-weighted average of the incident triangle normals.
-    AreaWeighted,
+    /// [`vertex_normals`] of the mesh with this weighting; [`NormalWeighting::Uniform`] (the
+    /// unweighted average of the incident triangle normals) is the thesis's choice and the
+    /// default.
+    Weighted(NormalWeighting),
     /// Normals supplied with the mesh (exact normals of a generator, a PLY `nx ny nz` property);
     /// they are normalised, and must be finite and non-zero.
     Given(Vec<Vec3>),
 }
 
+impl Default for Normals {
+    fn default() -> Self {
+        Normals::Weighted(NormalWeighting::Uniform)
+    }
+}
+
+impl From<NormalWeighting> for Normals {
+    fn from(w: NormalWeighting) -> Self {
+        Normals::Weighted(w)
+    }
+}
+
 impl Normals {
-    /// A short name for reports (`averaged`, `area`, `given`).
+    /// A short name for reports (`averaged`, `area`, `angle`, `given`).
     pub fn name(&self) -> &'static str {
         match self {
-            Normals::Averaged => "averaged",
-            Normals::AreaWeighted => "area",
+            Normals::Weighted(NormalWeighting::Uniform) => "averaged",
+            Normals::Weighted(NormalWeighting::Area) => "area",
+            Normals::Weighted(NormalWeighting::Angle) => "angle",
             Normals::Given(_) => "given",
         }
     }
@@ -49,8 +60,7 @@ impl Normals {
     /// The unit normals of `mesh`'s vertices.
     pub fn resolve(&self, mesh: &TriMesh) -> Result<Vec<Vec3>> {
         match self {
-            Normals::Averaged => Ok(vertex_normals(mesh, NormalWeighting::Uniform)),
-            Normals::AreaWeighted => Ok(vertex_normals(mesh, NormalWeighting::Area)),
+            Normals::Weighted(w) => Ok(vertex_normals(mesh, *w)),
             Normals::Given(n) => {
                 if n.len() != mesh.n_vertices() {
                     return Err(Error::NormalCount { expected: mesh.n_vertices(), got: n.len() });
@@ -121,7 +131,7 @@ pub fn jacobi_operator(mesh: &TriMesh, normals: &Normals, t: f64) -> Result<Jaco
     let a = modified_dirichlet_from(&s, &n).map_err(Error::from)?;
     let e = extended_dirichlet(&s, &a, t)?;
     let mass = mesh_core::mass::lumped_mass(mesh);
-    let h = vertex_mean_curvature(&s, mesh.positions(), &mass, &n);
+    let h = vertex_mean_curvature(&s, mesh.positions(), &mass, &n)?;
     let r = restrict(&e, &mass, &topo.vertex_on_boundary(), Boundary::Dirichlet)?;
     Ok(JacobiOperator {
         b: r.k,
@@ -156,7 +166,8 @@ mod tests {
     #[test]
     fn jacobi_is_symmetric_and_is_two_s_minus_a() {
         let g = generate::icosphere(&IcosphereParams { subdivisions: 2, radius: 1.0 }).unwrap();
-        let op = jacobi_operator(&g.mesh, &Normals::Averaged, JACOBI_T).unwrap();
+        let op = jacobi_operator(&g.mesh, &Normals::Weighted(NormalWeighting::Uniform), JACOBI_T)
+            .unwrap();
         let s = mesh_core::stiffness::cotan_stiffness(&g.mesh).unwrap();
         let a = spectral::modified_dirichlet::modified_dirichlet(&g.mesh, NormalWeighting::Uniform)
             .unwrap();
@@ -192,6 +203,9 @@ mod tests {
             jacobi_operator(&g.mesh, &Normals::Given(bad), JACOBI_T),
             Err(Error::BadNormal { vertex: 5, .. })
         ));
-        assert!(jacobi_operator(&g.mesh, &Normals::Averaged, f64::NAN).is_err());
+        assert!(
+            jacobi_operator(&g.mesh, &Normals::Weighted(NormalWeighting::Uniform), f64::NAN)
+                .is_err()
+        );
     }
 }

@@ -13,10 +13,11 @@
 //!
 //! ```
 //! use cmc::{IndexOptions, Method, Normals, jacobi_operator, stability_index, JACOBI_T};
+//! use mesh_core::curvature::NormalWeighting;
 //! use mesh_core::generate::{self, CatenoidParams};
 //! // The catenoid piece |u| < 1.5 is past the threshold t₀ = 1.19968: index 1.
 //! let piece = generate::catenoid(&CatenoidParams { nu: 16, nv: 32, ..CatenoidParams::symmetric(1.5) })?;
-//! let op = jacobi_operator(&piece.mesh, &Normals::Averaged, JACOBI_T)?;
+//! let op = jacobi_operator(&piece.mesh, &Normals::Weighted(NormalWeighting::Uniform), JACOBI_T)?;
 //! let count = stability_index(&op, Method::Inertia, &IndexOptions::default())?;
 //! assert_eq!((count.index, count.nullity), (1, 0));
 //! # Ok::<(), cmc::Error>(())

@@ -1,9 +1,10 @@
 //! How far a mesh is from being minimal or of constant mean curvature: the spread of the
 //! discrete mean curvature over the interior vertices.
 //!
-//! The cotan area gradient `(S x)_i` is the integrated mean-curvature vector `2 H_i N_i m_i`
-//! (Meyer et al. 2003; `S` the cotan stiffness, `m_i` the lumped mass), so
-//! `H_i = ⟨(S x)_i, N_i⟩ / (2 m_i)`, positive on a sphere with outward normals. The index of
+//! The per-vertex `H_i = ⟨(S x)_i, N_i⟩ / (2 m_i)` is the cotan mean curvature
+//! ([`mesh_core::curvature::vertex_mean_curvature`]; `S` the cotan stiffness, `m_i` the lumped
+//! mass), positive on a sphere with outward normals, stored per unknown in
+//! [`JacobiOperator::mean_curvature`]. The index of
 //! `B = 2S − A` is the stability index only where H is constant (zero for minimal surfaces); on
 //! other surfaces it is still a well-defined count of the quadratic form `∫|∇f|² − |A|² f²`, but
 //! it means something else, so callers warn when the spread is large.
@@ -16,8 +17,6 @@
 //! level 2 0.14 → 0.018, torus 1.26 → 1.23, rounded box 3.1 → 2.7.
 
 use crate::jacobi::JacobiOperator;
-use mesh_core::sparse::SparseMatrix;
-use mesh_core::trimesh::Vec3;
 
 /// The relative spread above which a surface is reported as neither minimal nor cmc (0.1):
 /// every minimal and cmc fixture (catenoid, Enneper, trinoid, spheres and caps, plate, down to
@@ -44,23 +43,6 @@ impl MeanCurvatureSpread {
     pub fn is_large(&self) -> bool {
         self.relative_spread > SPREAD_WARNING
     }
-}
-
-/// The discrete mean curvature `H_i = ⟨(S x)_i, N_i⟩ / (2 m_i)` of every vertex (module docs),
-/// from the cotan stiffness `s`, the positions, the lumped masses and unit vertex normals.
-pub fn vertex_mean_curvature(
-    s: &SparseMatrix,
-    positions: &[Vec3],
-    mass: &[f64],
-    normals: &[Vec3],
-) -> Vec<f64> {
-    let mut sx = vec![Vec3::zeros(); positions.len()];
-    for (j, pj) in positions.iter().enumerate() {
-        for (i, &v) in s.row_idx_of_col(j).zip(s.val_of_col(j)) {
-            sx[i] += v * pj;
-        }
-    }
-    sx.iter().zip(normals).zip(mass).map(|((g, n), m)| g.dot(n) / (2.0 * m)).collect()
 }
 
 /// The mean-curvature spread on the unknowns of `op`, from its per-unknown `mean_curvature`;
@@ -90,10 +72,12 @@ pub fn mean_curvature_spread(op: &JacobiOperator) -> MeanCurvatureSpread {
 mod tests {
     use super::*;
     use crate::jacobi::{JACOBI_T, Normals, jacobi_operator};
+    use mesh_core::curvature::NormalWeighting;
     use mesh_core::generate::{self, IcosphereParams, TorusParams};
 
     fn spread_of(g: &generate::Generated) -> MeanCurvatureSpread {
-        let op = jacobi_operator(&g.mesh, &Normals::Averaged, JACOBI_T).unwrap();
+        let op = jacobi_operator(&g.mesh, &Normals::Weighted(NormalWeighting::Uniform), JACOBI_T)
+            .unwrap();
         mean_curvature_spread(&op)
     }
 

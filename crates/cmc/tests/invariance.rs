@@ -4,6 +4,7 @@
 
 use cmc::{IndexOptions, JACOBI_T, Method, Normals, jacobi_operator, stability_index};
 use mesh_core::TriMesh;
+use mesh_core::curvature::NormalWeighting;
 use mesh_core::generate::{self, CatenoidParams, EnneperParams};
 use mesh_core::trimesh::Vec3;
 use proptest::prelude::*;
@@ -34,8 +35,8 @@ proptest! {
         let base = generate::catenoid(&CatenoidParams { nu: 12, nv: 24, ..CatenoidParams::symmetric(a) }).unwrap();
         let moved = transformed(&base.mesh, scale, angle, [dx, -dx, 0.5 * dx]);
         let opts = IndexOptions::default();
-        let op0 = jacobi_operator(&base.mesh, &Normals::Averaged, JACOBI_T).unwrap();
-        let op1 = jacobi_operator(&moved, &Normals::Averaged, JACOBI_T).unwrap();
+        let op0 = jacobi_operator(&base.mesh, &Normals::Weighted(NormalWeighting::Uniform), JACOBI_T).unwrap();
+        let op1 = jacobi_operator(&moved, &Normals::Weighted(NormalWeighting::Uniform), JACOBI_T).unwrap();
         let d0 = stability_index(&op0, Method::Dense, &opts).unwrap();
         for method in [Method::Inertia, Method::Eigen, Method::Dense] {
             let d1 = stability_index(&op1, method, &opts).unwrap();
@@ -53,7 +54,8 @@ proptest! {
 #[test]
 fn eigen_method_values_match_the_dense_spectrum() {
     let g = generate::enneper(&EnneperParams { r: 1.5, n_power: 2, nr: 12, ntheta: 48 }).unwrap();
-    let op = jacobi_operator(&g.mesh, &Normals::Averaged, JACOBI_T).unwrap();
+    let op =
+        jacobi_operator(&g.mesh, &Normals::Weighted(NormalWeighting::Uniform), JACOBI_T).unwrap();
     let opts = IndexOptions::default();
     let e = stability_index(&op, Method::Eigen, &opts).unwrap();
     let d = stability_index(&op, Method::Dense, &opts).unwrap();
@@ -90,7 +92,8 @@ fn the_dense_method_refuses_large_problems() {
     let g =
         generate::catenoid(&CatenoidParams { nu: 100, nv: 100, ..CatenoidParams::symmetric(1.0) })
             .unwrap();
-    let op = jacobi_operator(&g.mesh, &Normals::Averaged, JACOBI_T).unwrap();
+    let op =
+        jacobi_operator(&g.mesh, &Normals::Weighted(NormalWeighting::Uniform), JACOBI_T).unwrap();
     assert!(matches!(
         stability_index(&op, Method::Dense, &IndexOptions::default()),
         Err(cmc::Error::TooLargeForDense { .. })

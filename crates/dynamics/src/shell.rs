@@ -1,8 +1,9 @@
 //! Discrete shells (Grinspun et al. 2003; thesis §2.3.2), in the form of eq. (2.13):
 //!
 //! - flexural cells: interior edges with their two triangles (4 points), `f = θ_e` the signed
-//!   dihedral angle, `ω = α · 3 l̄_e² / Ā_e` (`Ā_e` the area of the two triangles at the edge;
-//!   errata §10: Grinspun's `‖ē‖/h̄_e` with `h̄_e` a third of the mean height);
+//!   dihedral angle ([`mesh_core::curvature::dihedral_angle`]), `ω = α · 3 l̄_e² / Ā_e` (`Ā_e`
+//!   the area of the two triangles at the edge; errata §10: Grinspun's `‖ē‖/h̄_e` with `h̄_e` a
+//!   third of the mean height);
 //! - membrane cells: edges (2 points), `f = l_e`, `ω = β / l̄_e`, and triangles (3 points),
 //!   `f = A_t`, `ω = β / Ā_t`.
 //!
@@ -11,6 +12,7 @@
 
 use crate::cell::{CellFunctions, Energy, RestedCells};
 use crate::error::{Error, Result};
+use mesh_core::curvature::dihedral_angle;
 use mesh_core::{Topology, TriMesh};
 use num_dual::DualNum;
 
@@ -49,17 +51,8 @@ fn vertex_coords<const S: usize, const N: usize>(v: [usize; S]) -> [usize; N] {
     std::array::from_fn(|a| 3 * v[a / 3] + a % 3)
 }
 
-/// Signed dihedral angle at the edge `p0 p1` between triangles `(p0, p1, p2)` and `(p1, p0, p3)`:
-/// `θ = atan2((n₁ × n₂)·ê, n₁·n₂)`, 0 for a flat hinge.
-pub fn dihedral_angle<D: DualNum<Primitive = f64> + Copy>(p: [P3<D>; 4]) -> D {
-    let e = sub(p[1], p[0]);
-    let n1 = cross(e, sub(p[2], p[0]));
-    let n2 = cross(sub(p[0], p[1]), sub(p[3], p[1]));
-    let s = dot(cross(n1, n2), e) / dot(e, e).sqrt();
-    s.atan2(dot(n1, n2))
-}
-
-/// Flexural cells: one per interior edge, points `(a, b, c, d)` as in [`dihedral_angle`].
+/// Flexural cells: one per interior edge, points `(a, b, c, d)` as in [`dihedral_angle`] (the
+/// triangles `(a, b, c)` and `(b, a, d)`).
 #[derive(Debug, Clone)]
 pub struct Hinges {
     /// The four vertices of every hinge.

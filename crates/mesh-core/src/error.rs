@@ -156,6 +156,37 @@ pub enum Error {
         /// Actual length.
         got: usize,
     },
+    /// An edge shared by three or more triangles: the dihedral angle is undefined (the
+    /// Hildebrandt–Polthier shape operator of [`crate::curvature`] needs a manifold mesh).
+    #[error(
+        "edge {edge} (vertices {a}–{b}) is shared by {faces} triangles: the shape operator needs a manifold mesh (boundaries are allowed)"
+    )]
+    NonManifoldEdge {
+        /// Edge index (`Topology::edges` order).
+        edge: usize,
+        /// First vertex.
+        a: usize,
+        /// Second vertex.
+        b: usize,
+        /// Number of incident triangles.
+        faces: usize,
+    },
+    /// Two neighbouring triangles are oriented inconsistently: the dihedral angle has no sign.
+    #[error(
+        "edge {edge} (vertices {a}–{b}): its two triangles {f1} and {f2} are oriented inconsistently (orient the mesh first)"
+    )]
+    InconsistentOrientation {
+        /// Edge index.
+        edge: usize,
+        /// First vertex.
+        a: usize,
+        /// Second vertex.
+        b: usize,
+        /// First triangle.
+        f1: usize,
+        /// Second triangle.
+        f2: usize,
+    },
     /// Sparse matrix assembly failed (an index outside the declared shape).
     #[error("sparse assembly: {reason}")]
     Sparse {

@@ -2,9 +2,11 @@
 //!
 //! The base crate of the `modal` workspace: validated triangle and tetrahedral meshes
 //! ([`TriMesh`], [`TetMesh`]), their topology ([`Topology`]), discrete differential geometry
-//! (areas, normals, angles, dihedral angles, cotan weights, masses), sparse assembly into faer
-//! matrices with MatrixMarket I/O, mesh file I/O by extension ([`io`]), an explicit [`repair`]
-//! step, and the parametrised surface and solid generators used as test oracles ([`generate`]).
+//! (areas, face normals, angles and cotan weights in [`geometry`], masses in [`mass`]; vertex
+//! normals, dihedral angles, the cotan mean curvature and the Hildebrandt–Polthier principal
+//! curvatures in [`curvature`]), sparse assembly into faer matrices with MatrixMarket I/O, mesh
+//! file I/O by extension ([`io`]), an explicit [`repair`] step, and the parametrised surface and
+//! solid generators used as test oracles ([`generate`]).
 //!
 //! Conventions (see `docs/architecture.md`): `f64` throughout, `nalgebra` for small geometry,
 //! `faer` for sparse matrices, counter-clockwise triangles, 0-based indices.
@@ -20,12 +22,14 @@
 
 pub mod attributes;
 pub mod color;
+pub mod curvature;
 pub mod error;
 pub mod generate;
 pub mod geometry;
 pub mod io;
 pub mod mass;
 pub mod mtx;
+mod parallel;
 pub mod progress;
 pub mod repair;
 pub mod rng;

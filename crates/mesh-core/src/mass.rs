@@ -2,7 +2,8 @@
 //! tetrahedral meshes.
 
 use crate::error::{Error, Result};
-use crate::geometry::{map_range, triangle_areas};
+use crate::geometry::triangle_areas;
+use crate::parallel::map_range;
 use crate::sparse::{SparseMatrix, symmetric_from_pairs};
 use crate::tetmesh::{TetMesh, signed_volume_of};
 use crate::trimesh::TriMesh;

@@ -8,7 +8,8 @@
 //! are positive across obtuse angle pairs; that is allowed.
 
 use crate::error::Result;
-use crate::geometry::{cot_at, map_range};
+use crate::geometry::cot_at;
+use crate::parallel::map_range;
 use crate::sparse::{SparseMatrix, symmetric_from_pairs};
 use crate::trimesh::TriMesh;
 

@@ -319,7 +319,7 @@ impl Topology {
         // A vertex is manifold when its faces form one fan: union the faces around v that share
         // a two-face edge containing v, and count the classes. Runs in parallel over vertices;
         // the result is collected in vertex order, so it is the same for any thread count.
-        let flags = crate::geometry::map_range(self.n_vertices, |v| self.is_nonmanifold_vertex(v));
+        let flags = crate::parallel::map_range(self.n_vertices, |v| self.is_nonmanifold_vertex(v));
         (0..self.n_vertices).filter(|&v| flags[v]).collect()
     }
 

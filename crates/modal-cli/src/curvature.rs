@@ -1,11 +1,11 @@
 //! `modal curvature MESH [--per-face] [--json] [-o OUT.ply]`: principal curvatures from the
-//! Hildebrandt–Polthier shape operator (`patchlayout::curvature`).
+//! Hildebrandt–Polthier shape operator (`mesh_core::curvature`).
 
 use crate::error::Result;
 use crate::output::{JsonStyle, print_report};
 use crate::spectral_common::load_surface;
+use mesh_core::curvature::{Principal, face_curvature, vertex_curvature};
 use mesh_core::{ScalarField, Topology, TriMesh, Vec3, VertexAttributes};
-use patchlayout::curvature::{Principal, face_curvature, vertex_curvature};
 use serde::Serialize;
 use std::path::PathBuf;
 use std::time::Instant;

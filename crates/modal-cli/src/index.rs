@@ -8,6 +8,7 @@ use cmc::{
     IndexOptions, JACOBI_T, MeanCurvatureSpread, Method, Normals, StabilityIndex, jacobi_operator,
     mean_curvature_spread, stability_index_checked,
 };
+use mesh_core::curvature::NormalWeighting;
 use mesh_core::io::AnyMesh;
 use mesh_core::{ScalarField, TriMesh};
 use serde::Serialize;
@@ -119,8 +120,8 @@ fn load(args: &IndexArgs) -> Result<(TriMesh, Normals)> {
         )));
     };
     let normals = match args.normals {
-        IndexNormalsArg::Averaged => Normals::Averaged,
-        IndexNormalsArg::Area => Normals::AreaWeighted,
+        IndexNormalsArg::Averaged => Normals::Weighted(NormalWeighting::Uniform),
+        IndexNormalsArg::Area => Normals::Weighted(NormalWeighting::Area),
         IndexNormalsArg::File => Normals::Given(file.attributes.normals.ok_or_else(|| {
             CliError::Usage(format!(
                 "--normals file: {} stores no vertex normals",

@@ -3,7 +3,7 @@
 //! progress bar, and writing per-vertex fields.
 
 use crate::error::{CliError, Result};
-use mesh_core::geometry::NormalWeighting;
+use mesh_core::curvature::NormalWeighting;
 use mesh_core::io::{self, AnyMesh};
 use mesh_core::{ScalarField, TriMesh, VertexAttributes};
 use spectral::Boundary;

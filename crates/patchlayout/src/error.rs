@@ -7,39 +7,10 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
-    /// An error from mesh-core (invalid mesh).
+    /// An error from mesh-core: an invalid mesh, or one the curvature of
+    /// [`mesh_core::curvature`] is undefined on (a non-manifold edge, inconsistent orientation).
     #[error(transparent)]
     Mesh(#[from] mesh_core::Error),
-    /// An edge shared by three or more triangles: the dihedral angle is undefined.
-    #[error(
-        "edge {edge} (vertices {a}–{b}) is shared by {faces} triangles: the shape operator needs a manifold mesh (boundaries are allowed)"
-    )]
-    NonManifoldEdge {
-        /// Edge index (`Topology::edges` order).
-        edge: usize,
-        /// First vertex.
-        a: usize,
-        /// Second vertex.
-        b: usize,
-        /// Number of incident triangles.
-        faces: usize,
-    },
-    /// Two neighbouring triangles are oriented inconsistently: the dihedral angle has no sign.
-    #[error(
-        "edge {edge} (vertices {a}–{b}): its two triangles {f1} and {f2} are oriented inconsistently (orient the mesh first)"
-    )]
-    InconsistentOrientation {
-        /// Edge index.
-        edge: usize,
-        /// First vertex.
-        a: usize,
-        /// Second vertex.
-        b: usize,
-        /// First triangle.
-        f1: usize,
-        /// Second triangle.
-        f2: usize,
-    },
     /// A parameter outside its range.
     #[error("{name} = {value}: {reason}")]
     InvalidParameter {

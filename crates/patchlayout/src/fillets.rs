@@ -11,7 +11,7 @@
 //! with.
 
 use crate::feature_graph::FeatureGraph;
-use crate::layout::PatchKind;
+use crate::patch_kind::PatchKind;
 use crate::primitives::{NONE, face_neighbours};
 use mesh_core::Topology;
 use std::collections::VecDeque;

@@ -25,44 +25,11 @@ use crate::curves::{Curve, CurveKind, chain_edges, chain_points};
 use crate::feature_graph::FeatureGraph;
 use crate::fillets::fillet_patches;
 use crate::offset_nodes::{OffsetNode, offset_nodes};
+use crate::patch_kind::PatchKind;
 use crate::plane_slice::plane_slice;
 use crate::primitives::{NONE, face_neighbours};
-use mesh_core::generate::BoxPatchKind;
-use mesh_core::geometry::{NormalWeighting, vertex_normals};
+use mesh_core::curvature::{NormalWeighting, vertex_normals};
 use mesh_core::{Topology, TriMesh, Vec3};
-
-/// The kind of a patch.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum PatchKind {
-    /// A flat face patch (a primitive).
-    Face,
-    /// A fillet patch along a feature edge.
-    Fillet,
-    /// A node patch around a node point.
-    Node,
-}
-
-impl PatchKind {
-    /// Lower-case name (`"face"`, `"fillet"`, `"node"`), the JSON spelling.
-    pub fn name(self) -> &'static str {
-        match self {
-            PatchKind::Face => "face",
-            PatchKind::Fillet => "fillet",
-            PatchKind::Node => "node",
-        }
-    }
-
-    /// Whether this kind is the rounded-box generator's ground-truth kind `truth`
-    /// (`mesh_core::generate::rounded_box_labels`; its corner octants are node patches).
-    pub fn matches(self, truth: BoxPatchKind) -> bool {
-        matches!(
-            (self, truth),
-            (PatchKind::Face, BoxPatchKind::Face)
-                | (PatchKind::Fillet, BoxPatchKind::Fillet)
-                | (PatchKind::Node, BoxPatchKind::Corner)
-        )
-    }
-}
 
 /// The labelled patches and the layout curves.
 #[derive(Debug, Clone, PartialEq)]

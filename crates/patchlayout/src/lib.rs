@@ -4,8 +4,8 @@
 //! Algorithm 3 and §4.3–4.4).
 //!
 //! Pipeline ([`patch_layout`]):
-//! 1. [`curvature`]: per-triangle principal curvatures from the Hildebrandt–Polthier shape
-//!    operator (§4.3.1);
+//! 1. [`mesh_core::curvature::face_curvature`]: per-triangle principal curvatures from the
+//!    Hildebrandt–Polthier shape operator (§4.3.1);
 //! 2. [`primitives`]: flat primitives `|κmax| < τ`;
 //! 3. [`region_growing`]: priority-queue region growing over the whole mesh;
 //! 4. [`feature_graph`]: node points and feature edges (region boundaries);
@@ -29,7 +29,6 @@
 //! # Ok::<(), patchlayout::Error>(())
 //! ```
 
-pub mod curvature;
 pub mod curves;
 pub mod error;
 pub mod feature_graph;
@@ -39,6 +38,7 @@ pub mod layout;
 pub mod nearest;
 pub mod offset_curves;
 pub mod offset_nodes;
+pub mod patch_kind;
 pub mod pipeline;
 pub mod plane_slice;
 pub mod primitives;
@@ -46,7 +46,7 @@ pub mod region_growing;
 pub mod smoothing;
 pub mod thresholds;
 
-pub use curvature::{Principal, face_curvature, vertex_curvature};
 pub use error::{Error, Result};
-pub use layout::{PatchKind, Patches};
+pub use layout::Patches;
+pub use patch_kind::PatchKind;
 pub use pipeline::{Layout, LayoutOptions, patch_layout};

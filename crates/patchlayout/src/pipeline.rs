@@ -1,7 +1,6 @@
 //! The whole pipeline of Algorithm 3 and §4.4: curvature → primitives → region growing → feature
 //! graph → patch layout, with mesh-scaled default thresholds.
 
-use crate::curvature::{Principal, face_curvature};
 use crate::curves::{Curve, CurveKind};
 use crate::error::{Error, Result};
 use crate::feature_graph::{FeatureGraph, feature_graph};
@@ -11,6 +10,7 @@ use crate::primitives::{NONE, flat_primitives};
 use crate::region_growing::grow_regions;
 use crate::smoothing::{Field, SmoothedCurve, SmoothingOptions, smooth_feature_curve};
 use crate::thresholds::{default_stability, default_tau, reference_curvature};
+use mesh_core::curvature::{Principal, face_curvature};
 use mesh_core::{Progress, Topology, TriMesh};
 
 /// Options of [`patch_layout`].

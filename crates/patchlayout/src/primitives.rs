@@ -1,8 +1,8 @@
 //! Flat primitives (Algorithm 3, first step): the connected components of the triangles with
 //! `|κmax| < τ`, two triangles being connected when they share a manifold edge.
 
-use crate::curvature::Principal;
 use mesh_core::Topology;
+use mesh_core::curvature::Principal;
 
 /// Marker for "no primitive / no region".
 pub const NONE: usize = usize::MAX;

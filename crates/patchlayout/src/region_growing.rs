@@ -16,9 +16,9 @@
 //! the gmsh box: node points 0.5 away from their corner). Lower-curvature octaves are still
 //! absorbed first. With the fixed seed order the result is deterministic.
 
-use crate::curvature::Principal;
 use crate::primitives::{NONE, face_neighbours};
 use mesh_core::Topology;
+use mesh_core::curvature::Principal;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 

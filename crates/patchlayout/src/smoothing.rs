@@ -26,8 +26,8 @@
 //! chords (no geodesic connections: the chords are at most `h` long and stay within `O(h² κ)` of
 //! the surface).
 
-use crate::curvature::Principal;
 use crate::geodesic_trace::{Surface, trace_straightest_path};
+use mesh_core::curvature::Principal;
 use mesh_core::geometry::face_normals;
 use mesh_core::{Topology, TriMesh, Vec3};
 

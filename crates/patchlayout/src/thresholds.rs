@@ -14,8 +14,8 @@
 //!
 //! With no curved triangle at all (a plane, or curvature radii above `D/2`), `κ_ref = 2/D`.
 
-use crate::curvature::Principal;
 use mesh_core::TriMesh;
+use mesh_core::curvature::Principal;
 
 /// The reference curvature `κ_ref` of a mesh (see the module documentation).
 pub fn reference_curvature(mesh: &TriMesh, faces: &[Principal]) -> f64 {

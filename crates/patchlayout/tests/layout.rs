@@ -148,7 +148,10 @@ fn open_and_non_manifold_meshes() {
     ];
     let m = TriMesh::new(p, vec![[0, 1, 2], [1, 0, 3], [0, 1, 4]]).unwrap();
     let e = patch_layout(&m, &LayoutOptions::default(), &NoProgress).unwrap_err();
-    assert!(matches!(e, Error::NonManifoldEdge { a: 0, b: 1, faces: 3, .. }), "{e}");
+    assert!(
+        matches!(e, Error::Mesh(mesh_core::Error::NonManifoldEdge { a: 0, b: 1, faces: 3, .. })),
+        "{e}"
+    );
 }
 
 #[test]

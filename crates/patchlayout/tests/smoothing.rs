@@ -158,7 +158,7 @@ fn smoothing_does_not_depend_on_the_signs_of_the_line_field() {
         c.dir_min = -c.dir_min;
     }
     let opts = patchlayout::smoothing::SmoothingOptions::default();
-    let run = |curv: &[patchlayout::Principal]| {
+    let run = |curv: &[mesh_core::curvature::Principal]| {
         patchlayout::pipeline::smooth_feature_edges(
             &mesh,
             &topo,

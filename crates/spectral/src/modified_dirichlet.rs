@@ -13,7 +13,7 @@
 
 use crate::error::{Error, Result};
 use faer::sparse::Triplet;
-use mesh_core::geometry::{NormalWeighting, vertex_normals};
+use mesh_core::curvature::{NormalWeighting, vertex_normals};
 use mesh_core::sparse::{SparseMatrix, from_triplets, to_triplets};
 use mesh_core::{TriMesh, Vec3};
 

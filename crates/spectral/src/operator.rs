@@ -7,7 +7,7 @@ use crate::error::Result;
 use crate::extended_dirichlet::extended_dirichlet;
 use crate::modified_dirichlet::modified_dirichlet_from;
 use faer::Mat;
-use mesh_core::geometry::{NormalWeighting, vertex_normals};
+use mesh_core::curvature::{NormalWeighting, vertex_normals};
 use mesh_core::sparse::SparseMatrix;
 use mesh_core::{Topology, TriMesh};
 

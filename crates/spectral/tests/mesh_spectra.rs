@@ -87,7 +87,7 @@ fn bending_keeps_the_laplace_spectrum_and_changes_the_modified_one() {
         // oracles.md §1: the fold is an isometry of the triangulation: identical to rounding.
         assert!((a - b).abs() < 1e-10 * a.abs().max(1.0), "{a} vs {b}");
     }
-    let w = mesh_core::geometry::NormalWeighting::Uniform;
+    let w = mesh_core::curvature::NormalWeighting::Uniform;
     let af = mesh_modes(&flat.mesh, OperatorKind::Modified(w), Boundary::Free, 12, &opts).unwrap();
     let ab = mesh_modes(&bent.mesh, OperatorKind::Modified(w), Boundary::Free, 12, &opts).unwrap();
     // On the flat plate all normals agree, so A = S.

@@ -48,7 +48,7 @@ fn feature_distance_finds_the_fold() {
     // On a plate folded by 90°, fold vertices are similar to fold vertices and unlike the rest.
     let n = 20;
     let g = bent_plate(&BentPlateParams { n, angle_deg: 90.0, ..Default::default() }).unwrap();
-    let w = mesh_core::geometry::NormalWeighting::Uniform;
+    let w = mesh_core::curvature::NormalWeighting::Uniform;
     let m = mesh_modes(
         &g.mesh,
         OperatorKind::Modified(w),

@@ -10,6 +10,7 @@ use super::peer::{PeerEnv, run_script_json};
 use crate::fixtures::BoxError;
 use crate::paths;
 use cmc::{IndexOptions, JACOBI_T, Method, Normals, jacobi_operator, stability_index};
+use mesh_core::curvature::NormalWeighting;
 use mesh_core::generate::{CatenoidParams, catenoid};
 use mesh_core::mtx::write_mtx;
 use mesh_core::sparse::diagonal;
@@ -23,7 +24,7 @@ const DENSE: [(usize, usize); 4] = [(15, 32), (22, 46), (31, 64), (44, 90)];
 
 fn piece(nu: usize, nv: usize) -> Result<cmc::JacobiOperator, BoxError> {
     let g = catenoid(&CatenoidParams { nu, nv, ..CatenoidParams::symmetric(1.5) })?;
-    Ok(jacobi_operator(&g.mesh, &Normals::Averaged, JACOBI_T)?)
+    Ok(jacobi_operator(&g.mesh, &Normals::Weighted(NormalWeighting::Uniform), JACOBI_T)?)
 }
 
 fn row(name: String, value: f64, peer: Option<(String, f64)>, notes: String) -> BenchRow {
@@ -47,7 +48,9 @@ pub fn run(dir: &Path, peer: bool) -> Result<Vec<BenchRow>, BoxError> {
     eprintln!("bench cmc: catenoid |u| < 1.5, {} × {} grid", BIG.0 + 1, BIG.1);
     let g = catenoid(&CatenoidParams { nu: BIG.0, nv: BIG.1, ..CatenoidParams::symmetric(1.5) })?;
     let nverts = g.mesh.n_vertices();
-    let (ta, op) = best_of(3, || jacobi_operator(&g.mesh, &Normals::Averaged, JACOBI_T));
+    let (ta, op) = best_of(3, || {
+        jacobi_operator(&g.mesh, &Normals::Weighted(NormalWeighting::Uniform), JACOBI_T)
+    });
     let op = op?;
     let (ti, count) = best_of(3, || stability_index(&op, Method::Inertia, &opts));
     let count = count?;

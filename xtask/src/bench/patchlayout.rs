@@ -11,6 +11,7 @@ use super::cpu::best_of;
 use super::peer::{PeerEnv, run_json};
 use crate::fixtures::BoxError;
 use crate::paths;
+use mesh_core::curvature::face_curvature;
 use mesh_core::generate::{RoundedBoxParams, rounded_box};
 use mesh_core::{NoProgress, Topology, TriMesh};
 use patchlayout::layout::patch_layout_from_graph;
@@ -18,7 +19,7 @@ use patchlayout::offset_curves::offset_curves;
 use patchlayout::pipeline::{build_feature_graph, smooth_feature_edges};
 use patchlayout::smoothing::SmoothingOptions;
 use patchlayout::thresholds::{default_stability, default_tau, reference_curvature};
-use patchlayout::{LayoutOptions, face_curvature, patch_layout};
+use patchlayout::{LayoutOptions, patch_layout};
 use std::path::Path;
 
 /// Timed repetitions.

@@ -8,9 +8,9 @@
 //! Reference numbers: `/work/shared/notes/patchlayout.md` §1.4 (independent numpy
 //! implementation of the same operator on the same kinds of meshes).
 
+use mesh_core::curvature::{Principal, face_curvature, vertex_curvature};
 use mesh_core::generate::{IcosphereParams, TorusParams, icosphere, torus};
 use mesh_core::{Topology, TriMesh, Vec3};
-use patchlayout::curvature::{Principal, face_curvature, vertex_curvature};
 use std::f64::consts::TAU;
 
 /// splitmix64: deterministic jitter without a dependency.
@@ -269,7 +269,7 @@ fn trace_equals_the_cotan_mean_curvature_normal() {
         .collect();
     let m = g.mesh.with_positions(q).unwrap();
     let topo = Topology::new(&m);
-    let (s, n) = patchlayout::curvature::vertex_shape_operators(&m, &topo).unwrap();
+    let (s, n) = mesh_core::curvature::vertex_shape_operators(&m, &topo).unwrap();
     let p = m.positions();
     let mut grad = vec![Vec3::zeros(); p.len()];
     let mut area = vec![0.0; p.len()];
