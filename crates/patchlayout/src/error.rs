@@ -3,7 +3,7 @@
 /// Result alias of `patchlayout`.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
-/// Errors of the curvature estimate, the feature graph and the patch layout.
+/// Errors of the feature graph, the feature-curve smoothing and the patch layout.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
@@ -11,6 +11,36 @@ pub enum Error {
     /// [`mesh_core::curvature`] is undefined on (a non-manifold edge, inconsistent orientation).
     #[error(transparent)]
     Mesh(#[from] mesh_core::Error),
+    /// Two inputs that must match in length do not (per-triangle curvatures of another mesh, a
+    /// topology built from another mesh).
+    #[error("{what}: expected {expected}, got {got}")]
+    LengthMismatch {
+        /// What was being checked.
+        what: &'static str,
+        /// Expected length.
+        expected: usize,
+        /// Actual length.
+        got: usize,
+    },
+    /// A vertex index outside the mesh.
+    #[error("{what}: vertex {vertex} is out of range (the mesh has {n_vertices} vertices)")]
+    VertexOutOfRange {
+        /// Where the index was given.
+        what: &'static str,
+        /// The offending index.
+        vertex: usize,
+        /// Number of vertices of the mesh.
+        n_vertices: usize,
+    },
+    /// A curve passes through a vertex that belongs to no triangle, so it has no surface to lie
+    /// on (an unreferenced vertex).
+    #[error("{what}: vertex {vertex} belongs to no triangle")]
+    IsolatedVertex {
+        /// Where the vertex was given.
+        what: &'static str,
+        /// The vertex.
+        vertex: usize,
+    },
     /// A parameter outside its range.
     #[error("{name} = {value}: {reason}")]
     InvalidParameter {

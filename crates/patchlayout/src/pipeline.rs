@@ -78,7 +78,8 @@ fn check_threshold(name: &'static str, value: f64) -> Result<f64> {
 /// primitive of every triangle, their number and the graph.
 ///
 /// Errors: [`Error::NoFlatRegion`] (with the curvature range found),
-/// [`Error::UnreachedComponent`].
+/// [`Error::UnreachedComponent`], [`Error::LengthMismatch`] unless `curvature` has one entry per
+/// triangle of `topo`.
 pub fn build_feature_graph(
     topo: &Topology,
     curvature: &[Principal],
@@ -87,6 +88,13 @@ pub fn build_feature_graph(
     kappa_ref: f64,
     min_primitive_faces: usize,
 ) -> Result<(Vec<usize>, usize, FeatureGraph)> {
+    if curvature.len() != topo.n_faces() {
+        return Err(Error::LengthMismatch {
+            what: "per-triangle curvatures (one per triangle of the topology)",
+            expected: topo.n_faces(),
+            got: curvature.len(),
+        });
+    }
     let (primitive, n) = flat_primitives(topo, curvature, tau, min_primitive_faces);
     if n == 0 {
         let (min, max) = curvature
@@ -135,7 +143,7 @@ pub fn patch_layout(
     progress.report("patches", 1, 1);
     let smoothed = match &options.smoothing {
         Some(opts) => {
-            smooth_feature_edges(mesh, &topo, &curvature, stability, &graph, opts, progress)
+            smooth_feature_edges(mesh, &topo, &curvature, stability, &graph, opts, progress)?
         }
         None => Vec::new(),
     };
@@ -156,7 +164,7 @@ pub fn patch_layout(
             &graph,
             &raw,
             &mesh_core::NoProgress,
-        )
+        )?
         .into_iter()
         .map(|s| (s.points, s.faces))
         .collect()
@@ -190,6 +198,9 @@ pub fn patch_layout(
 
 /// Smooth every feature edge of `graph` ([`smooth_feature_curve`]), in parallel over the edges
 /// (results independent of the thread count).
+///
+/// Errors: those of [`Field::new`] and [`smooth_feature_curve`] (the first failing edge in graph
+/// order).
 pub fn smooth_feature_edges(
     mesh: &TriMesh,
     topo: &Topology,
@@ -198,15 +209,15 @@ pub fn smooth_feature_edges(
     graph: &FeatureGraph,
     options: &SmoothingOptions,
     progress: &dyn Progress,
-) -> Vec<SmoothedCurve> {
+) -> Result<Vec<SmoothedCurve>> {
     use rayon::prelude::*;
     use std::sync::atomic::{AtomicU64, Ordering};
-    let field = Field::new(mesh, topo, curvature, stability);
+    let field = Field::new(mesh, topo, curvature, stability)?;
     let total = graph.edges.len() as u64;
     let done = AtomicU64::new(0);
-    // Each curve is smoothed on its own; `collect` keeps the order, so the result does not
-    // depend on the thread count.
-    graph
+    // Each curve is smoothed on its own; `collect` keeps the order, so the result (and the
+    // error reported, the first in graph order) does not depend on the thread count.
+    let curves: Vec<Result<SmoothedCurve>> = graph
         .edges
         .par_iter()
         .map(|e| {
@@ -214,5 +225,6 @@ pub fn smooth_feature_edges(
             progress.report("smoothing", done.fetch_add(1, Ordering::Relaxed) + 1, total);
             s
         })
-        .collect()
+        .collect();
+    curves.into_iter().collect()
 }

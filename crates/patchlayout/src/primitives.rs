@@ -11,6 +11,12 @@ pub const NONE: usize = usize::MAX;
 /// their smallest triangle; components with fewer than `min_faces` triangles are dropped (their
 /// triangles get [`NONE`]), which keeps isolated near-flat triangles on noisy fillets from
 /// becoming seeds.
+///
+/// # Panics
+///
+/// If `faces` does not have one entry per triangle of `topo` (a pipeline kernel:
+/// [`crate::pipeline::build_feature_graph`] checks this and returns a typed error).
+#[track_caller]
 pub fn flat_primitives(
     topo: &Topology,
     faces: &[Principal],
@@ -18,6 +24,7 @@ pub fn flat_primitives(
     min_faces: usize,
 ) -> (Vec<usize>, usize) {
     let nf = faces.len();
+    assert_eq!(nf, topo.n_faces(), "flat_primitives: one curvature per triangle of the topology");
     let flat: Vec<bool> = faces.iter().map(|p| p.kmax.abs() < tau).collect();
     let mut label = vec![NONE; nf];
     let mut count = 0;

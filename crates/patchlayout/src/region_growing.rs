@@ -30,6 +30,12 @@ pub fn growth_key(p: &Principal, stability: f64) -> f64 {
 /// Grow the primitive labels `primitive` (per triangle, [`NONE`] outside) over the whole mesh.
 /// Returns the region of every triangle; triangles in components without a primitive keep
 /// [`NONE`].
+///
+/// # Panics
+///
+/// If `faces` and `primitive` do not have one entry per triangle of `topo` (a pipeline kernel:
+/// [`crate::pipeline::build_feature_graph`] checks this and returns a typed error).
+#[track_caller]
 pub fn grow_regions(
     topo: &Topology,
     faces: &[Principal],
@@ -37,6 +43,13 @@ pub fn grow_regions(
     stability: f64,
     kappa_ref: f64,
 ) -> Vec<usize> {
+    let nf = topo.n_faces();
+    assert!(
+        faces.len() == nf && primitive.len() == nf,
+        "grow_regions: {} curvatures and {} primitive labels for {nf} triangles",
+        faces.len(),
+        primitive.len()
+    );
     let key: Vec<i32> = faces.iter().map(|p| octave(growth_key(p, stability), kappa_ref)).collect();
     let mut region = primitive.to_vec();
     let mut heap = BinaryHeap::new();

@@ -26,6 +26,7 @@
 //! chords (no geodesic connections: the chords are at most `h` long and stay within `O(h² κ)` of
 //! the surface).
 
+use crate::error::{Error, Result};
 use crate::geodesic_trace::{Surface, trace_straightest_path};
 use mesh_core::curvature::Principal;
 use mesh_core::geometry::face_normals;
@@ -77,17 +78,36 @@ pub struct Field<'a> {
 }
 
 impl<'a> Field<'a> {
-    /// The per-triangle κmin directions `X_f` and their stability `|κmax| − |κmin| ≥ t`.
+    /// The per-triangle κmin directions `X_f` and their stability `|κmax| − |κmin| ≥ t`, from
+    /// one [`Principal`] per triangle of `mesh` (`mesh_core::curvature::face_curvature`).
+    ///
+    /// Errors: [`Error::LengthMismatch`] if `curvature` does not have one entry per triangle or
+    /// `topo` is not the topology of `mesh`.
     pub fn new(
         mesh: &'a TriMesh,
         topo: &'a Topology,
         curvature: &[Principal],
         stability: f64,
-    ) -> Field<'a> {
+    ) -> Result<Field<'a>> {
+        for (what, got) in [
+            ("per-triangle curvatures of the smoothing field", curvature.len()),
+            ("triangles of the topology (Topology::new of this mesh)", topo.n_faces()),
+        ] {
+            if got != mesh.n_triangles() {
+                return Err(Error::LengthMismatch { what, expected: mesh.n_triangles(), got });
+            }
+        }
+        if topo.n_vertices() != mesh.n_vertices() {
+            return Err(Error::LengthMismatch {
+                what: "vertices of the topology (Topology::new of this mesh)",
+                expected: mesh.n_vertices(),
+                got: topo.n_vertices(),
+            });
+        }
         let normal = face_normals(mesh);
         let dir = curvature.iter().map(|c| c.dir_min).collect();
         let stable = curvature.iter().map(|c| c.kmax.abs() - c.kmin.abs() >= stability).collect();
-        Field { mesh, topo, normal, dir, stable }
+        Ok(Field { mesh, topo, normal, dir, stable })
     }
 
     /// Per segment: `Y_i = n_i × X_i / ‖X_i‖` and its weight. The samples' directions
@@ -206,7 +226,19 @@ impl<'a> Field<'a> {
 
 /// The closest point to `x` on the triangles within two vertex rings of triangle `f`, and the
 /// triangle it lies in (the first such triangle in index order on ties).
+///
+/// # Panics
+///
+/// If `f` is not a triangle of `mesh`, or `topo` is not the topology of `mesh` (an internal
+/// kernel: its callers pass triangles they found on the mesh).
+#[track_caller]
 pub fn project_near(mesh: &TriMesh, topo: &Topology, x: &Vec3, f: usize) -> (Vec3, usize) {
+    assert!(
+        f < mesh.n_triangles() && topo.n_faces() == mesh.n_triangles(),
+        "project_near: triangle {f} of a mesh with {} triangles (topology of {})",
+        mesh.n_triangles(),
+        topo.n_faces()
+    );
     let tris = mesh.triangles();
     let mut ring: Vec<usize> = vec![f];
     for _ in 0..2 {
@@ -295,27 +327,42 @@ fn resample(p: &[Vec3], f: &[usize], n: usize) -> (Vec<Vec3>, Vec<usize>) {
 
 /// Smooth one feature edge given as a mesh-vertex chain (see the module documentation). The
 /// spacing `h` is the mean length of the chain's edges; chains of fewer than 3 vertices are
-/// returned unchanged.
+/// returned unchanged. Each chain vertex starts in its first incident triangle.
+///
+/// Errors: [`Error::VertexOutOfRange`] for a chain vertex outside the mesh,
+/// [`Error::IsolatedVertex`] for one that belongs to no triangle.
 pub fn smooth_feature_curve(
     field: &Field<'_>,
     chain: &[usize],
     options: &SmoothingOptions,
-) -> SmoothedCurve {
-    let p0: Vec<Vec3> = chain.iter().map(|&v| field.mesh.positions()[v]).collect();
-    let f0: Vec<usize> = chain.iter().map(|&v| field.topo.vertex_faces(v)[0]).collect();
+) -> Result<SmoothedCurve> {
+    let what = "feature-curve chain";
+    let n_vertices = field.mesh.n_vertices();
+    let mut p0 = Vec::with_capacity(chain.len());
+    let mut f0 = Vec::with_capacity(chain.len());
+    for &v in chain {
+        if v >= n_vertices {
+            return Err(Error::VertexOutOfRange { what, vertex: v, n_vertices });
+        }
+        let &[f, ..] = field.topo.vertex_faces(v) else {
+            return Err(Error::IsolatedVertex { what, vertex: v });
+        };
+        p0.push(field.mesh.positions()[v]);
+        f0.push(f);
+    }
     let length: f64 = p0.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
     if chain.len() < 3 || length == 0.0 {
         let e = if chain.len() >= 2 { field.energy(&p0, &f0) } else { 0.0 };
         // Consecutive chain vertices share a mesh edge: the chain is already on the mesh.
         let path = p0.clone();
-        return SmoothedCurve {
+        return Ok(SmoothedCurve {
             points: p0,
             faces: f0,
             energy_initial: e,
             energy_final: e,
             iterations: 0,
             path,
-        };
+        });
     }
     let segments = chain.len() - 1;
     let h = length / segments as f64;
@@ -367,7 +414,14 @@ pub fn smooth_feature_curve(
         }
     }
     let path = geodesic_connections(field, &p, &f);
-    SmoothedCurve { points: p, faces: f, energy_initial, energy_final: energy, iterations, path }
+    Ok(SmoothedCurve {
+        points: p,
+        faces: f,
+        energy_initial,
+        energy_final: energy,
+        iterations,
+        path,
+    })
 }
 
 /// Join consecutive samples by straightest geodesics: trace from a sample towards the next one;

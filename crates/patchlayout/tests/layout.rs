@@ -202,3 +202,36 @@ fn very_short_feature_edges_are_skipped_and_their_node_areas_merged() {
         assert!(layout.offset_curves.iter().all(|c| c.feature_edge != e));
     }
 }
+
+#[test]
+fn build_feature_graph_checks_the_curvature_length() {
+    let mesh = rounded_box(&RoundedBoxParams::default()).unwrap().mesh;
+    let topo = mesh_core::Topology::new(&mesh);
+    let curv = mesh_core::curvature::face_curvature(&mesh, &topo).unwrap();
+    let short = &curv[..curv.len() - 3];
+    let e = patchlayout::pipeline::build_feature_graph(&topo, short, 1.0, 1.0, 1.0, 4).unwrap_err();
+    assert!(
+        matches!(e, Error::LengthMismatch { expected, got, .. }
+            if expected == curv.len() && got == curv.len() - 3),
+        "{e}"
+    );
+}
+
+#[test]
+#[should_panic(expected = "flat_primitives: one curvature per triangle")]
+fn flat_primitives_panics_on_a_short_curvature_array() {
+    let mesh = rounded_box(&RoundedBoxParams::default()).unwrap().mesh;
+    let topo = mesh_core::Topology::new(&mesh);
+    let curv = mesh_core::curvature::face_curvature(&mesh, &topo).unwrap();
+    patchlayout::primitives::flat_primitives(&topo, &curv[1..], 1.0, 4);
+}
+
+#[test]
+#[should_panic(expected = "grow_regions: ")]
+fn grow_regions_panics_on_a_short_primitive_array() {
+    let mesh = rounded_box(&RoundedBoxParams::default()).unwrap().mesh;
+    let topo = mesh_core::Topology::new(&mesh);
+    let curv = mesh_core::curvature::face_curvature(&mesh, &topo).unwrap();
+    let primitive = vec![patchlayout::primitives::NONE; curv.len() - 1];
+    patchlayout::region_growing::grow_regions(&topo, &curv, &primitive, 1.0, 1.0);
+}

@@ -4,8 +4,10 @@
 
 use mesh_core::generate::{RoundedBoxParams, rounded_box};
 use mesh_core::{NoProgress, Vec3};
-use patchlayout::smoothing::closest_point_on_triangle;
-use patchlayout::{LayoutOptions, patch_layout};
+use patchlayout::smoothing::{
+    Field, SmoothingOptions, closest_point_on_triangle, project_near, smooth_feature_curve,
+};
+use patchlayout::{Error, LayoutOptions, patch_layout};
 
 /// Distance from the inner box [r, s − r]: exactly r on the smooth rounded box.
 fn dist_inner(x: &Vec3, size: [f64; 3], r: f64) -> f64 {
@@ -157,7 +159,7 @@ fn smoothing_does_not_depend_on_the_signs_of_the_line_field() {
     for c in flipped.iter_mut().step_by(2) {
         c.dir_min = -c.dir_min;
     }
-    let opts = patchlayout::smoothing::SmoothingOptions::default();
+    let opts = SmoothingOptions::default();
     let run = |curv: &[mesh_core::curvature::Principal]| {
         patchlayout::pipeline::smooth_feature_edges(
             &mesh,
@@ -168,8 +170,67 @@ fn smoothing_does_not_depend_on_the_signs_of_the_line_field() {
             &opts,
             &NoProgress,
         )
+        .unwrap()
     };
     let (a, b) = (run(&layout.curvature), run(&flipped));
     assert_eq!(a, b);
     assert_eq!(a, layout.smoothed);
+}
+
+/// The default rounded box with one unreferenced vertex appended at its centre (inside the
+/// bounding box, so the mesh-scaled thresholds do not change).
+fn box_with_isolated_vertex() -> (mesh_core::TriMesh, usize) {
+    let mesh = rounded_box(&RoundedBoxParams::default()).unwrap().mesh;
+    let (lo, hi) = mesh.bounding_box();
+    let mut p = mesh.positions().to_vec();
+    p.push((lo + hi) / 2.0);
+    let iso = p.len() - 1;
+    (mesh_core::TriMesh::new(p, mesh.triangles().to_vec()).unwrap(), iso)
+}
+
+#[test]
+fn an_isolated_vertex_is_a_typed_error_of_smoothing_and_ignored_by_the_pipeline() {
+    let (mesh, iso) = box_with_isolated_vertex();
+    // The pipeline never routes a feature curve through a vertex without triangles.
+    let layout = patch_layout(&mesh, &LayoutOptions::default(), &NoProgress).unwrap();
+    assert_eq!(layout.patches.counts, [6, 12, 8]);
+    let topo = mesh_core::Topology::new(&mesh);
+    let field = Field::new(&mesh, &topo, &layout.curvature, layout.stability).unwrap();
+    let opts = SmoothingOptions::default();
+    let chain = &layout.graph.edges[0].vertices;
+    assert!(smooth_feature_curve(&field, chain, &opts).is_ok());
+    let through = [chain[0], iso, chain[1]];
+    let e = smooth_feature_curve(&field, &through, &opts).unwrap_err();
+    assert!(matches!(e, Error::IsolatedVertex { vertex, .. } if vertex == iso), "{e}");
+    let outside = [chain[0], iso + 1];
+    let e = smooth_feature_curve(&field, &outside, &opts).unwrap_err();
+    assert!(
+        matches!(e, Error::VertexOutOfRange { vertex, n_vertices, .. }
+            if vertex == iso + 1 && n_vertices == iso + 1),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_field_needs_one_curvature_per_triangle_of_its_mesh() {
+    let mesh = rounded_box(&RoundedBoxParams::default()).unwrap().mesh;
+    let topo = mesh_core::Topology::new(&mesh);
+    let curv = mesh_core::curvature::face_curvature(&mesh, &topo).unwrap();
+    let nf = mesh.n_triangles();
+    let e = Field::new(&mesh, &topo, &curv[..nf - 1], 1.0).err().unwrap();
+    assert!(
+        matches!(e, Error::LengthMismatch { expected, got, .. } if expected == nf && got == nf - 1),
+        "{e}"
+    );
+    let (other, _) = box_with_isolated_vertex();
+    let e = Field::new(&other, &topo, &curv, 1.0).err().unwrap();
+    assert!(matches!(e, Error::LengthMismatch { .. }), "{e}");
+}
+
+#[test]
+#[should_panic(expected = "project_near: triangle")]
+fn project_near_panics_on_a_triangle_outside_the_mesh() {
+    let mesh = rounded_box(&RoundedBoxParams::default()).unwrap().mesh;
+    let topo = mesh_core::Topology::new(&mesh);
+    project_near(&mesh, &topo, &Vec3::zeros(), mesh.n_triangles());
 }

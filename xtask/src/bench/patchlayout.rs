@@ -53,7 +53,7 @@ fn stages(mesh: &TriMesh, tag: &str, what: &str) -> Result<Vec<BenchRow>, BoxErr
     let opts = SmoothingOptions::default();
     let (t_smooth, smoothed) =
         seconds(|| smooth_feature_edges(mesh, &topo, &curv, stab, &graph, &opts, &NoProgress));
-    let samples: Vec<_> = smoothed.into_iter().map(|s| (s.points, s.faces)).collect();
+    let samples: Vec<_> = smoothed?.into_iter().map(|s| (s.points, s.faces)).collect();
     let (t_offset, offsets) = seconds(|| {
         offset_curves(mesh, &topo, &primitive, &graph, &samples, 4.0 / kref, 1.0 / kref)
     });
