@@ -5,7 +5,8 @@
 //! prints `t = −2`, which is wrong — errata §1) on the interior vertices, and its index (the
 //! number of negative eigenvalues of `B φ = λ M φ`) and nullity.
 //!
-//! - [`jacobi`]: the operator, with averaged, area-weighted or supplied vertex normals.
+//! - [`jacobi`]: the operator, with vertex normals of any [`mesh_core::curvature::NormalWeighting`]
+//!   (averaged by default) or supplied ones.
 //! - [`index`]: three independent counts — LDLᵀ inertia, shift-and-invert Lanczos, dense spectrum —
 //!   and a checked variant that fails when they disagree.
 //! - [`mean_curvature`]: how far the surface is from minimal or cmc (so a caller can warn).

@@ -1,7 +1,7 @@
 //! # patchlayout
 //!
-//! Principal curvature, the feature graph and the patch layout of CAD meshes (thesis chapter 4,
-//! Algorithm 3 and §4.3–4.4).
+//! The feature graph and the patch layout of CAD meshes from their principal curvatures
+//! (thesis chapter 4, Algorithm 3 and §4.3–4.4; the curvature is [`mesh_core::curvature`]).
 //!
 //! Pipeline ([`patch_layout`]):
 //! 1. [`mesh_core::curvature::face_curvature`]: per-triangle principal curvatures from the

@@ -55,7 +55,8 @@ pub(crate) fn check_topology(mesh: &TriMesh, topo: &Topology) -> Result<()> {
     Ok(())
 }
 
-/// Signed dihedral angle (radians, in `(−π, π]`) at every edge of `mesh`: [`dihedral_angle`] of
+/// Signed dihedral angle (radians, in `(−π, π]`; thesis §2.3.2, §4.3.1) at every edge of
+/// `mesh`: [`dihedral_angle`] of
 /// the hinge `(a, b, c, d)` with `a → b` the edge as traversed by its first triangle `(a, b, c)`
 /// and `d` the third vertex of the second. Boundary and non-manifold edges get 0; where the two
 /// triangles are oriented inconsistently the second one is taken with the first one's

@@ -47,8 +47,9 @@ impl Principal {
     }
 }
 
-/// The pointwise Hildebrandt–Polthier operators `S(p)/A(p)` (3×3, symmetric; module docs) and
-/// the angle-weighted vertex normals `N(p)`. A vertex without triangles gets the zero operator
+/// The pointwise Hildebrandt–Polthier operators `S(p)/A(p)` (Hildebrandt & Polthier 2004,
+/// thesis §4.3.1; 3×3, symmetric; formulas in the module docs) and the angle-weighted vertex
+/// normals `N(p)`. A vertex without triangles gets the zero operator
 /// and the zero normal.
 ///
 /// Errors: [`Error::NonManifoldEdge`], [`Error::InconsistentOrientation`], and
