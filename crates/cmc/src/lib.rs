@@ -5,7 +5,8 @@
 //! prints `t = −2`, which is wrong — docs/errata.md §1) on the interior vertices, and its index
 //! (the number of negative eigenvalues of `B φ = λ M φ`) and nullity.
 //!
-//! - [`jacobi`]: the operator, with averaged, area-weighted or supplied vertex normals.
+//! - [`jacobi`]: the operator, with vertex normals of any [`mesh_core::curvature::NormalWeighting`]
+//!   (averaged by default) or supplied ones.
 //! - [`index`]: three independent counts — LDLᵀ inertia, shift-and-invert Lanczos, dense spectrum —
 //!   and a checked variant that fails when they disagree.
 //! - [`mean_curvature`]: how far the surface is from minimal or cmc (so a caller can warn).
@@ -13,10 +14,11 @@
 //!
 //! ```
 //! use cmc::{IndexOptions, Method, Normals, jacobi_operator, stability_index, JACOBI_T};
+//! use mesh_core::curvature::NormalWeighting;
 //! use mesh_core::generate::{self, CatenoidParams};
 //! // The catenoid piece |u| < 1.5 is past the threshold t₀ = 1.19968: index 1.
 //! let piece = generate::catenoid(&CatenoidParams { nu: 16, nv: 32, ..CatenoidParams::symmetric(1.5) })?;
-//! let op = jacobi_operator(&piece.mesh, &Normals::Averaged, JACOBI_T)?;
+//! let op = jacobi_operator(&piece.mesh, &Normals::Weighted(NormalWeighting::Uniform), JACOBI_T)?;
 //! let count = stability_index(&op, Method::Inertia, &IndexOptions::default())?;
 //! assert_eq!((count.index, count.nullity), (1, 0));
 //! # Ok::<(), cmc::Error>(())

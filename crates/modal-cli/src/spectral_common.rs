@@ -4,7 +4,7 @@
 
 use crate::error::{CliError, Result};
 use eigen::{EigenInfo, EigenOptions, Mass, lowest_eigenpairs_with_progress};
-use mesh_core::geometry::NormalWeighting;
+use mesh_core::curvature::NormalWeighting;
 use mesh_core::io::{self, AnyMesh};
 use mesh_core::{ScalarField, TriMesh, VertexAttributes};
 use spectral::Boundary;

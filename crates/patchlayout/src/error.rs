@@ -3,42 +3,43 @@
 /// Result alias of `patchlayout`.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
-/// Errors of the curvature estimate, the feature graph and the patch layout.
+/// Errors of the feature graph, the feature-curve smoothing and the patch layout.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
-    /// An error from mesh-core (invalid mesh).
+    /// An error from mesh-core: an invalid mesh, or one the curvature of
+    /// [`mesh_core::curvature`] is undefined on (a non-manifold edge, inconsistent orientation).
     #[error(transparent)]
     Mesh(#[from] mesh_core::Error),
-    /// An edge shared by three or more triangles: the dihedral angle is undefined.
-    #[error(
-        "edge {edge} (vertices {a}–{b}) is shared by {faces} triangles: the shape operator needs a manifold mesh (boundaries are allowed)"
-    )]
-    NonManifoldEdge {
-        /// Edge index (`Topology::edges` order).
-        edge: usize,
-        /// First vertex.
-        a: usize,
-        /// Second vertex.
-        b: usize,
-        /// Number of incident triangles.
-        faces: usize,
+    /// Two inputs that must match in length do not (per-triangle curvatures of another mesh, a
+    /// topology built from another mesh).
+    #[error("{what}: expected {expected}, got {got}")]
+    LengthMismatch {
+        /// What was being checked.
+        what: &'static str,
+        /// Expected length.
+        expected: usize,
+        /// Actual length.
+        got: usize,
     },
-    /// Two neighbouring triangles are oriented inconsistently: the dihedral angle has no sign.
-    #[error(
-        "edge {edge} (vertices {a}–{b}): its two triangles {f1} and {f2} are oriented inconsistently (orient the mesh first)"
-    )]
-    InconsistentOrientation {
-        /// Edge index.
-        edge: usize,
-        /// First vertex.
-        a: usize,
-        /// Second vertex.
-        b: usize,
-        /// First triangle.
-        f1: usize,
-        /// Second triangle.
-        f2: usize,
+    /// A vertex index outside the mesh.
+    #[error("{what}: vertex {vertex} is out of range (the mesh has {n_vertices} vertices)")]
+    VertexOutOfRange {
+        /// Where the index was given.
+        what: &'static str,
+        /// The offending index.
+        vertex: usize,
+        /// Number of vertices of the mesh.
+        n_vertices: usize,
+    },
+    /// A curve passes through a vertex that belongs to no triangle, so it has no surface to lie
+    /// on (an unreferenced vertex).
+    #[error("{what}: vertex {vertex} belongs to no triangle")]
+    IsolatedVertex {
+        /// Where the vertex was given.
+        what: &'static str,
+        /// The vertex.
+        vertex: usize,
     },
     /// A parameter outside its range.
     #[error("{name} = {value}: {reason}")]

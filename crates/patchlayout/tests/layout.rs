@@ -148,7 +148,10 @@ fn open_and_non_manifold_meshes() {
     ];
     let m = TriMesh::new(p, vec![[0, 1, 2], [1, 0, 3], [0, 1, 4]]).unwrap();
     let e = patch_layout(&m, &LayoutOptions::default(), &NoProgress).unwrap_err();
-    assert!(matches!(e, Error::NonManifoldEdge { a: 0, b: 1, faces: 3, .. }), "{e}");
+    assert!(
+        matches!(e, Error::Mesh(mesh_core::Error::NonManifoldEdge { a: 0, b: 1, faces: 3, .. })),
+        "{e}"
+    );
 }
 
 #[test]
@@ -198,4 +201,37 @@ fn very_short_feature_edges_are_skipped_and_their_node_areas_merged() {
         assert_eq!(node_patch(a), node_patch(b), "edge {e}: ends in different node areas");
         assert!(layout.offset_curves.iter().all(|c| c.feature_edge != e));
     }
+}
+
+#[test]
+fn build_feature_graph_checks_the_curvature_length() {
+    let mesh = rounded_box(&RoundedBoxParams::default()).unwrap().mesh;
+    let topo = mesh_core::Topology::new(&mesh);
+    let curv = mesh_core::curvature::face_curvature(&mesh, &topo).unwrap();
+    let short = &curv[..curv.len() - 3];
+    let e = patchlayout::pipeline::build_feature_graph(&topo, short, 1.0, 1.0, 1.0, 4).unwrap_err();
+    assert!(
+        matches!(e, Error::LengthMismatch { expected, got, .. }
+            if expected == curv.len() && got == curv.len() - 3),
+        "{e}"
+    );
+}
+
+#[test]
+#[should_panic(expected = "flat_primitives: one curvature per triangle")]
+fn flat_primitives_panics_on_a_short_curvature_array() {
+    let mesh = rounded_box(&RoundedBoxParams::default()).unwrap().mesh;
+    let topo = mesh_core::Topology::new(&mesh);
+    let curv = mesh_core::curvature::face_curvature(&mesh, &topo).unwrap();
+    patchlayout::primitives::flat_primitives(&topo, &curv[1..], 1.0, 4);
+}
+
+#[test]
+#[should_panic(expected = "grow_regions: ")]
+fn grow_regions_panics_on_a_short_primitive_array() {
+    let mesh = rounded_box(&RoundedBoxParams::default()).unwrap().mesh;
+    let topo = mesh_core::Topology::new(&mesh);
+    let curv = mesh_core::curvature::face_curvature(&mesh, &topo).unwrap();
+    let primitive = vec![patchlayout::primitives::NONE; curv.len() - 1];
+    patchlayout::region_growing::grow_regions(&topo, &curv, &primitive, 1.0, 1.0);
 }

@@ -10,6 +10,7 @@ use super::BenchRow;
 use super::cpu::best_of;
 use super::peer::{PeerEnv, run_json};
 use crate::fixtures::BoxError;
+use mesh_core::curvature::face_curvature;
 use mesh_core::generate::{RoundedBoxParams, rounded_box};
 use mesh_core::{NoProgress, Topology, TriMesh};
 use patchlayout::layout::patch_layout_from_graph;
@@ -17,7 +18,7 @@ use patchlayout::offset_curves::offset_curves;
 use patchlayout::pipeline::{build_feature_graph, smooth_feature_edges};
 use patchlayout::smoothing::SmoothingOptions;
 use patchlayout::thresholds::{default_stability, default_tau, reference_curvature};
-use patchlayout::{LayoutOptions, face_curvature, patch_layout};
+use patchlayout::{LayoutOptions, patch_layout};
 use std::path::Path;
 
 /// Timed repetitions.
@@ -51,7 +52,7 @@ fn stages(mesh: &TriMesh, tag: &str, what: &str) -> Result<Vec<BenchRow>, BoxErr
     let opts = SmoothingOptions::default();
     let (t_smooth, smoothed) =
         seconds(|| smooth_feature_edges(mesh, &topo, &curv, stab, &graph, &opts, &NoProgress));
-    let samples: Vec<_> = smoothed.into_iter().map(|s| (s.points, s.faces)).collect();
+    let samples: Vec<_> = smoothed?.into_iter().map(|s| (s.points, s.faces)).collect();
     let (t_offset, offsets) = seconds(|| {
         offset_curves(mesh, &topo, &primitive, &graph, &samples, 4.0 / kref, 1.0 / kref)
     });
