@@ -195,22 +195,6 @@ fn params(args: &WigglyArgs) -> Result<ModeParams> {
     })
 }
 
-/// The energy-form objective of `spline` under `spec`.
-fn objective(spline: &Spline, spec: &EnergySpec) -> Result<f64> {
-    let e = spline.energy();
-    let r = &spec.regularization;
-    let mut total = e.f2 + r.l2 * e.l2 + r.velocity * e.velocity + r.acceleration * e.acceleration;
-    for c in &spec.soft {
-        let order = match c.order {
-            Order::Position => 0,
-            Order::Velocity => 1,
-            Order::Acceleration => 2,
-        };
-        total += c.weight * (spline.derivative(c.time, order)? - c.target).powi(2);
-    }
-    Ok(total)
-}
-
 /// Samples drawn in the plot: at least this many, so the curve is smooth.
 const PLOT_SAMPLES: usize = 600;
 
@@ -277,7 +261,7 @@ pub fn run(args: &WigglyArgs) -> Result<()> {
             regime: spline.segment_regimes(),
             energy: spline.energy(),
             objective: match &mode {
-                Mode::Energy(spec) => Some(objective(&spline, spec)?),
+                Mode::Energy(spec) => Some(spline.objective(spec)?),
                 _ => None,
             },
             knots,

@@ -326,6 +326,34 @@ impl Spline {
         e
     }
 
+    /// The energy-form objective of this spline under `spec` (thesis eq. 2.31 plus the soft
+    /// terms `E_{k,soft}`):
+    ///
+    /// ```text
+    /// E_f2 + α E_L2 + β E_v + γ E_a + Σ_j w_j (ω^{(o_j)}(t̄_j) − target_j)²
+    /// ```
+    ///
+    /// with the weights of `spec.regularization` and `spec.soft`, the energies of
+    /// [`Spline::energy`] and the soft terms evaluated pointwise with [`Spline::derivative`].
+    /// This is the quantity [`WigglyProblem::solve_energy`] minimises, computed from the spline
+    /// itself rather than from the solver's assembly, so it can be evaluated for any spline on
+    /// the same knots (e.g. to compare the minimiser with other interpolants). The hard end
+    /// conditions `spec.start` and `spec.end` are constraints, not terms, and do not enter.
+    ///
+    /// Errors: [`Error::TimeOutOfRange`] when a soft constraint's time lies outside
+    /// `[t1, tm]`. Weights are taken as given (not validated): a negative weight gives a
+    /// negative term.
+    pub fn objective(&self, spec: &EnergySpec) -> Result<f64> {
+        let e = self.energy();
+        let r = &spec.regularization;
+        let mut total =
+            e.f2 + r.l2 * e.l2 + r.velocity * e.velocity + r.acceleration * e.acceleration;
+        for c in &spec.soft {
+            total += c.weight * (self.derivative(c.time, c.order.index())? - c.target).powi(2);
+        }
+        Ok(total)
+    }
+
     /// The thesis case (§2.5.1) of each segment. All segments share `(λ, δ)`, so the entries are
     /// equal; the per-segment form matches [`Spline::segment_regimes`].
     pub fn segment_cases(&self) -> Vec<Case> {
@@ -339,5 +367,71 @@ impl Spline {
             .windows(2)
             .map(|w| crate::basis::Basis::new(p.lambda, p.delta, w[1] - w[0]).regime())
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solve_energy::{Order, Regularization, SoftConstraint};
+
+    fn bc_spline() -> Spline {
+        let p = ModeParams::new(25.0, 0.5, 1.0).unwrap();
+        let prob = WigglyProblem::new(p, &[0.0, 0.7, 1.5, 2.0], &[0.0, 1.0, -0.5, 0.2]).unwrap();
+        prob.solve_bc(EndCondition::Velocity(0.3), EndCondition::Acceleration(-1.0)).unwrap()
+    }
+
+    #[test]
+    fn objective_weights_the_energies() {
+        let s = bc_spline();
+        let e = s.energy();
+        let spec = EnergySpec {
+            regularization: Regularization { l2: 2.0, velocity: 0.5, acceleration: 0.25 },
+            ..Default::default()
+        };
+        let want = e.f2 + 2.0 * e.l2 + 0.5 * e.velocity + 0.25 * e.acceleration;
+        // The same sum in the same order: equal to the last bit.
+        assert_eq!(s.objective(&spec).unwrap(), want);
+        assert_eq!(s.objective(&EnergySpec::default()).unwrap(), e.f2);
+    }
+
+    #[test]
+    fn soft_terms_use_the_constraint_order() {
+        let s = bc_spline();
+        let base = s.objective(&EnergySpec::default()).unwrap();
+        let t = 1.1;
+        for (order, n) in [(Order::Position, 0), (Order::Velocity, 1), (Order::Acceleration, 2)] {
+            let exact = s.derivative(t, n).unwrap();
+            let soft = |target: f64| EnergySpec {
+                soft: vec![SoftConstraint { time: t, target, weight: 3.0, order }],
+                // Hard end conditions are constraints, not terms: they must not change the value.
+                start: Some(EndCondition::Velocity(100.0)),
+                ..Default::default()
+            };
+            // A target met exactly adds nothing (a wrong derivative order would add a lot:
+            // the three derivatives at t differ by O(1)).
+            assert_eq!(s.objective(&soft(exact)).unwrap(), base, "{order:?}");
+            // Missing it by 0.5 adds 3 · 0.25; the only error is the rounding of one sum of
+            // O(base) terms (≤ a few ulps of base, allowed 1e-12 relative).
+            let d = s.objective(&soft(exact + 0.5)).unwrap() - base;
+            assert!((d - 0.75).abs() <= 1e-12 * base.max(1.0), "{order:?}: {d}");
+        }
+    }
+
+    #[test]
+    fn soft_time_outside_the_knots_is_an_error() {
+        let s = bc_spline();
+        let spec = EnergySpec {
+            soft: vec![SoftConstraint {
+                time: 2.5,
+                target: 0.0,
+                weight: 1.0,
+                order: Order::Position,
+            }],
+            ..Default::default()
+        };
+        assert!(
+            matches!(s.objective(&spec), Err(Error::TimeOutOfRange { time, .. }) if time == 2.5)
+        );
     }
 }

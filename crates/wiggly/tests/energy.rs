@@ -6,29 +6,12 @@ mod common;
 use common::*;
 use proptest::prelude::*;
 use wiggly::{
-    EndCondition, EnergySpec, Error, ModeParams, Order, Regularization, SoftConstraint, Spline,
+    EndCondition, EnergySpec, Error, ModeParams, Order, Regularization, SoftConstraint,
     WigglyProblem,
 };
 
 fn reg(l2: f64, v: f64, a: f64) -> Regularization {
     Regularization { l2, velocity: v, acceleration: a }
-}
-
-/// Total objective of a spline, computed independently of the KKT assembly: energies from
-/// `Spline::energy` and soft terms from pointwise evaluation.
-fn objective(s: &Spline, r: &Regularization, soft: &[SoftConstraint]) -> f64 {
-    let e = s.energy();
-    let mut v = e.f2 + r.l2 * e.l2 + r.velocity * e.velocity + r.acceleration * e.acceleration;
-    for c in soft {
-        let x = s.eval(c.time).unwrap();
-        let val = match c.order {
-            Order::Position => x.value,
-            Order::Velocity => x.velocity,
-            Order::Acceleration => x.acceleration,
-        };
-        v += c.weight * (val - c.target).powi(2);
-    }
-    v
 }
 
 fn soft_strategy(t0: f64, t1: f64) -> impl Strategy<Value = Vec<SoftConstraint>> {
@@ -50,9 +33,11 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(150))]
 
     /// The energy-form solution minimises the objective over the two-parameter family of C²
-    /// interpolants (the BC splines with free end velocities). The objective is exactly
-    /// quadratic in the end velocities, so central differences give its gradient and Hessian
-    /// exactly up to rounding; the Newton step from the energy solution must vanish.
+    /// interpolants (the BC splines with free end velocities), with the objective evaluated by
+    /// `Spline::objective` (energies from `Spline::energy`, soft terms pointwise: independent of
+    /// the solver's KKT assembly). The objective is exactly quadratic in the end velocities, so
+    /// central differences give its gradient and Hessian exactly up to rounding; the Newton step
+    /// from the energy solution must vanish.
     #[test]
     fn energy_solution_is_the_minimiser(
         (p, t, y, soft) in problem().prop_flat_map(|(p, t, y, _, _)| {
@@ -68,7 +53,7 @@ proptest! {
         let (a0, b0) = (s.knot_velocities()[0], *s.knot_velocities().last().unwrap());
         let e = |a: f64, b: f64| {
             let sp = prob.solve_bc(EndCondition::Velocity(a), EndCondition::Velocity(b)).unwrap();
-            objective(&sp, &r, &soft)
+            sp.objective(&spec).unwrap()
         };
         let h = 0.25 * (1.0 + a0.abs() + b0.abs());
         let (epp, epm, emp, emm) = (e(a0 + h, b0 + h), e(a0 + h, b0 - h), e(a0 - h, b0 + h), e(a0 - h, b0 - h));
