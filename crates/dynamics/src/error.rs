@@ -57,6 +57,14 @@ pub enum Error {
         /// What happened.
         reason: String,
     },
+    /// A plane given as text does not read as `AXIS=VALUE` (see `constraints::Plane`).
+    #[error("plane `{text}`: {reason}")]
+    PlaneSyntax {
+        /// The text as given.
+        text: String,
+        /// What is wrong with it.
+        reason: &'static str,
+    },
     /// A value that must be finite is not.
     #[error("non-finite value in {what} at index {index}")]
     NonFinite {

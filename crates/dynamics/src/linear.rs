@@ -91,6 +91,18 @@ impl LinearModel {
         x
     }
 
+    /// Keep only the `k` lowest modes: `eigenvalues`, `modes`, `modal_gradient` and `residuals`
+    /// are cut to their first `k` entries (nothing changes when there are at most `k`). Exactly
+    /// `k` are kept, even when that splits a cluster of equal eigenvalues. `kernel_dim`,
+    /// `iterations` and `timing` describe the solve and are kept as they are, so `kernel_dim`
+    /// can exceed the number of modes left.
+    pub fn truncate(&mut self, k: usize) {
+        self.eigenvalues.truncate(k);
+        self.modes.truncate(k);
+        self.modal_gradient.truncate(k);
+        self.residuals.truncate(k);
+    }
+
     /// Serialise to JSON.
     pub fn to_json(&self) -> Result<String> {
         serde_json::to_string(self)

@@ -174,3 +174,29 @@ fn progress_reports_the_hessian_then_the_eigenpairs_and_changes_nothing() {
     assert_eq!(last.0, "eigenpairs", "{seen:?}");
     assert_eq!(last.1, last.2, "the last report is complete: {seen:?}");
 }
+
+#[test]
+fn truncate_keeps_the_lowest_modes_and_the_solve_report() {
+    use dynamics::chain::Rod;
+    use dynamics::dense_modes::rod_linear_model;
+    // A free planar 4-chain without gravity: 10 coordinates, kernel 3 (two translations and
+    // the rotation in the plane).
+    let rod = Rod::uniform(4, 4.0, 1.0, 1.0, 0.0, true).unwrap();
+    let full = rod_linear_model(&rod, &rod.rest_state(), 1e-9).unwrap();
+    assert_eq!(full.kernel_dim, 3, "{:?}", full.eigenvalues);
+    let n = full.eigenvalues.len();
+    assert!(n > 4);
+    let mut t = full.clone();
+    t.truncate(2);
+    assert_eq!(t.eigenvalues, full.eigenvalues[..2]);
+    assert_eq!(t.modes, full.modes[..2]);
+    assert_eq!(t.modal_gradient, full.modal_gradient[..2]);
+    assert_eq!(t.residuals.len(), full.residuals.len().min(2));
+    // What describes the solve is kept: the kernel found is still 3, more than the 2 modes left.
+    assert_eq!((t.kernel_dim, t.dofs, t.n_full), (full.kernel_dim, full.dofs, full.n_full));
+    assert_eq!((&t.base, &t.gradient), (&full.base, &full.gradient));
+    // More than there are: nothing changes.
+    let mut u = full.clone();
+    u.truncate(n + 5);
+    assert_eq!((u.eigenvalues, u.modes), (full.eigenvalues, full.modes));
+}

@@ -5,7 +5,7 @@
 use crate::error::{CliError, Result};
 use crate::output::{JsonStyle, print_report};
 use dynamics::chain::Rod;
-use dynamics::constraints::Constraints;
+use dynamics::constraints::{Constraints, Plane};
 use dynamics::dense_modes::rod_linear_model;
 use dynamics::linear::{LinearModel, LinearOptions, linearise_with_progress};
 use dynamics::luxo::{Luxo, luxo_linear_model};
@@ -103,57 +103,27 @@ struct VibOutput {
     seconds: f64,
 }
 
-fn plane(spec: &str) -> Result<(usize, f64)> {
-    let bad =
-        || CliError::Usage(format!("plane `{spec}`: expected AXIS=VALUE with AXIS one of x, y, z"));
-    let (a, v) = spec.split_once('=').ok_or_else(bad)?;
-    let axis = match a.trim() {
-        "x" | "X" => 0,
-        "y" | "Y" => 1,
-        "z" | "Z" => 2,
-        _ => return Err(bad()),
-    };
-    let value: f64 = v.trim().parse().map_err(|_| bad())?;
-    Ok((axis, value))
-}
-
-/// Vertices within `1e-9 · diag` of the plane.
-fn on_plane(points: &[Vec3], axis: usize, value: f64) -> Vec<usize> {
-    let lo = points.iter().fold(Vec3::repeat(f64::INFINITY), |a, p| a.inf(p));
-    let hi = points.iter().fold(Vec3::repeat(f64::NEG_INFINITY), |a, p| a.sup(p));
-    let tol = 1e-9 * (hi - lo).norm().max(1e-300);
-    (0..points.len()).filter(|&v| (points[v][axis] - value).abs() <= tol).collect()
-}
-
+/// The constraints of `--fix`, `--fix-plane` and `--slide-plane` on the base positions `points`.
 fn constraints(args: &VibArgs, points: &[Vec3]) -> Result<Constraints> {
+    let plane = |spec: &str| -> Result<Plane> {
+        spec.parse().map_err(|e: dynamics::Error| CliError::Usage(e.to_string()))
+    };
     let mut c = Constraints::new(points.len(), 3);
     for &v in &args.fix {
         c.fix_point(v)?;
     }
     for spec in &args.fix_plane {
-        let (axis, value) = plane(spec)?;
-        let vs = on_plane(points, axis, value);
-        if vs.is_empty() {
+        if c.fix_plane(points, plane(spec)?)?.is_empty() {
             return Err(CliError::Usage(format!(
                 "--fix-plane {spec}: no vertex lies on that plane"
             )));
         }
-        for v in vs {
-            c.fix_point(v)?;
-        }
     }
     for spec in &args.slide_plane {
-        let (axis, value) = plane(spec)?;
-        let vs = on_plane(points, axis, value);
-        if vs.is_empty() {
+        if c.slide_plane(points, plane(spec)?)?.is_empty() {
             return Err(CliError::Usage(format!(
                 "--slide-plane {spec}: no vertex lies on that plane"
             )));
-        }
-        let mut n = [0.0; 3];
-        n[axis] = 1.0;
-        for v in vs {
-            c.slide(v, &n)?;
         }
     }
     Ok(c)
@@ -235,11 +205,7 @@ pub fn run(args: &VibArgs) -> Result<()> {
                 !args.fix_root,
             )?;
             let mut lin = rod_linear_model(&rod, &rod.rest_state(), opts.kernel_tol)?;
-            let r = lin.eigenvalues.len().min(args.k);
-            lin.eigenvalues.truncate(r);
-            lin.residuals.truncate(r);
-            lin.modal_gradient.truncate(r);
-            lin.modes.truncate(r);
+            lin.truncate(args.k);
             (lin, args.links + 1)
         }
         VibModel::Luxo => {
@@ -248,11 +214,7 @@ pub fn run(args: &VibArgs) -> Result<()> {
             }
             let lamp = Luxo::standard(args.density, args.bending, args.gravity)?;
             let mut lin = luxo_linear_model(&lamp, &lamp.rest_state(), opts.kernel_tol)?;
-            let r = lin.eigenvalues.len().min(args.k);
-            lin.eigenvalues.truncate(r);
-            lin.residuals.truncate(r);
-            lin.modal_gradient.truncate(r);
-            lin.modes.truncate(r);
+            lin.truncate(args.k);
             (lin, 7)
         }
     };
