@@ -93,6 +93,27 @@ impl TriMesh {
     pub fn into_parts(self) -> (Vec<Vec3>, Vec<[usize; 3]>) {
         (self.positions, self.triangles)
     }
+
+    /// The same surface with every triangle on its own three vertices (no vertex shared between
+    /// triangles), so per-face colours and scalars can be stored as vertex attributes.
+    ///
+    /// Triangle `t` of the result is `[3t, 3t + 1, 3t + 2]`, and vertex `3t + i` sits at corner
+    /// `i` of triangle `t`: it comes from vertex `self.triangles()[t][i]` (so the flattened
+    /// triangle list is the map from new to old vertices). Unreferenced vertices are dropped.
+    /// [`per_corner`] spreads per-face values onto the new vertices.
+    pub fn unweld(&self) -> TriMesh {
+        let positions = (0..self.n_triangles()).flat_map(|t| self.corners(t)).collect();
+        let triangles = (0..self.n_triangles()).map(|t| [3 * t, 3 * t + 1, 3 * t + 2]).collect();
+        // Valid without re-checking: the same finite positions and the same triangle shapes
+        // (areas and edge lengths are computed from identical coordinates), distinct indices.
+        TriMesh { positions, triangles }
+    }
+}
+
+/// Per-face values as per-vertex values of [`TriMesh::unweld`]: each value repeated for the
+/// three vertices of its triangle (`out[3t + i] = per_face[t]`).
+pub fn per_corner<T: Copy>(per_face: &[T]) -> Vec<T> {
+    per_face.iter().flat_map(|&v| [v, v, v]).collect()
 }
 
 /// Check every coordinate is finite.
@@ -176,6 +197,32 @@ mod tests {
         assert!(matches!(e, Error::NonFiniteCoordinate { vertex: 1, axis: 1, .. }), "{e}");
         let e = TriMesh::new(tri(), vec![]).unwrap_err();
         assert!(matches!(e, Error::Empty { .. }));
+    }
+
+    #[test]
+    fn unweld_gives_each_triangle_its_own_vertices() {
+        // Two triangles sharing the edge 1–2, and an unreferenced vertex 4.
+        let mut p = tri();
+        p.push(Vec3::new(1.0, 1.0, 0.5));
+        p.push(Vec3::new(9.0, 9.0, 9.0));
+        let m = TriMesh::new(p, vec![[0, 1, 2], [1, 3, 2]]).unwrap();
+        let u = m.unweld();
+        assert_eq!(u.triangles(), &[[0, 1, 2], [3, 4, 5]]);
+        assert_eq!(u.n_vertices(), 6);
+        // Vertex 3t + i is corner i of triangle t, copied exactly.
+        let old: Vec<usize> = m.triangles().iter().flatten().copied().collect();
+        assert_eq!(old, [0, 1, 2, 1, 3, 2]);
+        for (new, &o) in old.iter().enumerate() {
+            assert_eq!(u.positions()[new], m.positions()[o]);
+        }
+        for t in 0..2 {
+            assert_eq!(u.corners(t), m.corners(t));
+        }
+        // What `new` would accept: the unwelded mesh passes validation unchanged.
+        let (pos, tris) = u.clone().into_parts();
+        assert_eq!(TriMesh::new(pos, tris).unwrap(), u);
+        assert_eq!(per_corner(&['a', 'b']), ['a', 'a', 'a', 'b', 'b', 'b']);
+        assert!(per_corner::<f64>(&[]).is_empty());
     }
 
     #[test]

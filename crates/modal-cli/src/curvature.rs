@@ -4,7 +4,8 @@
 use crate::error::Result;
 use crate::output::{JsonStyle, print_report};
 use crate::spectral_common::load_surface;
-use mesh_core::{ScalarField, Topology, TriMesh, Vec3, VertexAttributes};
+use mesh_core::trimesh::per_corner;
+use mesh_core::{ScalarField, Topology, Vec3, VertexAttributes};
 use patchlayout::curvature::{Principal, face_curvature, vertex_curvature};
 use serde::Serialize;
 use std::path::PathBuf;
@@ -45,22 +46,6 @@ pub struct CurvatureOutput {
     pub seconds: f64,
 }
 
-/// Split `mesh` so every triangle has its own vertices (for per-face colours and scalars).
-pub fn unweld(mesh: &TriMesh) -> Result<TriMesh> {
-    let mut pos = Vec::with_capacity(3 * mesh.n_triangles());
-    let mut tris = Vec::with_capacity(mesh.n_triangles());
-    for t in 0..mesh.n_triangles() {
-        pos.extend(mesh.corners(t));
-        tris.push([3 * t, 3 * t + 1, 3 * t + 2]);
-    }
-    Ok(TriMesh::new(pos, tris)?)
-}
-
-/// Repeat each per-face value for its three unwelded vertices.
-pub fn per_corner<T: Copy>(values: &[T]) -> Vec<T> {
-    values.iter().flat_map(|&v| [v, v, v]).collect()
-}
-
 /// Run `modal curvature`.
 pub fn run(args: &CurvatureArgs) -> Result<()> {
     let start = Instant::now();
@@ -72,7 +57,7 @@ pub fn run(args: &CurvatureArgs) -> Result<()> {
     let kmin: Vec<f64> = values.iter().map(|p| p.kmin).collect();
     if let Some(out) = &args.output {
         let (m, kx, kn) = if args.per_face {
-            (unweld(&mesh)?, per_corner(&kmax), per_corner(&kmin))
+            (mesh.unweld(), per_corner(&kmax), per_corner(&kmin))
         } else {
             (mesh.clone(), kmax.clone(), kmin.clone())
         };

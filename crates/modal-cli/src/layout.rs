@@ -2,15 +2,15 @@
 //! [--curves OUT.obj]`: the feature graph and face/fillet/node patch layout
 //! (`patchlayout::patch_layout`).
 
-use crate::curvature::{per_corner, unweld};
 use crate::error::Result;
 use crate::output::{JsonStyle, print_report};
 use crate::spectral_common::load_surface;
+use mesh_core::io::obj::{Polyline, write_polylines};
+use mesh_core::trimesh::per_corner;
 use mesh_core::{ScalarField, VertexAttributes};
 use patchlayout::curves::Curve;
 use patchlayout::{LayoutOptions, PatchKind, patch_layout};
 use serde::Serialize;
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -117,23 +117,14 @@ fn patch_color(kind: PatchKind, id: usize) -> [u8; 4] {
     [c(0), c(1), c(2), 255]
 }
 
-/// Write curves as OBJ polylines, atomically.
+/// Write the layout curves as OBJ polylines, one group `KIND_K` per curve.
 fn write_curves(path: &Path, curves: &[Curve]) -> Result<()> {
-    let mut s = String::from("# modal layout: feature edges, offset curves, node curves\n");
-    let mut next = 1usize;
-    for (k, c) in curves.iter().enumerate() {
-        let _ = writeln!(s, "g {}_{k}", c.kind.name());
-        for p in &c.points {
-            let _ = writeln!(s, "v {} {} {}", p.x, p.y, p.z);
-        }
-        s.push('l');
-        for i in 0..c.points.len() {
-            let _ = write!(s, " {}", next + i);
-        }
-        s.push('\n');
-        next += c.points.len();
-    }
-    mesh_core::io::write_atomic(path, s.as_bytes())?;
+    let lines: Vec<Polyline> = curves
+        .iter()
+        .enumerate()
+        .map(|(k, c)| Polyline { group: format!("{}_{k}", c.kind.name()), points: &c.points })
+        .collect();
+    write_polylines(path, "modal layout: feature edges, offset curves, node curves", &lines)?;
     Ok(())
 }
 
@@ -162,7 +153,7 @@ pub fn run(args: &LayoutArgs) -> Result<()> {
                 ScalarField { name: "kind".into(), values: per_corner(&kind) },
             ],
         };
-        mesh_core::io::write_tri(out, &unweld(&mesh)?, &attrs)?;
+        mesh_core::io::write_tri(out, &mesh.unweld(), &attrs)?;
     }
     if let Some(path) = &args.curves {
         write_curves(path, &p.curves)?;

@@ -21,11 +21,14 @@
 //! Writing emits shortest round-trip decimals (bit-exact on reading back), `vn` lines and
 //! `f a//a …` corners when normals are present, and `v x y z r g b` when colours are present
 //! (alpha is not written). Scalar fields cannot be stored in OBJ and are not written.
+//!
+//! [`write_polylines`] writes curves instead of a mesh: one group (`g`) per polyline, its
+//! vertices, and one `l` record joining them in order.
 
 use super::text::{Lines, decode_utf8, fmt_f64};
 use super::{MeshFile, RawElements, RawMeshFile};
 use crate::attributes::VertexAttributes;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::trimesh::{TriMesh, Vec3};
 use std::fmt::Write;
 use std::path::Path;
@@ -262,6 +265,65 @@ pub fn to_bytes(mesh: &TriMesh, attributes: &VertexAttributes) -> Result<Vec<u8>
     Ok(s.into_bytes())
 }
 
+/// One polyline for [`polylines_to_bytes`]: an OBJ group name and the points, in order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Polyline<'a> {
+    /// The group name written as `g NAME` (no line breaks).
+    pub group: String,
+    /// The points joined by the `l` record (a closed curve repeats its first point).
+    pub points: &'a [Vec3],
+}
+
+/// Serialise polylines as OBJ text: `comment` as `#` lines (one per line of it; none when
+/// empty), then per polyline `g GROUP`, a `v x y z` line per point and one `l i j …` record
+/// with the 1-based indices of those points (numbered through the file). Coordinates are
+/// written in plain decimal notation (Rust's `{}`: the shortest digits that read back to the
+/// same `f64`, never an exponent). A polyline with fewer than two points gives an `l` record
+/// that OBJ readers may reject; it is written as given.
+///
+/// Errors: [`Error::InvalidParameter`] when a group name or the comment would break the line
+/// structure (a group name with a line break; the comment may have line breaks, but no `\r`).
+pub fn polylines_to_bytes(comment: &str, polylines: &[Polyline<'_>]) -> Result<Vec<u8>> {
+    if comment.contains('\r') {
+        return Err(Error::InvalidParameter {
+            name: "comment",
+            reason: "must not contain a carriage return".into(),
+        });
+    }
+    if let Some(p) = polylines.iter().find(|p| p.group.contains(['\n', '\r'])) {
+        return Err(Error::InvalidParameter {
+            name: "group",
+            reason: format!("{:?} contains a line break", p.group),
+        });
+    }
+    let mut s = String::new();
+    if !comment.is_empty() {
+        for line in comment.split('\n') {
+            let _ = writeln!(s, "# {line}");
+        }
+    }
+    let mut next = 1usize;
+    for p in polylines {
+        let _ = writeln!(s, "g {}", p.group);
+        for q in p.points {
+            let _ = writeln!(s, "v {} {} {}", q.x, q.y, q.z);
+        }
+        s.push('l');
+        for i in 0..p.points.len() {
+            let _ = write!(s, " {}", next + i);
+        }
+        s.push('\n');
+        next += p.points.len();
+    }
+    Ok(s.into_bytes())
+}
+
+/// Write polylines to `path` as OBJ ([`polylines_to_bytes`]), atomically
+/// ([`super::write_atomic`]). The extension is not checked.
+pub fn write_polylines(path: &Path, comment: &str, polylines: &[Polyline<'_>]) -> Result<()> {
+    super::write_atomic(path, &polylines_to_bytes(comment, polylines)?)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -288,5 +350,79 @@ mod tests {
             let e = parse(text.as_bytes(), Path::new("e.obj")).unwrap_err().to_string();
             assert!(e.contains(want) && e.contains("e.obj"), "{text:?}: {e}");
         }
+    }
+
+    #[test]
+    fn polylines_are_groups_of_vertices_and_one_line_record() {
+        let a = [Vec3::new(0.0, 1.0, -2.5), Vec3::new(0.1 + 0.2, 1e-7, -0.0)];
+        let b = [Vec3::new(3.0, 3.0, 3.0), Vec3::new(4.0, 4.0, 4.0), Vec3::new(3.0, 3.0, 3.0)];
+        let lines = [
+            Polyline { group: "feature_0".into(), points: &a },
+            Polyline { group: "node_1".into(), points: &b },
+        ];
+        let text =
+            String::from_utf8(polylines_to_bytes("two curves\nsecond line", &lines).unwrap())
+                .unwrap();
+        assert_eq!(
+            text,
+            "# two curves\n# second line\ng feature_0\nv 0 1 -2.5\nv 0.30000000000000004 0.0000001 -0\n\
+             l 1 2\ng node_1\nv 3 3 3\nv 4 4 4\nv 3 3 3\nl 3 4 5\n"
+        );
+        // Reading the `v` lines back gives the points bit for bit, and the `l` records index them.
+        let mut vs = Vec::new();
+        let mut ls = Vec::new();
+        for line in text.lines() {
+            let mut w = line.split(' ');
+            match w.next() {
+                Some("v") => {
+                    let c: Vec<f64> = w.map(|x| x.parse().unwrap()).collect();
+                    vs.push(Vec3::new(c[0], c[1], c[2]));
+                }
+                Some("l") => {
+                    ls.push(w.map(|i| i.parse::<usize>().unwrap() - 1).collect::<Vec<_>>())
+                }
+                _ => {}
+            }
+        }
+        for (l, p) in ls.iter().zip([&a[..], &b[..]]) {
+            let got: Vec<Vec3> = l.iter().map(|&i| vs[i]).collect();
+            assert!(
+                got.iter()
+                    .zip(p)
+                    .all(|(g, w)| g.iter().zip(w).all(|(x, y)| x.to_bits() == y.to_bits()))
+            );
+        }
+        assert_eq!(ls.len(), 2);
+        // No comment, no `#` line; no polylines, an empty file.
+        assert!(polylines_to_bytes("", &[]).unwrap().is_empty());
+    }
+
+    #[test]
+    fn polyline_names_with_line_breaks_are_rejected() {
+        let p = [Vec3::zeros(), Vec3::x()];
+        let bad = [Polyline { group: "a\nv 1 2 3".into(), points: &p }];
+        assert!(matches!(
+            polylines_to_bytes("", &bad),
+            Err(Error::InvalidParameter { name: "group", .. })
+        ));
+        let ok = [Polyline { group: "a".into(), points: &p }];
+        assert!(matches!(
+            polylines_to_bytes("x\ry", &ok),
+            Err(Error::InvalidParameter { name: "comment", .. })
+        ));
+    }
+
+    #[test]
+    fn write_polylines_writes_the_bytes_atomically() {
+        let dir = std::env::temp_dir().join(format!("mesh-core-polylines-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("c.obj");
+        let p = [Vec3::zeros(), Vec3::new(1.0, 2.0, 3.0)];
+        let lines = [Polyline { group: "c".into(), points: &p }];
+        write_polylines(&path, "curves", &lines).unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), polylines_to_bytes("curves", &lines).unwrap());
+        // Only the file itself is left (the temporary was renamed over it).
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }
