@@ -2,12 +2,11 @@
 //! Hildebrandt–Polthier shape operator (`patchlayout::curvature`).
 
 use crate::error::Result;
-use crate::output::{JsonStyle, print_report};
+use crate::output::{CurvatureOutput, JsonStyle, print_report};
 use crate::spectral_common::load_surface;
 use mesh_core::trimesh::per_corner;
 use mesh_core::{ScalarField, Topology, Vec3, VertexAttributes};
 use patchlayout::curvature::{Principal, face_curvature, vertex_curvature};
-use serde::Serialize;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -29,21 +28,6 @@ pub struct CurvatureArgs {
     /// map). With `--per-face` every triangle gets its own three vertices.
     #[arg(short = 'o', long = "output")]
     pub output: Option<PathBuf>,
-}
-
-/// `modal curvature --json`.
-#[derive(Debug, Clone, Serialize)]
-pub struct CurvatureOutput {
-    /// `"vertex"` or `"face"`.
-    pub per: &'static str,
-    /// Principal curvature of larger magnitude, one per vertex (or triangle).
-    pub kmax: Vec<f64>,
-    /// Principal curvature of smaller magnitude.
-    pub kmin: Vec<f64>,
-    /// Unit direction of `kmin` (a line field: sign by convention, largest component positive).
-    pub dir_min: Vec<[f64; 3]>,
-    /// Wall time of the command.
-    pub seconds: f64,
 }
 
 /// Run `modal curvature`.

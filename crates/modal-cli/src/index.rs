@@ -2,15 +2,14 @@
 //! minimal or cmc surface (crate `cmc`).
 
 use crate::error::{CliError, Result};
-use crate::output::{JsonStyle, print_report};
+use crate::output::{IndexOutput, JsonStyle, MethodCount, print_report};
 use crate::spectral_common::write_fields;
 use cmc::{
-    IndexOptions, JACOBI_T, MeanCurvatureSpread, Method, Normals, StabilityIndex, jacobi_operator,
+    IndexOptions, JACOBI_T, Method, Normals, StabilityIndex, jacobi_operator,
     mean_curvature_spread, stability_index_checked,
 };
 use mesh_core::io::AnyMesh;
 use mesh_core::{ScalarField, TriMesh};
-use serde::Serialize;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -73,38 +72,6 @@ pub struct IndexArgs {
     /// Which written eigenfunction colours the output (0: the lowest).
     #[arg(long, default_value_t = 0)]
     pub color: usize,
-}
-
-/// One method's count in the JSON output.
-#[derive(Debug, Serialize)]
-struct MethodCount {
-    method: Method,
-    index: usize,
-    nullity: usize,
-    seconds: f64,
-}
-
-/// The JSON output of `modal index`.
-#[derive(Debug, Serialize)]
-struct IndexOutput {
-    index: usize,
-    nullity: usize,
-    method: &'static str,
-    methods: Vec<MethodCount>,
-    interior_vertices: usize,
-    vertices: usize,
-    t: f64,
-    normals: &'static str,
-    zero_tol: f64,
-    zero_threshold: f64,
-    negative_eigenvalues: Option<Vec<f64>>,
-    zero_eigenvalues: Option<Vec<f64>>,
-    smallest_positive: Option<f64>,
-    largest_negative: Option<f64>,
-    worst_residual: Option<f64>,
-    mean_curvature: MeanCurvatureSpread,
-    warnings: Vec<String>,
-    seconds: f64,
 }
 
 fn load(args: &IndexArgs) -> Result<(TriMesh, Normals)> {

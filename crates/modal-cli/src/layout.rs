@@ -3,14 +3,13 @@
 //! (`patchlayout::patch_layout`).
 
 use crate::error::Result;
-use crate::output::{JsonStyle, print_report};
+use crate::output::{Counts, FeatureEdgeOut, JsonStyle, LayoutOutput, NodeOut, print_report};
 use crate::spectral_common::load_surface;
 use mesh_core::io::obj::{Polyline, write_polylines};
 use mesh_core::trimesh::per_corner;
 use mesh_core::{ScalarField, VertexAttributes};
 use patchlayout::curves::Curve;
 use patchlayout::{LayoutOptions, PatchKind, patch_layout};
-use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -46,62 +45,6 @@ pub struct LayoutArgs {
     /// one group per curve kind).
     #[arg(long)]
     pub curves: Option<PathBuf>,
-}
-
-/// Patch counts.
-#[derive(Debug, Clone, Copy, Serialize)]
-pub struct Counts {
-    /// Face patches.
-    pub face: usize,
-    /// Fillet patches.
-    pub fillet: usize,
-    /// Node patches.
-    pub node: usize,
-}
-
-/// A node point of the feature graph.
-#[derive(Debug, Clone, Serialize)]
-pub struct NodeOut {
-    /// Mesh vertex.
-    pub vertex: usize,
-    /// Its position.
-    pub position: [f64; 3],
-    /// The regions meeting there.
-    pub regions: Vec<usize>,
-}
-
-/// A feature edge of the feature graph.
-#[derive(Debug, Clone, Serialize)]
-pub struct FeatureEdgeOut {
-    /// The two regions it separates.
-    pub regions: [usize; 2],
-    /// End nodes (indices into `nodes`); `null` for a closed loop.
-    pub nodes: Option<[usize; 2]>,
-    /// Its vertex chain.
-    pub vertices: Vec<usize>,
-}
-
-/// `modal layout --json`.
-#[derive(Debug, Clone, Serialize)]
-pub struct LayoutOutput {
-    /// Number of face, fillet and node patches.
-    pub counts: Counts,
-    /// Per triangle: `"face"`, `"fillet"` or `"node"`.
-    pub labels: Vec<&'static str>,
-    /// Per triangle: patch id (faces first, then fillets, then nodes).
-    pub patch: Vec<usize>,
-    /// Node points.
-    pub nodes: Vec<NodeOut>,
-    /// Feature edges.
-    pub feature_edges: Vec<FeatureEdgeOut>,
-    /// Flatness threshold used.
-    pub tau: f64,
-    /// Stability threshold used.
-    pub stability: f64,
-    /// Reference curvature the defaults were scaled with.
-    pub kappa_ref: f64,
-    /// Wall time of the command.
-    pub seconds: f64,
 }
 
 /// A colour per patch: hue by kind (face blue, fillet orange, node green), lightness varied by

@@ -183,6 +183,157 @@ pub struct WigglyOutput {
     pub samples: Vec<wiggly::Sample>,
 }
 
+/// One method's count in `modal index --json` (`methods`).
+#[derive(Debug, Clone, Serialize)]
+pub struct MethodCount {
+    /// `"inertia"`, `"eigen"` or `"dense"`.
+    pub method: cmc::Method,
+    /// #{λ < −ε} by this method.
+    pub index: usize,
+    /// #{|λ| ≤ ε} by this method.
+    pub nullity: usize,
+    /// Its wall time.
+    pub seconds: f64,
+}
+
+/// `modal index --json`. The values come from the most informative method run (dense, else
+/// eigen, else inertia).
+#[derive(Debug, Clone, Serialize)]
+pub struct IndexOutput {
+    /// #{λ < −ε}.
+    pub index: usize,
+    /// #{|λ| ≤ ε}.
+    pub nullity: usize,
+    /// `"all"` or the single method.
+    pub method: &'static str,
+    /// Per method run: its counts and time.
+    pub methods: Vec<MethodCount>,
+    /// Unknowns (interior vertices: the boundary is Dirichlet).
+    pub interior_vertices: usize,
+    /// Mesh vertices.
+    pub vertices: usize,
+    /// The family parameter t of B = tA + (1 − t)S.
+    pub t: f64,
+    /// The vertex normals of A: `"averaged"`, `"area"` or `"given"`.
+    pub normals: &'static str,
+    /// The relative zero tolerance.
+    pub zero_tol: f64,
+    /// ε = zero_tol · 4π / area.
+    pub zero_threshold: f64,
+    /// Eigenvalues below −ε, ascending (`null` with `--method inertia`).
+    pub negative_eigenvalues: Option<Vec<f64>>,
+    /// Eigenvalues in [−ε, ε], ascending (`null` with `--method inertia`).
+    pub zero_eigenvalues: Option<Vec<f64>>,
+    /// The smallest eigenvalue above 0 (`null` with inertia).
+    pub smallest_positive: Option<f64>,
+    /// The largest eigenvalue below 0 (`null` with inertia).
+    pub largest_negative: Option<f64>,
+    /// Largest backward error of the eigenpairs (`null` with inertia).
+    pub worst_residual: Option<f64>,
+    /// `mean`, `p05`, `p95`, `relative_spread` of H at the interior vertices.
+    pub mean_curvature: cmc::MeanCurvatureSpread,
+    /// The warnings printed on stderr.
+    pub warnings: Vec<String>,
+    /// Wall time of the command.
+    pub seconds: f64,
+}
+
+/// `modal vib --json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct VibOutput {
+    /// `"shell"`, `"stvk"`, `"rod"` or `"luxo"`.
+    pub model: crate::vib::VibModel,
+    /// Eigenvalues, ascending.
+    pub eigenvalues: Vec<f64>,
+    /// Eigenvalues with `|λ| ≤ 1e-9 · max_i K_ii/M_ii` (among those the solve computed).
+    pub kernel_dim: usize,
+    /// Free coordinates after constraints.
+    pub dofs: usize,
+    /// Mesh vertices (rod: its points; luxo: 7).
+    pub vertices: usize,
+    /// Backward errors of the pairs (empty on the dense path).
+    pub residuals: Vec<f64>,
+    /// `g = ΦᵀG`.
+    pub modal_gradient: Vec<f64>,
+    /// Gradient and Hessian assembly time.
+    pub assembly_seconds: f64,
+    /// Eigensolve time.
+    pub eigensolve_seconds: f64,
+    /// Wall time of the command.
+    pub seconds: f64,
+}
+
+/// `modal curvature --json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct CurvatureOutput {
+    /// `"vertex"` or `"face"`.
+    pub per: &'static str,
+    /// Principal curvature of larger magnitude, one per vertex (or triangle).
+    pub kmax: Vec<f64>,
+    /// Principal curvature of smaller magnitude.
+    pub kmin: Vec<f64>,
+    /// Unit direction of `kmin` (a line field: sign by convention, largest component positive).
+    pub dir_min: Vec<[f64; 3]>,
+    /// Wall time of the command.
+    pub seconds: f64,
+}
+
+/// Patch counts.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Counts {
+    /// Face patches.
+    pub face: usize,
+    /// Fillet patches.
+    pub fillet: usize,
+    /// Node patches.
+    pub node: usize,
+}
+
+/// A node point of the feature graph.
+#[derive(Debug, Clone, Serialize)]
+pub struct NodeOut {
+    /// Mesh vertex.
+    pub vertex: usize,
+    /// Its position.
+    pub position: [f64; 3],
+    /// The regions meeting there.
+    pub regions: Vec<usize>,
+}
+
+/// A feature edge of the feature graph.
+#[derive(Debug, Clone, Serialize)]
+pub struct FeatureEdgeOut {
+    /// The two regions it separates.
+    pub regions: [usize; 2],
+    /// End nodes (indices into `nodes`); `null` for a closed loop.
+    pub nodes: Option<[usize; 2]>,
+    /// Its vertex chain.
+    pub vertices: Vec<usize>,
+}
+
+/// `modal layout --json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct LayoutOutput {
+    /// Number of face, fillet and node patches.
+    pub counts: Counts,
+    /// Per triangle: `"face"`, `"fillet"` or `"node"`.
+    pub labels: Vec<&'static str>,
+    /// Per triangle: patch id (faces first, then fillets, then nodes).
+    pub patch: Vec<usize>,
+    /// Node points.
+    pub nodes: Vec<NodeOut>,
+    /// Feature edges.
+    pub feature_edges: Vec<FeatureEdgeOut>,
+    /// Flatness threshold used.
+    pub tau: f64,
+    /// Stability threshold used.
+    pub stability: f64,
+    /// Reference curvature the defaults were scaled with.
+    pub kappa_ref: f64,
+    /// Wall time of the command.
+    pub seconds: f64,
+}
+
 /// How a report is printed as JSON.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum JsonStyle {

@@ -3,7 +3,7 @@
 //! per mode and an animation swinging through them.
 
 use crate::error::{CliError, Result};
-use crate::output::{JsonStyle, print_report};
+use crate::output::{JsonStyle, VibOutput, print_report};
 use dynamics::chain::Rod;
 use dynamics::constraints::{Constraints, Plane};
 use dynamics::dense_modes::rod_linear_model;
@@ -86,21 +86,6 @@ pub struct VibArgs {
     /// Write a .glb with one morph target per mode and an animation through them (shell, stvk).
     #[arg(short = 'o', long = "output")]
     pub output: Option<PathBuf>,
-}
-
-/// The JSON report of `modal vib`.
-#[derive(Debug, serde::Serialize)]
-struct VibOutput {
-    model: VibModel,
-    eigenvalues: Vec<f64>,
-    kernel_dim: usize,
-    dofs: usize,
-    vertices: usize,
-    residuals: Vec<f64>,
-    modal_gradient: Vec<f64>,
-    assembly_seconds: f64,
-    eigensolve_seconds: f64,
-    seconds: f64,
 }
 
 /// The constraints of `--fix`, `--fix-plane` and `--slide-plane` on the base positions `points`.
