@@ -1,5 +1,6 @@
 //! The clamped StVK bar against Euler–Bernoulli under refinement (oracles.md §7):
-//! `cargo run --release -p dynamics --example cantilever`.
+//! `cargo run --release -p dynamics --example cantilever` (the reference and the run are in
+//! `test_support::cantilever`).
 
 fn main() -> Result<(), dynamics::Error> {
     println!(
@@ -7,7 +8,7 @@ fn main() -> Result<(), dynamics::Error> {
         "cells", "tets", "lambda1", "EB1", "err1", "lambda2", "EB2", "err2"
     );
     for (nl, ns) in [(10, 1), (20, 2), (40, 4), (80, 8)] {
-        let r = dynamics::cantilever::cantilever(1.0, 0.1, nl, ns, 1000.0, 1.0)?;
+        let r = test_support::cantilever::cantilever(1.0, 0.1, nl, ns, 1000.0, 1.0)?;
         let e = |j: usize| r.bending[j] / r.oracle[j] - 1.0;
         println!(
             "{:>10} {:>8} {:>14.6e} {:>14.6e} {:>9.4} {:>14.6e} {:>14.6e} {:>9.4}",

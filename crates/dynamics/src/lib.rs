@@ -13,7 +13,6 @@
 
 pub mod assembly;
 pub mod block_assembly;
-pub mod cantilever;
 pub mod cell;
 pub mod chain;
 pub mod constraints;

@@ -4,6 +4,7 @@
 
 use mesh_core::generate::{RoundedBoxParams, rounded_box, rounded_box_labels};
 use patchlayout::{LayoutOptions, patch_layout};
+use test_support::rounded_box::kind_matches;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -33,7 +34,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let truth = rounded_box_labels(&params)?;
     let layout = patch_layout(&mesh, &LayoutOptions::default(), &mesh_core::NoProgress)?;
     let p = &layout.patches;
-    let agree = p.kind.iter().zip(&truth).filter(|(k, t)| k.matches(t.kind)).count();
+    let agree = p.kind.iter().zip(&truth).filter(|(k, t)| kind_matches(**k, t.kind)).count();
     println!(
         "{} triangles, kappa_ref {:.3}, tau {:.3}, stability {:.3}",
         mesh.n_triangles(),

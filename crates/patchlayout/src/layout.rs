@@ -27,7 +27,6 @@ use crate::fillets::fillet_patches;
 use crate::offset_nodes::{OffsetNode, offset_nodes};
 use crate::plane_slice::plane_slice;
 use crate::primitives::{NONE, face_neighbours};
-use mesh_core::generate::BoxPatchKind;
 use mesh_core::geometry::{NormalWeighting, vertex_normals};
 use mesh_core::{Topology, TriMesh, Vec3};
 
@@ -50,17 +49,6 @@ impl PatchKind {
             PatchKind::Fillet => "fillet",
             PatchKind::Node => "node",
         }
-    }
-
-    /// Whether this kind is the rounded-box generator's ground-truth kind `truth`
-    /// (`mesh_core::generate::rounded_box_labels`; its corner octants are node patches).
-    pub fn matches(self, truth: BoxPatchKind) -> bool {
-        matches!(
-            (self, truth),
-            (PatchKind::Face, BoxPatchKind::Face)
-                | (PatchKind::Fillet, BoxPatchKind::Fillet)
-                | (PatchKind::Node, BoxPatchKind::Corner)
-        )
     }
 }
 

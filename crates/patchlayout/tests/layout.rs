@@ -7,10 +7,12 @@ use mesh_core::generate::{
 };
 use mesh_core::{NoProgress, TriMesh, Vec3};
 use patchlayout::{Error, Layout, LayoutOptions, PatchKind, patch_layout};
+use test_support::rounded_box::kind_matches;
 
 fn agreement(layout: &Layout, params: &RoundedBoxParams) -> f64 {
     let truth = rounded_box_labels(params).unwrap();
-    let ok = layout.patches.kind.iter().zip(&truth).filter(|(k, t)| k.matches(t.kind)).count();
+    let ok =
+        layout.patches.kind.iter().zip(&truth).filter(|(k, t)| kind_matches(**k, t.kind)).count();
     ok as f64 / truth.len() as f64
 }
 
