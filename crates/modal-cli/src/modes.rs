@@ -7,6 +7,7 @@ use crate::spectral_common::{
     NormalsArg, OperatorArg, boundary, load_surface, operator_kind, solve_with_bar, write_fields,
 };
 use mesh_core::ScalarField;
+use spectral::boundary::scatter;
 use spectral::operator::eigenproblem;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -56,13 +57,8 @@ pub fn run(args: &ModesArgs) -> Result<()> {
     let info = solve_with_bar(&p, args.k)?;
     let n = mesh.n_vertices();
     let r = info.values.len();
-    let field = |j: usize| -> Vec<f64> {
-        let mut v = vec![0.0; n];
-        for (i, &vi) in p.index.iter().enumerate() {
-            v[vi] = info.vectors[(i, j)];
-        }
-        v
-    };
+    // Mode j on every vertex (0 on a Dirichlet boundary).
+    let field = |j: usize| scatter(info.vectors.col_as_slice(j), &p.index, n);
     if let Some(out) = &args.output {
         let fields: Vec<ScalarField> =
             (0..r).map(|j| ScalarField { name: format!("mode_{j}"), values: field(j) }).collect();
