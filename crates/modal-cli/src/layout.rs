@@ -2,15 +2,14 @@
 //! [--curves OUT.obj]`: the feature graph and face/fillet/node patch layout
 //! (`patchlayout::patch_layout`).
 
-use crate::curvature::{per_corner, unweld};
 use crate::error::Result;
-use crate::output::{JsonStyle, print_report};
+use crate::output::{Counts, FeatureEdgeOut, JsonStyle, LayoutOutput, NodeOut, print_report};
 use crate::spectral_common::load_surface;
+use mesh_core::io::obj::{Polyline, write_polylines};
+use mesh_core::trimesh::per_corner;
 use mesh_core::{ScalarField, VertexAttributes};
 use patchlayout::curves::Curve;
 use patchlayout::{LayoutOptions, PatchKind, patch_layout};
-use serde::Serialize;
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -48,62 +47,6 @@ pub struct LayoutArgs {
     pub curves: Option<PathBuf>,
 }
 
-/// Patch counts.
-#[derive(Debug, Clone, Copy, Serialize)]
-pub struct Counts {
-    /// Face patches.
-    pub face: usize,
-    /// Fillet patches.
-    pub fillet: usize,
-    /// Node patches.
-    pub node: usize,
-}
-
-/// A node point of the feature graph.
-#[derive(Debug, Clone, Serialize)]
-pub struct NodeOut {
-    /// Mesh vertex.
-    pub vertex: usize,
-    /// Its position.
-    pub position: [f64; 3],
-    /// The regions meeting there.
-    pub regions: Vec<usize>,
-}
-
-/// A feature edge of the feature graph.
-#[derive(Debug, Clone, Serialize)]
-pub struct FeatureEdgeOut {
-    /// The two regions it separates.
-    pub regions: [usize; 2],
-    /// End nodes (indices into `nodes`); `null` for a closed loop.
-    pub nodes: Option<[usize; 2]>,
-    /// Its vertex chain.
-    pub vertices: Vec<usize>,
-}
-
-/// `modal layout --json`.
-#[derive(Debug, Clone, Serialize)]
-pub struct LayoutOutput {
-    /// Number of face, fillet and node patches.
-    pub counts: Counts,
-    /// Per triangle: `"face"`, `"fillet"` or `"node"`.
-    pub labels: Vec<&'static str>,
-    /// Per triangle: patch id (faces first, then fillets, then nodes).
-    pub patch: Vec<usize>,
-    /// Node points.
-    pub nodes: Vec<NodeOut>,
-    /// Feature edges.
-    pub feature_edges: Vec<FeatureEdgeOut>,
-    /// Flatness threshold used.
-    pub tau: f64,
-    /// Stability threshold used.
-    pub stability: f64,
-    /// Reference curvature the defaults were scaled with.
-    pub kappa_ref: f64,
-    /// Wall time of the command.
-    pub seconds: f64,
-}
-
 /// A colour per patch: hue by kind (face blue, fillet orange, node green), lightness varied by
 /// patch id so that neighbouring patches of one kind differ.
 fn patch_color(kind: PatchKind, id: usize) -> [u8; 4] {
@@ -117,23 +60,14 @@ fn patch_color(kind: PatchKind, id: usize) -> [u8; 4] {
     [c(0), c(1), c(2), 255]
 }
 
-/// Write curves as OBJ polylines, atomically.
+/// Write the layout curves as OBJ polylines, one group `KIND_K` per curve.
 fn write_curves(path: &Path, curves: &[Curve]) -> Result<()> {
-    let mut s = String::from("# modal layout: feature edges, offset curves, node curves\n");
-    let mut next = 1usize;
-    for (k, c) in curves.iter().enumerate() {
-        let _ = writeln!(s, "g {}_{k}", c.kind.name());
-        for p in &c.points {
-            let _ = writeln!(s, "v {} {} {}", p.x, p.y, p.z);
-        }
-        s.push('l');
-        for i in 0..c.points.len() {
-            let _ = write!(s, " {}", next + i);
-        }
-        s.push('\n');
-        next += c.points.len();
-    }
-    mesh_core::io::write_atomic(path, s.as_bytes())?;
+    let lines: Vec<Polyline> = curves
+        .iter()
+        .enumerate()
+        .map(|(k, c)| Polyline { group: format!("{}_{k}", c.kind.name()), points: &c.points })
+        .collect();
+    write_polylines(path, "modal layout: feature edges, offset curves, node curves", &lines)?;
     Ok(())
 }
 
@@ -162,7 +96,7 @@ pub fn run(args: &LayoutArgs) -> Result<()> {
                 ScalarField { name: "kind".into(), values: per_corner(&kind) },
             ],
         };
-        mesh_core::io::write_tri(out, &unweld(&mesh)?, &attrs)?;
+        mesh_core::io::write_tri(out, &mesh.unweld(), &attrs)?;
     }
     if let Some(path) = &args.curves {
         write_curves(path, &p.curves)?;

@@ -2,8 +2,6 @@
 //! module so that [`crate::fillets`] and [`crate::layout`] both use it without depending on each
 //! other.
 
-use mesh_core::generate::BoxPatchKind;
-
 /// The kind of a patch.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum PatchKind {
@@ -23,16 +21,5 @@ impl PatchKind {
             PatchKind::Fillet => "fillet",
             PatchKind::Node => "node",
         }
-    }
-
-    /// Whether this kind is the rounded-box generator's ground-truth kind `truth`
-    /// (`mesh_core::generate::rounded_box_labels`; its corner octants are node patches).
-    pub fn matches(self, truth: BoxPatchKind) -> bool {
-        matches!(
-            (self, truth),
-            (PatchKind::Face, BoxPatchKind::Face)
-                | (PatchKind::Fillet, BoxPatchKind::Fillet)
-                | (PatchKind::Node, BoxPatchKind::Corner)
-        )
     }
 }

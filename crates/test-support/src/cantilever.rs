@@ -5,12 +5,15 @@
 //! the width axis; the square section has two equal families), Young's modulus `E` and density
 //! `ρ`: `λ_j = (β_j L)⁴ E I / (ρ A L⁴)` with `β₁L = 1.8751`, `β₂L = 4.6941`. Euler–Bernoulli
 //! ignores shear and Poisson effects, so the comparison uses `ν = 0`.
+//!
+//! Used by the `dynamics/cantilever-*` fixtures of `xtask validate` and the `cantilever` example
+//! of `dynamics`.
 
-use crate::constraints::Constraints;
-use crate::error::Result;
-use crate::linear::{LinearOptions, linearise};
-use crate::model::MeshModel;
-use crate::stvk::{Material, StvkParams};
+use dynamics::Result;
+use dynamics::constraints::Constraints;
+use dynamics::linear::{LinearOptions, linearise};
+use dynamics::model::MeshModel;
+use dynamics::stvk::{Material, StvkParams};
 use mesh_core::generate::{TetBarParams, tet_bar};
 
 /// `β_j L` of the first two clamped–free modes.
@@ -23,7 +26,7 @@ pub fn euler_bernoulli(j: usize, length: f64, side: f64, young: f64, density: f6
 }
 
 /// Result of one cantilever run.
-#[derive(Debug, Clone, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct CantileverRun {
     /// Cells along the length and across (the cross-section has `across × across` cells).
     pub cells: [usize; 2],
@@ -77,4 +80,34 @@ pub fn cantilever(
             euler_bernoulli(1, length, side, young, density),
         ],
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn euler_bernoulli_scales_as_the_beam_formula() {
+        // λ ∝ E h² / (ρ L⁴): doubling E doubles it, doubling h quadruples it, doubling L
+        // divides it by 16 (exact powers of two: equal to the last bit).
+        let l = euler_bernoulli(0, 1.0, 0.1, 1000.0, 1.0);
+        assert_eq!(euler_bernoulli(0, 1.0, 0.1, 2000.0, 1.0), 2.0 * l);
+        assert_eq!(euler_bernoulli(0, 1.0, 0.2, 1000.0, 1.0), 4.0 * l);
+        assert_eq!(euler_bernoulli(0, 2.0, 0.1, 1000.0, 1.0), l / 16.0);
+        assert_eq!(euler_bernoulli(0, 1.0, 0.1, 1000.0, 2.0), l / 2.0);
+        // β₁L = 1.8751: λ₁ = 1.8751⁴ · 1000 · 0.01 / 12 ≈ 10.3 (the 80×8×8 bar gives 10.56).
+        assert!((l - 10.30).abs() < 0.01, "{l}");
+        let ratio = euler_bernoulli(1, 1.0, 0.1, 1000.0, 1.0) / l;
+        assert!((ratio - (BETA_L[1] / BETA_L[0]).powi(4)).abs() < 1e-12 * ratio);
+    }
+
+    #[test]
+    fn a_coarse_bar_is_stiffer_than_the_beam() {
+        // Linear tetrahedra are too stiff: the FEM eigenvalue lies above Euler–Bernoulli's
+        // (the fixtures check convergence from above on finer bars).
+        let r = cantilever(1.0, 0.1, 10, 1, 1000.0, 1.0).unwrap();
+        assert_eq!(r.cells, [10, 1]);
+        assert_eq!(r.tets, 10 * 6);
+        assert!(r.bending[0] > r.oracle[0], "{r:?}");
+    }
 }
