@@ -8,6 +8,8 @@
 //! - models: [`shell`] (discrete shells), [`stvk`] (St. Venant–Kirchhoff tetrahedra),
 //!   [`chain`] (the planar rod), [`luxo`] (the Luxo lamp); mesh models in [`model`];
 //! - [`constraints`]: fixed points/coordinates and sliding planes as a subspace basis;
+//! - [`kernel`]: the kernel dimension (rigid motions) decided from a computed spectrum by a
+//!   relative gap;
 //! - [`linear`]: the linearised model `G, K, M` and its decoupled modes (serde);
 //! - [`reduction`]: Algorithm 2 (reduced spaces from poses and modes).
 
@@ -19,6 +21,7 @@ pub mod chain;
 pub mod constraints;
 pub mod dense_modes;
 pub mod error;
+pub mod kernel;
 pub mod linear;
 pub mod luxo;
 pub mod model;

@@ -56,6 +56,32 @@ impl MeshModel {
         Ok(MeshModel { potential, mass, rest })
     }
 
+    /// A discrete shell with gravity given as an acceleration vector in the mesh's frame
+    /// (`[0, -9.81, 0]` is [`MeshModel::shell`] with `gravity = 9.81`; `[0, 0, 0]` is none).
+    pub fn shell_with_gravity(mesh: &TriMesh, p: &ShellParams, gravity: [f64; 3]) -> Result<Self> {
+        let masses = shell_masses(mesh, p.density)?;
+        let mass = per_coordinate(&masses)?;
+        let rest = flatten(mesh.positions());
+        let mut potential = Potential::new(rest.len());
+        for e in shell_energies(mesh, p)? {
+            potential.add(e)?;
+        }
+        potential.add_gravity_vector(&masses, gravity)?;
+        Ok(MeshModel { potential, mass, rest })
+    }
+
+    /// A St. Venant–Kirchhoff solid with gravity given as an acceleration vector (see
+    /// [`MeshModel::shell_with_gravity`]).
+    pub fn stvk_with_gravity(mesh: &TetMesh, p: &StvkParams, gravity: [f64; 3]) -> Result<Self> {
+        let masses = stvk_masses(mesh, p.density)?;
+        let mass = per_coordinate(&masses)?;
+        let rest = flatten(mesh.positions());
+        let mut potential = Potential::new(rest.len());
+        potential.add(stvk_energy(mesh, p)?)?;
+        potential.add_gravity_vector(&masses, gravity)?;
+        Ok(MeshModel { potential, mass, rest })
+    }
+
     /// Number of vertices.
     pub fn n_vertices(&self) -> usize {
         self.rest.len() / 3

@@ -63,6 +63,31 @@ impl Potential {
         Ok(())
     }
 
+    /// Add gravity as an acceleration vector `a` in the mesh's frame (any direction; the zero
+    /// vector adds nothing): `V_g = −Σ_v m_v ⟨a, p_v⟩`, so `G` gains `−m_v a` per vertex. The
+    /// scalar form [`Potential::add_gravity`] is `a = g · direction`.
+    pub fn add_gravity_vector(&mut self, masses: &[f64], acceleration: [f64; 3]) -> Result<()> {
+        if 3 * masses.len() != self.dim {
+            return Err(Error::Shape {
+                what: "gravity masses (times 3)".into(),
+                expected: self.dim,
+                got: 3 * masses.len(),
+            });
+        }
+        if let Some(d) = acceleration.iter().position(|a| !a.is_finite()) {
+            return Err(Error::InvalidParameter {
+                name: "gravity",
+                reason: format!("component {d} of {acceleration:?} is not finite"),
+            });
+        }
+        for (v, &m) in masses.iter().enumerate() {
+            for (d, &a) in acceleration.iter().enumerate() {
+                self.external[3 * v + d] -= m * a;
+            }
+        }
+        Ok(())
+    }
+
     /// Number of coordinates.
     pub fn dim(&self) -> usize {
         self.dim
