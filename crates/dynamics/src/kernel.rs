@@ -81,12 +81,8 @@ pub fn kernel_dim(values: &[f64], scale: f64, opts: &KernelOptions) -> Result<Ke
         });
     }
     let cap = opts.max_relative * scale;
-    let mut best = KernelDecision {
-        dim: 0,
-        noise: 0.0,
-        first_nonzero: values.first().copied(),
-        gap: 0.0,
-    };
+    let mut best =
+        KernelDecision { dim: 0, noise: 0.0, first_nonzero: values.first().copied(), gap: 0.0 };
     let mut noise = 0.0f64;
     for j in 1..values.len() {
         let v = values[j - 1];

@@ -66,10 +66,7 @@ fn graded_free_shell_has_six_rigid_modes_by_gap_and_inertia() {
 #[test]
 fn clamped_solid_has_no_kernel() {
     let g = generate::tet_box(&TetBoxParams { size: [1.0, 1.0, 1.0], n: [2, 2, 2] }).unwrap();
-    let p = StvkParams {
-        material: Material::Young { young: 1e3, poisson: 0.3 },
-        density: 1.0,
-    };
+    let p = StvkParams { material: Material::Young { young: 1e3, poisson: 0.3 }, density: 1.0 };
     let model = MeshModel::stvk(&g.mesh, &p, 0.0).unwrap();
     let mut c = dynamics::constraints::Constraints::new(model.n_vertices(), 3);
     for (v, q) in g.mesh.positions().iter().enumerate() {
@@ -89,10 +86,7 @@ fn clamped_solid_has_no_kernel() {
 #[test]
 fn gravity_vector_matches_the_scalar_form_and_any_direction() {
     let g = generate::tet_box(&TetBoxParams { size: [1.0, 1.0, 1.0], n: [1, 1, 1] }).unwrap();
-    let p = StvkParams {
-        material: Material::Young { young: 1e3, poisson: 0.3 },
-        density: 2.0,
-    };
+    let p = StvkParams { material: Material::Young { young: 1e3, poisson: 0.3 }, density: 2.0 };
     let a = MeshModel::stvk(&g.mesh, &p, 9.81).unwrap();
     let b = MeshModel::stvk_with_gravity(&g.mesh, &p, [0.0, -9.81, 0.0]).unwrap();
     // −y with g = 9.81 is the same external term, bit for bit (m · g · (−1) = m · (−9.81)).

@@ -1,0 +1,740 @@
+//! The animation problem and the interaction phase (thesis §2.5–2.6, Algorithm 1, second part).
+//!
+//! An [`Animation`] is a scene-independent value: decoupled models (the preprocess), a sequence
+//! of [`Piece`]s that each interpolate keyframes with one model (a *compound spline* when there
+//! are several, Fig. 2.12), Rayleigh damping and a stiffness scale. [`Animation::solve`] maps
+//! every keyframe and velocity into the mode coordinates of its piece and computes the wiggly
+//! coefficients of all modes at once with `wiggly::BatchSolver`; nothing of the preprocess is
+//! recomputed, so times (and their order), poses, velocities, damping, stiffness scale and soft
+//! weights can all change between solves.
+//!
+//! Per mode `i` of a piece's model, with stiffness scale `s`: `λ'_i = s λ_i`, `g'_i = s g_i`,
+//! `δ_i = ½(α + β s λ_i)` (§2.6 "stiffness control": the scaled potential `s·V`, gravity
+//! included), and the curve `ω_i(t)` minimises `E_f2 = ∫ (ω̈ + 2δω̇ + λ'ω + g')² dt`
+//! (eq. 2.20–2.21) subject to
+//!
+//! * **hard keyframes** `ω(t_k) = κ_k = Φᵀ M (x_k − x_b)`;
+//! * **velocities** `ω̇(t_k) = Φᵀ M v_k` where given; the first and last keyframe of a piece
+//!   without a velocity have velocity 0 (the motion starts and ends at rest, §2.5.3);
+//! * **soft keyframes** (§2.5.2): the term `w ‖x(t_k) − x_k‖²_M = w Σ_i (ω_i(t_k) − κ_{k,i})² +
+//!   const` (M-norm, so the modes stay decoupled);
+//! * **partial keyframes** (beyond the thesis, §2.9): `w Σ_{v∈S} m_v |x_v(t_k) − p_v|²` on a
+//!   vertex subset `S`: this couples the modes at `t_k`, and the coupled system is solved.
+//!
+//! A soft or partial keyframe is a knot whose value is an unknown, so the minimiser is C² there
+//! with a jump of `ω'''` (the exact minimiser over C² curves; see `docs/spacetime.md` §4 for
+//! the gradient formulas). Interior keyframes with a prescribed velocity split a piece into
+//! *runs* solved separately (the velocity decouples the two sides).
+
+use crate::error::{Error, Result, check_finite, check_len, check_non_negative};
+use crate::motion::{Motion, RunSplines, SolvedPiece};
+use crate::preprocess::DecoupledModel;
+use nalgebra::DMatrix;
+use std::sync::Arc;
+use wiggly::{BatchSolver, EndCondition, Ends, ModeParams, Spline, SplineBatch};
+
+/// Rayleigh damping `D = αM + βK` (thesis eq. 2.8): per mode `δ = ½(α + β s λ)`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Damping {
+    /// Mass-proportional coefficient α ≥ 0 (1/s).
+    pub alpha: f64,
+    /// Stiffness-proportional coefficient β ≥ 0 (s).
+    pub beta: f64,
+}
+
+/// A keyframe pose.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Pose {
+    /// Every coordinate (length `n`).
+    Full(Vec<f64>),
+    /// Positions of a vertex subset only (a partial keyframe: needs a weight and a lumped
+    /// mass). `positions` holds `point_dim` coordinates per listed vertex, in list order.
+    Partial {
+        /// Vertex (point) indices, each at most once.
+        vertices: Vec<usize>,
+        /// Their target positions.
+        positions: Vec<f64>,
+    },
+}
+
+/// A prescribed velocity at a keyframe (mapped to `Φᵀ M v`, §2.5.3).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Velocity {
+    /// A full field (length `n`).
+    Field(Vec<f64>),
+    /// One vector (length `point_dim`) on the listed vertices, zero elsewhere (the jumping
+    /// block's "all vertices except the base move up").
+    Uniform {
+        /// The velocity of every listed vertex.
+        vector: Vec<f64>,
+        /// The vertices that move.
+        vertices: Vec<usize>,
+    },
+}
+
+/// A keyframe: a time, a pose, optionally a velocity and a soft weight.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Keyframe {
+    /// Time (seconds).
+    pub time: f64,
+    /// The pose.
+    pub pose: Pose,
+    /// Prescribed velocity (`None`: free inside a piece, 0 at a piece's ends).
+    pub velocity: Option<Velocity>,
+    /// `None`: a hard keyframe (interpolated). `Some(w)`: a soft least-squares term of weight
+    /// `w ≥ 0` in the M-norm (§2.5.2); required for partial poses.
+    pub weight: Option<f64>,
+}
+
+impl Keyframe {
+    /// A hard keyframe with a full pose.
+    pub fn hard(time: f64, pose: Vec<f64>) -> Self {
+        Keyframe { time, pose: Pose::Full(pose), velocity: None, weight: None }
+    }
+
+    /// A soft keyframe: `weight · ‖x(time) − pose‖²_M`.
+    pub fn soft(time: f64, pose: Vec<f64>, weight: f64) -> Self {
+        Keyframe { time, pose: Pose::Full(pose), velocity: None, weight: Some(weight) }
+    }
+
+    /// A partial keyframe: `weight · Σ_v m_v |x_v(time) − p_v|²` over `vertices`.
+    pub fn partial(time: f64, vertices: Vec<usize>, positions: Vec<f64>, weight: f64) -> Self {
+        Keyframe {
+            time,
+            pose: Pose::Partial { vertices, positions },
+            velocity: None,
+            weight: Some(weight),
+        }
+    }
+
+    /// The same keyframe with a prescribed velocity.
+    pub fn with_velocity(mut self, v: Velocity) -> Self {
+        self.velocity = Some(v);
+        self
+    }
+}
+
+/// How a piece starts from the previous piece's last keyframe (the joint).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum Joint {
+    /// The same velocity field on both sides: the previous last keyframe's velocity (0 when it
+    /// has none). C¹ in full coordinates when both models' spaces contain it; a constraint that
+    /// only one side has removes its components there (the landing of Fig. 2.12).
+    #[default]
+    Smooth,
+    /// A different start velocity: the motion is only C⁰ at the joint (a collision).
+    Jump(Velocity),
+}
+
+/// One piece of a compound motion: keyframes interpolated with one decoupled model.
+///
+/// The first piece needs at least two keyframes. A later piece starts at the previous piece's
+/// last keyframe (by time), which must be hard and full, and needs at least one keyframe after
+/// it. Keyframes are sorted by time inside the piece (any order may be given).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Piece {
+    /// Index into [`Animation::models`].
+    pub model: usize,
+    /// The keyframes.
+    pub keyframes: Vec<Keyframe>,
+    /// The joint with the previous piece (ignored for the first piece).
+    pub joint: Joint,
+}
+
+/// The animation problem of the interaction phase (Algorithm 1).
+///
+/// Design: a motion is a list of pieces, each a one-point problem (one linear model and its
+/// splines). Compound motions put pieces end to end; multi-point dynamics (§2.8) will weight
+/// overlapping pieces, reusing [`Piece`] and [`SolvedPiece`] unchanged.
+#[derive(Debug, Clone)]
+pub struct Animation {
+    /// The decoupled models (outputs of [`crate::preprocess`]); all share `n` and the
+    /// coordinates per point.
+    pub models: Vec<Arc<DecoupledModel>>,
+    /// The pieces, in time order.
+    pub pieces: Vec<Piece>,
+    /// Rayleigh damping.
+    pub damping: Damping,
+    /// Stiffness scale `s ≥ 0` (`K → sK`, `G → sG`).
+    pub stiffness_scale: f64,
+}
+
+/// What a knot of a piece is.
+#[derive(Debug, Clone)]
+pub(crate) enum KnotKind {
+    Hard(Vec<f64>),
+    Soft { target: Vec<f64>, weight: f64 },
+    Partial { keyframe: usize, weight: f64 },
+}
+
+#[derive(Debug, Clone)]
+struct Knot {
+    time: f64,
+    kind: KnotKind,
+    /// Mode coordinates of the prescribed velocity.
+    velocity: Option<Vec<f64>>,
+    /// Keyframe index in the piece (`None` for the joint knot).
+    keyframe: Option<usize>,
+}
+
+impl Animation {
+    /// A one-piece animation with no damping and stiffness scale 1.
+    pub fn new(model: Arc<DecoupledModel>, keyframes: Vec<Keyframe>) -> Self {
+        Animation {
+            models: vec![model],
+            pieces: vec![Piece { model: 0, keyframes, joint: Joint::Smooth }],
+            damping: Damping::default(),
+            stiffness_scale: 1.0,
+        }
+    }
+
+    /// The interaction phase: validate, project keyframes and velocities into every piece's
+    /// mode coordinates, solve all wiggly splines (`wiggly::BatchSolver`, one batch of `d`
+    /// splines per run; a small dense system for soft and partial keyframes) and return the
+    /// [`Motion`]. Deterministic and independent of the thread count.
+    pub fn solve(&self) -> Result<Motion> {
+        check_non_negative(|| "alpha".into(), self.damping.alpha)?;
+        check_non_negative(|| "beta".into(), self.damping.beta)?;
+        check_non_negative(|| "stiffness scale".into(), self.stiffness_scale)?;
+        let Some(m0) = self.models.first() else {
+            return Err(Error::ModelIndex { piece: 0, model: 0, count: 0 });
+        };
+        for (j, m) in self.models.iter().enumerate() {
+            if m.n() != m0.n() {
+                return Err(Error::ModelMismatch {
+                    model: j,
+                    what: "coordinates",
+                    expected: m0.n(),
+                    got: m.n(),
+                });
+            }
+            if m.point_dim() != m0.point_dim() {
+                return Err(Error::ModelMismatch {
+                    model: j,
+                    what: "coordinates per point",
+                    expected: m0.point_dim(),
+                    got: m.point_dim(),
+                });
+            }
+        }
+        if self.pieces.is_empty() {
+            return Err(Error::TooFewKeyframes { piece: 0, got: 0, needed: 2 });
+        }
+        let mut solved = Vec::with_capacity(self.pieces.len());
+        // The previous piece's last keyframe: (time, pose, velocity field).
+        let mut joint: Option<(f64, &Vec<f64>, Option<&Velocity>)> = None;
+        for (p, piece) in self.pieces.iter().enumerate() {
+            let model = self.models.get(piece.model).ok_or(Error::ModelIndex {
+                piece: p,
+                model: piece.model,
+                count: self.models.len(),
+            })?;
+            let order = sorted(p, &piece.keyframes)?;
+            let needed = if p == 0 { 2 } else { 1 };
+            if order.len() < needed {
+                return Err(Error::TooFewKeyframes { piece: p, got: order.len(), needed });
+            }
+            let mut knots = Vec::with_capacity(order.len() + 1);
+            if let Some((t, pose, v)) = joint {
+                let first = order[0];
+                if piece.keyframes[first].time <= t {
+                    return Err(Error::PieceOrder {
+                        piece: p,
+                        keyframe: first,
+                        time: piece.keyframes[first].time,
+                        joint: t,
+                    });
+                }
+                let vel = match &piece.joint {
+                    Joint::Smooth => v,
+                    Joint::Jump(v) => Some(v),
+                };
+                let ctx = || format!("piece {p} joint");
+                knots.push(Knot {
+                    time: t,
+                    kind: KnotKind::Hard(project_pose(model, pose, ctx)?),
+                    velocity: Some(project_velocity(model, vel, ctx)?),
+                    keyframe: None,
+                });
+            }
+            let last = *order.last().unwrap_or(&0);
+            for (pos, &k) in order.iter().enumerate() {
+                let kf = &piece.keyframes[k];
+                let ctx = || format!("piece {p} keyframe {k}");
+                let end = pos + 1 == order.len() || (knots.is_empty() && pos == 0);
+                let kind = knot_kind(model, p, k, kf, ctx)?;
+                let velocity = if kf.velocity.is_some() || end {
+                    Some(project_velocity(model, kf.velocity.as_ref(), ctx)?)
+                } else {
+                    None
+                };
+                knots.push(Knot { time: kf.time, kind, velocity, keyframe: Some(k) });
+            }
+            if p + 1 < self.pieces.len() {
+                let kf = &piece.keyframes[last];
+                match (&kf.pose, kf.weight) {
+                    (Pose::Full(x), None) => joint = Some((kf.time, x, kf.velocity.as_ref())),
+                    _ => return Err(Error::SoftJoint { piece: p, keyframe: last }),
+                }
+            }
+            solved.push(solve_piece(
+                p,
+                piece.model,
+                model,
+                &knots,
+                &piece.keyframes,
+                self.damping,
+                self.stiffness_scale,
+            )?);
+        }
+        Ok(Motion::new(solved))
+    }
+}
+
+/// Keyframe indices of a piece sorted by time (validated: finite, distinct).
+fn sorted(p: usize, kfs: &[Keyframe]) -> Result<Vec<usize>> {
+    for (k, kf) in kfs.iter().enumerate() {
+        check_finite(|| format!("piece {p} keyframe {k} time"), &[kf.time])?;
+    }
+    let mut order: Vec<usize> = (0..kfs.len()).collect();
+    order.sort_by(|&a, &b| kfs[a].time.total_cmp(&kfs[b].time));
+    for w in order.windows(2) {
+        if kfs[w[0]].time == kfs[w[1]].time {
+            let (first, second) = (w[0].min(w[1]), w[0].max(w[1]));
+            return Err(Error::DuplicateTime { piece: p, first, second, time: kfs[w[0]].time });
+        }
+    }
+    Ok(order)
+}
+
+fn project_pose(m: &DecoupledModel, x: &[f64], ctx: impl Fn() -> String) -> Result<Vec<f64>> {
+    check_len(|| format!("{} pose", ctx()), m.n(), x.len())?;
+    check_finite(|| format!("{} pose", ctx()), x)?;
+    m.coordinates(x)
+}
+
+/// The full velocity field of a [`Velocity`] (`None`: zero).
+pub(crate) fn velocity_field(
+    m: &DecoupledModel,
+    v: Option<&Velocity>,
+    ctx: impl Fn() -> String,
+) -> Result<Vec<f64>> {
+    let n = m.n();
+    let pd = m.point_dim();
+    match v {
+        None => Ok(vec![0.0; n]),
+        Some(Velocity::Field(f)) => {
+            check_len(|| format!("{} velocity", ctx()), n, f.len())?;
+            check_finite(|| format!("{} velocity", ctx()), f)?;
+            Ok(f.clone())
+        }
+        Some(Velocity::Uniform { vector, vertices }) => {
+            check_len(|| format!("{} uniform velocity vector", ctx()), pd, vector.len())?;
+            check_finite(|| format!("{} uniform velocity vector", ctx()), vector)?;
+            let mut f = vec![0.0; n];
+            for &v in vertices {
+                if v >= n / pd {
+                    return Err(Error::VertexOutOfRange {
+                        what: format!("{} uniform velocity", ctx()),
+                        vertex: v,
+                        count: n / pd,
+                    });
+                }
+                f[v * pd..(v + 1) * pd].copy_from_slice(vector);
+            }
+            Ok(f)
+        }
+    }
+}
+
+fn project_velocity(
+    m: &DecoupledModel,
+    v: Option<&Velocity>,
+    ctx: impl Fn() -> String,
+) -> Result<Vec<f64>> {
+    m.velocity_coordinates(&velocity_field(m, v, &ctx)?)
+}
+
+fn knot_kind(
+    m: &DecoupledModel,
+    p: usize,
+    k: usize,
+    kf: &Keyframe,
+    ctx: impl Fn() -> String,
+) -> Result<KnotKind> {
+    if let Some(w) = kf.weight {
+        check_non_negative(|| format!("{} weight", ctx()), w)?;
+    }
+    match (&kf.pose, kf.weight) {
+        (Pose::Full(x), None) => Ok(KnotKind::Hard(project_pose(m, x, &ctx)?)),
+        (Pose::Full(x), Some(weight)) => {
+            Ok(KnotKind::Soft { target: project_pose(m, x, &ctx)?, weight })
+        }
+        (Pose::Partial { .. }, None) => Err(Error::PartialKeyframe {
+            piece: p,
+            keyframe: k,
+            reason: "a partial keyframe needs a weight (it is a least-squares term)",
+        }),
+        (Pose::Partial { vertices, positions }, Some(weight)) => {
+            if m.mass().lumped().is_none() {
+                return Err(Error::PartialKeyframe {
+                    piece: p,
+                    keyframe: k,
+                    reason: "a partial keyframe needs a lumped mass (per-vertex M-norm)",
+                });
+            }
+            let pd = m.point_dim();
+            let count = m.n() / pd;
+            check_len(
+                || format!("{} partial positions", ctx()),
+                pd * vertices.len(),
+                positions.len(),
+            )?;
+            check_finite(|| format!("{} partial positions", ctx()), positions)?;
+            let mut seen = vec![false; count];
+            for &v in vertices {
+                if v >= count {
+                    return Err(Error::VertexOutOfRange {
+                        what: format!("{} partial pose", ctx()),
+                        vertex: v,
+                        count,
+                    });
+                }
+                if std::mem::replace(&mut seen[v], true) {
+                    return Err(Error::PartialKeyframe {
+                        piece: p,
+                        keyframe: k,
+                        reason: "a vertex is listed twice",
+                    });
+                }
+            }
+            Ok(KnotKind::Partial { keyframe: k, weight })
+        }
+    }
+}
+
+/// Half the gradient of the run's `E_f2` with respect to the value at local knot `l`, for the
+/// C² spline with prescribed end velocities (`docs/spacetime.md` §4): the jump of `ω'''` at an
+/// interior knot, `f' − 2δf` at the first knot and `−f' + 2δf` at the last, with
+/// `f = ω'' + 2δω' + λω + g` and `f' = ω''' + 2δω'' + λω'`.
+pub(crate) fn half_gradient(s: &Spline, l: usize) -> Result<f64, wiggly::Error> {
+    let kn = s.knots();
+    let m = kn.len();
+    if l > 0 && l + 1 < m {
+        return Ok(s.jumps3()[l - 1]);
+    }
+    let t = kn[l];
+    let p = s.params();
+    let smp = s.eval(t)?;
+    let w3 = s.derivative(t, 3)?;
+    let fp = w3 + 2.0 * p.delta * smp.acceleration + p.lambda * smp.velocity;
+    let v = fp - 2.0 * p.delta * smp.force;
+    Ok(if l == 0 { v } else { -v })
+}
+
+fn spline_err(piece: usize) -> impl Fn(wiggly::Error) -> Error {
+    move |source| Error::Spline { piece, source }
+}
+
+/// Solve one piece.
+#[allow(clippy::too_many_arguments)]
+fn solve_piece(
+    p: usize,
+    model_index: usize,
+    model: &Arc<DecoupledModel>,
+    knots: &[Knot],
+    keyframes: &[Keyframe],
+    damping: Damping,
+    s: f64,
+) -> Result<SolvedPiece> {
+    let d = model.dim();
+    let m = knots.len();
+    let werr = spline_err(p);
+    let params: Vec<ModeParams> = model
+        .eigenvalues()
+        .iter()
+        .zip(model.modal_gradient())
+        .enumerate()
+        .map(|(i, (&l, &g))| {
+            ModeParams::from_rayleigh(s * l, damping.alpha, damping.beta, s * g)
+                .map_err(|e| wiggly::Error::Batch { spline: i, source: Box::new(e) })
+        })
+        .collect::<Result<_, _>>()
+        .map_err(&werr)?;
+    let times: Vec<f64> = knots.iter().map(|k| k.time).collect();
+    // Knot values, mode-major: values[i·m + k].
+    let mut values = vec![0.0; d * m];
+    for (k, kn) in knots.iter().enumerate() {
+        if let KnotKind::Hard(kappa) = &kn.kind {
+            for i in 0..d {
+                values[i * m + k] = kappa[i];
+            }
+        }
+    }
+    // Runs: split at interior knots with a prescribed velocity.
+    let mut bounds = vec![0];
+    bounds.extend((1..m - 1).filter(|&k| knots[k].velocity.is_some()));
+    bounds.push(m - 1);
+    let runs: Vec<(usize, usize)> = bounds.windows(2).map(|w| (w[0], w[1])).collect();
+    let soft: Vec<usize> =
+        (0..m).filter(|&k| !matches!(knots[k].kind, KnotKind::Hard(_))).collect();
+    let mut soft_residual = 0.0;
+    if !soft.is_empty() {
+        let z = solve_soft(p, model, knots, keyframes, &params, &times, &values, &runs, &soft)?;
+        soft_residual = z.1;
+        for (a, &k) in soft.iter().enumerate() {
+            for i in 0..d {
+                values[i * m + k] = z.0[i * soft.len() + a];
+            }
+        }
+    }
+    let mut out = Vec::with_capacity(runs.len());
+    for &(a, b) in &runs {
+        let batch =
+            solve_run(&params, &times, &values, m, a, b, knots, false, None).map_err(&werr)?;
+        out.push(RunSplines { first: a, last: b, batch });
+    }
+    let kinds = knots.iter().map(|k| (k.keyframe, k.kind.clone())).collect();
+    Ok(SolvedPiece::new(
+        Arc::clone(model),
+        model_index,
+        times,
+        params,
+        values,
+        out,
+        kinds,
+        soft_residual,
+    ))
+}
+
+/// One run `[a, b]` for all modes: the real spline (`unit = None`) or the homogeneous spline
+/// with value 1 at knot `unit` and zero data elsewhere (`g = 0`, zero end velocities).
+#[allow(clippy::too_many_arguments)]
+fn solve_run(
+    params: &[ModeParams],
+    times: &[f64],
+    values: &[f64],
+    m: usize,
+    a: usize,
+    b: usize,
+    knots: &[Knot],
+    homogeneous: bool,
+    unit: Option<usize>,
+) -> Result<SplineBatch, wiggly::Error> {
+    let d = params.len();
+    let mr = b - a + 1;
+    let solver = BatchSolver::new(&times[a..=b])?;
+    let mut y = vec![0.0; d * mr];
+    let (mut start, mut end) =
+        (vec![EndCondition::Velocity(0.0); d], vec![EndCondition::Velocity(0.0); d]);
+    let hom: Vec<ModeParams>;
+    let prm = if homogeneous {
+        if let Some(u) = unit {
+            for i in 0..d {
+                y[i * mr + (u - a)] = 1.0;
+            }
+        }
+        hom = params.iter().map(|q| ModeParams { g: 0.0, ..*q }).collect();
+        &hom
+    } else {
+        for i in 0..d {
+            y[i * mr..(i + 1) * mr].copy_from_slice(&values[i * m + a..i * m + b + 1]);
+        }
+        let (va, vb) = (knots[a].velocity.as_deref(), knots[b].velocity.as_deref());
+        for i in 0..d {
+            start[i] = EndCondition::Velocity(va.map_or(0.0, |v| v[i]));
+            end[i] = EndCondition::Velocity(vb.map_or(0.0, |v| v[i]));
+        }
+        params
+    };
+    let mut batch = SplineBatch::new();
+    solver.solve_bc(prm, &y, Ends::Each(&start), Ends::Each(&end), &mut batch)?;
+    Ok(batch)
+}
+
+/// The soft/partial system: unknown knot values `z[i·n_s + a]` of every mode `i` at every soft
+/// knot `a`. Returns `(z, relative residual)`.
+#[allow(clippy::too_many_arguments)]
+fn solve_soft(
+    p: usize,
+    model: &DecoupledModel,
+    knots: &[Knot],
+    keyframes: &[Keyframe],
+    params: &[ModeParams],
+    times: &[f64],
+    values: &[f64],
+    runs: &[(usize, usize)],
+    soft: &[usize],
+) -> Result<(Vec<f64>, f64)> {
+    let d = params.len();
+    let m = knots.len();
+    let ns = soft.len();
+    let werr = spline_err(p);
+    let slot = |k: usize| soft.iter().position(|&s| s == k);
+    // E = Σ_i (y_iᵀ H_i y_i + 2 h_iᵀ y_i) + const over the soft values y_i of mode i.
+    let mut hmat = vec![0.0; d * ns * ns];
+    let mut hvec = vec![0.0; d * ns];
+    for &(a, b) in runs {
+        let in_run: Vec<(usize, usize)> = (a..=b).filter_map(|k| slot(k).map(|s| (k, s))).collect();
+        if in_run.is_empty() {
+            continue;
+        }
+        let part = solve_run(params, times, values, m, a, b, knots, false, None).map_err(&werr)?;
+        for i in 0..d {
+            let sp = part.spline(i).ok_or(Error::Singular { piece: p })?;
+            for &(k, s) in &in_run {
+                hvec[i * ns + s] += half_gradient(&sp, k - a).map_err(&werr)?;
+            }
+        }
+        for &(kb, sb) in &in_run {
+            let hb =
+                solve_run(params, times, values, m, a, b, knots, true, Some(kb)).map_err(&werr)?;
+            for i in 0..d {
+                let su = hb.spline(i).ok_or(Error::Singular { piece: p })?;
+                for &(k, s) in &in_run {
+                    hmat[(i * ns + s) * ns + sb] += half_gradient(&su, k - a).map_err(&werr)?;
+                }
+            }
+        }
+    }
+    // Soft and partial terms.
+    let mut diag_w = vec![0.0; d * ns];
+    let mut rhs: Vec<f64> = hvec.iter().map(|h| -h).collect();
+    let mut partial: Vec<(usize, f64, DMatrix<f64>, Vec<f64>)> = Vec::new();
+    for (s, &k) in soft.iter().enumerate() {
+        match &knots[k].kind {
+            KnotKind::Soft { target, weight } => {
+                for i in 0..d {
+                    diag_w[i * ns + s] += weight;
+                    rhs[i * ns + s] += weight * target[i];
+                }
+            }
+            KnotKind::Partial { keyframe, weight } => {
+                let Pose::Partial { vertices, positions } = &keyframes[*keyframe].pose else {
+                    continue;
+                };
+                let (c, bvec) = partial_term(model, vertices, positions);
+                for i in 0..d {
+                    rhs[i * ns + s] += weight * bvec[i];
+                }
+                partial.push((s, *weight, c, bvec));
+            }
+            KnotKind::Hard(_) => {}
+        }
+    }
+    let sym = |i: usize, a: usize, b: usize| {
+        0.5 * (hmat[(i * ns + a) * ns + b] + hmat[(i * ns + b) * ns + a])
+    };
+    let solve = |a: DMatrix<f64>, r: &[f64]| -> Option<(Vec<f64>, f64)> {
+        let rv = nalgebra::DVector::from_column_slice(r);
+        let x = match a.clone().cholesky() {
+            Some(c) => c.solve(&rv),
+            None => a.clone().lu().solve(&rv)?,
+        };
+        let res = (&a * &x - &rv).norm() / rv.norm().max(f64::MIN_POSITIVE);
+        x.iter().all(|v| v.is_finite()).then(|| (x.iter().copied().collect(), res))
+    };
+    if partial.is_empty() {
+        // Decoupled: one n_s × n_s system per mode.
+        let mut z = vec![0.0; d * ns];
+        let mut worst = 0.0f64;
+        for i in 0..d {
+            let a = DMatrix::from_fn(ns, ns, |r, c| {
+                sym(i, r, c) + if r == c { diag_w[i * ns + r] } else { 0.0 }
+            });
+            let (x, res) =
+                solve(a, &rhs[i * ns..(i + 1) * ns]).ok_or(Error::Singular { piece: p })?;
+            z[i * ns..(i + 1) * ns].copy_from_slice(&x);
+            worst = worst.max(res);
+        }
+        return Ok((z, worst));
+    }
+    let nn = d * ns;
+    let mut a = DMatrix::zeros(nn, nn);
+    for i in 0..d {
+        for r in 0..ns {
+            for c in 0..ns {
+                a[(i * ns + r, i * ns + c)] = sym(i, r, c);
+            }
+            a[(i * ns + r, i * ns + r)] += diag_w[i * ns + r];
+        }
+    }
+    for (s, w, c, _) in &partial {
+        for i in 0..d {
+            for j in 0..d {
+                a[(i * ns + s, j * ns + s)] += w * c[(i, j)];
+            }
+        }
+    }
+    solve(a, &rhs).ok_or(Error::Singular { piece: p })
+}
+
+/// `C = Φ_Sᵀ M_S Φ_S` and `b = Φ_Sᵀ M_S (p_S − x_b,S)` of a partial keyframe.
+fn partial_term(
+    model: &DecoupledModel,
+    vertices: &[usize],
+    positions: &[f64],
+) -> (DMatrix<f64>, Vec<f64>) {
+    let (n, d, pd) = (model.n(), model.dim(), model.point_dim());
+    let mass = model.mass().lumped().unwrap_or(&[]);
+    let modes = model.modes();
+    let base = model.base();
+    let mut c = DMatrix::zeros(d, d);
+    let mut b = vec![0.0; d];
+    for (q, &v) in vertices.iter().enumerate() {
+        for e in 0..pd {
+            let row = v * pd + e;
+            let w = mass[row];
+            let r = positions[q * pd + e] - base[row];
+            for i in 0..d {
+                let ui = modes[i * n + row];
+                b[i] += w * ui * r;
+                for j in 0..=i {
+                    let x = w * ui * modes[j * n + row];
+                    c[(i, j)] += x;
+                    if j != i {
+                        c[(j, i)] += x;
+                    }
+                }
+            }
+        }
+    }
+    (c, b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use wiggly::WigglyProblem;
+
+    /// `half_gradient` is half the derivative of `E_f2` with respect to a knot value (central
+    /// differences of wiggly's exact energies; the energy is quadratic, so the difference is
+    /// exact up to rounding).
+    #[test]
+    fn half_gradient_matches_energy_differences() {
+        let knots = [0.0, 0.4, 0.9, 1.3];
+        let y = [0.1, -0.3, 0.25, 0.05];
+        for (l, d, g) in [(40.0, 0.7, -2.0), (0.0, 0.0, 1.5), (5.0, 3.0, 0.3), (-2.0, 0.1, 0.2)] {
+            let p = ModeParams::new(l, d, g).unwrap();
+            let solve = |y: &[f64]| {
+                WigglyProblem::new(p, &knots, y)
+                    .unwrap()
+                    .solve_bc(EndCondition::Velocity(0.4), EndCondition::Velocity(-0.2))
+                    .unwrap()
+            };
+            let s = solve(&y);
+            for k in 0..4 {
+                let h = 1e-3;
+                let (mut a, mut b) = (y, y);
+                a[k] += h;
+                b[k] -= h;
+                let fd = (solve(&a).energy().f2 - solve(&b).energy().f2) / (2.0 * h);
+                let an = 2.0 * half_gradient(&s, k).unwrap();
+                let scale = fd.abs().max(an.abs()).max(1.0);
+                // Quadratic energy: the central difference is exact; rounding of energies of
+                // size ~λ²·h: 1e-7 relative.
+                assert!((fd - an).abs() <= 1e-7 * scale, "λ {l} δ {d} knot {k}: {fd} vs {an}");
+            }
+        }
+    }
+}

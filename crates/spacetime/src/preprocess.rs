@@ -1,0 +1,698 @@
+//! The preprocess of Algorithm 1 (thesis §2.6) in the full space or in the reduced space of
+//! Algorithm 2 (§2.7): the decoupled model `(Λ, Φ, g)` with `x = x_b + Φ ω`.
+//!
+//! * **Full** — the constrained coordinates `x = x̂ + P y` (`P` the `dynamics` constraint
+//!   subspace), the dense eigenproblem `PᵀKP y = λ PᵀMP y`, all `r = dim P` modes, `Φ = P Y`,
+//!   `x_b = x̂`, `g = ΦᵀG`. Dense, so `r ≤` [`FULL_MAX_DIM`] (an `O(r³)` solve and an `n × r`
+//!   basis).
+//! * **Reduced** — Algorithm 2 (`dynamics::reduction::reduced_space`): `S = {x_i − x_b} ∪ {the
+//!   k lowest modes of d²E(x_i, x_i)}`, every eigensolve in the constraint subspace (a
+//!   [`PoseModes`] implementation builds the energy with rest state `x_i` and solves in `P`), `S`
+//!   M-orthonormalised by an SVD to `V`; then (§2.7.1, eq. 2.35–2.36) `M_r = VᵀMV`,
+//!   `K_r = VᵀKV`, `G_r = Vᵀ(G + K(x_b − x̂))` (the linear force at `x_b`; `= VᵀG` when
+//!   `x_b = x̂`), decoupled densely: `K_r C = M_r C Λ`, `Φ = V C`.
+//!
+//! In both cases `Φ` is M-orthonormal and lies in `range P`, so the interaction phase works
+//! with the mode coordinates `ω = Φᵀ M (x − x_b)` alone and a fixed vertex never moves.
+
+use crate::error::{Error, Result, check_finite, check_len};
+use crate::model::{LinearisedModel, MassMatrix};
+use dynamics::constraints::Subspace;
+use dynamics::kernel::{KernelDecision, KernelOptions, kernel_dim, spectral_scale};
+use dynamics::linear::{LinearOptions, linearise_with_progress};
+use dynamics::model::MeshModel;
+use dynamics::reduction::{ReducedSpace, ReductionOptions, reduced_space};
+use dynamics::shell::ShellParams;
+use dynamics::stvk::StvkParams;
+use eigen::{Mass, Progress};
+use faer::Mat;
+use mesh_core::{TetMesh, TriMesh, Vec3};
+use nalgebra::DMatrix;
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// Largest number of free coordinates of a [`Space::Full`] preprocess (the dense eigensolve
+/// costs `O(r³)`: about 3 s at `r = 2000` on one core; the thesis' full-space block has 1350).
+pub const FULL_MAX_DIM: usize = 2000;
+
+/// Format version written by [`DecoupledModel::to_json`].
+pub const FORMAT_VERSION: u32 = 1;
+
+/// Which space the animation lives in.
+#[derive(Debug, Clone)]
+pub enum Space {
+    /// All modes of the constrained coordinates (dense; small models).
+    Full,
+    /// The reduced space of Algorithm 2.
+    Reduced(ReducedSpec),
+}
+
+/// The data of Algorithm 2 (thesis §2.7.2).
+#[derive(Debug, Clone)]
+pub struct ReducedSpec {
+    /// The poses `x_i` (full coordinates; normally the keyframe poses).
+    pub poses: Vec<Vec<f64>>,
+    /// The base point `x_b` (default: the linearisation state `x̂`).
+    pub base: Option<Vec<f64>>,
+    /// `k`: vibration modes per pose (thesis: 5 to 30).
+    pub modes_per_keyframe: usize,
+    /// Relative singular-value threshold of the orthonormalisation (default `10⁻⁸`, see
+    /// `dynamics::reduction`).
+    pub rank_tol: f64,
+}
+
+impl ReducedSpec {
+    /// Poses and `k`, base point `x̂`, default rank tolerance.
+    pub fn new(poses: Vec<Vec<f64>>, modes_per_keyframe: usize) -> Self {
+        ReducedSpec {
+            poses,
+            base: None,
+            modes_per_keyframe,
+            rank_tol: ReductionOptions::default().rank_tol,
+        }
+    }
+}
+
+/// The `k` lowest vibration modes of the deformation energy `E(x_i, ·)` whose rest state is
+/// the pose `x_i` (Algorithm 2: `λ M(x_i) Φ = d²E(x_i, x_i) Φ`), computed **in the constraint
+/// subspace** (modes in full coordinates, `Φ = P Y`).
+pub trait PoseModes {
+    /// Modes of pose `index` (at most `k` are used).
+    fn modes(
+        &self,
+        index: usize,
+        pose: &[f64],
+        subspace: &Subspace,
+        k: usize,
+        progress: &dyn Progress,
+    ) -> Result<Vec<Vec<f64>>>;
+}
+
+fn points(pose: &[f64]) -> Vec<Vec3> {
+    pose.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect()
+}
+
+fn lowest(
+    model: &MeshModel,
+    subspace: &Subspace,
+    k: usize,
+    opts: &LinearOptions,
+    progress: &dyn Progress,
+) -> Result<Vec<Vec<f64>>> {
+    if k == 0 {
+        return Ok(Vec::new());
+    }
+    let o = LinearOptions { k, ..opts.clone() };
+    let mut modes = linearise_with_progress(model, &model.rest, subspace, &o, progress)?.modes;
+    modes.truncate(k);
+    Ok(modes)
+}
+
+/// [`PoseModes`] of a discrete shell: the shell rebuilt on the pose (its rest state), rest
+/// Hessian by Lemma 1, the lowest modes by `dynamics::linear`.
+#[derive(Debug, Clone)]
+pub struct ShellPoseModes<'a> {
+    /// The mesh (connectivity; its positions are replaced by each pose).
+    pub mesh: &'a TriMesh,
+    /// Material.
+    pub params: ShellParams,
+    /// Eigensolver options (`k` is set per call).
+    pub options: LinearOptions,
+}
+
+impl PoseModes for ShellPoseModes<'_> {
+    fn modes(
+        &self,
+        _index: usize,
+        pose: &[f64],
+        subspace: &Subspace,
+        k: usize,
+        progress: &dyn Progress,
+    ) -> Result<Vec<Vec<f64>>> {
+        check_len(|| "pose".into(), 3 * self.mesh.n_vertices(), pose.len())?;
+        let mesh = self.mesh.with_positions(points(pose)).map_err(dynamics::Error::from)?;
+        let model = MeshModel::shell(&mesh, &self.params, 0.0)?;
+        lowest(&model, subspace, k, &self.options, progress)
+    }
+}
+
+/// [`PoseModes`] of a St. Venant–Kirchhoff solid (see [`ShellPoseModes`]).
+#[derive(Debug, Clone)]
+pub struct StvkPoseModes<'a> {
+    /// The mesh (connectivity; positions replaced by each pose).
+    pub mesh: &'a TetMesh,
+    /// Material.
+    pub params: StvkParams,
+    /// Eigensolver options.
+    pub options: LinearOptions,
+}
+
+impl PoseModes for StvkPoseModes<'_> {
+    fn modes(
+        &self,
+        _index: usize,
+        pose: &[f64],
+        subspace: &Subspace,
+        k: usize,
+        progress: &dyn Progress,
+    ) -> Result<Vec<Vec<f64>>> {
+        check_len(|| "pose".into(), 3 * self.mesh.n_vertices(), pose.len())?;
+        let mesh =
+            TetMesh::new(points(pose), self.mesh.tets().to_vec()).map_err(dynamics::Error::from)?;
+        let model = MeshModel::stvk(&mesh, &self.params, 0.0)?;
+        lowest(&model, subspace, k, &self.options, progress)
+    }
+}
+
+/// Options of [`preprocess`].
+#[derive(Debug, Clone)]
+pub struct PreprocessOptions {
+    /// Dense limit of the full space (default [`FULL_MAX_DIM`]).
+    pub full_max_dim: usize,
+    /// The kernel decision (`dynamics::kernel`).
+    pub kernel: KernelOptions,
+    /// A pose (or the base point) may leave its constraints by at most this times the largest
+    /// coordinate magnitude of the model (default `10⁻¹²`: generated poses keep fixed vertices
+    /// bit for bit; a larger departure is a modelling error, reported with the vertex).
+    pub constraint_tol: f64,
+}
+
+impl Default for PreprocessOptions {
+    fn default() -> Self {
+        PreprocessOptions {
+            full_max_dim: FULL_MAX_DIM,
+            kernel: KernelOptions::default(),
+            constraint_tol: 1e-12,
+        }
+    }
+}
+
+/// What kind of space a [`DecoupledModel`] spans.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum SpaceInfo {
+    /// All modes of the constrained coordinates.
+    Full {
+        /// Free coordinates `dim P`.
+        free: usize,
+    },
+    /// Algorithm 2.
+    Reduced {
+        /// `k`.
+        modes_per_keyframe: usize,
+        /// Number of poses.
+        poses: usize,
+        /// Directions collected (`|S|`) before the rank decision.
+        collected: usize,
+    },
+}
+
+/// The decoupled linear model `(Λ, Φ, g)` of a space: the output of the preprocess and the
+/// only input of the interaction phase (Algorithm 1). Serialisable ([`DecoupledModel::to_json`]).
+///
+/// `x = x_b + Φ ω`; `Φ` (n × d, M-orthonormal, in the constraint subspace) has columns
+/// [`DecoupledModel::mode`]; `λ_i` = [`DecoupledModel::eigenvalues`], `g_i = φ_iᵀ G(x_b)` =
+/// [`DecoupledModel::modal_gradient`], so each mode obeys `ω̈ + (α + βλ)ω̇ + λω + g = 0`
+/// (eq. 2.20).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DecoupledModel {
+    format: u32,
+    point_dim: usize,
+    n: usize,
+    dim: usize,
+    #[serde(with = "crate::bits::vec")]
+    base: Vec<f64>,
+    #[serde(with = "crate::bits::vec")]
+    modes: Vec<f64>,
+    #[serde(with = "crate::bits::vec")]
+    eigenvalues: Vec<f64>,
+    #[serde(with = "crate::bits::vec")]
+    modal_gradient: Vec<f64>,
+    mass: MassMatrix,
+    kernel: KernelInfo,
+    space: SpaceInfo,
+    #[serde(with = "crate::bits::vec")]
+    residuals: Vec<f64>,
+    #[serde(with = "crate::bits::scalar")]
+    seconds: f64,
+}
+
+/// The kernel decision of a preprocess (`dynamics::kernel::kernel_dim` on the space's
+/// eigenvalues): the first [`KernelInfo::dim`] modes are rigid motions, whose curves are cubics
+/// when unforced (λ = 0).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct KernelInfo {
+    /// Number of kernel modes.
+    pub dim: usize,
+    /// Largest `|λ|` inside the kernel.
+    #[serde(with = "crate::bits::scalar")]
+    pub noise: f64,
+    /// The gap ratio `λ_dim / noise` (`∞` for exact zeros, 0 without kernel).
+    #[serde(with = "crate::bits::scalar")]
+    pub gap: f64,
+}
+
+impl From<KernelDecision> for KernelInfo {
+    fn from(d: KernelDecision) -> Self {
+        KernelInfo { dim: d.dim, noise: d.noise, gap: d.gap }
+    }
+}
+
+/// Largest distance (per point) of `diff` from `range P`: `(point, distance)`.
+fn off_constraints(sub: &Subspace, diff: &[f64]) -> Result<(usize, f64)> {
+    let back = sub.expand(&sub.restrict(diff)?)?;
+    let b = sub.block;
+    let mut worst = (0, 0.0f64);
+    for (p, (a, c)) in diff.chunks(b).zip(back.chunks(b)).enumerate() {
+        let d = a.iter().zip(c).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt();
+        if d > worst.1 {
+            worst = (p, d);
+        }
+    }
+    Ok(worst)
+}
+
+fn dense(a: &mesh_core::sparse::SparseMatrix) -> DMatrix<f64> {
+    let mut d = DMatrix::zeros(a.nrows(), a.ncols());
+    for t in mesh_core::sparse::to_triplets(a) {
+        d[(t.row, t.col)] += t.val;
+    }
+    d
+}
+
+/// All pairs of the dense `K φ = λ M φ` (`M` SPD), ascending, M-orthonormal, each vector's
+/// largest-magnitude entry positive (the lowest index among entries within 10⁻¹² of it), with
+/// backward errors `‖Kφ − λMφ‖ / ((‖K‖_F + |λ|‖M‖_F)‖φ‖)`: the Cholesky reduction
+/// `C = L⁻¹KL⁻ᵀ` and nalgebra's symmetric QR eigensolver. (`eigen`'s dense path was measured at
+/// relative residuals up to 5e-7 on the clamped bar of the tests, against 1e-11 here; see
+/// `docs/spacetime.md` §2.)
+fn dense_decouple(
+    k: &DMatrix<f64>,
+    m: &DMatrix<f64>,
+) -> Result<(Vec<f64>, DMatrix<f64>, Vec<f64>)> {
+    let n = k.nrows();
+    let diagonal = (0..n).all(|i| (0..n).all(|j| i == j || m[(i, j)] == 0.0));
+    // C = L⁻¹ K L⁻ᵀ; for a diagonal M, L = diag(√m) exactly.
+    let (c, linv_t) = if diagonal {
+        let s: Vec<f64> = (0..n).map(|i| 1.0 / m[(i, i)].sqrt()).collect();
+        let c = DMatrix::from_fn(n, n, |i, j| s[i] * k[(i, j)] * s[j]);
+        (c, DMatrix::from_diagonal(&nalgebra::DVector::from_vec(s)))
+    } else {
+        let l = m.clone().cholesky().ok_or(Error::InvalidParameter {
+            name: "mass matrix".into(),
+            value: 0.0,
+            reason: "must be symmetric positive definite (Cholesky failed)",
+        })?;
+        let linv = l.l().try_inverse().ok_or(Error::InvalidParameter {
+            name: "mass matrix".into(),
+            value: 0.0,
+            reason: "Cholesky factor is singular",
+        })?;
+        (&linv * k * linv.transpose(), linv.transpose())
+    };
+    let c = (&c + c.transpose()) * 0.5;
+    let e = c.symmetric_eigen();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| e.eigenvalues[a].total_cmp(&e.eigenvalues[b]));
+    let values: Vec<f64> = order.iter().map(|&j| e.eigenvalues[j]).collect();
+    let mut x = DMatrix::zeros(n, n);
+    for (col, &j) in order.iter().enumerate() {
+        let mut v = &linv_t * e.eigenvectors.column(j);
+        let big = v.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        let first = v.iter().position(|b| b.abs() >= big * (1.0 - 1e-12)).unwrap_or(0);
+        if v[first] < 0.0 {
+            v = -v;
+        }
+        x.set_column(col, &v);
+    }
+    let (kf, mf) = (k.norm(), m.norm());
+    let residuals = (0..n)
+        .map(|j| {
+            let v = x.column(j);
+            let r = (k * v - m * v * values[j]).norm();
+            r / ((kf + values[j].abs() * mf) * v.norm()).max(f64::MIN_POSITIVE)
+        })
+        .collect();
+    Ok((values, x, residuals))
+}
+
+/// The preprocess (Algorithm 1, first part; Algorithm 2 for [`Space::Reduced`]): the decoupled
+/// model of `model` in `space`, constrained to `subspace` (`dynamics::constraints`; use
+/// `Subspace::full` for none). `pose_modes` is required for a reduced space. Progress stages:
+/// `"pose modes"` (poses done of all) and the eigensolver's `"eigenpairs"`; `"decouple"` 0/1
+/// then 1/1 around the final dense solve.
+pub fn preprocess(
+    model: &LinearisedModel,
+    subspace: &Subspace,
+    space: &Space,
+    pose_modes: Option<&dyn PoseModes>,
+    opts: &PreprocessOptions,
+    progress: &dyn Progress,
+) -> Result<DecoupledModel> {
+    let start = Instant::now();
+    let n = model.dim();
+    check_len(|| "constraint subspace".into(), n, subspace.n_full)?;
+    if subspace.block != model.point_dim() {
+        return Err(Error::Shape {
+            what: "constraint subspace coordinates per point".into(),
+            expected: model.point_dim(),
+            got: subspace.block,
+        });
+    }
+    let k = model.stiffness();
+    let xhat = model.linearisation();
+    let (base, modes, eigenvalues, modal_gradient, kernel, info, residuals) = match space {
+        Space::Full => {
+            let r = subspace.dim();
+            if r > opts.full_max_dim {
+                return Err(Error::FullSpaceTooLarge { dim: r, limit: opts.full_max_dim });
+            }
+            progress.report("decouple", 0, 1);
+            let kc = dense(&subspace.project(k)?);
+            let mc = match model.mass() {
+                MassMatrix::Lumped(d) => DMatrix::from_diagonal(&nalgebra::DVector::from_vec(
+                    subspace.project_diagonal(d)?,
+                )),
+                m @ MassMatrix::Dense { .. } => {
+                    let cols: Vec<Vec<f64>> = (0..r)
+                        .map(|c| {
+                            let mut e = vec![0.0; r];
+                            e[c] = 1.0;
+                            subspace.expand(&e)
+                        })
+                        .collect::<dynamics::Result<_>>()?;
+                    let mcols: Vec<Vec<f64>> = cols.iter().map(|c| m.apply(c)).collect();
+                    DMatrix::from_fn(r, r, |a, b| {
+                        let x: f64 = cols[a].iter().zip(&mcols[b]).map(|(p, q)| p * q).sum();
+                        let y: f64 = cols[b].iter().zip(&mcols[a]).map(|(p, q)| p * q).sum();
+                        0.5 * (x + y)
+                    })
+                }
+            };
+            let (values, y, res) = dense_decouple(&kc, &mc)?;
+            progress.report("decouple", 1, 1);
+            let scale = (0..r).map(|i| kc[(i, i)].abs() / mc[(i, i)]).fold(0.0, f64::max);
+            let kernel = kernel_dim(&values, scale.max(f64::MIN_POSITIVE), &opts.kernel)?;
+            let mut modes = Vec::with_capacity(n * r);
+            let mut g = Vec::with_capacity(r);
+            for j in 0..r {
+                let yj: Vec<f64> = y.column(j).iter().copied().collect();
+                let phi = subspace.expand(&yj)?;
+                g.push(phi.iter().zip(model.gradient()).map(|(a, b)| a * b).sum());
+                modes.extend_from_slice(&phi);
+            }
+            (xhat.to_vec(), modes, values, g, kernel, SpaceInfo::Full { free: r }, res)
+        }
+        Space::Reduced(spec) => {
+            let mass = model.mass().lumped().ok_or(Error::ReducedSpace {
+                reason: "Algorithm 2 needs a lumped (diagonal) mass",
+            })?;
+            let pm = pose_modes.ok_or(Error::ReducedSpace {
+                reason: "the per-pose modes (a PoseModes implementation) are required",
+            })?;
+            let base = spec.base.clone().unwrap_or_else(|| xhat.to_vec());
+            check_len(|| "reduced space base point".into(), n, base.len())?;
+            check_finite(|| "reduced space base point".into(), &base)?;
+            let size = xhat.iter().chain(&base).fold(1e-300f64, |a, x| a.max(x.abs()));
+            let tol = opts.constraint_tol * size;
+            let d0: Vec<f64> = base.iter().zip(xhat).map(|(a, b)| a - b).collect();
+            let (vertex, distance) = off_constraints(subspace, &d0)?;
+            if distance > tol {
+                return Err(Error::PoseOffConstraints { pose: usize::MAX, vertex, distance });
+            }
+            for (i, x) in spec.poses.iter().enumerate() {
+                check_len(|| format!("reduced space pose {i}"), n, x.len())?;
+                check_finite(|| format!("reduced space pose {i}"), x)?;
+                let d: Vec<f64> = x.iter().zip(&base).map(|(a, b)| a - b).collect();
+                let (vertex, distance) = off_constraints(subspace, &d)?;
+                if distance > tol {
+                    return Err(Error::PoseOffConstraints { pose: i, vertex, distance });
+                }
+            }
+            let m = spec.poses.len();
+            let kk = spec.modes_per_keyframe;
+            progress.report("pose modes", 0, m as u64);
+            let mut failure: Option<Error> = None;
+            let rs = reduced_space(
+                &spec.poses,
+                &base,
+                mass,
+                |i, x| match pm.modes(i, x, subspace, kk, progress) {
+                    Ok(v) => {
+                        progress.report("pose modes", i as u64 + 1, m as u64);
+                        Ok(v)
+                    }
+                    Err(e) => {
+                        failure = Some(e);
+                        Err(dynamics::Error::InvalidParameter {
+                            name: "pose modes",
+                            reason: format!("pose {i}"),
+                        })
+                    }
+                },
+                &ReductionOptions { rank_tol: spec.rank_tol },
+            );
+            if let Some(e) = failure {
+                return Err(e);
+            }
+            let rs = rs?;
+            // Rounding of the SVD can leave ~1e-17 entries on constrained coordinates: project
+            // every column back onto range P (exact zeros for fixed coordinates).
+            let basis: Vec<Vec<f64>> = rs
+                .basis
+                .iter()
+                .map(|v| subspace.expand(&subspace.restrict(v)?))
+                .collect::<dynamics::Result<_>>()?;
+            let rs = ReducedSpace { basis, ..rs };
+            // G_r = Vᵀ(G + K(x_b − x̂)): the linear force at the base point.
+            let mut gb = model.gradient().to_vec();
+            if d0.iter().any(|v| *v != 0.0) {
+                let dm = Mat::<f64>::from_fn(n, 1, |i, _| d0[i]);
+                let mut kd = Mat::<f64>::zeros(n, 1);
+                eigen::sparse_apply(k, dm.as_ref(), kd.as_mut());
+                gb.iter_mut().enumerate().for_each(|(i, g)| *g += kd[(i, 0)]);
+            }
+            progress.report("decouple", 0, 1);
+            let red = rs.project(k, mass, &gb)?;
+            let d = rs.dim();
+            // Re-decouple M_r, K_r with the accurate dense solver of this module.
+            let kr = DMatrix::from_row_slice(d, d, &red.stiffness);
+            let mr = DMatrix::from_row_slice(d, d, &red.mass);
+            let (values, c, _) = dense_decouple(&kr, &mr)?;
+            let g_r: Vec<f64> =
+                (0..d).map(|j| (0..d).map(|a| c[(a, j)] * red.gradient[a]).sum()).collect();
+            progress.report("decouple", 1, 1);
+            let mut modes = vec![0.0; n * d];
+            for j in 0..d {
+                let col = &mut modes[j * n..(j + 1) * n];
+                for (a, v) in rs.basis.iter().enumerate() {
+                    col.iter_mut().zip(v).for_each(|(x, y)| *x += c[(a, j)] * y);
+                }
+            }
+            // Ritz residuals ‖Kφ − λMφ‖ / (‖Kφ‖ + |λ| ‖Mφ‖): how far each reduced mode is from
+            // a mode of the full constrained model (0 when the space contains it).
+            let um = Mat::<f64>::from_fn(n, d, |i, j| modes[j * n + i]);
+            let mut ku = Mat::<f64>::zeros(n, d);
+            eigen::sparse_apply(k, um.as_ref(), ku.as_mut());
+            let residuals = (0..d)
+                .map(|j| {
+                    let l = values[j];
+                    let kuj: Vec<f64> = (0..n).map(|i| ku[(i, j)]).collect();
+                    let muj: Vec<f64> = (0..n).map(|i| mass[i] * um[(i, j)]).collect();
+                    // Restricted to range P (the reactions at fixed vertices are not residual).
+                    let (kr, mr) = (subspace.restrict(&kuj)?, subspace.restrict(&muj)?);
+                    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+                    let r: Vec<f64> = kr.iter().zip(&mr).map(|(a, b)| a - l * b).collect();
+                    Ok(norm(&r) / (norm(&kr) + l.abs() * norm(&mr)).max(f64::MIN_POSITIVE))
+                })
+                .collect::<dynamics::Result<Vec<f64>>>()?;
+            let scale = spectral_scale(k, &Mass::Diagonal(mass));
+            let kernel = kernel_dim(&values, scale.max(f64::MIN_POSITIVE), &opts.kernel)?;
+            let info =
+                SpaceInfo::Reduced { modes_per_keyframe: kk, poses: m, collected: rs.collected };
+            (base, modes, values, g_r, kernel, info, residuals)
+        }
+    };
+    let dim = eigenvalues.len();
+    Ok(DecoupledModel {
+        format: FORMAT_VERSION,
+        point_dim: model.point_dim(),
+        n,
+        dim,
+        base,
+        modes,
+        eigenvalues,
+        modal_gradient,
+        mass: model.mass().clone(),
+        kernel: kernel.into(),
+        space: info,
+        residuals,
+        seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
+impl DecoupledModel {
+    /// Number of full coordinates `n`.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// Coordinates per point.
+    pub fn point_dim(&self) -> usize {
+        self.point_dim
+    }
+
+    /// Dimension `d` of the space (number of modes).
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+
+    /// The base point `x_b`.
+    pub fn base(&self) -> &[f64] {
+        &self.base
+    }
+
+    /// Mode `φ_j` (full coordinates), `j < d`.
+    pub fn mode(&self, j: usize) -> Option<&[f64]> {
+        (j < self.dim).then(|| &self.modes[j * self.n..(j + 1) * self.n])
+    }
+
+    /// All modes, column-major `n × d` (column `j` is `φ_j`): the morph targets of an exporter.
+    pub fn modes(&self) -> &[f64] {
+        &self.modes
+    }
+
+    /// `λ_i`, ascending (eq. 2.11 in the space).
+    pub fn eigenvalues(&self) -> &[f64] {
+        &self.eigenvalues
+    }
+
+    /// `g_i = φ_iᵀ G(x_b)`.
+    pub fn modal_gradient(&self) -> &[f64] {
+        &self.modal_gradient
+    }
+
+    /// The metric `M`.
+    pub fn mass(&self) -> &MassMatrix {
+        &self.mass
+    }
+
+    /// The kernel decision (rigid motions; `dynamics::kernel`).
+    pub fn kernel(&self) -> &KernelInfo {
+        &self.kernel
+    }
+
+    /// Which space this is.
+    pub fn space(&self) -> &SpaceInfo {
+        &self.space
+    }
+
+    /// Per mode: the dense solver's backward errors (full space) or the Ritz residuals
+    /// `‖Kφ − λMφ‖ / (‖Kφ‖ + |λ|‖Mφ‖)` against the full model (reduced space).
+    pub fn residuals(&self) -> &[f64] {
+        &self.residuals
+    }
+
+    /// Wall time of the preprocess (seconds).
+    pub fn preprocess_seconds(&self) -> f64 {
+        self.seconds
+    }
+
+    /// Mode coordinates of a pose: `ω = Φᵀ M (x − x_b)` (the M-orthogonal projection, §2.4.2).
+    pub fn coordinates(&self, x: &[f64]) -> Result<Vec<f64>> {
+        check_len(|| "pose".into(), self.n, x.len())?;
+        let d: Vec<f64> = x.iter().zip(&self.base).map(|(a, b)| a - b).collect();
+        Ok(self.project(&self.mass.apply(&d)))
+    }
+
+    /// Mode coordinates of a velocity field: `ψ = Φᵀ M v` (§2.5.3).
+    pub fn velocity_coordinates(&self, v: &[f64]) -> Result<Vec<f64>> {
+        check_len(|| "velocity".into(), self.n, v.len())?;
+        Ok(self.project(&self.mass.apply(v)))
+    }
+
+    /// `Φᵀ y` for `y = M(…)`.
+    pub(crate) fn project(&self, my: &[f64]) -> Vec<f64> {
+        self.modes
+            .chunks_exact(self.n)
+            .map(|c| c.iter().zip(my).map(|(a, b)| a * b).sum())
+            .collect()
+    }
+
+    /// `x = x_b + Φ ω`.
+    pub fn state(&self, omega: &[f64]) -> Result<Vec<f64>> {
+        check_len(|| "mode coordinates".into(), self.dim, omega.len())?;
+        let mut x = self.base.clone();
+        for (w, c) in omega.iter().zip(self.modes.chunks_exact(self.n)) {
+            x.iter_mut().zip(c).for_each(|(a, b)| *a += w * b);
+        }
+        Ok(x)
+    }
+
+    /// Serialise to JSON: the metadata (format version, sizes, space, kernel) as plain fields,
+    /// every float as the hex digits of its bit pattern (`docs/spacetime.md`, "Saving"), so
+    /// [`DecoupledModel::from_json`] restores every number exactly and frames of the reloaded
+    /// model are bit-identical.
+    pub fn to_json(&self) -> Result<String> {
+        serde_json::to_string(self).map_err(|e| Error::Format { reason: e.to_string() })
+    }
+
+    /// [`DecoupledModel::to_json`] into a writer.
+    pub fn write_json<W: std::io::Write>(&self, w: W) -> Result<()> {
+        serde_json::to_writer(w, self).map_err(|e| Error::Format { reason: e.to_string() })
+    }
+
+    /// Load a model saved by [`DecoupledModel::to_json`] (validated: format version, shapes,
+    /// finite values).
+    pub fn from_json(s: &str) -> Result<Self> {
+        let m: DecoupledModel =
+            serde_json::from_str(s).map_err(|e| Error::Format { reason: e.to_string() })?;
+        m.validate()?;
+        Ok(m)
+    }
+
+    /// [`DecoupledModel::from_json`] from a reader.
+    pub fn read_json<R: std::io::Read>(r: R) -> Result<Self> {
+        let m: DecoupledModel =
+            serde_json::from_reader(r).map_err(|e| Error::Format { reason: e.to_string() })?;
+        m.validate()?;
+        Ok(m)
+    }
+
+    fn validate(&self) -> Result<()> {
+        let bad = |reason: String| Err(Error::Format { reason });
+        if self.format != FORMAT_VERSION {
+            return bad(format!(
+                "format version {} (this build reads {FORMAT_VERSION})",
+                self.format
+            ));
+        }
+        if self.point_dim == 0 || self.n % self.point_dim != 0 {
+            return bad(format!(
+                "{} coordinates per point for {} coordinates",
+                self.point_dim, self.n
+            ));
+        }
+        for (what, len, want) in [
+            ("base", self.base.len(), self.n),
+            ("modes", self.modes.len(), self.n * self.dim),
+            ("eigenvalues", self.eigenvalues.len(), self.dim),
+            ("modal_gradient", self.modal_gradient.len(), self.dim),
+            ("mass", self.mass.dim(), self.n),
+        ] {
+            if len != want {
+                return bad(format!("{what} has {len} values, expected {want}"));
+            }
+        }
+        for (what, v) in [
+            ("base", &self.base),
+            ("modes", &self.modes),
+            ("eigenvalues", &self.eigenvalues),
+            ("modal_gradient", &self.modal_gradient),
+        ] {
+            check_finite(|| format!("preprocess file {what}"), v)?;
+        }
+        self.mass.validate()
+    }
+}

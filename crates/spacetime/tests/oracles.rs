@@ -1,0 +1,418 @@
+//! The oracles of docs/spacetime.md §6 ("Tests"): every expected value comes from outside the
+//! code under test (an exact free vibration, an independent clamped cubic spline, the full
+//! solution, the time-scaling law). Each tolerance says where it comes from.
+
+mod common;
+
+use common::*;
+use dynamics::chain::Rod;
+use dynamics::constraints::{Constraints, Subspace};
+use dynamics::linear::{LinearOptions, linearise};
+use eigen::NoProgress;
+use mesh_core::generate::{self, TetBoxParams};
+use spacetime::{
+    Animation, Damping, DecoupledModel, Keyframe, LinearisedModel, PreprocessOptions, ReducedSpec,
+    Space, StvkPoseModes, Velocity, preprocess,
+};
+use std::sync::Arc;
+
+fn full(model: &LinearisedModel, sub: &Subspace) -> DecoupledModel {
+    preprocess(model, sub, &Space::Full, None, &PreprocessOptions::default(), &NoProgress).unwrap()
+}
+
+/// An exact damped free vibration `u(t) = x̂ + Σ_j e^{−δ_j t}(a_j cos η_j t + b_j sin η_j t) φ_j`
+/// of `M ü + (αM + βK) u̇ + K u = 0`, from modes of `dynamics::linear::linearise` (a code path
+/// independent of the spacetime preprocess).
+struct FreeVibration {
+    base: Vec<f64>,
+    modes: Vec<Vec<f64>>,
+    lambda: Vec<f64>,
+    alpha: f64,
+    beta: f64,
+    coef: Vec<(f64, f64)>,
+}
+
+impl FreeVibration {
+    fn omega(&self, j: usize, t: f64) -> (f64, f64) {
+        let l = self.lambda[j];
+        let d = 0.5 * (self.alpha + self.beta * l);
+        let eta = (l - d * d).sqrt();
+        let (a, b) = self.coef[j];
+        let (s, c) = (eta * t).sin_cos();
+        let e = (-d * t).exp();
+        let w = e * (a * c + b * s);
+        let wd = e * ((-d * a + eta * b) * c + (-d * b - eta * a) * s);
+        (w, wd)
+    }
+
+    fn state(&self, t: f64) -> (Vec<f64>, Vec<f64>) {
+        let mut x = self.base.clone();
+        let mut v = vec![0.0; x.len()];
+        for j in 0..self.modes.len() {
+            let (w, wd) = self.omega(j, t);
+            for (i, p) in self.modes[j].iter().enumerate() {
+                x[i] += w * p;
+                v[i] += wd * p;
+            }
+        }
+        (x, v)
+    }
+}
+
+fn vibration(
+    alpha: f64,
+    beta: f64,
+) -> (FreeVibration, LinearisedModel, Subspace, mesh_core::TetMesh) {
+    let (mesh, clamped) = bar();
+    let mm = bar_model(&mesh, [0.0; 3]);
+    let sub = clamped_subspace(&clamped);
+    let lin =
+        linearise(&mm, &mm.rest, &sub, &LinearOptions { k: 6, ..Default::default() }).unwrap();
+    let pick = [0usize, 2, 3];
+    let fv = FreeVibration {
+        base: mm.rest.clone(),
+        modes: pick.iter().map(|&j| lin.modes[j].clone()).collect(),
+        lambda: pick.iter().map(|&j| lin.eigenvalues[j]).collect(),
+        alpha,
+        beta,
+        coef: vec![(0.02, -0.01), (0.008, 0.004), (-0.005, 0.006)],
+    };
+    (fv, LinearisedModel::from_mesh_model(&mm, None).unwrap(), sub, mesh)
+}
+
+fn vibration_keyframes(fv: &FreeVibration, times: &[f64]) -> Vec<Keyframe> {
+    let m = times.len();
+    times
+        .iter()
+        .enumerate()
+        .map(|(k, &t)| {
+            let (x, v) = fv.state(t);
+            let kf = Keyframe::hard(t, x);
+            if k == 0 || k + 1 == m { kf.with_velocity(Velocity::Field(v)) } else { kf }
+        })
+        .collect()
+}
+
+fn check_vibration(dec: DecoupledModel, fv: &FreeVibration, tol: f64) {
+    let times = [0.0, 0.35, 0.8, 1.2];
+    let mut anim = Animation::new(Arc::new(dec), vibration_keyframes(fv, &times));
+    anim.damping = Damping { alpha: fv.alpha, beta: fv.beta };
+    let motion = anim.solve().unwrap();
+    let ts: Vec<f64> = (0..=60).map(|j| 1.2 * j as f64 / 60.0).collect();
+    let frames = motion.frames(&ts).unwrap();
+    let n = fv.base.len();
+    let amp = (0..=60).map(|j| max_abs_diff(&fv.state(ts[j]).0, &fv.base)).fold(0.0, f64::max);
+    let mut err = 0.0f64;
+    for (j, &t) in ts.iter().enumerate() {
+        let e = max_abs_diff(&frames[j * n..(j + 1) * n], &fv.state(t).0);
+        err = err.max(e);
+    }
+    assert!(
+        err <= tol * amp,
+        "free vibration reproduced to {:e} of the amplitude {amp:e}",
+        err / amp
+    );
+    // E_f2 of the exact motion is 0; the minimiser's is rounding (relative to ∫|ü|² ~ λ² amp²).
+    let rep = motion.report(&anim).unwrap();
+    let lmax = fv.lambda.iter().fold(0.0f64, |a, l| a.max(*l));
+    assert!(rep.energy_f2 <= 1e-12 * (lmax * amp).powi(2), "E_f2 = {:e}", rep.energy_f2);
+}
+
+#[test]
+fn free_vibration_is_reproduced_in_the_full_space() {
+    let (fv, model, sub, _) = vibration(0.2, 0.002);
+    let dec = full(&model, &sub);
+    assert_eq!(dec.kernel().dim, 0, "a clamped bar has no kernel");
+    // The motion is the minimiser (E_f2 = 0) up to the oracle's eigenpairs: they come from
+    // `eigen`'s dense path (relative residuals up to ~1e-11 on this bar), which leaks ~1e-12
+    // into the stiffest modes (λ ~ 1e7). Measured 1.4e-10 of the amplitude; bound 1e-9.
+    check_vibration(dec, &fv, 1e-9);
+}
+
+#[test]
+fn free_vibration_is_reproduced_in_the_algorithm2_space() {
+    let (fv, model, sub, mesh) = vibration(0.2, 0.002);
+    let times = [0.0, 0.35, 0.8, 1.2];
+    let poses: Vec<Vec<f64>> = times.iter().map(|&t| fv.state(t).0).collect();
+    // k = 4 ≤ 6 modes per keyframe of the energy at each pose, in the clamped subspace; the
+    // excited modes enter only through the keyframe differences (not inserted by hand).
+    let pm = StvkPoseModes { mesh: &mesh, params: STVK, options: LinearOptions::default() };
+    let dec = preprocess(
+        &model,
+        &sub,
+        &Space::Reduced(ReducedSpec::new(poses, 4)),
+        Some(&pm),
+        &PreprocessOptions::default(),
+        &NoProgress,
+    )
+    .unwrap();
+    assert!(dec.dim() <= 4 * 5 && dec.dim() >= 4, "dim {}", dec.dim());
+    // The keyframe differences span the three excited modes (SVD rank tolerance 1e-8, columns
+    // accurate to ~1e-12), so the reduced eigenpairs contain them. Measured 3e-11 of the
+    // amplitude; bound 1e-9 (as the full space).
+    check_vibration(dec, &fv, 1e-9);
+}
+
+#[test]
+fn hard_keyframes_are_interpolated_and_fixed_vertices_never_move() {
+    let (mesh, clamped) = bar();
+    let mm = bar_model(&mesh, [0.0, -9.81, 0.0]);
+    let model = LinearisedModel::from_mesh_model(&mm, None).unwrap();
+    let sub = clamped_subspace(&clamped);
+    let poses = vec![
+        mm.rest.clone(),
+        bend(&mm.rest, 0.15, 0.05),
+        bend(&mm.rest, -0.1, 0.12),
+        bend(&mm.rest, 0.05, -0.02),
+    ];
+    let times = [0.0, 0.4, 0.9, 1.3];
+    let pm = StvkPoseModes { mesh: &mesh, params: STVK, options: LinearOptions::default() };
+    let spaces = [Space::Full, Space::Reduced(ReducedSpec::new(poses.clone(), 5))];
+    for space in &spaces {
+        let dec =
+            preprocess(&model, &sub, space, Some(&pm), &PreprocessOptions::default(), &NoProgress)
+                .unwrap();
+        let kfs: Vec<Keyframe> =
+            times.iter().zip(&poses).map(|(&t, x)| Keyframe::hard(t, x.clone())).collect();
+        let mut anim = Animation::new(Arc::new(dec), kfs);
+        anim.damping = Damping { alpha: 0.5, beta: 0.001 };
+        let motion = anim.solve().unwrap();
+        let rep = motion.report(&anim).unwrap();
+        // Rounding of ω = ΦᵀM(x − x_b) and x_b + Φω over d ≤ 162 terms of size ≤ 1: ~1e-14;
+        // 1e-12 (the bar is 1 long).
+        assert!(rep.keyframe_error <= 1e-12, "{space:?}: keyframe error {:e}", rep.keyframe_error);
+        let n = mm.rest.len();
+        let ts: Vec<f64> = (0..40).map(|j| 1.3 * j as f64 / 39.0).collect();
+        let frames = motion.frames(&ts).unwrap();
+        for (j, t) in ts.iter().enumerate() {
+            let f = &frames[j * n..(j + 1) * n];
+            // Batch frames equal the lazy single-time path to rounding (wiggly evaluates uniform
+            // runs by one-step recurrences, ≤ 32 ε relative: docs/wiggly.md §8): 1e-13.
+            if j % 7 == 0 {
+                let g = motion.frame(*t).unwrap();
+                assert!(max_abs_diff(f, &g) <= 1e-13, "{:e}", max_abs_diff(f, &g));
+            }
+            for (v, _) in clamped.iter().enumerate().filter(|c| *c.1) {
+                // Φ has exact zeros at fixed coordinates: the vertex stays at x_b bit for bit.
+                assert_eq!(&f[3 * v..3 * v + 3], &mm.rest[3 * v..3 * v + 3]);
+            }
+        }
+    }
+}
+
+/// An independent clamped cubic spline (Hermite form, knot slopes from the C² tridiagonal
+/// system solved by the Thomas algorithm).
+fn clamped_cubic(t: &[f64], y: &[f64], v0: f64, v1: f64, at: f64) -> f64 {
+    let m = t.len();
+    let h: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+    let mut s = vec![0.0; m];
+    s[0] = v0;
+    s[m - 1] = v1;
+    if m > 2 {
+        // Rows k = 1..m−2: h_k s_{k−1} + 2(h_{k−1} + h_k) s_k + h_{k−1} s_{k+1} = 3(h_k Δ_{k−1} + h_{k−1} Δ_k)
+        let n = m - 2;
+        let (mut a, mut b, mut c, mut r) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        for k in 1..m - 1 {
+            let (dl, dr) = ((y[k] - y[k - 1]) / h[k - 1], (y[k + 1] - y[k]) / h[k]);
+            a[k - 1] = h[k];
+            b[k - 1] = 2.0 * (h[k - 1] + h[k]);
+            c[k - 1] = h[k - 1];
+            r[k - 1] = 3.0 * (h[k] * dl + h[k - 1] * dr);
+        }
+        r[0] -= a[0] * v0;
+        r[n - 1] -= c[n - 1] * v1;
+        for i in 1..n {
+            let w = a[i] / b[i - 1];
+            b[i] -= w * c[i - 1];
+            r[i] -= w * r[i - 1];
+        }
+        s[n] = r[n - 1] / b[n - 1];
+        for i in (0..n - 1).rev() {
+            s[i + 1] = (r[i] - c[i] * s[i + 2]) / b[i];
+        }
+    }
+    let j = (0..m - 1).find(|&j| at <= t[j + 1]).unwrap_or(m - 2);
+    let (hh, u) = (h[j], (at - t[j]) / h[j]);
+    let (h00, h10, h01, h11) = (
+        2.0 * u.powi(3) - 3.0 * u * u + 1.0,
+        u.powi(3) - 2.0 * u * u + u,
+        -2.0 * u.powi(3) + 3.0 * u * u,
+        u.powi(3) - u * u,
+    );
+    h00 * y[j] + h10 * hh * s[j] + h01 * y[j + 1] + h11 * hh * s[j + 1]
+}
+
+#[test]
+fn zero_stiffness_without_damping_gives_clamped_cubic_splines() {
+    // The 4-link rod under gravity (its dense metric): s = 0 removes K and G, α = β = 0.
+    let rod = Rod::uniform(4, 1.0, 1.0, 2.0, 9.81, false).unwrap();
+    let model = LinearisedModel::from_rod(&rod, None).unwrap();
+    let dec = full(&model, &Subspace::full(4, 1).unwrap());
+    let rest = rod.rest_state();
+    let times = [0.0, 0.3, 1.1, 1.5, 2.4];
+    let poses: Vec<Vec<f64>> = (0..5)
+        .map(|k| {
+            rest.iter().enumerate().map(|(i, a)| a + 0.3 * ((k * 3 + i) as f64).sin()).collect()
+        })
+        .collect();
+    let (v0, v1) = (vec![0.5, -0.2, 0.1, 0.3], vec![-0.4, 0.0, 0.2, 0.6]);
+    let mut kfs: Vec<Keyframe> =
+        times.iter().zip(&poses).map(|(&t, x)| Keyframe::hard(t, x.clone())).collect();
+    kfs[0].velocity = Some(Velocity::Field(v0.clone()));
+    kfs[4].velocity = Some(Velocity::Field(v1.clone()));
+    let mut anim = Animation::new(Arc::new(dec), kfs);
+    anim.stiffness_scale = 0.0;
+    let motion = anim.solve().unwrap();
+    let mut err = 0.0f64;
+    for j in 0..=96 {
+        let t = 2.4 * j as f64 / 96.0;
+        let x = motion.frame(t).unwrap();
+        for c in 0..4 {
+            let y: Vec<f64> = poses.iter().map(|p| p[c]).collect();
+            err = err.max((x[c] - clamped_cubic(&times, &y, v0[c], v1[c], t)).abs());
+        }
+    }
+    // Both are the same cubic; the modal detour (ω = ΦᵀM(x − x̂), x = x̂ + Φω with an M of
+    // condition ~10²) costs a few ulps of the O(1) angles: 1e-12.
+    assert!(err <= 1e-12, "cubic limit differs by {err:e}");
+}
+
+#[test]
+fn reduced_equals_full_when_the_basis_spans_everything() {
+    // A free cube on a sliding base (z = 0 vertices slide in the plane), gravity on, damped.
+    let g = generate::tet_box(&TetBoxParams { size: [1.0, 1.0, 1.0], n: [1, 1, 1] }).unwrap();
+    let mm =
+        dynamics::model::MeshModel::stvk_with_gravity(&g.mesh, &STVK, [0.0, 0.0, -9.81]).unwrap();
+    let mut c = Constraints::new(g.mesh.n_vertices(), 3);
+    for (v, p) in g.mesh.positions().iter().enumerate() {
+        if p.z == 0.0 {
+            c.slide(v, &[0.0, 0.0, 1.0]).unwrap();
+        }
+    }
+    let sub = c.subspace().unwrap();
+    let model = LinearisedModel::from_mesh_model(&mm, None).unwrap();
+    let squash = |a: f64, b: f64| -> Vec<f64> {
+        let mut x = mm.rest.clone();
+        for q in x.chunks_mut(3) {
+            q[0] += a * q[2] + 0.1 * b;
+            q[2] *= 1.0 - 0.1 * b;
+        }
+        x
+    };
+    let poses = vec![mm.rest.clone(), squash(0.1, 0.5), squash(-0.05, 1.0)];
+    let pm = StvkPoseModes { mesh: &g.mesh, params: STVK, options: LinearOptions::default() };
+    let opts = PreprocessOptions::default();
+    let fd = preprocess(&model, &sub, &Space::Full, None, &opts, &NoProgress).unwrap();
+    // Sliding base: in-plane translations and the rotation about z are free (kernel 3).
+    assert_eq!(fd.kernel().dim, 3, "eigenvalues {:?}", &fd.eigenvalues()[..5]);
+    let rd = preprocess(
+        &model,
+        &sub,
+        &Space::Reduced(ReducedSpec::new(poses.clone(), 24)),
+        Some(&pm),
+        &opts,
+        &NoProgress,
+    )
+    .unwrap();
+    assert_eq!(rd.dim(), sub.dim(), "V spans the whole constrained space");
+    let kfs = |_: ()| -> Vec<Keyframe> {
+        vec![
+            Keyframe::hard(0.0, poses[0].clone()).with_velocity(Velocity::Uniform {
+                vector: vec![0.5, 0.0, 0.0],
+                vertices: (0..8).collect(),
+            }),
+            Keyframe::hard(0.7, poses[1].clone()),
+            Keyframe::soft(1.1, poses[2].clone(), 50.0),
+            Keyframe::hard(1.6, poses[0].clone()),
+        ]
+    };
+    let mut a = Animation::new(Arc::new(fd), kfs(()));
+    let mut b = Animation::new(Arc::new(rd), kfs(()));
+    for x in [&mut a, &mut b] {
+        x.damping = Damping { alpha: 0.3, beta: 0.01 };
+    }
+    let (ma, mb) = (a.solve().unwrap(), b.solve().unwrap());
+    let ts: Vec<f64> = (0..=32).map(|j| 1.6 * j as f64 / 32.0).collect();
+    let (fa, fb) = (ma.frames(&ts).unwrap(), mb.frames(&ts).unwrap());
+    // Two orthonormal bases of one space: the same motion up to the dense eigensolvers'
+    // rounding (~1e-13 relative) through the wiggly solves; 1e-9 of the displacement.
+    let disp = max_abs_diff(&fa, &ts.iter().flat_map(|_| mm.rest.clone()).collect::<Vec<_>>());
+    let err = max_abs_diff(&fa, &fb);
+    assert!(err <= 1e-9 * disp, "full vs reduced {err:e} (displacement {disp:e})");
+}
+
+#[test]
+fn time_scaling_law_with_damping_and_gravity() {
+    let (mesh, clamped) = bar();
+    let mm = bar_model(&mesh, [0.0, -9.81, 2.0]);
+    let model = LinearisedModel::from_mesh_model(&mm, None).unwrap();
+    let dec = Arc::new(full(&model, &clamped_subspace(&clamped)));
+    let poses = [bend(&mm.rest, 0.1, 0.0), bend(&mm.rest, -0.1, 0.05), bend(&mm.rest, 0.02, 0.02)];
+    let times = [0.0, 0.5, 1.2];
+    let vel: Vec<f64> = mm.rest.iter().map(|x| 0.3 * x * x).collect();
+    let make = |sigma: f64| {
+        let kfs: Vec<Keyframe> = times
+            .iter()
+            .zip(&poses)
+            .enumerate()
+            .map(|(k, (&t, x))| {
+                let kf = Keyframe::hard(t / sigma, x.clone());
+                if k == 0 {
+                    // v(t) → σ v: the end condition of x(σt).
+                    kf.with_velocity(Velocity::Field(vel.iter().map(|v| sigma * v).collect()))
+                } else {
+                    kf
+                }
+            })
+            .collect();
+        let mut a = Animation::new(Arc::clone(&dec), kfs);
+        a.damping = Damping { alpha: 0.4 * sigma, beta: 0.002 / sigma };
+        a.stiffness_scale = 0.8 * sigma * sigma;
+        a
+    };
+    let (a, b) = (make(1.0), make(1.7));
+    let (ma, mb) = (a.solve().unwrap(), b.solve().unwrap());
+    let ts: Vec<f64> = (0..=40).map(|j| 1.2 * j as f64 / 40.0).collect();
+    let scaled: Vec<f64> = ts.iter().map(|t| t / 1.7).collect();
+    let (fa, fb) = (ma.frames(&ts).unwrap(), mb.frames(&scaled).unwrap());
+    let rest: Vec<f64> = ts.iter().flat_map(|_| mm.rest.clone()).collect();
+    let disp = max_abs_diff(&fa, &rest);
+    // The law is exact (every condition is invariant); rounding of the two solves in
+    // different regimes: 1e-10 of the displacement.
+    let err = max_abs_diff(&fa, &fb);
+    assert!(err <= 1e-10 * disp, "time scaling off by {err:e} (displacement {disp:e})");
+}
+
+#[test]
+fn saved_and_reloaded_preprocess_gives_bit_identical_frames() {
+    let (mesh, clamped) = bar();
+    let mm = bar_model(&mesh, [0.0, -9.81, 0.0]);
+    let model = LinearisedModel::from_mesh_model(&mm, None).unwrap();
+    let sub = clamped_subspace(&clamped);
+    let poses = vec![mm.rest.clone(), bend(&mm.rest, 0.2, 0.1), bend(&mm.rest, -0.1, 0.0)];
+    let pm = StvkPoseModes { mesh: &mesh, params: STVK, options: LinearOptions::default() };
+    let dec = preprocess(
+        &model,
+        &sub,
+        &Space::Reduced(ReducedSpec::new(poses.clone(), 3)),
+        Some(&pm),
+        &PreprocessOptions::default(),
+        &NoProgress,
+    )
+    .unwrap();
+    let json = dec.to_json().unwrap();
+    let back = DecoupledModel::from_json(&json).unwrap();
+    assert_eq!(dec, back);
+    let mut buf = Vec::new();
+    dec.write_json(&mut buf).unwrap();
+    assert_eq!(DecoupledModel::read_json(buf.as_slice()).unwrap(), dec);
+    let kfs: Vec<Keyframe> =
+        [0.0, 0.6, 1.0].iter().zip(&poses).map(|(&t, x)| Keyframe::hard(t, x.clone())).collect();
+    let ts: Vec<f64> = (0..=25).map(|j| j as f64 / 25.0).collect();
+    let f1 = Animation::new(Arc::new(dec), kfs.clone()).solve().unwrap().frames(&ts).unwrap();
+    let f2 = Animation::new(Arc::new(back), kfs).solve().unwrap().frames(&ts).unwrap();
+    assert!(f1.iter().zip(&f2).all(|(a, b)| a.to_bits() == b.to_bits()));
+    // A tampered file is a typed error, not a panic.
+    assert!(DecoupledModel::from_json(&json.replace("\"format\":1", "\"format\":9")).is_err());
+    assert!(DecoupledModel::from_json("{").is_err());
+}
