@@ -148,7 +148,7 @@ pub struct Piece {
 /// overlapping pieces, reusing [`Piece`] and [`SolvedPiece`] unchanged.
 #[derive(Debug, Clone)]
 pub struct Animation {
-    /// The decoupled models (outputs of [`crate::preprocess`]); all share `n` and the
+    /// The decoupled models (outputs of [`crate::preprocess()`]); all share `n` and the
     /// coordinates per point.
     pub models: Vec<Arc<DecoupledModel>>,
     /// The pieces, in time order.

@@ -7,7 +7,7 @@
 //!
 //! The two phases of Algorithm 1:
 //!
-//! 1. **Preprocess** ([`preprocess`]): from a [`LinearisedModel`] (`M`, `K = ∇²V(x̂)`,
+//! 1. **Preprocess** ([`preprocess()`]): from a [`LinearisedModel`] (`M`, `K = ∇²V(x̂)`,
 //!    `G = ∇V(x̂)` of any `dynamics` potential), a constraint subspace (fixed vertices and
 //!    sliding planes, `dynamics::constraints`) and a [`Space`] (full, or Algorithm 2), compute
 //!    the decoupled model `(Λ, Φ, g)` — a [`DecoupledModel`], which can be saved and reloaded

@@ -135,7 +135,7 @@ impl LinearisedModel {
         gradient: Vec<f64>,
     ) -> Result<Self> {
         let n = linearisation.len();
-        if point_dim == 0 || n % point_dim != 0 || n == 0 {
+        if point_dim == 0 || !n.is_multiple_of(point_dim) || n == 0 {
             return Err(Error::InvalidParameter {
                 name: "coordinates per point".into(),
                 value: point_dim as f64,

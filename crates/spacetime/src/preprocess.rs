@@ -668,7 +668,7 @@ impl DecoupledModel {
                 self.format
             ));
         }
-        if self.point_dim == 0 || self.n % self.point_dim != 0 {
+        if self.point_dim == 0 || !self.n.is_multiple_of(self.point_dim) {
             return bad(format!(
                 "{} coordinates per point for {} coordinates",
                 self.point_dim, self.n
