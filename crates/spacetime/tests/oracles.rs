@@ -416,3 +416,36 @@ fn saved_and_reloaded_preprocess_gives_bit_identical_frames() {
     assert!(DecoupledModel::from_json(&json.replace("\"format\":1", "\"format\":9")).is_err());
     assert!(DecoupledModel::from_json("{").is_err());
 }
+
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let (mesh, clamped) = bar();
+    let mm = bar_model(&mesh, [0.0, -9.81, 0.0]);
+    let model = LinearisedModel::from_mesh_model(&mm, None).unwrap();
+    let sub = clamped_subspace(&clamped);
+    let poses = vec![mm.rest.clone(), bend(&mm.rest, 0.2, 0.1), bend(&mm.rest, -0.1, 0.0)];
+    let pm = StvkPoseModes { mesh: &mesh, params: STVK, options: LinearOptions::default() };
+    let run = || {
+        let dec = preprocess(
+            &model,
+            &sub,
+            &Space::Reduced(ReducedSpec::new(poses.clone(), 4)),
+            Some(&pm),
+            &PreprocessOptions::default(),
+            &NoProgress,
+        )
+        .unwrap();
+        let kfs = vec![
+            Keyframe::hard(0.0, poses[0].clone()),
+            Keyframe::soft(0.5, poses[1].clone(), 10.0),
+            Keyframe::partial(0.8, vec![3, 40], vec![0.5, 0.0, 0.0, 0.8, 0.1, 0.1], 100.0),
+            Keyframe::hard(1.0, poses[2].clone()),
+        ];
+        let ts: Vec<f64> = (0..=30).map(|j| j as f64 / 30.0).collect();
+        Animation::new(Arc::new(dec), kfs).solve().unwrap().frames(&ts).unwrap()
+    };
+    let a = run();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let b = pool.install(run);
+    assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()));
+}
