@@ -31,29 +31,26 @@ fn per_coordinate(masses: &[f64]) -> Result<Vec<f64>> {
     Ok(masses.iter().flat_map(|&m| [m, m, m]).collect())
 }
 
+/// `gravity · GRAVITY_DIRECTION`, refusing a non-finite magnitude with the scalar's own message.
+/// The components are `±gravity` or 0, so `m · a` equals the former `m · g · dir` to the bit.
+fn scalar_gravity(gravity: f64) -> Result<[f64; 3]> {
+    if !gravity.is_finite() {
+        return Err(Error::InvalidParameter { name: "gravity", reason: format!("{gravity}") });
+    }
+    Ok(GRAVITY_DIRECTION.map(|d| d * gravity))
+}
+
 impl MeshModel {
-    /// A discrete shell with gravity of magnitude `gravity` along [`GRAVITY_DIRECTION`].
+    /// A discrete shell with gravity of magnitude `gravity` along [`GRAVITY_DIRECTION`]
+    /// ([`MeshModel::shell_with_gravity`] with `gravity · GRAVITY_DIRECTION`, the same bits).
     pub fn shell(mesh: &TriMesh, p: &ShellParams, gravity: f64) -> Result<Self> {
-        let masses = shell_masses(mesh, p.density)?;
-        let mass = per_coordinate(&masses)?;
-        let rest = flatten(mesh.positions());
-        let mut potential = Potential::new(rest.len());
-        for e in shell_energies(mesh, p)? {
-            potential.add(e)?;
-        }
-        potential.add_gravity(&masses, gravity, GRAVITY_DIRECTION)?;
-        Ok(MeshModel { potential, mass, rest })
+        Self::shell_with_gravity(mesh, p, scalar_gravity(gravity)?)
     }
 
-    /// A St. Venant–Kirchhoff solid with gravity of magnitude `gravity`.
+    /// A St. Venant–Kirchhoff solid with gravity of magnitude `gravity` along
+    /// [`GRAVITY_DIRECTION`] ([`MeshModel::stvk_with_gravity`] with `gravity · GRAVITY_DIRECTION`).
     pub fn stvk(mesh: &TetMesh, p: &StvkParams, gravity: f64) -> Result<Self> {
-        let masses = stvk_masses(mesh, p.density)?;
-        let mass = per_coordinate(&masses)?;
-        let rest = flatten(mesh.positions());
-        let mut potential = Potential::new(rest.len());
-        potential.add(stvk_energy(mesh, p)?)?;
-        potential.add_gravity(&masses, gravity, GRAVITY_DIRECTION)?;
-        Ok(MeshModel { potential, mass, rest })
+        Self::stvk_with_gravity(mesh, p, scalar_gravity(gravity)?)
     }
 
     /// A discrete shell with gravity given as an acceleration vector in the mesh's frame

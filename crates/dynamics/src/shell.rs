@@ -12,7 +12,7 @@
 
 use crate::cell::{CellFunctions, Energy, RestedCells};
 use crate::error::{Error, Result};
-use mesh_core::curvature::dihedral_angle;
+use mesh_core::curvature::{P3, cross, dihedral_angle, dot, sub};
 use mesh_core::{Topology, TriMesh};
 use num_dual::DualNum;
 
@@ -33,17 +33,6 @@ impl Default for ShellParams {
     }
 }
 
-type P3<D> = [D; 3];
-
-fn sub<D: DualNum<Primitive = f64> + Copy>(a: P3<D>, b: P3<D>) -> P3<D> {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn cross<D: DualNum<Primitive = f64> + Copy>(a: P3<D>, b: P3<D>) -> P3<D> {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-}
-fn dot<D: DualNum<Primitive = f64> + Copy>(a: P3<D>, b: P3<D>) -> D {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
 fn point<D: Copy, const N: usize>(x: &[D; N], i: usize) -> P3<D> {
     [x[3 * i], x[3 * i + 1], x[3 * i + 2]]
 }

@@ -7,15 +7,20 @@ use crate::topology::Topology;
 use crate::trimesh::TriMesh;
 use num_dual::DualNum;
 
-type P3<D> = [D; 3];
+/// A point or vector of three (possibly dual) numbers, as cell energies see their coordinates.
+pub type P3<D> = [D; 3];
 
-fn sub<D: DualNum<Primitive = f64> + Copy>(a: P3<D>, b: P3<D>) -> P3<D> {
+/// `a − b` on [`P3`] (the arithmetic of [`dihedral_angle`], shared with the cell energies of
+/// `dynamics` so both differentiate the same expressions).
+pub fn sub<D: DualNum<Primitive = f64> + Copy>(a: P3<D>, b: P3<D>) -> P3<D> {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
-fn cross<D: DualNum<Primitive = f64> + Copy>(a: P3<D>, b: P3<D>) -> P3<D> {
+/// The cross product `a × b` on [`P3`].
+pub fn cross<D: DualNum<Primitive = f64> + Copy>(a: P3<D>, b: P3<D>) -> P3<D> {
     [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 }
-fn dot<D: DualNum<Primitive = f64> + Copy>(a: P3<D>, b: P3<D>) -> D {
+/// The dot product `a · b` on [`P3`].
+pub fn dot<D: DualNum<Primitive = f64> + Copy>(a: P3<D>, b: P3<D>) -> D {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 

@@ -12,7 +12,7 @@ mod mean_curvature;
 mod normals;
 mod shape_operator;
 
-pub use dihedral::{dihedral_angle, dihedral_angles};
+pub use dihedral::{P3, cross, dihedral_angle, dihedral_angles, dot, sub};
 pub use mean_curvature::vertex_mean_curvature;
 pub use normals::{NormalWeighting, vertex_normals};
 pub use shape_operator::{
