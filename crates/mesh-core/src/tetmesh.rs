@@ -42,6 +42,20 @@ impl TetMesh {
         &self.positions
     }
 
+    /// The same connectivity on `positions` for writing a deformed frame (count and finiteness
+    /// checked, volumes not: a frame may flatten or invert elements).
+    pub(crate) fn deformed_unchecked(&self, positions: Vec<Vec3>) -> Result<Self> {
+        if positions.len() != self.positions.len() {
+            return Err(Error::LengthMismatch {
+                what: "positions",
+                expected: self.positions.len(),
+                got: positions.len(),
+            });
+        }
+        crate::trimesh::validate_positions(&positions)?;
+        Ok(TetMesh { positions, tets: self.tets.clone() })
+    }
+
     /// Tetrahedra as vertex-index quadruples.
     pub fn tets(&self) -> &[[usize; 4]] {
         &self.tets

@@ -89,6 +89,27 @@ impl TriMesh {
         TriMesh::new(positions, self.triangles.clone())
     }
 
+    /// A mesh from parts that are known to be in range and finite, without the area check (the
+    /// writers' boundary surfaces of deformed frames). Crate-internal.
+    pub(crate) fn from_parts_unchecked(positions: Vec<Vec3>, triangles: Vec<[usize; 3]>) -> Self {
+        TriMesh { positions, triangles }
+    }
+
+    /// The same connectivity on `positions` for writing a deformed frame: only the count and
+    /// finiteness are checked, not the triangles' areas (a frame of an animation may flatten
+    /// elements; the file holds them as they are). Crate-internal: algorithms get validated meshes.
+    pub(crate) fn deformed_unchecked(&self, positions: Vec<Vec3>) -> Result<Self> {
+        if positions.len() != self.positions.len() {
+            return Err(Error::LengthMismatch {
+                what: "positions",
+                expected: self.positions.len(),
+                got: positions.len(),
+            });
+        }
+        validate_positions(&positions)?;
+        Ok(TriMesh { positions, triangles: self.triangles.clone() })
+    }
+
     /// Move the data out.
     pub fn into_parts(self) -> (Vec<Vec3>, Vec<[usize; 3]>) {
         (self.positions, self.triangles)

@@ -660,3 +660,42 @@ proptest! {
         prop_assert_eq!(m.triangles(), mesh.triangles());
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// Deformed frames (animation export)
+
+#[test]
+fn a_deformed_frame_with_a_flattened_tet_is_written_as_is() {
+    let rest = vec![
+        Vec3::new(0.0, 0.0, 0.0),
+        Vec3::new(1.0, 0.0, 0.0),
+        Vec3::new(0.0, 1.0, 0.0),
+        Vec3::new(0.0, 0.0, 1.0),
+    ];
+    let mesh = AnyMesh::Tet(TetMesh::new(rest, vec![[0, 1, 2, 3]]).unwrap());
+    // The apex pushed into the base plane: zero volume, which TetMesh::new rejects.
+    let frame: Vec<Vec3> = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.25, 0.25, 0.0]]
+        .iter()
+        .map(|p| awkward(Vec3::new(p[0], p[1], p[2])))
+        .collect();
+    let opts = WriteOptions::default();
+    let bytes = io::frame_to_bytes(&mesh, &frame, Format::Msh, &opts).unwrap();
+    let raw = io::read_bytes_raw(&bytes, Format::Msh, Path::new("frame.msh")).unwrap();
+    // Full precision: the coordinates come back bit for bit, in the mesh's order.
+    assert_eq!(raw.positions, frame);
+    let text = String::from_utf8(bytes).unwrap();
+    assert!(text.starts_with("$MeshFormat\n2.2 0 8\n"));
+    assert!(text.contains("\n1 4 2 1 1 1 2 3 4\n"), "tet in the model's order");
+    // The same frame as a surface: the boundary's four (flat) faces.
+    let obj = io::frame_to_bytes(&mesh, &frame, Format::Obj, &opts).unwrap();
+    let faces = String::from_utf8(obj).unwrap().lines().filter(|l| l.starts_with("f ")).count();
+    assert_eq!(faces, 4);
+    // Wrong count and non-finite positions are errors.
+    assert!(matches!(
+        io::frame_to_bytes(&mesh, &frame[..3], Format::Msh, &opts),
+        Err(Error::LengthMismatch { .. })
+    ));
+    let mut nan = frame.clone();
+    nan[2].y = f64::NAN;
+    assert!(io::frame_to_bytes(&mesh, &nan, Format::Msh, &opts).is_err());
+}

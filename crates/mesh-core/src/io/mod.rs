@@ -508,6 +508,34 @@ fn bytes_of(
     }
 }
 
+/// Serialise a **deformed frame** of `mesh`: its connectivity on `positions` (one per vertex, in
+/// the mesh's order), as one file of `format` — what [`to_bytes`] writes for the mesh moved to
+/// `positions`. Elements are not re-validated (an animation frame may flatten or invert them;
+/// they are written as they are); positions must be finite. A tetrahedral mesh written to a
+/// surface format becomes its boundary, as in [`write()`].
+pub fn frame_to_bytes(
+    mesh: &AnyMesh,
+    positions: &[Vec3],
+    format: Format,
+    options: &WriteOptions,
+) -> Result<Vec<u8>> {
+    let none = VertexAttributes::default();
+    match mesh {
+        AnyMesh::Tri(m) => bytes_of(
+            MeshRef::Tri(&m.deformed_unchecked(positions.to_vec())?),
+            &none,
+            format,
+            options,
+        ),
+        AnyMesh::Tet(m) => bytes_of(
+            MeshRef::Tet(&m.deformed_unchecked(positions.to_vec())?),
+            &none,
+            format,
+            options,
+        ),
+    }
+}
+
 /// Write a mesh; the format is chosen by [`Format::from_path`].
 ///
 /// A [`TetMesh`] written to a surface format becomes its boundary surface (interior vertices

@@ -40,7 +40,9 @@ fn compact(positions: &[crate::Vec3], triangles: Vec<[usize; 3]>) -> Result<(Tri
     }
     let new_positions = kept.iter().map(|&v| positions[v]).collect();
     let new_triangles = triangles.into_iter().map(|t| t.map(|v| new_index[v])).collect();
-    Ok((TriMesh::new(new_positions, new_triangles)?, kept))
+    // The positions come from a mesh (finite) and the faces are its boundary; for a deformed frame
+    // (`io::frame_to_bytes`) they may be flat, and are written as they are.
+    Ok((TriMesh::from_parts_unchecked(new_positions, new_triangles), kept))
 }
 
 /// The attributes of the vertices `kept`, in that order.
