@@ -27,6 +27,9 @@ pub enum CliError {
     /// A curvature, feature-graph or patch-layout error (non-manifold, no flat region, …).
     #[error(transparent)]
     Patchlayout(#[from] patchlayout::Error),
+    /// An error of the spacetime crate (scenes, animation, export).
+    #[error(transparent)]
+    Spacetime(#[from] spacetime::Error),
     /// Arguments that parse but do not fit together (exit code 2, like clap's usage errors).
     #[error("{0}")]
     Usage(String),

@@ -5,6 +5,7 @@
 //! usage (clap's own exit code). The commands themselves hold no algorithms: they call
 //! `mesh-core` and write files. See `docs/cli.md` for the full reference.
 
+mod animate;
 mod convert;
 mod curvature;
 mod distance;
@@ -58,6 +59,9 @@ enum Command {
     Wiggly(wiggly::WigglyArgs),
     /// Vibration modes of a shell, StVK solid or planar rod (JSON, table, or animated glTF).
     Vib(vib::VibArgs),
+    /// Keyframe animation of a deformable scene (spacetime constraints), written as glTF, PC2
+    /// or frames.
+    Animate(animate::AnimateArgs),
     /// Principal curvatures (Hildebrandt–Polthier shape operator), per vertex or per face.
     Curvature(curvature::CurvatureArgs),
     /// Feature graph and face/fillet/node patch layout of a CAD mesh.
@@ -82,6 +86,7 @@ fn main() -> ExitCode {
         Command::Wiggly(args) => wiggly::run(&args),
         Command::Index(args) => index::run(&args),
         Command::Vib(args) => vib::run(&args),
+        Command::Animate(args) => animate::run(&args),
         Command::Curvature(args) => curvature::run(&args),
         Command::Layout(args) => layout::run(&args),
     };

@@ -238,6 +238,43 @@ pub struct IndexOutput {
     pub seconds: f64,
 }
 
+/// `modal animate --json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct AnimateOutput {
+    /// Number of sampled times written.
+    pub frames: usize,
+    /// The space's dimension (the largest over the decoupled models).
+    pub dim: usize,
+    /// Dimension of every decoupled model (pieces with equal constraints in a full space share one).
+    pub dims: Vec<usize>,
+    /// Number of pieces (compound splines).
+    pub pieces: usize,
+    /// Preprocess wall time: linearisation, every eigensolve and decoupling (s).
+    pub preprocess_seconds: f64,
+    /// The interaction phase alone: projecting the keyframes and solving all wiggly
+    /// coefficients for the current parameters, no file I/O (s).
+    pub update_seconds: f64,
+    /// E_f2 summed over pieces and modes (thesis eq. 2.20).
+    pub energy_f2: f64,
+    /// E_f2 per piece, per mode.
+    pub energy_f2_per_mode: Vec<Vec<f64>>,
+    /// Largest distance (model units) of the motion from a hard keyframe at its time.
+    pub keyframe_error: f64,
+    /// Per piece, per keyframe: the largest per-vertex distance from its pose (soft and partial
+    /// keyframes included).
+    pub keyframe_errors: Vec<Vec<f64>>,
+    /// Rigid-motion (kernel) modes of the first model, decided by spectral gap.
+    pub kernel_dim: usize,
+    /// glTF morph targets written (0 for other outputs).
+    pub morph_targets: usize,
+    /// Whether a glTF's frames were baked (full space, rod or lamp, or --bake).
+    pub baked: bool,
+    /// Files written.
+    pub files: usize,
+    /// The output name as given.
+    pub output: String,
+}
+
 /// `modal vib --json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct VibOutput {

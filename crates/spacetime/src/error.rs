@@ -9,6 +9,28 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
+    /// A scene file (or a file it names) is invalid at a field or line.
+    #[error("{}: {field}: {reason}", file.display())]
+    Scene {
+        /// The file.
+        file: std::path::PathBuf,
+        /// The field (`keyframes[2].pose`) or the line (`line 4`).
+        field: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A file could not be read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The system's error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// An error from `mesh-core` (reading a mesh, writing a frame); it names the file.
+    #[error(transparent)]
+    Mesh(#[from] mesh_core::Error),
     /// An error from `dynamics` (assembly, constraints, Algorithm 2, dense modes).
     #[error(transparent)]
     Dynamics(#[from] dynamics::Error),

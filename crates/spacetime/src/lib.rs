@@ -49,12 +49,16 @@
 
 pub mod animation;
 mod bits;
+pub mod body;
 pub mod error;
+pub mod export;
 pub mod model;
 pub mod motion;
 pub mod preprocess;
+pub mod scene;
 
 pub use animation::{Animation, Damping, Joint, Keyframe, Piece, Pose, Velocity};
+pub use body::{Body, Elements};
 pub use error::{Error, Result};
 pub use model::{LinearisedModel, MassMatrix};
 pub use motion::{Motion, Report, RunSplines, SolvedPiece};
@@ -62,3 +66,4 @@ pub use preprocess::{
     DecoupledModel, FORMAT_VERSION, FULL_MAX_DIM, KernelInfo, PoseModes, PreprocessOptions,
     ReducedSpec, ShellPoseModes, Space, SpaceInfo, StvkPoseModes, preprocess,
 };
+pub use scene::{Prepared, Scene, ScenePiece, SceneSpace};

@@ -1,0 +1,121 @@
+//! `modal animate`: keyframe animation of a scene (`spacetime::Scene`, format in docs/cli.md)
+//! written as glTF, PC2 or a frame sequence. The scene and every file it names are read and
+//! validated, and the output name parsed, before any progress is drawn or any file written.
+
+use crate::error::{CliError, Result};
+use crate::output::{AnimateOutput, JsonStyle, print_report};
+use spacetime::export::{ExportOptions, Output, uniform_times, write};
+use spacetime::{PreprocessOptions, Scene};
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Arguments of `modal animate`.
+#[derive(Debug, clap::Args)]
+pub struct AnimateArgs {
+    /// The scene (JSON, version 1; see docs/cli.md).
+    pub scene: PathBuf,
+    /// Output: OUT.glb, OUT.pc2, or a frame pattern DIR/frame_%04d.EXT (EXT: obj, ply, off,
+    /// gltf, glb, msh).
+    #[arg(short = 'o', long = "output")]
+    pub output: String,
+    /// Frames per second of the uniform sample grid from the first to the last keyframe.
+    #[arg(long, default_value_t = 30.0)]
+    pub fps: f64,
+    /// Sample exactly these times (seconds, comma separated) instead of the --fps grid.
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    pub times: Vec<f64>,
+    /// Print a JSON report (frames, dim, timings, energies, keyframe error, kernel) on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// glTF: always bake frames as morph targets (for viewers that cap active targets).
+    #[arg(long)]
+    pub bake: bool,
+}
+
+/// A progress bar whose message is the preprocess stage.
+struct StageBar(indicatif::ProgressBar);
+
+impl StageBar {
+    fn new() -> StageBar {
+        let b = indicatif::ProgressBar::new(0);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{msg:>12} [{bar:40}] {pos}/{len} ({elapsed})")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+                .progress_chars("=> "),
+        );
+        StageBar(b)
+    }
+}
+
+impl eigen::Progress for StageBar {
+    fn report(&self, stage: &str, done: u64, total: u64) {
+        if self.0.message() != stage {
+            self.0.set_message(stage.to_string());
+        }
+        self.0.set_length(total);
+        self.0.set_position(done);
+    }
+}
+
+/// Run `modal animate`.
+pub fn run(args: &AnimateArgs) -> Result<()> {
+    let output = Output::parse(&args.output)?;
+    let scene = Scene::load(&args.scene)?;
+    output.check(&scene.body)?;
+    let (start, end) = scene.time_range();
+    let times = if args.times.is_empty() {
+        uniform_times(start, end, args.fps)?
+    } else {
+        if let Some(t) = args.times.iter().find(|t| !(t.is_finite() && **t >= start && **t <= end))
+        {
+            return Err(CliError::Usage(format!(
+                "--times: {t} is outside the keyframe times [{start}, {end}]"
+            )));
+        }
+        args.times.clone()
+    };
+    let bar = StageBar::new();
+    let prepared = scene.preprocess(&PreprocessOptions::default(), &bar);
+    bar.0.finish_and_clear();
+    let prepared = prepared?;
+    let update = Instant::now();
+    let motion = prepared.animation.solve()?;
+    let update_seconds = update.elapsed().as_secs_f64();
+    let report = motion.report(&prepared.animation)?;
+    let fps = args.times.is_empty().then_some(args.fps);
+    let written =
+        write(&output, &scene.body, &motion, &times, &ExportOptions { bake: args.bake, fps })?;
+    let models = &prepared.animation.models;
+    let out = AnimateOutput {
+        frames: times.len(),
+        dim: models.iter().map(|m| m.dim()).max().unwrap_or(0),
+        dims: models.iter().map(|m| m.dim()).collect(),
+        pieces: prepared.animation.pieces.len(),
+        preprocess_seconds: prepared.seconds,
+        update_seconds,
+        energy_f2: report.energy_f2,
+        energy_f2_per_mode: report.energy_f2_per_mode.clone(),
+        keyframe_error: report.keyframe_error,
+        keyframe_errors: report.keyframe_errors.clone(),
+        kernel_dim: models.first().map_or(0, |m| m.kernel().dim),
+        morph_targets: written.morph_targets,
+        baked: written.baked,
+        files: written.files.len(),
+        output: args.output.clone(),
+    };
+    let json = args.json.then_some(JsonStyle::Pretty);
+    print_report(&out, json, |w| {
+        writeln!(
+            w,
+            "{} frames of {} piece(s), dim {:?}, kernel {}: preprocess {:.3} s, update {:.6} s",
+            out.frames,
+            out.pieces,
+            out.dims,
+            out.kernel_dim,
+            out.preprocess_seconds,
+            out.update_seconds
+        )?;
+        writeln!(w, "E_f2 {:.6e}, keyframe error {:.3e}", out.energy_f2, out.keyframe_error)?;
+        writeln!(w, "wrote {} file(s): {}", out.files, out.output)
+    })
+}

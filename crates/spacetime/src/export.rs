@@ -1,0 +1,444 @@
+//! Writing a [`Motion`] for other programs (formats in `docs/spacetime.md`, "Export"):
+//!
+//! * **glTF binary** (`.glb`): the body's surface with morph targets and one animation of their
+//!   weights (`mesh_core::io::gltf_morph`). When every model is reduced and the bases have at
+//!   most [`MAX_MODE_TARGETS`] columns in all, the targets are the modes themselves (the
+//!   columns of `Φ = V C`, which span the same space as Algorithm 2's `V`; one block per
+//!   decoupled model, plus a base-offset target for a model whose `x_b` differs from the
+//!   first's) and the weights are `ω(t)`, so `x(t) = x_b + Φ ω(t)` exactly at the samples and
+//!   linearly interpolated between them. Otherwise (a full space, a rod or lamp, or
+//!   [`ExportOptions::bake`]) the frames are **baked**: one target per sample, holding that
+//!   frame's displacement, with one-hot weights (linear interpolation between consecutive
+//!   frames).
+//! * **PC2** (`.pc2`, Blender's point cache): little-endian, `POINTCACHE2\0`, version 1, point
+//!   count, start frame, sample rate, sample count, then `samples × points × 3` f32 — every
+//!   drawn point in the model's order, samples on a uniform frame grid.
+//! * **A frame sequence** (`DIR/frame_%04d.EXT`): one mesh file per sample, `%04d` the 0-based
+//!   sample index (`%d` or `%0Nd`, `N` ≤ 9), `EXT` any mesh format of `mesh_core::io`; a
+//!   tetrahedral model's `.msh` frames are Gmsh 2.2 ASCII with every vertex and tetrahedron in
+//!   the model's order at full precision. Rods and the lamp are written as OBJ polylines.
+//!
+//! Every file is written atomically (`mesh_core::io::write_atomic`).
+
+use crate::body::{Body, Elements};
+use crate::error::{Error, Result};
+use crate::motion::Motion;
+use crate::preprocess::SpaceInfo;
+use mesh_core::Vec3;
+use mesh_core::io::gltf_morph::{MorphAnimation, MorphInterpolation, MorphPrimitive};
+use mesh_core::io::{AnyMesh, Format, WriteOptions};
+use std::path::{Path, PathBuf};
+
+/// Most mode columns written as morph targets; more are baked (viewers slow down with many
+/// targets, and a baked file of a few dozen frames is smaller).
+pub const MAX_MODE_TARGETS: usize = 128;
+
+/// Where and how to write.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Output {
+    /// A `.glb` file.
+    Glb(PathBuf),
+    /// A `.pc2` point cache.
+    Pc2(PathBuf),
+    /// A numbered sequence of mesh files.
+    Frames(FramePattern),
+}
+
+/// `DIR/PREFIX%0Nd SUFFIX.EXT`: the file of sample `k` is `PREFIX`, `k` zero-padded to `N`
+/// digits, `SUFFIX`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FramePattern {
+    /// Text before the number (folder included).
+    pub prefix: String,
+    /// Minimum digits (`%d`: 1).
+    pub width: usize,
+    /// Text after the number (ending in the extension).
+    pub suffix: String,
+    /// The mesh format of the extension.
+    pub format: Format,
+}
+
+impl FramePattern {
+    /// The file of sample `k`.
+    pub fn path(&self, k: usize) -> PathBuf {
+        PathBuf::from(format!("{}{:0w$}{}", self.prefix, k, self.suffix, w = self.width))
+    }
+}
+
+fn bad_output(text: &str, reason: impl Into<String>) -> Error {
+    Error::Scene { file: PathBuf::from(text), field: "output".into(), reason: reason.into() }
+}
+
+impl Output {
+    /// Parse an output name: `*.glb`, `*.pc2`, or a pattern with one `%d` / `%0Nd`.
+    pub fn parse(text: &str) -> Result<Output> {
+        if let Some(i) = text.find('%') {
+            let rest = &text[i + 1..];
+            let digits: String = rest.chars().take_while(|c| c.is_ascii_digit()).collect();
+            if !rest[digits.len()..].starts_with('d') {
+                return Err(bad_output(
+                    text,
+                    "a frame pattern needs %d or %0Nd (e.g. frame_%04d.obj)",
+                ));
+            }
+            let width = if digits.is_empty() {
+                1
+            } else if digits.starts_with('0') && digits.len() == 2 {
+                (digits.as_bytes()[1] - b'0') as usize
+            } else {
+                return Err(bad_output(text, format!("%{digits}d: use %0Nd with one digit N")));
+            };
+            let suffix = rest[digits.len() + 1..].to_string();
+            if suffix.contains('%') || text[..i].contains('%') {
+                return Err(bad_output(text, "a frame pattern has exactly one %d"));
+            }
+            let format = Format::from_path(Path::new(&format!("frame{suffix}")))
+                .map_err(|e| bad_output(text, e.to_string()))?;
+            if format == Format::TetGen {
+                return Err(bad_output(text, "TetGen frames are file pairs; use .msh"));
+            }
+            return Ok(Output::Frames(FramePattern {
+                prefix: text[..i].to_string(),
+                width: width.max(1),
+                suffix,
+                format,
+            }));
+        }
+        match Path::new(text).extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase) {
+            Some(e) if e == "glb" => Ok(Output::Glb(text.into())),
+            Some(e) if e == "pc2" => Ok(Output::Pc2(text.into())),
+            _ => Err(bad_output(
+                text,
+                "expected OUT.glb, OUT.pc2 or a frame pattern such as DIR/frame_%04d.obj",
+            )),
+        }
+    }
+
+    /// Whether the output needs uniformly spaced samples (PC2 stores a start and a rate).
+    pub fn needs_uniform_times(&self) -> bool {
+        matches!(self, Output::Pc2(_))
+    }
+
+    /// Check, before anything is computed, that `body` can be written this way.
+    pub fn check(&self, body: &Body) -> Result<()> {
+        if let Output::Frames(p) = self
+            && !body.is_linear()
+            && p.format != Format::Obj
+        {
+            return Err(bad_output(
+                &format!("{}%0{}d{}", p.prefix, p.width, p.suffix),
+                "rod and lamp frames are polylines: use an .obj pattern",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Options of [`write`].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ExportOptions {
+    /// Always bake glTF frames (for viewers that cap the number of active morph targets).
+    pub bake: bool,
+    /// The frame rate of uniform samples (PC2's rate; `None`: from the times).
+    pub fps: Option<f64>,
+}
+
+/// What [`write`] wrote.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Written {
+    /// Files written.
+    pub files: Vec<PathBuf>,
+    /// Morph targets of a glTF (0 otherwise).
+    pub morph_targets: usize,
+    /// Whether a glTF's frames were baked.
+    pub baked: bool,
+}
+
+/// Uniform sample times `start + k / fps`, `k = 0, 1, …`, up to `end` (inclusive within
+/// `10⁻⁹` of a frame).
+pub fn uniform_times(start: f64, end: f64, fps: f64) -> Result<Vec<f64>> {
+    if !(fps.is_finite() && fps > 0.0) {
+        return Err(Error::InvalidParameter {
+            name: "fps".into(),
+            value: fps,
+            reason: "must be finite and > 0",
+        });
+    }
+    let frames = ((end - start) * fps + 1e-9).floor();
+    if !(0.0..1e7).contains(&frames) {
+        return Err(Error::InvalidParameter {
+            name: "fps".into(),
+            value: fps,
+            reason: "gives no frame, or more than 10^7 frames, over the keyframe times",
+        });
+    }
+    Ok((0..=frames as usize).map(|k| (start + k as f64 / fps).min(end)).collect())
+}
+
+/// Write `motion` of `body`, sampled at `times`, to `output`.
+pub fn write(
+    output: &Output,
+    body: &Body,
+    motion: &Motion,
+    times: &[f64],
+    opts: &ExportOptions,
+) -> Result<Written> {
+    output.check(body)?;
+    if times.is_empty() {
+        return Err(Error::InvalidParameter {
+            name: "times".into(),
+            value: 0.0,
+            reason: "no sample time",
+        });
+    }
+    let n = motion.n();
+    let mut frames = vec![0.0; n * times.len()];
+    motion.frames_into(times, &mut frames)?;
+    let points: Vec<Vec<Vec3>> =
+        frames.chunks_exact(n).map(|x| body.points(x)).collect::<Result<_>>()?;
+    match output {
+        Output::Pc2(path) => {
+            let rate = pc2_rate(times, opts.fps)?;
+            mesh_core::io::write_atomic(path, &pc2_bytes(&points, times[0] * rate, 1.0)?)?;
+            Ok(Written { files: vec![path.clone()], morph_targets: 0, baked: false })
+        }
+        Output::Frames(pattern) => {
+            if let Some(dir) = pattern.path(0).parent()
+                && !dir.as_os_str().is_empty()
+            {
+                std::fs::create_dir_all(dir)
+                    .map_err(|e| Error::Io { path: dir.to_path_buf(), source: e })?;
+            }
+            let mut files = Vec::with_capacity(times.len());
+            for (k, p) in points.iter().enumerate() {
+                let path = pattern.path(k);
+                let bytes = frame_bytes(body, p, pattern.format, k, times[k])?;
+                mesh_core::io::write_atomic(&path, &bytes)?;
+                files.push(path);
+            }
+            Ok(Written { files, morph_targets: 0, baked: false })
+        }
+        Output::Glb(path) => {
+            let (bytes, targets, baked) = glb_bytes(body, motion, times, &points, opts.bake)?;
+            mesh_core::io::write_atomic(path, &bytes)?;
+            Ok(Written { files: vec![path.clone()], morph_targets: targets, baked })
+        }
+    }
+}
+
+/// PC2's sample rate in frames per second: `fps`, or from uniform `times`.
+fn pc2_rate(times: &[f64], fps: Option<f64>) -> Result<f64> {
+    let rate = match fps {
+        Some(f) => f,
+        None if times.len() >= 2 => 1.0 / (times[1] - times[0]),
+        None => 1.0,
+    };
+    for (k, w) in times.windows(2).enumerate() {
+        // Uniform to 10⁻⁶ of a frame: times computed as start + k/fps are within a few ulps.
+        if ((w[1] - w[0]) * rate - 1.0).abs() > 1e-6 {
+            return Err(Error::InvalidParameter {
+                name: format!("time {}", k + 1),
+                value: w[1],
+                reason: "PC2 stores uniformly spaced samples: use --fps, not uneven --times",
+            });
+        }
+    }
+    Ok(rate)
+}
+
+/// The bytes of a PC2 point cache of `frames` (each the same number of points).
+pub fn pc2_bytes(frames: &[Vec<Vec3>], start_frame: f64, sample_rate: f64) -> Result<Vec<u8>> {
+    let points = frames.first().map_or(0, Vec::len);
+    let (p32, s32) = (i32::try_from(points), i32::try_from(frames.len()));
+    let (Ok(p32), Ok(s32)) = (p32, s32) else {
+        return Err(Error::InvalidParameter {
+            name: "pc2 size".into(),
+            value: points as f64,
+            reason: "exceeds i32",
+        });
+    };
+    let mut out = Vec::with_capacity(32 + frames.len() * points * 12);
+    out.extend_from_slice(b"POINTCACHE2\0");
+    out.extend_from_slice(&1i32.to_le_bytes());
+    out.extend_from_slice(&p32.to_le_bytes());
+    out.extend_from_slice(&(start_frame as f32).to_le_bytes());
+    out.extend_from_slice(&(sample_rate as f32).to_le_bytes());
+    out.extend_from_slice(&s32.to_le_bytes());
+    for (k, f) in frames.iter().enumerate() {
+        if f.len() != points {
+            return Err(Error::Shape {
+                what: format!("pc2 frame {k}"),
+                expected: points,
+                got: f.len(),
+            });
+        }
+        for p in f {
+            for c in [p.x, p.y, p.z] {
+                let v = c as f32;
+                if !v.is_finite() {
+                    return Err(Error::NonFinite { what: format!("pc2 frame {k}"), index: 0 });
+                }
+                out.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// One frame file.
+fn frame_bytes(body: &Body, p: &[Vec3], format: Format, k: usize, t: f64) -> Result<Vec<u8>> {
+    let opts = WriteOptions::default();
+    Ok(match body {
+        Body::Shell { mesh, .. } => {
+            mesh_core::io::frame_to_bytes(&AnyMesh::Tri(mesh.clone()), p, format, &opts)?
+        }
+        Body::Stvk { mesh, .. } => {
+            mesh_core::io::frame_to_bytes(&AnyMesh::Tet(mesh.clone()), p, format, &opts)?
+        }
+        Body::Rod(_) | Body::Luxo(_) => {
+            let Elements::Segments(segs) = body.elements() else {
+                unreachable!("rods draw segments")
+            };
+            let pairs: Vec<[Vec3; 2]> = segs.iter().map(|s| [p[s[0]], p[s[1]]]).collect();
+            let lines: Vec<mesh_core::io::obj::Polyline<'_>> = pairs
+                .iter()
+                .enumerate()
+                .map(|(i, q)| mesh_core::io::obj::Polyline { group: format!("link{i}"), points: q })
+                .collect();
+            mesh_core::io::obj::polylines_to_bytes(
+                &format!("modal animate: frame {k}, t = {t}"),
+                &lines,
+            )?
+        }
+    })
+}
+
+/// The vertices a glTF draws (those its elements reference), in order, and the elements
+/// renumbered over them.
+fn drawn(body: &Body) -> (Vec<usize>, Elements) {
+    let elements = body.elements();
+    let n = body.n_points();
+    let mut index = vec![usize::MAX; n];
+    let mut kept = Vec::new();
+    let mut visit = |v: usize| {
+        if index[v] == usize::MAX {
+            index[v] = kept.len();
+            kept.push(v);
+        }
+    };
+    match &elements {
+        Elements::Triangles(t) => t.iter().flatten().for_each(|&v| visit(v)),
+        Elements::Segments(s) => s.iter().flatten().for_each(|&v| visit(v)),
+    }
+    // Keep the model's order among the drawn vertices.
+    kept.sort_unstable();
+    for (i, &v) in kept.iter().enumerate() {
+        index[v] = i;
+    }
+    let renumbered = match elements {
+        Elements::Triangles(t) => {
+            Elements::Triangles(t.iter().map(|e| e.map(|v| index[v])).collect())
+        }
+        Elements::Segments(s) => {
+            Elements::Segments(s.iter().map(|e| e.map(|v| index[v])).collect())
+        }
+    };
+    (kept, renumbered)
+}
+
+fn glb_bytes(
+    body: &Body,
+    motion: &Motion,
+    times: &[f64],
+    points: &[Vec<Vec3>],
+    bake: bool,
+) -> Result<(Vec<u8>, usize, bool)> {
+    let (kept, elements) = drawn(body);
+    let primitive = match &elements {
+        Elements::Triangles(t) => MorphPrimitive::Triangles(t),
+        Elements::Segments(s) => MorphPrimitive::Lines(s),
+    };
+    let pick = |p: &[Vec3]| -> Vec<Vec3> { kept.iter().map(|&v| p[v]).collect() };
+    // The models in use, in index order.
+    let mut used: Vec<usize> = motion.pieces().iter().map(|p| p.model_index()).collect();
+    used.sort_unstable();
+    used.dedup();
+    let model_of =
+        |i: usize| motion.pieces().iter().find(|p| p.model_index() == i).map(|p| p.model());
+    let reduced = used
+        .iter()
+        .all(|&i| matches!(model_of(i).map(|m| m.space()), Some(SpaceInfo::Reduced { .. })));
+    let columns: usize = used.iter().filter_map(|&i| model_of(i)).map(|m| m.dim()).sum();
+    let modes = body.is_linear() && reduced && !bake && columns + used.len() <= MAX_MODE_TARGETS;
+    let to_points = |x: &[f64]| -> Vec<Vec3> {
+        x.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect()
+    };
+    let (base, targets, names, weights) = if modes {
+        let first =
+            model_of(used[0]).ok_or(Error::ModelIndex { piece: 0, model: used[0], count: 0 })?;
+        let base0 = pick(&to_points(first.base()));
+        let mut targets = Vec::new();
+        let mut names = Vec::new();
+        // (model, first target, dim, base-offset target)
+        let mut blocks: Vec<(usize, usize, usize, Option<usize>)> = Vec::new();
+        for (b, &i) in used.iter().enumerate() {
+            let Some(m) = model_of(i) else { continue };
+            let start = targets.len();
+            for j in 0..m.dim() {
+                let col = m.mode(j).unwrap_or(&[]);
+                targets.push(pick(&to_points(col)));
+                names.push(format!("model{b} mode{j}"));
+            }
+            let offset: Vec<Vec3> =
+                pick(&to_points(m.base())).iter().zip(&base0).map(|(a, c)| a - c).collect();
+            let off = if offset.iter().any(|d| d.norm() > 0.0) {
+                targets.push(offset);
+                names.push(format!("model{b} base"));
+                Some(targets.len() - 1)
+            } else {
+                None
+            };
+            blocks.push((i, start, m.dim(), off));
+        }
+        let mut weights = vec![0.0; times.len() * targets.len()];
+        for (k, &t) in times.iter().enumerate() {
+            let (p, w) = motion.coordinates(t)?;
+            let mi = motion.pieces()[p].model_index();
+            let Some(&(_, start, dim, off)) = blocks.iter().find(|b| b.0 == mi) else { continue };
+            let row = &mut weights[k * targets.len()..(k + 1) * targets.len()];
+            row[start..start + dim].copy_from_slice(&w[..dim]);
+            if let Some(o) = off {
+                row[o] = 1.0;
+            }
+        }
+        (base0, targets, names, weights)
+    } else {
+        let base0 = pick(&points[0]);
+        let targets: Vec<Vec<Vec3>> = points
+            .iter()
+            .map(|p| pick(p).iter().zip(&base0).map(|(a, b)| a - b).collect())
+            .collect();
+        let names = (0..targets.len()).map(|k| format!("frame{k}")).collect();
+        let m = targets.len();
+        let mut weights = vec![0.0; times.len() * m];
+        for k in 0..times.len() {
+            weights[k * m + k] = 1.0;
+        }
+        (base0, targets, names, weights)
+    };
+    let count = targets.len();
+    // glTF key times start at ≥ 0 (glTF 2.0 §3.11): a scene starting earlier is shifted.
+    let shift = times[0].min(0.0);
+    let key_times: Vec<f64> = times.iter().map(|t| t - shift).collect();
+    let bytes = mesh_core::io::gltf_morph::morph_animation_glb(&MorphAnimation {
+        positions: &base,
+        primitive,
+        targets: &targets,
+        target_names: &names,
+        times: &key_times,
+        weights: &weights,
+        interpolation: MorphInterpolation::Linear,
+        name: "modal animate",
+    })?;
+    Ok((bytes, count, !modes))
+}
