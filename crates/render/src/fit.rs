@@ -16,6 +16,10 @@ const FLOOR_OVERHANG: f64 = 0.1;
 /// point, and dividing by it would blow rounding noise (~1e-16) up to the panel's size.
 const MIN_EXTENT: f64 = 1e-6;
 
+/// A floor drawn less than this many pixels tall (a view from near its own plane) is a line:
+/// shadows on it would pile up into a bar, so none are drawn.
+const MIN_SHADOW_FLOOR_PX: f32 = 3.0;
+
 /// The fitted projection: a world point `p` maps to camera coordinates
 /// `c = B · ((p − centre) · s₁ · s₂)` (`B` the view's frame, `s₁ s₂` scaling the centred
 /// bounding box to half-width 1, in two factors so a subnormal extent cannot overflow), then
@@ -32,6 +36,9 @@ pub(crate) struct Fit {
     half_panel: f64,
     /// The floor's corners in panel pixels, if drawn and not degenerate.
     pub floor: Option<[[f32; 2]; 4]>,
+    /// The floor's height in the normalised world (its lowest y), if drawn and at least
+    /// [`MIN_SHADOW_FLOOR_PX`] tall on screen (so shadows show).
+    floor_y: Option<f64>,
 }
 
 impl Fit {
@@ -75,6 +82,7 @@ impl Fit {
             scale: 1.0,
             half_panel: f64::from(panel) / 2.0,
             floor: None,
+            floor_y: None,
         };
 
         // The floor: the normalised bounding box's x–z footprint at its lowest y, enlarged.
@@ -86,6 +94,7 @@ impl Fit {
             let o = FLOOR_OVERHANG * extent;
             let (x0, x1, z0, z1) = (n_lo[0] - o, n_hi[0] + o, n_lo[2] - o, n_hi[2] + o);
             let y = n_lo[1];
+            fit.floor_y = Some(y);
             floor_world = Some([[x0, y, z0], [x1, y, z0], [x1, y, z1], [x0, y, z1]]);
         }
 
@@ -110,6 +119,14 @@ impl Fit {
         let avail = (f64::from(panel) - 2.0 * pad_px).max(1.0);
         fit.scale = avail / extent;
         fit.floor = floor_world.map(|f| f.map(|c| fit.pixel(rotate(&basis, c))));
+        if let Some(f) = &fit.floor {
+            let ys = f.map(|c| c[1]);
+            let tall = ys.iter().fold(f32::NEG_INFINITY, |a, &b| a.max(b))
+                - ys.iter().fold(f32::INFINITY, |a, &b| a.min(b));
+            if tall < MIN_SHADOW_FLOOR_PX {
+                fit.floor_y = None;
+            }
+        }
         fit
     }
 
@@ -122,6 +139,15 @@ impl Fit {
     /// Camera coordinates of a world point (normalised world, rotated): right, up, depth.
     pub fn camera(&self, p: [f64; 3]) -> [f64; 3] {
         rotate(&self.basis, self.normalise(p))
+    }
+
+    /// Camera coordinates of the shadow of a world point: its vertical projection onto the
+    /// floor, `(x, y_floor, z)` in the normalised world, rotated; `None` without a floor or when
+    /// the floor is seen edge-on.
+    pub fn shadow(&self, p: [f64; 3]) -> Option<[f64; 3]> {
+        let y = self.floor_y?;
+        let [x, _, z] = self.normalise(p);
+        Some(rotate(&self.basis, [x, y, z]))
     }
 
     /// Panel pixel coordinates of camera coordinates `c` (y grows downwards).

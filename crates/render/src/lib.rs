@@ -8,7 +8,8 @@
 //!
 //! A sheet is a grid of square panels, one per snapshot ([`SheetLayout`]). All panels share one
 //! orthographic projection ([`View`]) fitted to the union bounding box of every snapshot, so
-//! motion reads against a fixed frame, over a faint floor. Surfaces are flat-shaded by
+//! motion reads against a fixed frame, over a faint floor with the object's shadow straight
+//! below it (so heights read in the three-quarter view). Surfaces are flat-shaded by
 //! Lambert's law (two-sided, fixed light, ambient term) and painted back to front by centroid
 //! depth; rods are thick round-capped strokes with dots at their points. Keyframe panels get a
 //! border and a corner marker; a timeline under each panel marks the keyframe times with

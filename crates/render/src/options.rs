@@ -42,6 +42,10 @@ pub struct SheetOptions {
     /// bounding box's x and z ranges at its lowest y, extended by 10% of the box's largest
     /// side; a line in the front view.
     pub floor: bool,
+    /// Draw the object's shadow on the floor (default true): every element projected straight
+    /// down (along −y) onto it, a light fill, so heights read in the three-quarter view; drawn
+    /// only with the floor, and not when the floor is seen edge-on (elevation near 0).
+    pub shadow: bool,
     /// Outline every triangle with a thin darker line (default false: at 240 px the edges of a
     /// fine mesh darken it more than they help).
     pub edges: bool,
@@ -62,6 +66,7 @@ impl Default for SheetOptions {
             time_range: None,
             timeline: true,
             floor: true,
+            shadow: true,
             edges: false,
         }
     }
@@ -126,6 +131,11 @@ impl SheetOptions {
     /// Sets [`floor`](Self::floor).
     pub fn with_floor(mut self, on: bool) -> Self {
         self.floor = on;
+        self
+    }
+    /// Sets [`shadow`](Self::shadow).
+    pub fn with_shadow(mut self, on: bool) -> Self {
+        self.shadow = on;
         self
     }
     /// Sets [`edges`](Self::edges).

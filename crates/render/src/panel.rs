@@ -121,6 +121,11 @@ pub(crate) fn draw_panel(
 
     let cam: Vec<[f64; 3]> = positions.iter().map(|&p| fit.camera(p)).collect();
     let px: Vec<[f32; 2]> = cam.iter().map(|&c| fit.pixel(c)).collect();
+    let shade: Option<Vec<[f32; 2]>> =
+        positions.iter().map(|&p| fit.shadow(p).map(|c| fit.pixel(c))).collect();
+    if let (true, Some(shade)) = (opts.shadow, shade) {
+        draw_shadow(pm, geometry, &shade, panel, mix(opts.background, [70, 70, 80], 0.22));
+    }
     match geometry {
         Geometry::Triangles(tris) => draw_triangles(pm, tris, &cam, &px, opts),
         Geometry::Segments(segs) => draw_segments(pm, segs, &cam, &px, panel, opts.rod_color),
@@ -142,6 +147,27 @@ pub(crate) fn draw_panel(
         fill_rect(pm, 0.0, p - 1.0, p, 1.0, c);
         fill_rect(pm, 0.0, 0.0, 1.0, p, c);
         fill_rect(pm, p - 1.0, 0.0, 1.0, p, c);
+    }
+}
+
+/// The elements' shadows (their points' pixels `px` on the floor) in one flat colour: filled
+/// triangles (with a hairline against seams) or rod-wide strokes. Opaque, so overlaps do not
+/// darken and the order does not matter.
+fn draw_shadow(pm: &mut Pixmap, geometry: Geometry, px: &[[f32; 2]], panel: u32, c: Rgb) {
+    let p = paint(c, true);
+    match geometry {
+        Geometry::Triangles(tris) => {
+            for t in tris {
+                let pts = t.map(|k| px[k]);
+                fill_polygon(pm, &pts, &p);
+                stroke_polyline(pm, &pts, true, 1.0, &p);
+            }
+        }
+        Geometry::Segments(segs) => {
+            for s in segs {
+                stroke_polyline(pm, &s.map(|k| px[k]), false, rod_width(panel), &p);
+            }
+        }
     }
 }
 

@@ -305,3 +305,50 @@ fn the_picture_does_not_depend_on_the_units() {
         assert_ne!(rgb(&pm, x + l.panel / 2, y + l.panel / 2), WHITE);
     }
 }
+
+#[test]
+fn shadows_fall_on_the_floor_below_a_lifted_object() {
+    // A horizontal triangle on the floor (y = 0), then lifted to y = 1.
+    let low = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]];
+    let high: Vec<[f64; 3]> = low.iter().map(|p| [p[0], 1.0, p[2]]).collect();
+    let snaps = [Snapshot::new(&low, 0.0, false), Snapshot::new(&high, 1.0, false)];
+    let tri = [[0, 1, 2]];
+    let l = SheetLayout::new(2, &SheetOptions::default()).unwrap();
+    let changed = |view: View, panel: usize| {
+        let on = SheetOptions::default().with_view(view);
+        let off = on.clone().with_shadow(false);
+        let a = contact_sheet_pixmap(Geometry::Triangles(&tri), &snaps, &on).unwrap();
+        let b = contact_sheet_pixmap(Geometry::Triangles(&tri), &snaps, &off).unwrap();
+        let (sa, sb) = (
+            square(&a, l.panel_origin(panel), l.panel, 0),
+            square(&b, l.panel_origin(panel), l.panel, 0),
+        );
+        let diff: Vec<(u32, u32)> =
+            sa.iter().zip(&sb).filter(|(p, q)| p.2 != q.2).map(|(p, _)| (p.0, p.1)).collect();
+        diff
+    };
+    // Three-quarter view: the lifted triangle casts a shadow of many pixels, below it on the
+    // screen; the one on the floor covers its own shadow but for its anti-aliased edge pixels,
+    // which blend with the shadow instead of the floor: a band about 2 px wide along a
+    // perimeter of about 250 px (measured: ~480 against ~2900 for the lifted one's shadow).
+    let lifted = changed(View::default(), 1);
+    assert!(lifted.len() > 2000, "{} shadow pixels", lifted.len());
+    let grounded = changed(View::default(), 0);
+    assert!(grounded.len() < lifted.len() / 4, "{} vs {}", grounded.len(), lifted.len());
+    // The shadow is below the lifted triangle on the screen (screen y grows downwards): the
+    // triangle's pixels are those that differ from a sheet without elements.
+    let opts = SheetOptions::default().with_shadow(false);
+    let with = contact_sheet_pixmap(Geometry::Triangles(&tri), &snaps, &opts).unwrap();
+    let without = contact_sheet_pixmap(Geometry::Triangles(&[]), &snaps, &opts).unwrap();
+    let (a, b) = (
+        square(&with, l.panel_origin(1), l.panel, 0),
+        square(&without, l.panel_origin(1), l.panel, 0),
+    );
+    let object: Vec<f64> =
+        a.iter().zip(&b).filter(|(p, q)| p.2 != q.2).map(|(p, _)| f64::from(p.1)).collect();
+    let object_y = object.iter().sum::<f64>() / object.len() as f64;
+    let shadow_y = lifted.iter().map(|p| f64::from(p.1)).sum::<f64>() / lifted.len() as f64;
+    assert!(shadow_y > object_y + 20.0, "shadow at y {shadow_y}, object at {object_y}");
+    // Front view: the floor is seen edge-on, so no shadow at all.
+    assert!(changed(View::front(), 1).is_empty());
+}
