@@ -150,22 +150,43 @@ pub(crate) fn draw_panel(
     }
 }
 
-/// The elements' shadows (their points' pixels `px` on the floor) in one flat colour: filled
-/// triangles (with a hairline against seams) or rod-wide strokes. Opaque, so overlaps do not
-/// darken and the order does not matter.
+/// The elements' shadows (their points' pixels `px` on the floor) in one flat colour, as one
+/// path: the union of the triangles, each turned counter-clockwise on screen so the non-zero
+/// winding rule fills every overlap (a closed surface's top and bottom would otherwise cancel),
+/// or the segments stroked rod-wide. One rasterisation, so no seams between neighbours.
 fn draw_shadow(pm: &mut Pixmap, geometry: Geometry, px: &[[f32; 2]], panel: u32, c: Rgb) {
     let p = paint(c, true);
+    let mut b = PathBuilder::new();
     match geometry {
         Geometry::Triangles(tris) => {
             for t in tris {
-                let pts = t.map(|k| px[k]);
-                fill_polygon(pm, &pts, &p);
-                stroke_polyline(pm, &pts, true, 1.0, &p);
+                let [a, mut q, mut r] = t.map(|k| px[k]);
+                let area2 = (q[0] - a[0]) * (r[1] - a[1]) - (q[1] - a[1]) * (r[0] - a[0]);
+                if area2 < 0.0 {
+                    std::mem::swap(&mut q, &mut r);
+                }
+                b.move_to(a[0], a[1]);
+                b.line_to(q[0], q[1]);
+                b.line_to(r[0], r[1]);
+                b.close();
+            }
+            if let Some(path) = b.finish() {
+                pm.fill_path(&path, &p, FillRule::Winding, Transform::identity(), None);
             }
         }
         Geometry::Segments(segs) => {
             for s in segs {
-                stroke_polyline(pm, &s.map(|k| px[k]), false, rod_width(panel), &p);
+                let [a, q] = s.map(|k| px[k]);
+                b.move_to(a[0], a[1]);
+                b.line_to(q[0], q[1]);
+            }
+            if let Some(path) = b.finish() {
+                let s = Stroke {
+                    width: rod_width(panel),
+                    line_cap: LineCap::Round,
+                    ..Stroke::default()
+                };
+                pm.stroke_path(&path, &p, &s, Transform::identity(), None);
             }
         }
     }
@@ -194,10 +215,11 @@ fn draw_triangles(
         let colour = scaled(opts.surface_color, shade);
         let pts = tris[i].map(|k| px[k]);
         fill_polygon(pm, &pts, &paint(colour, true));
-        // A hairline of the fill colour closes the anti-aliasing seams between neighbours;
-        // with `edges`, a darker one outlines the triangle.
-        let (edge, w) = if opts.edges { (scaled(colour, 0.62), 0.8) } else { (colour, 1.0) };
-        stroke_polyline(pm, &pts, true, w, &paint(edge, true));
+        // A hairline (tiny-skia's fast 1 px anti-aliased line) of the fill colour closes the
+        // seams of background that anti-aliasing leaves between neighbours; with `edges`, a
+        // darker one outlines the triangle.
+        let edge = if opts.edges { scaled(colour, 0.62) } else { colour };
+        stroke_polyline(pm, &pts, true, 0.0, &paint(edge, true));
     }
 }
 
