@@ -121,10 +121,13 @@ pub(crate) fn draw_panel(
 
     let cam: Vec<[f64; 3]> = positions.iter().map(|&p| fit.camera(p)).collect();
     let px: Vec<[f32; 2]> = cam.iter().map(|&c| fit.pixel(c)).collect();
-    let shade: Option<Vec<[f32; 2]>> =
-        positions.iter().map(|&p| fit.shadow(p).map(|c| fit.pixel(c))).collect();
-    if let (true, Some(shade)) = (opts.shadow, shade) {
-        draw_shadow(pm, geometry, &shade, panel, mix(opts.background, [70, 70, 80], 0.22));
+    if opts.shadow {
+        // `None` when the fit has no floor to cast onto (off, degenerate, or seen edge-on).
+        let shade: Option<Vec<[f32; 2]>> =
+            positions.iter().map(|&p| fit.shadow(p).map(|c| fit.pixel(c))).collect();
+        if let Some(shade) = shade.filter(|s| !s.is_empty()) {
+            draw_shadow(pm, geometry, &shade, panel, mix(opts.background, [70, 70, 80], 0.22));
+        }
     }
     match geometry {
         Geometry::Triangles(tris) => draw_triangles(pm, tris, &cam, &px, opts),
