@@ -4,7 +4,7 @@
 
 use crate::error::{CliError, Result};
 use crate::output::{AnimateOutput, JsonStyle, print_report};
-use spacetime::export::{ExportOptions, Output, uniform_times, write};
+use spacetime::export::{ExportOptions, Output, contact_sheet, uniform_times, write};
 use spacetime::{PreprocessOptions, Scene};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -27,6 +27,12 @@ pub struct AnimateArgs {
     /// Print a JSON report (frames, dim, timings, energies, keyframe error, kernel) on stdout.
     #[arg(long)]
     pub json: bool,
+    /// Write a contact sheet (PNG): evenly spaced shaded snapshots, keyframes marked.
+    #[arg(long, value_name = "SHEET.png")]
+    pub preview: Option<PathBuf>,
+    /// Number of snapshots of the contact sheet.
+    #[arg(long, default_value_t = 8)]
+    pub preview_panels: usize,
     /// glTF: always bake frames as morph targets (for viewers that cap active targets).
     #[arg(long)]
     pub bake: bool,
@@ -74,6 +80,17 @@ pub fn run(args: &AnimateArgs) -> Result<()> {
         }
         args.times.clone()
     };
+    if let Some(p) = &args.preview
+        && !p.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"))
+    {
+        return Err(CliError::Usage(format!(
+            "--preview {}: the sheet is a .png file",
+            p.display()
+        )));
+    }
+    if args.preview_panels == 0 || args.preview_panels > 64 {
+        return Err(CliError::Usage("--preview-panels must be in 1..=64".into()));
+    }
     let bar = StageBar::new();
     let prepared = scene.preprocess(&PreprocessOptions::default(), &bar);
     bar.0.finish_and_clear();
@@ -85,6 +102,11 @@ pub fn run(args: &AnimateArgs) -> Result<()> {
     let fps = args.times.is_empty().then_some(args.fps);
     let written =
         write(&output, &scene.body, &motion, &times, &ExportOptions { bake: args.bake, fps })?;
+    if let Some(sheet) = &args.preview {
+        let png =
+            contact_sheet(&scene.body, &motion, &scene.keyframe_times(), args.preview_panels, 240)?;
+        mesh_core::io::write_atomic(sheet, &png)?;
+    }
     let models = &prepared.animation.models;
     let out = AnimateOutput {
         frames: times.len(),

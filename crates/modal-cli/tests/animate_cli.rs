@@ -238,7 +238,23 @@ fn partial_and_soft_keyframes_are_least_squares_terms() {
     let path = b.dir.join("partial.json");
     std::fs::write(&path, text).unwrap();
     let out = b.dir.join("p.glb");
-    let j = ok_json(&["animate", path.to_str().unwrap(), "-o", out.to_str().unwrap(), "--json"]);
+    let sheet = b.dir.join("sheet.png");
+    let j = ok_json(&[
+        "animate",
+        path.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--json",
+        "--preview",
+        sheet.to_str().unwrap(),
+        "--preview-panels",
+        "5",
+    ]);
+    // The contact sheet: a PNG whose width grows with the panels (5 × 240 px plus margins).
+    let png = std::fs::read(&sheet).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    let width = u32::from_be_bytes(png[16..20].try_into().unwrap());
+    assert!((5 * 240..6 * 240).contains(&width), "{width}");
     let errs: Vec<f64> =
         j["keyframe_errors"][0].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
     assert!(errs[0] < 1e-12 && errs[3] < 1e-12, "hard ends: {errs:?}");

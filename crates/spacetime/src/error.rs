@@ -28,6 +28,9 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
+    /// The preview picture could not be drawn (crate `render`).
+    #[error("preview: {0}")]
+    Preview(String),
     /// An error from `mesh-core` (reading a mesh, writing a frame); it names the file.
     #[error(transparent)]
     Mesh(#[from] mesh_core::Error),

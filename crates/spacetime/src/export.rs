@@ -442,3 +442,58 @@ fn glb_bytes(
     })?;
     Ok((bytes, count, !modes))
 }
+
+/// A contact sheet of `motion` (crate `render`): `panels` shaded snapshots at evenly spaced
+/// times from the first to the last keyframe (a row; a rod or lamp seen from the front), the
+/// panels at a keyframe time framed, and a timeline under each with every keyframe of
+/// `keyframe_times` as a diamond. PNG bytes.
+pub fn contact_sheet(
+    body: &Body,
+    motion: &Motion,
+    keyframe_times: &[f64],
+    panels: usize,
+    panel_size: u32,
+) -> Result<Vec<u8>> {
+    if panels == 0 {
+        return Err(Error::InvalidParameter {
+            name: "preview panels".into(),
+            value: 0.0,
+            reason: "must be at least 1",
+        });
+    }
+    let (start, end) = (motion.start(), motion.end());
+    let times: Vec<f64> = (0..panels)
+        .map(|k| {
+            if panels == 1 { start } else { start + (end - start) * k as f64 / (panels - 1) as f64 }
+        })
+        .collect();
+    let n = motion.n();
+    let mut frames = vec![0.0; n * panels];
+    motion.frames_into(&times, &mut frames)?;
+    let points: Vec<Vec<[f64; 3]>> = frames
+        .chunks_exact(n)
+        .map(|x| Ok(body.points(x)?.iter().map(|p| [p.x, p.y, p.z]).collect()))
+        .collect::<Result<_>>()?;
+    // A panel is a keyframe's when its time is one to 10⁻⁹ of the time span (evenly spaced
+    // times hit the first and last keyframe exactly, interior ones only when they fall there).
+    let tol = 1e-9 * (end - start).abs().max(1e-300);
+    let snapshots: Vec<render::Snapshot<'_>> = points
+        .iter()
+        .zip(&times)
+        .map(|(p, &t)| {
+            render::Snapshot::new(p, t, keyframe_times.iter().any(|k| (k - t).abs() <= tol))
+        })
+        .collect();
+    let elements = body.elements();
+    let geometry = match &elements {
+        Elements::Triangles(t) => render::Geometry::Triangles(t),
+        Elements::Segments(s) => render::Geometry::Segments(s),
+    };
+    let view = if body.is_linear() { render::View::default() } else { render::View::front() };
+    let opts = render::SheetOptions::default()
+        .with_panel_size(panel_size)
+        .with_view(view)
+        .with_keyframe_times(keyframe_times.to_vec())
+        .with_time_range(start, end);
+    render::contact_sheet(geometry, &snapshots, &opts).map_err(|e| Error::Preview(e.to_string()))
+}
