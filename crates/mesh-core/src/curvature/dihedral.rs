@@ -5,7 +5,7 @@
 use crate::error::{Error, Result};
 use crate::topology::Topology;
 use crate::trimesh::TriMesh;
-use num_dual::DualNum;
+use num_dual::{DualNum, DualStruct};
 
 /// A point or vector of three (possibly dual) numbers, as cell energies see their coordinates.
 pub type P3<D> = [D; 3];
@@ -38,7 +38,18 @@ pub fn dihedral_angle<D: DualNum<Primitive = f64> + Copy>(p: [P3<D>; 4]) -> D {
     let n1 = cross(e, sub(p[2], p[0]));
     let n2 = cross(sub(p[0], p[1]), sub(p[3], p[1]));
     let s = dot(cross(n1, n2), e) / dot(e, e).sqrt();
-    s.atan2(dot(n1, n2))
+    atan2(s, dot(n1, n2))
+}
+
+/// `atan2(s, c)` whose derivatives stay finite for every `(s, c) ≠ 0`: `atan(s/c)` where
+/// `|c| ≥ |s|`, else `−atan(c/s)`, each shifted by the constant that makes its value the
+/// quadrant-correct angle (the derivatives of both are `(c ds − s dc)/(s² + c²)` to every
+/// order). num-dual's own `atan2` differentiates `atan(s/c)` and gives NaN derivatives at
+/// `c = 0` — a right-angle hinge, such as every edge of a box.
+fn atan2<D: DualNum<Primitive = f64> + Copy>(s: D, c: D) -> D {
+    let (sr, cr) = (s.re(), c.re());
+    let t = if cr.abs() >= sr.abs() { (s / c).atan() } else { -(c / s).atan() };
+    t + (sr.atan2(cr) - t.re())
 }
 
 /// [`dihedral_angle`] of mesh positions.
@@ -170,5 +181,43 @@ mod tests {
         let other = mesh(&[[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]], &[[0, 1, 2]]);
         let e = dihedral_angles(&m, &Topology::new(&other)).unwrap_err();
         assert!(matches!(e, Error::LengthMismatch { expected: 4, got: 3, .. }), "{e}");
+    }
+
+    #[test]
+    fn derivatives_are_finite_and_exact_at_right_angle_and_flat_hinges() {
+        use num_dual::{Dual2_64, Dual64};
+        // Opposite vertex p3 where n1·n2 = 0 (a right angle, either sign), the hinge flat, or
+        // folded far back (not across the ±π cut): the dual derivatives match central differences.
+        for &(y, z) in &[(0.0, 1.0), (0.0, -1.0), (-1.0, 0.0), (0.6, -0.8), (-0.6, 0.8)] {
+            let base = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.3, 1.0, 0.0], [0.4, y, z]];
+            for k in 0..3 {
+                let at = |h: f64| {
+                    let mut q = base;
+                    q[3][k] += h;
+                    dihedral_angle(q)
+                };
+                let q: [[Dual64; 3]; 4] = std::array::from_fn(|i| {
+                    std::array::from_fn(|c| {
+                        Dual64::new(base[i][c], if i == 3 && c == k { 1.0 } else { 0.0 })
+                    })
+                });
+                let d = dihedral_angle(q);
+                assert_eq!(d.re, at(0.0), "the value is the f64 path's, bit for bit");
+                let h = 1e-6;
+                let fd = (at(h) - at(-h)) / (2.0 * h);
+                // Central difference: truncation O(h^2) ~ 1e-12, rounding eps/h ~ 1e-10.
+                assert!((d.eps - fd).abs() < 1e-8, "({y}, {z}) axis {k}: {} vs {fd}", d.eps);
+                let q2: [[Dual2_64; 3]; 4] = std::array::from_fn(|i| {
+                    std::array::from_fn(|c| {
+                        let v = if i == 3 && c == k { 1.0 } else { 0.0 };
+                        Dual2_64::new(base[i][c], v, 0.0)
+                    })
+                });
+                let d2 = dihedral_angle(q2);
+                let fd2 = (at(1e-4) - 2.0 * at(0.0) + at(-1e-4)) / 1e-8;
+                // Second difference: truncation O(h^2) ~ 1e-8, rounding eps/h^2 ~ 2e-8.
+                assert!(d2.v2.is_finite() && (d2.v2 - fd2).abs() < 1e-6, "{} vs {fd2}", d2.v2);
+            }
+        }
     }
 }
