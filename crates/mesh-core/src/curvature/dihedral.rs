@@ -5,7 +5,7 @@
 use crate::error::{Error, Result};
 use crate::topology::Topology;
 use crate::trimesh::TriMesh;
-use num_dual::{DualNum, DualStruct};
+use num_dual::DualNum;
 
 /// A point or vector of three (possibly dual) numbers, as cell energies see their coordinates.
 pub type P3<D> = [D; 3];
