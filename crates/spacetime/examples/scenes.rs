@@ -106,11 +106,8 @@ fn block_scenes(dir: &Path) -> Result<(), Error> {
     write(dir, "block_crouch.txt", &points_text(&crouch))?;
     write(dir, "block_stretch.txt", &points_text(&stretch))?;
     write(dir, "block_air.txt", &points_text(&air))?;
-    let base: Vec<usize> =
-        (0..mesh.n_vertices()).filter(|&v| mesh.positions()[v].y == 0.0).collect();
     let above: Vec<usize> =
         (0..mesh.n_vertices()).filter(|&v| mesh.positions()[v].y > 0.0).collect();
-    let _ = base;
     // Fig. 2.12: three compound pieces. 1: base fixed, rest → crouch → take-off with an upward
     // velocity of everything above the base; 2 (free, C¹ joint): in the air, then landing at rest
     // with a downward velocity; 3: base fixed again, restarted (C⁰ joint: the collision) with
@@ -219,10 +216,12 @@ fn figures(dir: &Path, pictures: Option<&Path>) -> Result<(), Error> {
         );
         let y_base = sampled(&scene, 2300, |p| p.iter().fold(f64::INFINITY, |m, v| m.min(v.y)))?;
         let take_off = y_base.iter().find(|s| s.1 > 1e-3).map_or(f64::NAN, |s| s.0);
-        let top_rise =
-            top.iter().find(|s| s.1 > BLOCK_SIZE[1] * 1.1 + 1e-3).map_or(f64::NAN, |s| s.0);
+        let peak = y_base
+            .iter()
+            .fold((0.0, f64::NEG_INFINITY), |m, s| if s.1 > m.1 { (s.0, s.1) } else { m });
         println!(
-            "| {name} | base leaves the floor / top passes the stretched height | {take_off:.3} s / {top_rise:.3} s |"
+            "| {name} | base leaves the floor (take-off keyframe 0.7 s); highest base | {take_off:.3} s; {:.3} at {:.3} s |",
+            peak.1, peak.0
         );
     }
     let scene = Scene::load(&dir.join("solid_slide.json"))?;
@@ -235,10 +234,11 @@ fn figures(dir: &Path, pictures: Option<&Path>) -> Result<(), Error> {
     let x = sampled(&scene, 2000, |p| p.iter().map(|v| v.x).sum::<f64>() / p.len() as f64)?;
     let far = x.iter().fold(0.0f64, |m, s| m.max(s.1 - x[0].1));
     println!("| solid_slide.json | farthest slide of the centroid | {far:.3} |");
-    let base_y = sampled(&scene, 200, |p| {
-        p.iter().filter(|v| v.y.abs() < 0.3).map(|v| v.y).fold(0.0f64, |m, y| m.max(y.abs()))
-    })?;
-    let _ = base_y;
+    let rest = scene.body.points(&scene.body.rest_state())?;
+    let floor: Vec<usize> = (0..rest.len()).filter(|&v| rest[v].y == 0.0).collect();
+    let lift = sampled(&scene, 2000, |p| floor.iter().map(|&v| p[v].y.abs()).fold(0.0, f64::max))?;
+    let off = lift.iter().fold(0.0f64, |m, s| m.max(s.1));
+    println!("| solid_slide.json | largest height of a base vertex above the floor | {off:e} |");
     if let Some(out) = pictures {
         std::fs::create_dir_all(out)?;
         for name in [
@@ -262,14 +262,19 @@ fn figures(dir: &Path, pictures: Option<&Path>) -> Result<(), Error> {
     Ok(())
 }
 
-fn main() -> Result<(), Error> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let dir = Path::new(args.first().map_or("examples/scenes", String::as_str));
+/// Write every scene, mesh and pose file into `dir` (created if needed).
+pub fn generate(dir: &Path) -> Result<(), Error> {
     std::fs::create_dir_all(dir)?;
     rod_scenes(dir)?;
     luxo_scenes(dir)?;
     block_scenes(dir)?;
-    solid_scene(dir)?;
+    solid_scene(dir)
+}
+
+fn main() -> Result<(), Error> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let dir = Path::new(args.first().map_or("examples/scenes", String::as_str));
+    generate(dir)?;
     if args.iter().any(|a| a == "--figures") {
         let pictures = args.iter().position(|a| a == "--pictures").and_then(|i| args.get(i + 1));
         figures(dir, pictures.map(Path::new))?;
