@@ -9,6 +9,9 @@
 //! `examples/scenes/`); `--figures` then animates every scene and prints the figures quoted in
 //! `docs/spacetime.md` (swings, jump heights, the wave's lag, sliding), and `--pictures DIR`
 //! writes each scene's contact sheet (the same picture as `modal animate --preview`).
+//!
+//! `scenes --real MESH OUT_DIR` writes the real-mesh scene of issue 17 (a closed scan as a free
+//! shell, rest → smooth bend → rest) for `modal animate OUT_DIR/real_bend.json`.
 
 use mesh_core::Vec3;
 use mesh_core::VertexAttributes;
@@ -271,8 +274,49 @@ pub fn generate(dir: &Path) -> Result<(), Error> {
     solid_scene(dir)
 }
 
+/// The real-mesh check of issue 17: a closed scan `mesh` as a free shell (bending 1, stretch
+/// 100, density 1, no gravity), rest at 0 s, a smooth bend at 0.6 s, rest at 1.4 s, no
+/// velocities, Algorithm 2 with 10 modes per keyframe, α = 0.1, β = 0.001. The bend shifts
+/// every vertex sideways by `0.1 H ((y − y₀)/H)²` (`H` the height): smooth, and far from a rigid
+/// motion. Writes `real_bend.json` and `real_bend_pose.txt` into `dir`; the mesh is named by
+/// the path given.
+pub fn real_mesh_scene(mesh: &Path, dir: &Path) -> Result<(), Error> {
+    let (m, _) = mesh_core::io::read_tri(mesh)?;
+    let (lo, hi) = m.bounding_box();
+    let h = hi.y - lo.y;
+    let bent: Vec<Vec3> = m
+        .positions()
+        .iter()
+        .map(|p| {
+            let u = (p.y - lo.y) / h;
+            Vec3::new(p.x + 0.1 * h * u * u, p.y, p.z)
+        })
+        .collect();
+    std::fs::create_dir_all(dir)?;
+    write(dir, "real_bend_pose.txt", &points_text(&bent))?;
+    let name = mesh.to_str().ok_or("mesh path is not UTF-8")?;
+    let text = format!(
+        r#"{{"version": 1, "mesh": {name:?},
+ "model": {{"kind": "shell", "bending": 1.0, "stretch": 100.0, "density": 1.0}},
+ "keyframes": [
+  {{"time": 0.0, "pose": {name:?}}},
+  {{"time": 0.6, "pose": "real_bend_pose.txt"}},
+  {{"time": 1.4, "pose": {name:?}}}],
+ "space": {{"kind": "reduced", "modes_per_keyframe": 10}},
+ "damping": {{"alpha": 0.1, "beta": 0.001}}}}
+"#
+    );
+    write(dir, "real_bend.json", &text)
+}
+
 fn main() -> Result<(), Error> {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    if let Some(i) = args.iter().position(|a| a == "--real") {
+        let (Some(mesh), Some(out)) = (args.get(i + 1), args.get(i + 2)) else {
+            return Err("usage: scenes --real MESH OUT_DIR".into());
+        };
+        return real_mesh_scene(Path::new(mesh), Path::new(out));
+    }
     let dir = Path::new(args.first().map_or("examples/scenes", String::as_str));
     generate(dir)?;
     if args.iter().any(|a| a == "--figures") {
