@@ -196,6 +196,15 @@ impl Scene {
                             if p > 0 {
                                 poses.insert(0, self.joint_pose(p)?);
                             }
+                            // A pose given twice (a motion from rest back to rest) adds nothing
+                            // to Algorithm 2's span but another eigensolve: keep the first.
+                            let mut distinct: Vec<Vec<f64>> = Vec::with_capacity(poses.len());
+                            for x in poses {
+                                if !distinct.contains(&x) {
+                                    distinct.push(x);
+                                }
+                            }
+                            let poses = distinct;
                             let mut spec = ReducedSpec::new(poses, modes_per_keyframe);
                             if let Some(t) = rank_tol {
                                 spec.rank_tol = t;
