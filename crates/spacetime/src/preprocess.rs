@@ -612,12 +612,22 @@ impl DecoupledModel {
         Ok(self.project(&self.mass.apply(v)))
     }
 
-    /// `Φᵀ y` for `y = M(…)`.
+    /// `Φᵀ y` for `y = M(…)`: one sequential faer product (vectorised; the same bits whatever
+    /// the thread count).
     pub(crate) fn project(&self, my: &[f64]) -> Vec<f64> {
-        self.modes
-            .chunks_exact(self.n)
-            .map(|c| c.iter().zip(my).map(|(a, b)| a * b).sum())
-            .collect()
+        let mut out = vec![0.0; self.dim];
+        let phi = faer::MatRef::from_column_major_slice(&self.modes, self.n, self.dim);
+        let y = faer::MatRef::from_column_major_slice(my, self.n, 1);
+        let dst = faer::MatMut::from_column_major_slice_mut(&mut out, self.dim, 1);
+        faer::linalg::matmul::matmul(
+            dst,
+            faer::Accum::Replace,
+            phi.transpose(),
+            y,
+            1.0,
+            faer::Par::Seq,
+        );
+        out
     }
 
     /// `x = x_b + Φ ω`.
