@@ -157,14 +157,14 @@ fn reduced_bar_as_glb_modes_pc2_and_msh_frames_hits_the_keyframes() {
     let (doc, bin) = glb(&baked);
     assert!(max_dist(&glb_shape(&doc, &bin, 15), &bent) < 1e-6);
 
-    // PC2: header, then every vertex (interior ones too) per frame, as f32.
+    // PC2: header, then every surface vertex (in the model's order, as the glTF) per frame.
     let pc2 = b.dir.join("anim.pc2");
     ok_json(&["animate", &s, "-o", pc2.to_str().unwrap(), "--json"]);
     let bytes = std::fs::read(&pc2).unwrap();
     assert_eq!(&bytes[..12], b"POINTCACHE2\0");
     let int = |o: usize| i32::from_le_bytes(bytes[o..o + 4].try_into().unwrap());
     let flt = |o: usize| f32::from_le_bytes(bytes[o..o + 4].try_into().unwrap());
-    let n = b.rest.len();
+    let n = surf.len();
     assert_eq!((int(12), int(16) as usize, flt(20), flt(24), int(28)), (1, n, 0.0, 1.0, 31));
     assert_eq!(bytes.len(), 32 + 31 * n * 12);
     let frame15: Vec<[f64; 3]> = (0..n)
@@ -174,7 +174,7 @@ fn reduced_bar_as_glb_modes_pc2_and_msh_frames_hits_the_keyframes() {
         })
         .collect();
     // One f32 rounding of |x| ≤ 1.1: 1.3e-7 per coordinate.
-    assert!(max_dist(&frame15, &b.bent) < 3e-7);
+    assert!(max_dist(&frame15, &bent) < 3e-7);
 
     // .msh frames at exactly the keyframe times: full precision, the model's vertex order.
     let pattern = b.dir.join("frames").join("f_%03d.msh");

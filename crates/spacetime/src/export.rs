@@ -12,7 +12,9 @@
 //!   frames).
 //! * **PC2** (`.pc2`, Blender's point cache): little-endian, `POINTCACHE2\0`, version 1, point
 //!   count, start frame, sample rate, sample count, then `samples × points × 3` f32 — every
-//!   drawn point in the model's order, samples on a uniform frame grid.
+//!   drawn point in the model's order (a shell's vertices; a solid's boundary vertices, as
+//!   `modal convert` writes its surface, so Blender's Mesh Cache modifier plays the cache on
+//!   that mesh), samples on a uniform frame grid.
 //! * **A frame sequence** (`DIR/frame_%04d.EXT`): one mesh file per sample, `%04d` the 0-based
 //!   sample index (`%d` or `%0Nd`, `N` ≤ 9), `EXT` any mesh format of `mesh_core::io`; a
 //!   tetrahedral model's `.msh` frames are Gmsh 2.2 ASCII with every vertex and tetrahedron in
@@ -199,7 +201,12 @@ pub fn write(
     match output {
         Output::Pc2(path) => {
             let rate = pc2_rate(times, opts.fps)?;
-            mesh_core::io::write_atomic(path, &pc2_bytes(&points, times[0] * rate, 1.0)?)?;
+            // The drawn vertices only (a solid's interior ones are invisible), so the cache
+            // matches the surface `modal convert` writes and Blender's Mesh Cache plays it.
+            let (kept, _) = drawn(body);
+            let surface: Vec<Vec<Vec3>> =
+                points.iter().map(|p| kept.iter().map(|&v| p[v]).collect()).collect();
+            mesh_core::io::write_atomic(path, &pc2_bytes(&surface, times[0] * rate, 1.0)?)?;
             Ok(Written { files: vec![path.clone()], morph_targets: 0, baked: false })
         }
         Output::Frames(pattern) => {
