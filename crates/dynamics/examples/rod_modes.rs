@@ -8,7 +8,7 @@ use std::fmt::Write as _;
 
 fn panel(svg: &mut String, rod: &Rod, x0: f64, title: &str) -> Result<Vec<f64>, dynamics::Error> {
     let rest = rod.rest_state();
-    let lin = rod_linear_model(rod, &rest, 1e-9)?;
+    let lin = rod_linear_model(rod, &rest, &dynamics::kernel::KernelOptions::default())?;
     let _ = writeln!(
         svg,
         r#"<text x="{}" y="20" font-size="14" font-family="sans-serif">{title}</text>"#,

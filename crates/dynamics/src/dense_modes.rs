@@ -3,6 +3,7 @@
 //! `Method::Dense`: the Cholesky reduction `C = L⁻¹ K L⁻ᵀ` and a self-adjoint eigensolver).
 
 use crate::error::{Error, Result};
+use crate::kernel::{KernelOptions, kernel_dim_complete};
 use crate::linear::{LinearModel, Timing};
 use eigen::{EigenOptions, Mass, Method, lowest_eigenpairs};
 use faer::sparse::Triplet;
@@ -40,13 +41,14 @@ pub fn dense_generalized(
 }
 
 /// The [`LinearModel`] of a dense system at `base` with gradient `gradient`, all `n` modes;
-/// eigenvalues with `|λ| ≤ kernel_tol · max_i |K_ii| / M_ii` count as kernel.
+/// the kernel is decided on this complete spectrum by the relative gap
+/// ([`crate::kernel::kernel_dim_complete`] with the scale `max_i |K_ii| / M_ii`).
 pub fn dense_linear_model(
     base: &[f64],
     gradient: Vec<f64>,
     k: &DMatrix<f64>,
     m: &DMatrix<f64>,
-    kernel_tol: f64,
+    kernel: &KernelOptions,
     start: Instant,
 ) -> Result<LinearModel> {
     let assembly = start.elapsed().as_secs_f64();
@@ -64,7 +66,7 @@ pub fn dense_linear_model(
         dofs: n,
         base: base.to_vec(),
         gradient,
-        kernel_dim: values.iter().filter(|l| l.abs() <= kernel_tol * s).count(),
+        kernel_dim: kernel_dim_complete(&values, s, kernel)?.dim,
         eigenvalues: values,
         modes,
         modal_gradient: g,
@@ -78,16 +80,17 @@ pub fn dense_linear_model(
     })
 }
 
-/// The linearised rod at `base`: `G = dV`, `K = d²V`, `M(x_b)` and all its modes.
+/// The linearised rod at `base`: `G = dV`, `K = d²V`, `M(x_b)` and all its modes (kernel by
+/// the relative gap, `kernel`).
 pub fn rod_linear_model(
     rod: &crate::chain::Rod,
     base: &[f64],
-    kernel_tol: f64,
+    kernel: &KernelOptions,
 ) -> Result<LinearModel> {
     let start = Instant::now();
     rod.validate()?;
     let g = rod.gradient(base)?;
     let k = rod.hessian(base)?;
     let m = rod.mass_matrix(base)?;
-    dense_linear_model(base, g, &k, &m, kernel_tol, start)
+    dense_linear_model(base, g, &k, &m, kernel, start)
 }

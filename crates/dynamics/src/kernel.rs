@@ -12,20 +12,32 @@
 //! above the noise.
 //!
 //! **Rule** ([`kernel_dim`]). Given the lowest computed eigenvalues `λ_0 ≤ λ_1 ≤ …` (ascending)
-//! and a spectral scale `s` (an upper estimate of `λ_max`, e.g. `max_i K_ii / M_ii`):
+//! and a spectral scale `s` (an upper estimate of `λ_max`, e.g. `max_i K_ii / M_ii`), order the
+//! values by magnitude, `|λ|_(0) ≤ |λ|_(1) ≤ …` (at a rest state `K` is positive semi-definite
+//! and this is the ascending order; away from an equilibrium — the Luxo lamp at its rest
+//! angles under gravity — negative values can lie below the zero ones):
 //!
-//! 1. a *candidate* kernel of size `j` is the first `j` values, all with
-//!    `|λ_i| ≤ `[`KernelOptions::max_relative`]` · s` (a loose cap, six orders above the noise
+//! 1. a *candidate* kernel of size `j` is the `j` values of smallest magnitude, all with
+//!    `|λ| ≤ `[`KernelOptions::max_relative`]` · s` (a loose cap, six orders above the noise
 //!    of a backward-stable solver, which only excludes values that cannot be rounding);
-//! 2. its *gap* is `λ_j / max_{i<j} |λ_i|` (the next value over the noise), so a kernel must be
+//! 2. its *gap* is `|λ|_(j) / max(|λ|_(j−1), ε s)` (the next value over the noise, which is
+//!    never below rounding `ε s`, so an exact zero beside a `10⁻¹⁵` is no gap), so a kernel must be
 //!    followed by at least one computed value — ask the eigensolver for more pairs than the
-//!    kernel can have (a free 3-D body: 7 or more); the empty kernel has no gap;
+//!    kernel can have (a free 3-D body: 7 or more; [`crate::linear::decouple`] does so by
+//!    itself when every value it computed is within the cap); the empty kernel has no gap;
 //! 3. the kernel is the candidate with the largest gap, if that gap is at least
 //!    [`KernelOptions::min_gap`]; otherwise there is no kernel.
 //!
+//! The kernel eigenvalues are then exactly those with `|λ| ≤ `[`KernelDecision::noise`] (the
+//! first [`KernelDecision::dim`] when `K` is positive semi-definite). For a *complete* spectrum
+//! (all eigenvalues, a dense solve) [`kernel_dim_complete`] also accepts the case where every
+//! value is within the cap: the whole space is kernel (`K = 0`, e.g. a rod without bending and
+//! gravity, or a stiffness scale of 0).
+//!
 //! [`confirm_by_inertia`] checks a decision independently: Sylvester's law of inertia counts the
-//! eigenvalues below a shift `τ` placed geometrically inside the gap (an `LDLᵀ` of `K − τM`), so
-//! a kernel value that the eigensolver did not return is found too.
+//! eigenvalues in `(−τ, τ)` for a shift `τ` placed geometrically inside the gap (the negative
+//! pivots of `LDLᵀ` factorisations of `K − τM` and `K + τM`), so a kernel value that the
+//! eigensolver did not return is found too.
 
 use crate::error::{Error, Result};
 use eigen::Mass;
@@ -52,23 +64,26 @@ impl Default for KernelOptions {
 /// The outcome of [`kernel_dim`].
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct KernelDecision {
-    /// Number of kernel eigenvalues (the first `dim` of the given ones).
+    /// Number of kernel eigenvalues: the `dim` given values of smallest magnitude (the first
+    /// `dim` when `K` is positive semi-definite).
     pub dim: usize,
-    /// The largest `|λ_i|` inside the kernel (0 when `dim = 0`).
+    /// The largest `|λ|` inside the kernel (0 when `dim = 0`); the kernel values are exactly
+    /// those with `|λ| ≤ noise`.
     pub noise: f64,
-    /// The first value after the kernel (`None` only when no value was given).
+    /// The magnitude `|λ|_(dim)` of the first value after the kernel (the smallest value when
+    /// `dim = 0`; `None` when no value was given, or when a complete spectrum is all kernel).
     pub first_nonzero: Option<f64>,
-    /// The gap ratio of the chosen split (`∞` for exact zeros, 0 when `dim = 0`).
+    /// The gap ratio `|λ|_(dim) / noise` of the chosen split (`∞` for exact zeros, or for a
+    /// complete spectrum that is all kernel; 0 when `dim = 0`). The split is chosen with the
+    /// noise floored at `ε · scale`.
     pub gap: f64,
 }
 
-/// Decide the kernel dimension from ascending eigenvalues `values` and a spectral scale `scale`
-/// (module docs). Errors on unsorted or non-finite values and a non-positive scale.
-pub fn kernel_dim(values: &[f64], scale: f64, opts: &KernelOptions) -> Result<KernelDecision> {
-    if !(scale.is_finite() && scale > 0.0) {
+fn validate(values: &[f64], scale: f64) -> Result<()> {
+    if !(scale.is_finite() && scale >= 0.0) {
         return Err(Error::InvalidParameter {
             name: "kernel scale",
-            reason: format!("must be finite and > 0, got {scale}"),
+            reason: format!("must be finite and >= 0, got {scale}"),
         });
     }
     if let Some(i) = values.iter().position(|v| !v.is_finite()) {
@@ -80,27 +95,67 @@ pub fn kernel_dim(values: &[f64], scale: f64, opts: &KernelOptions) -> Result<Ke
             reason: format!("not ascending at index {i}"),
         });
     }
+    Ok(())
+}
+
+/// Decide the kernel dimension from ascending eigenvalues `values` (the lowest computed ones,
+/// possibly a part of the spectrum) and a spectral scale `scale ≥ 0` (module docs: the
+/// candidates are the values of smallest magnitude below `max_relative · scale`, the kernel the
+/// candidate with the largest gap ratio if it is at least `min_gap`). Errors on unsorted or
+/// non-finite values and a negative or non-finite scale.
+pub fn kernel_dim(values: &[f64], scale: f64, opts: &KernelOptions) -> Result<KernelDecision> {
+    validate(values, scale)?;
     let cap = opts.max_relative * scale;
+    let mut mags: Vec<f64> = values.iter().map(|v| v.abs()).collect();
+    mags.sort_by(f64::total_cmp);
     let mut best =
-        KernelDecision { dim: 0, noise: 0.0, first_nonzero: values.first().copied(), gap: 0.0 };
-    let mut noise = 0.0f64;
-    for j in 1..values.len() {
-        let v = values[j - 1];
-        if v.abs() > cap {
+        KernelDecision { dim: 0, noise: 0.0, first_nonzero: mags.first().copied(), gap: 0.0 };
+    // Rounding noise is never below ε · s: an exact zero followed by a value at rounding level
+    // (1e-15 beside a 0.0) is not a gap.
+    let floor = f64::EPSILON * scale;
+    let mut best_ratio = 0.0;
+    for j in 1..mags.len() {
+        // Ascending magnitudes: the noise of the first j is the j-th.
+        let noise = mags[j - 1];
+        if noise > cap {
             break;
         }
-        noise = noise.max(v.abs());
-        let next = values[j];
-        let gap = match (noise == 0.0, next > 0.0) {
+        let next = mags[j];
+        let ratio = match (noise.max(floor) == 0.0, next > 0.0) {
             (true, true) => f64::INFINITY,
             (true, false) => 0.0,
-            (false, _) => next / noise,
+            (false, _) => next / noise.max(floor),
         };
-        if gap >= opts.min_gap && gap > best.gap {
+        if ratio >= opts.min_gap && ratio > best_ratio {
+            best_ratio = ratio;
+            let gap = if noise == 0.0 { f64::INFINITY } else { next / noise };
             best = KernelDecision { dim: j, noise, first_nonzero: Some(next), gap };
         }
     }
     Ok(best)
+}
+
+/// [`kernel_dim`] of a **complete** spectrum (every eigenvalue of the problem, e.g. a dense
+/// solve): the same rule, and when every value lies within the cap `max_relative · scale`
+/// (in particular `scale = 0`: a zero stiffness), all of them are kernel (`gap = ∞`, no
+/// `first_nonzero`), which a partial spectrum could not tell from a cluster.
+pub fn kernel_dim_complete(
+    values: &[f64],
+    scale: f64,
+    opts: &KernelOptions,
+) -> Result<KernelDecision> {
+    let d = kernel_dim(values, scale, opts)?;
+    let cap = opts.max_relative * scale;
+    if !values.is_empty() && values.iter().all(|v| v.abs() <= cap) {
+        let noise = values.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        return Ok(KernelDecision {
+            dim: values.len(),
+            noise,
+            first_nonzero: None,
+            gap: f64::INFINITY,
+        });
+    }
+    Ok(d)
 }
 
 /// `max_i |K_ii| / M_ii`, the spectral scale of [`kernel_dim`] (an upper estimate of `λ_max`
@@ -114,10 +169,12 @@ pub fn spectral_scale(k: &SparseMatrix, m: &Mass<'_>) -> f64 {
     kd.iter().zip(&md).map(|(a, b)| a.abs() / b).fold(0.0, f64::max)
 }
 
-/// The number of eigenvalues of `K φ = λ M φ` below the shift `τ = √(noise · λ_next)` inside the
-/// gap of `decision` (Sylvester's law of inertia, [`eigen::count_below`]); equal to
+/// The number of eigenvalues of `K φ = λ M φ` in `(−τ, τ)` with `τ = √(noise · |λ|_next)`
+/// inside the gap of `decision` (Sylvester's law of inertia: [`eigen::count_below`] at `τ`
+/// minus at `−τ`, so negative eigenvalues of an indefinite `K` are not counted); equal to
 /// `decision.dim` when no kernel value was missed. For an exact-zero kernel `noise` is replaced
-/// by `10⁻¹² λ_next`. `None` when there is no positive value after the kernel to place `τ` below.
+/// by `10⁻¹² |λ|_next`. `None` when there is no non-zero value after the kernel to place `τ`
+/// below.
 pub fn confirm_by_inertia(
     k: &SparseMatrix,
     m: &Mass<'_>,
@@ -128,7 +185,9 @@ pub fn confirm_by_inertia(
     };
     let noise = decision.noise.max(1e-12 * next);
     let tau = (noise * next).sqrt();
-    Ok(Some(eigen::count_below(k, m, tau)?))
+    let below = eigen::count_below(k, m, tau)?;
+    let negative = eigen::count_below(k, m, -tau)?;
+    Ok(Some(below - negative.min(below)))
 }
 
 #[cfg(test)]
@@ -158,8 +217,20 @@ mod tests {
         let v = [1e-12, 1e-9, 1.0, 2.0];
         assert_eq!(kernel_dim(&v, 1e6, &o).unwrap().dim, 2);
         assert!(kernel_dim(&[2.0, 1.0], 1.0, &o).is_err());
-        assert!(kernel_dim(&[1.0], 0.0, &o).is_err());
+        assert!(kernel_dim(&[1.0], -1.0, &o).is_err());
+        assert!(kernel_dim(&[1.0], f64::INFINITY, &o).is_err());
         assert!(kernel_dim(&[f64::NAN], 1.0, &o).is_err());
         assert_eq!(kernel_dim(&[], 1.0, &o).unwrap().dim, 0);
+        // An indefinite K (the Luxo lamp at its rest angles under gravity, measured): three
+        // negative values below the two zero translations.
+        let v = [-24.35, -11.33, -4.24, 0.0, 1e-15, 40.6];
+        let d = kernel_dim(&v, 1e3, &o).unwrap();
+        assert_eq!((d.dim, d.noise, d.first_nonzero), (2, 1e-15, Some(4.24)));
+        // A partial spectrum entirely within the cap is undecided; a complete one is all kernel.
+        assert_eq!(kernel_dim(&[0.0, 0.0], 0.0, &o).unwrap().dim, 0);
+        let d = kernel_dim_complete(&[0.0, 0.0], 0.0, &o).unwrap();
+        assert_eq!((d.dim, d.gap, d.first_nonzero), (2, f64::INFINITY, None));
+        let d = kernel_dim_complete(&[1e-15, 2.0, 3.0], 10.0, &o).unwrap();
+        assert_eq!((d.dim, d.first_nonzero), (1, Some(2.0)));
     }
 }

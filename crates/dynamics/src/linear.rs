@@ -5,6 +5,7 @@
 
 use crate::constraints::Subspace;
 use crate::error::{Error, Result};
+use crate::kernel::{KernelOptions, kernel_dim, kernel_dim_complete, spectral_scale};
 use crate::model::MeshModel;
 use eigen::{EigenOptions, Mass, lowest_eigenpairs_with_progress};
 use mesh_core::sparse::SparseMatrix;
@@ -16,10 +17,11 @@ use std::time::Instant;
 pub struct LinearOptions {
     /// Number of modes wanted (the solver may return a whole cluster, so possibly more).
     pub k: usize,
-    /// Eigenvalues with `|λ| ≤ kernel_tol · s`, `s = max_i |K_ii| / M_ii` (a bound on the order
-    /// of `λ_max`), count as kernel. Default `10⁻⁹`: the solver's backward errors (~10⁻¹⁴) put
-    /// the computed kernel values near `10⁻¹⁴ s`, five orders below.
-    pub kernel_tol: f64,
+    /// The kernel decision ([`crate::kernel::kernel_dim`]: the relative gap after the values
+    /// of smallest magnitude, with the spectral scale `s = max_i |K_ii| / M_ii`). An absolute
+    /// threshold `c · s` fails on graded meshes: the computed kernel values are rounding noise
+    /// of size `ε · λ_max`, and `λ_max` is set by the smallest elements.
+    pub kernel: KernelOptions,
     /// Eigensolver options.
     pub eigen: EigenOptions,
     /// At a rest state `K` is positive semi-definite, so any σ < 0 lies below the spectrum. The
@@ -36,7 +38,7 @@ impl Default for LinearOptions {
     fn default() -> Self {
         LinearOptions {
             k: 20,
-            kernel_tol: 1e-9,
+            kernel: KernelOptions::default(),
             eigen: EigenOptions::default(),
             rest_shift: Some(1e-8),
         }
@@ -71,7 +73,10 @@ pub struct LinearModel {
     pub modes: Vec<Vec<f64>>,
     /// `g_i = φ_iᵀ G`.
     pub modal_gradient: Vec<f64>,
-    /// Number of (near-)zero eigenvalues among those computed.
+    /// Number of kernel eigenvalues (rigid motions, zero up to rounding) among those computed,
+    /// decided by the relative spectral gap ([`crate::kernel::kernel_dim`],
+    /// [`LinearOptions::kernel`]); on the dense path of a complete spectrum
+    /// ([`crate::kernel::kernel_dim_complete`]).
     pub kernel_dim: usize,
     /// Per-pair backward errors reported by the solver (empty on the dense path).
     pub residuals: Vec<f64>,
@@ -110,16 +115,6 @@ impl LinearModel {
     }
 }
 
-/// `s = max_i |K_ii| / M_ii`.
-fn kernel_scale(k: &SparseMatrix, m: &Mass<'_>) -> f64 {
-    let kd = eigen::diagonal_of(k);
-    let md = match m {
-        Mass::Diagonal(d) => d.to_vec(),
-        Mass::Sparse(s) => eigen::diagonal_of(s),
-    };
-    kd.iter().zip(&md).map(|(a, b)| a.abs() / b).fold(0.0, f64::max)
-}
-
 /// Eigensolver options with the rest shift of [`LinearOptions::rest_shift`], if it applies.
 fn rest_shift(k: &SparseMatrix, m: &Mass<'_>, opts: &LinearOptions) -> Option<EigenOptions> {
     let c = opts.rest_shift?;
@@ -136,6 +131,12 @@ fn rest_shift(k: &SparseMatrix, m: &Mass<'_>, opts: &LinearOptions) -> Option<Ei
 }
 
 /// Solve `K y = λ M y` (constrained coordinates) and assemble the [`LinearModel`].
+///
+/// The kernel is decided by [`crate::kernel::kernel_dim`] on the computed values, which needs
+/// a value after the kernel: when every computed value lies within the kernel cap
+/// (`max_relative · s`, e.g. `k ≤ 6` on a free body) the solve is repeated with twice as many
+/// pairs (up to `dim P − 1`) until a value above the cap appears, and the result is cut back to
+/// as many pairs as the first solve returned (`kernel_dim` is kept, so it can exceed them).
 #[allow(clippy::too_many_arguments)]
 pub fn decouple(
     k_c: &SparseMatrix,
@@ -150,19 +151,41 @@ pub fn decouple(
     progress: &dyn Progress,
 ) -> Result<LinearModel> {
     let te = Instant::now();
-    let k = opts.k.min(subspace.dim().saturating_sub(1)).max(1);
-    let info = match rest_shift(k_c, &m_c, opts).filter(|_| at_rest) {
-        Some(eigen) => match lowest_eigenpairs_with_progress(k_c, m_c, k, &eigen, progress) {
-            Err(eigen::Error::NoShift { .. }) => {
-                lowest_eigenpairs_with_progress(k_c, m_c, k, &opts.eigen, progress)?
-            }
-            r => r?,
-        },
-        None => lowest_eigenpairs_with_progress(k_c, m_c, k, &opts.eigen, progress)?,
+    let most = subspace.dim().saturating_sub(1).max(1);
+    let shifted = rest_shift(k_c, &m_c, opts).filter(|_| at_rest);
+    let solve = |k: usize| -> Result<eigen::EigenInfo> {
+        Ok(match &shifted {
+            Some(eigen) => match lowest_eigenpairs_with_progress(k_c, m_c, k, eigen, progress) {
+                Err(eigen::Error::NoShift { .. }) => {
+                    lowest_eigenpairs_with_progress(k_c, m_c, k, &opts.eigen, progress)?
+                }
+                r => r?,
+            },
+            None => lowest_eigenpairs_with_progress(k_c, m_c, k, &opts.eigen, progress)?,
+        })
     };
+    let mut k = opts.k.min(most).max(1);
+    let mut info = solve(k)?;
+    let returned = info.values.len();
+    let s = spectral_scale(k_c, &m_c);
+    let cap = opts.kernel.max_relative * s;
+    while k < most && info.values.iter().all(|l| l.abs() <= cap) {
+        k = (2 * k).min(most);
+        info = solve(k)?;
+    }
+    // After the loop, values all within the cap mean every pair but at most one was computed
+    // without finding a value above the cap: everything computed is kernel.
+    let decision =
+        if info.values.len() >= subspace.dim() || info.values.iter().all(|l| l.abs() <= cap) {
+            kernel_dim_complete(&info.values, s, &opts.kernel)?
+        } else {
+            kernel_dim(&info.values, s, &opts.kernel)?
+        };
+    let kernel_dim = decision.dim;
+    // Cut back to the first solve's pairs (the columns beyond are not read below).
+    info.values.truncate(returned);
+    info.residuals.truncate(returned);
     let eigensolve = te.elapsed().as_secs_f64();
-    let s = kernel_scale(k_c, &m_c);
-    let kernel_dim = info.values.iter().filter(|l| l.abs() <= opts.kernel_tol * s).count();
     let gc = subspace.restrict(&gradient)?;
     let r = info.values.len();
     let mut modes = Vec::with_capacity(r);

@@ -181,15 +181,17 @@ impl Luxo {
     }
 }
 
-/// The linearised lamp at `base`: `G`, `K = d²V`, `M(x_b)` and all six modes.
+/// The linearised lamp at `base`: `G`, `K = d²V`, `M(x_b)` and all six modes (kernel by the
+/// relative gap among the values of smallest magnitude, `kernel`: at the rest angles under
+/// gravity `K` is indefinite and the two zero translations lie above three negative values).
 pub fn luxo_linear_model(
     lamp: &Luxo,
     base: &[f64],
-    kernel_tol: f64,
+    kernel: &crate::kernel::KernelOptions,
 ) -> Result<crate::linear::LinearModel> {
     let start = std::time::Instant::now();
     lamp.validate()?;
     let (g, k) = lamp.derivatives(base)?;
     let m = lamp.mass_matrix(base)?;
-    crate::dense_modes::dense_linear_model(base, g, &k, &m, kernel_tol, start)
+    crate::dense_modes::dense_linear_model(base, g, &k, &m, kernel, start)
 }

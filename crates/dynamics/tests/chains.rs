@@ -3,6 +3,7 @@
 
 use dynamics::chain::Rod;
 use dynamics::dense_modes::rod_linear_model;
+use dynamics::kernel::KernelOptions;
 use proptest::prelude::*;
 
 const G: f64 = 9.81;
@@ -10,7 +11,7 @@ const G: f64 = 9.81;
 #[test]
 fn pendulum_eigenvalue_is_g_over_l() {
     let rod = Rod::uniform(1, 2.0, 3.0, 0.0, G, false).unwrap();
-    let lin = rod_linear_model(&rod, &rod.rest_state(), 1e-9).unwrap();
+    let lin = rod_linear_model(&rod, &rod.rest_state(), &KernelOptions::default()).unwrap();
     // Exact up to rounding of the dense reduction.
     assert!((lin.eigenvalues[0] - G / 2.0).abs() <= 1e-13 * G, "{:?}", lin.eigenvalues);
 }
@@ -20,7 +21,7 @@ fn double_pendulum_eigenvalues() {
     let (l, m) = (0.7, 1.3);
     let rod =
         Rod { masses: vec![0.0, m, m], ..Rod::uniform(2, 2.0 * l, m, 0.0, G, false).unwrap() };
-    let lin = rod_linear_model(&rod, &rod.rest_state(), 1e-9).unwrap();
+    let lin = rod_linear_model(&rod, &rod.rest_state(), &KernelOptions::default()).unwrap();
     let s2 = 2f64.sqrt();
     let want = [G / l * (2.0 - s2), G / l * (2.0 + s2)];
     for (a, b) in lin.eigenvalues.iter().zip(want) {
@@ -33,11 +34,11 @@ fn double_pendulum_eigenvalues() {
 fn rod_kernels() {
     // Fixed root, bending only (no gravity): the clamp f₁ = θ₁ removes the rotation: kernel 0.
     let rod = Rod::uniform(4, 4.0, 1.0, 0.5, 0.0, false).unwrap();
-    let lin = rod_linear_model(&rod, &rod.rest_state(), 1e-9).unwrap();
+    let lin = rod_linear_model(&rod, &rod.rest_state(), &KernelOptions::default()).unwrap();
     assert_eq!(lin.kernel_dim, 0, "{:?}", lin.eigenvalues);
     // Free root with gravity: the two planar translations remain.
     let rod = Rod::uniform(4, 4.0, 1.0, 0.5, G, true).unwrap();
-    let lin = rod_linear_model(&rod, &rod.rest_state(), 1e-9).unwrap();
+    let lin = rod_linear_model(&rod, &rod.rest_state(), &KernelOptions::default()).unwrap();
     assert_eq!(lin.kernel_dim, 2, "{:?}", lin.eigenvalues);
     // M(x_b)-orthonormal modes (Cholesky reduction: rounding-level, 1e-12).
     let m = rod.mass_matrix(&rod.rest_state()).unwrap();
@@ -53,13 +54,13 @@ fn rod_kernels() {
     let a = rod_linear_model(
         &Rod::uniform(4, 4.0, 1.0, 0.5, 0.0, false).unwrap(),
         &rod.rest_state()[2..],
-        1e-9,
+        &KernelOptions::default(),
     )
     .unwrap();
     let b = rod_linear_model(
         &Rod::uniform(4, 4.0, 1.0, 0.5, G, false).unwrap(),
         &rod.rest_state()[2..],
-        1e-9,
+        &KernelOptions::default(),
     )
     .unwrap();
     assert!(a.eigenvalues.iter().zip(&b.eigenvalues).all(|(x, y)| y > x));

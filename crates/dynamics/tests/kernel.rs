@@ -55,12 +55,31 @@ fn graded_free_shell_has_six_rigid_modes_by_gap_and_inertia() {
     let s = spectral_scale(&k, &m);
     let d = kernel_dim(&lin.eigenvalues, s, &KernelOptions::default()).unwrap();
     // A free closed shell: three translations and three rotations (docs/dynamics.md). Measured:
-    // areas span 1.3e6, noise 5.6e-5, first elastic value 123 (gap 2.2e6), while the absolute
-    // threshold 1e-9 · max K_ii/M_ii of `linearise` counts all 16 computed values as kernel.
+    // areas span 1.3e6, noise 5.6e-5, first elastic value 123 (gap 2.2e6).
     assert_eq!(d.dim, 6, "values {:?}, scale {s:e}", &lin.eigenvalues[..8]);
     assert!(d.gap >= 1e3, "gap {:e}", d.gap);
+    // `modal vib`'s code path (dynamics::linear) decides the same way.
+    assert_eq!(lin.kernel_dim, 6, "values {:?}", &lin.eigenvalues[..8]);
+    // The absolute threshold it used before, |λ| ≤ 1e-9 · max K_ii/M_ii, counts every one of
+    // the 16 computed values as kernel here (the scale is set by the tiny polar triangles).
+    let old = lin.eigenvalues.iter().filter(|l| l.abs() <= 1e-9 * s).count();
+    assert!(old > 6, "the old threshold would count {old}");
     // Independent check: Sylvester inertia at a shift inside the gap.
     assert_eq!(confirm_by_inertia(&k, &m, &d).unwrap(), Some(6));
+}
+
+#[test]
+fn too_few_pairs_on_a_free_body_are_extended_until_the_gap_shows() {
+    // k = 4 < 6 on a free sphere: every computed value is noise, so `linearise` asks for more
+    // pairs until one is above the cap, decides the kernel there and returns the first four.
+    let mesh = graded_sphere(3.5);
+    let p = ShellParams { bending: 1.0, stretch: 100.0, density: 1.0 };
+    let model = MeshModel::shell(&mesh, &p, 0.0).unwrap();
+    let sub = Subspace::full(model.n_vertices(), 3).unwrap();
+    let lin = linearise(&model, &model.rest, &sub, &LinearOptions { k: 4, ..Default::default() })
+        .unwrap();
+    assert_eq!(lin.kernel_dim, 6, "{:?}", lin.eigenvalues);
+    assert!(lin.eigenvalues.len() < 6 && lin.modes.len() == lin.eigenvalues.len());
 }
 
 #[test]
@@ -81,6 +100,7 @@ fn clamped_solid_has_no_kernel() {
     let mc = sub.project_diagonal(&model.mass).unwrap();
     let s = spectral_scale(&kc, &Mass::Diagonal(&mc));
     assert_eq!(kernel_dim(&lin.eigenvalues, s, &KernelOptions::default()).unwrap().dim, 0);
+    assert_eq!(lin.kernel_dim, 0);
 }
 
 #[test]

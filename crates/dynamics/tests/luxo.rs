@@ -1,6 +1,7 @@
 //! The Luxo lamp: kernel 2 (docs/oracles.md §7), the rigid-body metric against a quadrature of
 //! finite-difference point Jacobians, derivatives of V against finite differences.
 
+use dynamics::kernel::KernelOptions;
 use dynamics::luxo::{Luxo, luxo_linear_model};
 
 fn lamp() -> Luxo {
@@ -13,7 +14,7 @@ fn lamp() -> Luxo {
 #[test]
 fn kernel_is_the_two_translations() {
     let l = lamp();
-    let lin = luxo_linear_model(&l, &l.rest_state(), 1e-9).unwrap();
+    let lin = luxo_linear_model(&l, &l.rest_state(), &KernelOptions::default()).unwrap();
     assert_eq!(lin.kernel_dim, 2, "{:?}", lin.eigenvalues);
     // The kernel modes move only x₁, y₁ (the angles are untouched, to rounding). The rest state
     // of the bending is not an equilibrium under gravity, so K may also have negative values.

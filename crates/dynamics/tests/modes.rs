@@ -179,10 +179,11 @@ fn progress_reports_the_hessian_then_the_eigenpairs_and_changes_nothing() {
 fn truncate_keeps_the_lowest_modes_and_the_solve_report() {
     use dynamics::chain::Rod;
     use dynamics::dense_modes::rod_linear_model;
+    use dynamics::kernel::KernelOptions;
     // A free planar 4-chain without gravity: 10 coordinates, kernel 3 (two translations and
     // the rotation in the plane).
     let rod = Rod::uniform(4, 4.0, 1.0, 1.0, 0.0, true).unwrap();
-    let full = rod_linear_model(&rod, &rod.rest_state(), 1e-9).unwrap();
+    let full = rod_linear_model(&rod, &rod.rest_state(), &KernelOptions::default()).unwrap();
     assert_eq!(full.kernel_dim, 3, "{:?}", full.eigenvalues);
     let n = full.eigenvalues.len();
     assert!(n > 4);

@@ -189,7 +189,7 @@ pub fn run(args: &VibArgs) -> Result<()> {
                 args.gravity,
                 !args.fix_root,
             )?;
-            let mut lin = rod_linear_model(&rod, &rod.rest_state(), opts.kernel_tol)?;
+            let mut lin = rod_linear_model(&rod, &rod.rest_state(), &opts.kernel)?;
             lin.truncate(args.k);
             (lin, args.links + 1)
         }
@@ -198,7 +198,7 @@ pub fn run(args: &VibArgs) -> Result<()> {
                 return Err(CliError::Usage("--model luxo takes no MESH and no -o".into()));
             }
             let lamp = Luxo::standard(args.density, args.bending, args.gravity)?;
-            let mut lin = luxo_linear_model(&lamp, &lamp.rest_state(), opts.kernel_tol)?;
+            let mut lin = luxo_linear_model(&lamp, &lamp.rest_state(), &opts.kernel)?;
             lin.truncate(args.k);
             (lin, 7)
         }

@@ -96,3 +96,57 @@ fn bad_input_is_one_error_line() {
     let out = modal(&["vib", t, "--model", "stvk", "--fix-plane", "w=1"]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// An icosphere whose polar angle is remapped `θ → π (θ/π)^3.5` (as in `dynamics`'
+/// tests/kernel.rs), written as OBJ with shortest round-trip decimals: a closed free shell whose
+/// triangle areas span more than six orders of magnitude.
+fn graded_sphere_obj(path: &std::path::Path) -> f64 {
+    use mesh_core::generate::{self, IcosphereParams};
+    let m = generate::icosphere(&IcosphereParams { subdivisions: 2, radius: 1.0 }).unwrap().mesh;
+    let pi = std::f64::consts::PI;
+    let pts: Vec<[f64; 3]> = m
+        .positions()
+        .iter()
+        .map(|q| {
+            let u = q.normalize();
+            let theta = u.z.clamp(-1.0, 1.0).acos();
+            let phi = u.y.atan2(u.x);
+            let t = pi * (theta / pi).powf(3.5);
+            [t.sin() * phi.cos(), t.sin() * phi.sin(), t.cos()]
+        })
+        .collect();
+    let mut s = String::new();
+    for p in &pts {
+        s += &format!("v {} {} {}\n", p[0], p[1], p[2]);
+    }
+    let (mut lo, mut hi) = (f64::MAX, 0.0f64);
+    for t in m.triangles() {
+        s += &format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1);
+        let [a, b, c] = [pts[t[0]], pts[t[1]], pts[t[2]]];
+        let (e, f) =
+            ([b[0] - a[0], b[1] - a[1], b[2] - a[2]], [c[0] - a[0], c[1] - a[1], c[2] - a[2]]);
+        let x = [e[1] * f[2] - e[2] * f[1], e[2] * f[0] - e[0] * f[2], e[0] * f[1] - e[1] * f[0]];
+        let area = 0.5 * (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt();
+        (lo, hi) = (lo.min(area), hi.max(area));
+    }
+    std::fs::write(path, s).unwrap();
+    hi / lo
+}
+
+#[test]
+fn graded_free_shell_has_kernel_six() {
+    // Issue 17: `modal vib` counted |λ| ≤ 1e-9 · max K_ii/M_ii as kernel, a threshold set by the
+    // smallest triangles; on this sphere it counted all 16 computed values (dynamics'
+    // tests/kernel.rs shows that count). The relative spectral gap finds the six rigid motions.
+    let dir = common::scratch("dyn", "graded");
+    let obj = dir.join("graded.obj");
+    let span = graded_sphere_obj(&obj);
+    assert!(span >= 1e6, "triangle areas span only {span:e}");
+    let j = ok_json(&["vib", obj.to_str().unwrap(), "--model", "shell", "--k", "16", "--json"]);
+    assert_eq!(j["kernel_dim"], 6, "{j}");
+    let ev = floats(&j["eigenvalues"]);
+    // The six kernel values are rounding noise far below the first elastic one (measured
+    // 5.6e-5 against 123 in dynamics' test): at least the default minimum gap of 100.
+    let noise = ev[..6].iter().fold(0.0f64, |a, l| a.max(l.abs()));
+    assert!(ev[6] >= 100.0 * noise, "{ev:?}");
+}

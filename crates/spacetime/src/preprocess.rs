@@ -18,7 +18,7 @@
 use crate::error::{Error, Result, check_finite, check_len};
 use crate::model::{LinearisedModel, MassMatrix};
 use dynamics::constraints::Subspace;
-use dynamics::kernel::{KernelDecision, KernelOptions, kernel_dim, spectral_scale};
+use dynamics::kernel::{KernelDecision, KernelOptions, kernel_dim_complete, spectral_scale};
 use dynamics::linear::{LinearOptions, linearise_with_progress};
 use dynamics::model::MeshModel;
 use dynamics::reduction::{ReducedSpace, ReductionOptions, reduced_space};
@@ -238,9 +238,10 @@ pub struct DecoupledModel {
     seconds: f64,
 }
 
-/// The kernel decision of a preprocess (`dynamics::kernel::kernel_dim` on the space's
-/// eigenvalues): the first [`KernelInfo::dim`] modes are rigid motions, whose curves are cubics
-/// when unforced (λ = 0).
+/// The kernel decision of a preprocess (`dynamics::kernel::kernel_dim_complete` on the space's
+/// eigenvalues, all of which are computed): the [`KernelInfo::dim`] modes with `|λ| ≤`
+/// [`KernelInfo::noise`] are rigid motions, whose curves are cubics when unforced (λ = 0); they
+/// are the first ones when `K` is positive semi-definite (a rest state).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct KernelInfo {
     /// Number of kernel modes.
@@ -393,7 +394,7 @@ pub fn preprocess(
             let (values, y, res) = dense_decouple(&kc, &mc)?;
             progress.report("decouple", 1, 1);
             let scale = (0..r).map(|i| kc[(i, i)].abs() / mc[(i, i)]).fold(0.0, f64::max);
-            let kernel = kernel_dim(&values, scale.max(f64::MIN_POSITIVE), &opts.kernel)?;
+            let kernel = kernel_dim_complete(&values, scale, &opts.kernel)?;
             let mut modes = Vec::with_capacity(n * r);
             let mut g = Vec::with_capacity(r);
             for j in 0..r {
@@ -508,7 +509,7 @@ pub fn preprocess(
                 })
                 .collect::<dynamics::Result<Vec<f64>>>()?;
             let scale = spectral_scale(k, &Mass::Diagonal(mass));
-            let kernel = kernel_dim(&values, scale.max(f64::MIN_POSITIVE), &opts.kernel)?;
+            let kernel = kernel_dim_complete(&values, scale, &opts.kernel)?;
             let info =
                 SpaceInfo::Reduced { modes_per_keyframe: kk, poses: m, collected: rs.collected };
             (base, modes, values, g_r, kernel, info, residuals)
