@@ -22,6 +22,13 @@ pub struct LinearOptions {
     /// threshold `c · s` fails on graded meshes: the computed kernel values are rounding noise
     /// of size `ε · λ_max`, and `λ_max` is set by the smallest elements.
     pub kernel: KernelOptions,
+    /// When every computed eigenvalue lies within the kernel cap (`k` at most the kernel
+    /// dimension, e.g. `k ≤ 6` on a free body), the gap cannot be seen: `true` (default)
+    /// repeats the solve with twice as many pairs until a value above the cap appears (see
+    /// [`decouple`]); `false` keeps the first solve and counts all its values as kernel (a lower
+    /// bound) — for callers that only want the `k` lowest modes, like the per-pose modes of
+    /// Algorithm 2.
+    pub kernel_extend: bool,
     /// Eigensolver options.
     pub eigen: EigenOptions,
     /// At a rest state `K` is positive semi-definite, so any σ < 0 lies below the spectrum. The
@@ -39,6 +46,7 @@ impl Default for LinearOptions {
         LinearOptions {
             k: 20,
             kernel: KernelOptions::default(),
+            kernel_extend: true,
             eigen: EigenOptions::default(),
             rest_shift: Some(1e-8),
         }
@@ -134,9 +142,11 @@ fn rest_shift(k: &SparseMatrix, m: &Mass<'_>, opts: &LinearOptions) -> Option<Ei
 ///
 /// The kernel is decided by [`crate::kernel::kernel_dim`] on the computed values, which needs
 /// a value after the kernel: when every computed value lies within the kernel cap
-/// (`max_relative · s`, e.g. `k ≤ 6` on a free body) the solve is repeated with twice as many
-/// pairs (up to `dim P − 1`) until a value above the cap appears, and the result is cut back to
-/// as many pairs as the first solve returned (`kernel_dim` is kept, so it can exceed them).
+/// (`max_relative · s`, e.g. `k ≤ 6` on a free body) and [`LinearOptions::kernel_extend`] is
+/// set, the solve is repeated with twice as many pairs (up to `dim P − 1`) until a value above
+/// the cap appears, and the result is cut back to as many pairs as the first solve returned
+/// (`kernel_dim` is kept, so it can exceed them). Values that remain all within the cap are all
+/// counted as kernel.
 #[allow(clippy::too_many_arguments)]
 pub fn decouple(
     k_c: &SparseMatrix,
@@ -169,12 +179,13 @@ pub fn decouple(
     let returned = info.values.len();
     let s = spectral_scale(k_c, &m_c);
     let cap = opts.kernel.max_relative * s;
-    while k < most && info.values.iter().all(|l| l.abs() <= cap) {
+    while opts.kernel_extend && k < most && info.values.iter().all(|l| l.abs() <= cap) {
         k = (2 * k).min(most);
         info = solve(k)?;
     }
     // After the loop, values all within the cap mean every pair but at most one was computed
-    // without finding a value above the cap: everything computed is kernel.
+    // without finding a value above the cap (or no extension was wanted): everything computed
+    // is kernel.
     let decision =
         if info.values.len() >= subspace.dim() || info.values.iter().all(|l| l.abs() <= cap) {
             kernel_dim_complete(&info.values, s, &opts.kernel)?

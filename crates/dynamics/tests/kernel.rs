@@ -80,6 +80,12 @@ fn too_few_pairs_on_a_free_body_are_extended_until_the_gap_shows() {
         .unwrap();
     assert_eq!(lin.kernel_dim, 6, "{:?}", lin.eigenvalues);
     assert!(lin.eigenvalues.len() < 6 && lin.modes.len() == lin.eigenvalues.len());
+    // Without the extension (the per-pose modes of Algorithm 2) the same pairs come back and
+    // every one of them counts as kernel: a lower bound.
+    let o = LinearOptions { k: 4, kernel_extend: false, ..Default::default() };
+    let short = linearise(&model, &model.rest, &sub, &o).unwrap();
+    assert_eq!(short.kernel_dim, short.eigenvalues.len());
+    assert_eq!(short.eigenvalues.len(), lin.eigenvalues.len());
 }
 
 #[test]
