@@ -92,6 +92,8 @@ fn points(pose: &[f64]) -> Vec<Vec3> {
     pose.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect()
 }
 
+/// The `k` lowest modes of a mesh model at its rest state, in `subspace` (`dynamics::linear`;
+/// no extra pairs for a kernel decision, which Algorithm 2 does not need).
 fn lowest(
     model: &MeshModel,
     subspace: &Subspace,
@@ -102,10 +104,28 @@ fn lowest(
     if k == 0 {
         return Ok(Vec::new());
     }
-    let o = LinearOptions { k, ..opts.clone() };
+    let o = LinearOptions { k, kernel_extend: false, ..opts.clone() };
     let mut modes = linearise_with_progress(model, &model.rest, subspace, &o, progress)?.modes;
     modes.truncate(k);
     Ok(modes)
+}
+
+/// The one code path of the mesh [`PoseModes`] (Algorithm 2 for [`ShellPoseModes`] and
+/// [`StvkPoseModes`]): check the pose length, rebuild the model on the pose's positions
+/// (`build`: the mesh with those positions and the material, no gravity — the deformation
+/// energy `E(x_i, ·)`), and take its `k` lowest rest-state modes in `subspace`.
+fn mesh_pose_modes(
+    n_vertices: usize,
+    pose: &[f64],
+    build: impl FnOnce(Vec<Vec3>) -> Result<MeshModel>,
+    subspace: &Subspace,
+    k: usize,
+    opts: &LinearOptions,
+    progress: &dyn Progress,
+) -> Result<Vec<Vec<f64>>> {
+    check_len(|| "pose".into(), 3 * n_vertices, pose.len())?;
+    let model = build(points(pose))?;
+    lowest(&model, subspace, k, opts, progress)
 }
 
 /// [`PoseModes`] of a discrete shell: the shell rebuilt on the pose (its rest state), rest
@@ -129,10 +149,11 @@ impl PoseModes for ShellPoseModes<'_> {
         k: usize,
         progress: &dyn Progress,
     ) -> Result<Vec<Vec<f64>>> {
-        check_len(|| "pose".into(), 3 * self.mesh.n_vertices(), pose.len())?;
-        let mesh = self.mesh.with_positions(points(pose)).map_err(dynamics::Error::from)?;
-        let model = MeshModel::shell(&mesh, &self.params, 0.0)?;
-        lowest(&model, subspace, k, &self.options, progress)
+        let build = |p: Vec<Vec3>| -> Result<MeshModel> {
+            let mesh = self.mesh.with_positions(p).map_err(dynamics::Error::from)?;
+            Ok(MeshModel::shell(&mesh, &self.params, 0.0)?)
+        };
+        mesh_pose_modes(self.mesh.n_vertices(), pose, build, subspace, k, &self.options, progress)
     }
 }
 
@@ -156,11 +177,11 @@ impl PoseModes for StvkPoseModes<'_> {
         k: usize,
         progress: &dyn Progress,
     ) -> Result<Vec<Vec<f64>>> {
-        check_len(|| "pose".into(), 3 * self.mesh.n_vertices(), pose.len())?;
-        let mesh =
-            TetMesh::new(points(pose), self.mesh.tets().to_vec()).map_err(dynamics::Error::from)?;
-        let model = MeshModel::stvk(&mesh, &self.params, 0.0)?;
-        lowest(&model, subspace, k, &self.options, progress)
+        let build = |p: Vec<Vec3>| -> Result<MeshModel> {
+            let mesh = TetMesh::new(p, self.mesh.tets().to_vec()).map_err(dynamics::Error::from)?;
+            Ok(MeshModel::stvk(&mesh, &self.params, 0.0)?)
+        };
+        mesh_pose_modes(self.mesh.n_vertices(), pose, build, subspace, k, &self.options, progress)
     }
 }
 
