@@ -104,3 +104,87 @@ fn mismatched_pose_is_rejected() {
     );
     assert!(matches!(r, Err(Error::Shape { .. })));
 }
+
+#[test]
+fn dense_metric_of_a_chain_is_orthonormal_and_keeps_the_poses() {
+    use dynamics::chain::Rod;
+    use dynamics::reduction::{Metric, reduced_space_with_metric};
+    // A fixed-root 6-chain: M(x) = DᵀND is dense (every angle moves all later points).
+    let rod = Rod::uniform(6, 3.0, 1.0, 1.0, 9.81, false).unwrap();
+    let base = rod.rest_state();
+    let m = rod.mass_matrix(&base).unwrap();
+    let ps: Vec<Vec<f64>> = (0..2)
+        .map(|k| {
+            base.iter().enumerate().map(|(i, a)| a + 0.2 * ((3 * k + i) as f64).sin()).collect()
+        })
+        .collect();
+    // Unit directions stand in for the modes (the orthonormalisation is tested): e₀, e₁ for
+    // pose 0; e₂, e₃ and the dependent e₀ + e₁ for pose 1.
+    let unit = |c: usize| -> Vec<f64> { (0..6).map(|i| if i == c { 1.0 } else { 0.0 }).collect() };
+    let extra = |i: usize| -> Vec<Vec<f64>> {
+        if i == 0 {
+            vec![unit(0), unit(1)]
+        } else {
+            let mut d = unit(0);
+            d[1] = 1.0;
+            vec![unit(2), unit(3), d]
+        }
+    };
+    let space = reduced_space_with_metric(
+        &ps,
+        &base,
+        Metric::Dense(&m),
+        |i, _| Ok(extra(i)),
+        &ReductionOptions::default(),
+    )
+    .unwrap();
+    // Seven directions of rank 6: the dependency is a singular value at rounding level
+    // (below the rank tolerance 1e-8 σ₁).
+    assert_eq!(space.collected, 7);
+    assert_eq!(space.dim(), 6, "singular values {:?}", space.singular_values);
+    let mv = |v: &[f64]| -> Vec<f64> {
+        (0..6).map(|i| (0..6).map(|j| m[(i, j)] * v[j]).sum()).collect()
+    };
+    // VᵀMV = I: the Cholesky factor and the SVD are backward stable, M has condition ~10³;
+    // measured ~1e-15, bound 1e-12.
+    for a in 0..space.dim() {
+        let ma = mv(&space.basis[a]);
+        for b in 0..=a {
+            let d: f64 = ma.iter().zip(&space.basis[b]).map(|(x, y)| x * y).sum();
+            assert!((d - if a == b { 1.0 } else { 0.0 }).abs() < 1e-12, "({a}, {b}): {d}");
+        }
+    }
+    // Every pose is x_b + V Vᵀ M (x − x_b) to rounding.
+    for x in &ps {
+        let dx: Vec<f64> = x.iter().zip(&base).map(|(a, b)| a - b).collect();
+        let mdx = mv(&dx);
+        let q: Vec<f64> =
+            space.basis.iter().map(|v| v.iter().zip(&mdx).map(|(a, b)| a * b).sum()).collect();
+        let y = space.state(&q);
+        let err = x.iter().zip(&y).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        assert!(err < 1e-12, "pose off the reduced space by {err:e}");
+    }
+    // M_r of the dense projection is the identity too.
+    let k = nalgebra::DMatrix::<f64>::identity(6, 6);
+    let ks = {
+        let t: Vec<_> = (0..6).map(|i| faer::sparse::Triplet::new(i, i, k[(i, i)])).collect();
+        mesh_core::sparse::from_triplets(6, 6, &t).unwrap()
+    };
+    let red = space.project_with_metric(&ks, Metric::Dense(&m), &[0.0; 6]).unwrap();
+    for a in 0..6 {
+        for b in 0..6 {
+            let want = if a == b { 1.0 } else { 0.0 };
+            assert!((red.mass[a * 6 + b] - want).abs() < 1e-12);
+        }
+    }
+    // A metric that is not positive definite is a typed error.
+    let bad = -m.clone();
+    let r = reduced_space_with_metric(
+        &ps,
+        &base,
+        Metric::Dense(&bad),
+        |_, _| Ok(vec![]),
+        &ReductionOptions::default(),
+    );
+    assert!(matches!(r, Err(Error::InvalidParameter { .. })), "{r:?}");
+}
