@@ -156,7 +156,7 @@ pub enum Error {
         /// The limit ([`crate::FULL_MAX_DIM`] unless changed in the options).
         limit: usize,
     },
-    /// The reduced space needs a lumped (diagonal) mass and the per-pose modes.
+    /// The reduced space needs the per-pose modes (a `PoseModes` implementation).
     #[error("reduced space: {reason}")]
     ReducedSpace {
         /// What is missing.

@@ -59,6 +59,7 @@ pub use error::{Error, Result};
 pub use model::{LinearisedModel, MassMatrix};
 pub use motion::{Motion, Report, RunSplines, SolvedPiece};
 pub use preprocess::{
-    DecoupledModel, FORMAT_VERSION, FULL_MAX_DIM, KernelInfo, PoseModes, PreprocessOptions,
-    ReducedSpec, ShellPoseModes, Space, SpaceInfo, StvkPoseModes, preprocess,
+    DecoupledModel, FORMAT_VERSION, FULL_MAX_DIM, KernelInfo, LuxoPoseModes, PoseModes,
+    PreprocessOptions, ReducedSpec, RodPoseModes, ShellPoseModes, Space, SpaceInfo, StvkPoseModes,
+    preprocess,
 };

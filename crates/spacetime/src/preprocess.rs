@@ -7,8 +7,10 @@
 //!   basis).
 //! * **Reduced** — Algorithm 2 (`dynamics::reduction::reduced_space`): `S = {x_i − x_b} ∪ {the
 //!   k lowest modes of d²E(x_i, x_i)}`, every eigensolve in the constraint subspace (a
-//!   [`PoseModes`] implementation builds the energy with rest state `x_i` and solves in `P`), `S`
-//!   M-orthonormalised by an SVD to `V`; then (§2.7.1, eq. 2.35–2.36) `M_r = VᵀMV`,
+//!   [`PoseModes`] implementation builds the energy with rest state `x_i` and solves in `P`:
+//!   [`ShellPoseModes`], [`StvkPoseModes`], [`RodPoseModes`], [`LuxoPoseModes`]), `S`
+//!   M-orthonormalised by an SVD to `V` (lumped `M`, or the Cholesky factor of a chain's dense
+//!   `M`); then (§2.7.1, eq. 2.35–2.36) `M_r = VᵀMV`,
 //!   `K_r = VᵀKV`, `G_r = Vᵀ(G + K(x_b − x̂))` (the linear force at `x_b`; `= VᵀG` when
 //!   `x_b = x̂`), decoupled densely: `K_r C = M_r C Λ`, `Φ = V C`.
 //!
@@ -17,11 +19,13 @@
 
 use crate::error::{Error, Result, check_finite, check_len};
 use crate::model::{LinearisedModel, MassMatrix};
+use dynamics::chain::Rod;
 use dynamics::constraints::Subspace;
 use dynamics::kernel::{KernelDecision, KernelOptions, kernel_dim_complete, spectral_scale};
 use dynamics::linear::{LinearOptions, linearise_with_progress};
+use dynamics::luxo::Luxo;
 use dynamics::model::MeshModel;
-use dynamics::reduction::{ReducedSpace, ReductionOptions, reduced_space};
+use dynamics::reduction::{Metric, ReducedSpace, ReductionOptions, reduced_space_with_metric};
 use dynamics::shell::ShellParams;
 use dynamics::stvk::StvkParams;
 use eigen::{Mass, Progress};
@@ -185,6 +189,99 @@ impl PoseModes for StvkPoseModes<'_> {
     }
 }
 
+/// `A x` of a dense matrix.
+fn mat_vec(a: &DMatrix<f64>, x: &[f64]) -> Vec<f64> {
+    (0..a.nrows()).map(|i| (0..a.ncols()).map(|j| a[(i, j)] * x[j]).sum()).collect()
+}
+
+/// The `count` lowest modes of the dense problem `PᵀKP y = λ PᵀMP y` in `subspace`, as full
+/// coordinates `φ = P y` (ascending, M-orthonormal, deterministic sign: the dense solver of
+/// this module).
+fn dense_pose_modes(
+    k: &DMatrix<f64>,
+    m: &DMatrix<f64>,
+    subspace: &Subspace,
+    count: usize,
+) -> Result<Vec<Vec<f64>>> {
+    check_len(|| "constraint subspace".into(), k.nrows(), subspace.n_full)?;
+    if count == 0 {
+        return Ok(Vec::new());
+    }
+    let kc = restricted(subspace, |c| mat_vec(k, c))?;
+    let mc = restricted(subspace, |c| mat_vec(m, c))?;
+    let (_, y, _) = dense_decouple(&kc, &mc)?;
+    (0..count.min(y.ncols()))
+        .map(|j| {
+            let yj: Vec<f64> = y.column(j).iter().copied().collect();
+            Ok(subspace.expand(&yj)?)
+        })
+        .collect()
+}
+
+/// [`PoseModes`] of a planar rod (`dynamics::chain`, generalized coordinates, one per point).
+///
+/// The energy with rest state `x_i` (Algorithm 2's `E(x_i, ·)`) is the rod's bending with its
+/// rest angles set to the pose's angles, without gravity — a rod's rest state *is* its rest
+/// angles (the root position of a free rod does not enter the bending), so "rest state = pose"
+/// is well defined, and gravity is an external potential, not a deformation energy (the mesh
+/// implementations drop it too). The modes solve `d²E(x_i, x_i) φ = λ M(x_i) φ` densely in the
+/// constraint subspace. Since the bending `½ω Σ (f_j − f̄_j)²` is quadratic in the angles, its
+/// Hessian is the same at every pose; the pose enters through the metric
+/// `M(x_i) = D(x_i)ᵀND(x_i)`. A free rod has the two translations and the rotation as kernel, so
+/// its lowest three modes are rigid.
+#[derive(Debug, Clone)]
+pub struct RodPoseModes<'a> {
+    /// The rod (lengths, masses, bending weight; its rest angles and gravity are replaced).
+    pub rod: &'a Rod,
+}
+
+impl PoseModes for RodPoseModes<'_> {
+    fn modes(
+        &self,
+        _index: usize,
+        pose: &[f64],
+        subspace: &Subspace,
+        k: usize,
+        _progress: &dyn Progress,
+    ) -> Result<Vec<Vec<f64>>> {
+        check_len(|| "pose".into(), self.rod.dim(), pose.len())?;
+        let offset = pose.len() - self.rod.lengths.len();
+        let at = Rod { rest_angles: pose[offset..].to_vec(), gravity: 0.0, ..self.rod.clone() };
+        at.validate()?;
+        dense_pose_modes(&at.hessian(pose)?, &at.mass_matrix(pose)?, subspace, k)
+    }
+}
+
+/// [`PoseModes`] of the Luxo lamp (`dynamics::luxo`): as [`RodPoseModes`], the energy with rest
+/// state `x_i` is the lamp's bending with rest angles `θ̄ = (θ₁ … θ₄)` of the pose and no
+/// gravity, and the modes solve `d²E(x_i, x_i) φ = λ M(x_i) φ` densely in the constraint
+/// subspace (the Hessian of the bending is pose-independent; the rigid-link metric is not).
+/// Without gravity the kernel is the two translations and the rotation.
+#[derive(Debug, Clone)]
+pub struct LuxoPoseModes<'a> {
+    /// The lamp (links, densities, foot angles, bending weight; rest angles and gravity are
+    /// replaced).
+    pub lamp: &'a Luxo,
+}
+
+impl PoseModes for LuxoPoseModes<'_> {
+    fn modes(
+        &self,
+        _index: usize,
+        pose: &[f64],
+        subspace: &Subspace,
+        k: usize,
+        _progress: &dyn Progress,
+    ) -> Result<Vec<Vec<f64>>> {
+        check_len(|| "pose".into(), 6, pose.len())?;
+        let rest_angles = [pose[2], pose[3], pose[4], pose[5]];
+        let at = Luxo { rest_angles, gravity: 0.0, ..self.lamp.clone() };
+        at.validate()?;
+        let (_, hessian) = at.derivatives(pose)?;
+        dense_pose_modes(&hessian, &at.mass_matrix(pose)?, subspace, k)
+    }
+}
+
 /// Options of [`preprocess`].
 #[derive(Debug, Clone)]
 pub struct PreprocessOptions {
@@ -279,6 +376,25 @@ impl From<KernelDecision> for KernelInfo {
     fn from(d: KernelDecision) -> Self {
         KernelInfo { dim: d.dim, noise: d.noise, gap: d.gap }
     }
+}
+
+/// `PᵀAP` (`r × r`, `r = dim P`) of a symmetric `A` given by its action `apply`, symmetrised:
+/// entry `(a, b)` is `½(p_aᵀ A p_b + p_bᵀ A p_a)` over the columns `p_a` of `P`.
+fn restricted(sub: &Subspace, apply: impl Fn(&[f64]) -> Vec<f64>) -> Result<DMatrix<f64>> {
+    let r = sub.dim();
+    let cols: Vec<Vec<f64>> = (0..r)
+        .map(|c| {
+            let mut e = vec![0.0; r];
+            e[c] = 1.0;
+            sub.expand(&e)
+        })
+        .collect::<dynamics::Result<_>>()?;
+    let acols: Vec<Vec<f64>> = cols.iter().map(|c| apply(c)).collect();
+    Ok(DMatrix::from_fn(r, r, |a, b| {
+        let x: f64 = cols[a].iter().zip(&acols[b]).map(|(p, q)| p * q).sum();
+        let y: f64 = cols[b].iter().zip(&acols[a]).map(|(p, q)| p * q).sum();
+        0.5 * (x + y)
+    }))
 }
 
 /// Largest distance (per point) of `diff` from `range P`: `(point, distance)`.
@@ -396,21 +512,7 @@ pub fn preprocess(
                 MassMatrix::Lumped(d) => DMatrix::from_diagonal(&nalgebra::DVector::from_vec(
                     subspace.project_diagonal(d)?,
                 )),
-                m @ MassMatrix::Dense { .. } => {
-                    let cols: Vec<Vec<f64>> = (0..r)
-                        .map(|c| {
-                            let mut e = vec![0.0; r];
-                            e[c] = 1.0;
-                            subspace.expand(&e)
-                        })
-                        .collect::<dynamics::Result<_>>()?;
-                    let mcols: Vec<Vec<f64>> = cols.iter().map(|c| m.apply(c)).collect();
-                    DMatrix::from_fn(r, r, |a, b| {
-                        let x: f64 = cols[a].iter().zip(&mcols[b]).map(|(p, q)| p * q).sum();
-                        let y: f64 = cols[b].iter().zip(&mcols[a]).map(|(p, q)| p * q).sum();
-                        0.5 * (x + y)
-                    })
-                }
+                m @ MassMatrix::Dense { .. } => restricted(subspace, |c| m.apply(c))?,
             };
             let (values, y, res) = dense_decouple(&kc, &mc)?;
             progress.report("decouple", 1, 1);
@@ -427,9 +529,15 @@ pub fn preprocess(
             (xhat.to_vec(), modes, values, g, kernel, SpaceInfo::Full { free: r }, res)
         }
         Space::Reduced(spec) => {
-            let mass = model.mass().lumped().ok_or(Error::ReducedSpace {
-                reason: "Algorithm 2 needs a lumped (diagonal) mass",
-            })?;
+            // The metric of Algorithm 2: lumped (meshes) or dense (chains, `M = DᵀND`).
+            let dense_mass = match model.mass() {
+                MassMatrix::Lumped(_) => DMatrix::zeros(0, 0),
+                MassMatrix::Dense { n, values } => DMatrix::from_row_slice(*n, *n, values),
+            };
+            let metric = match model.mass() {
+                MassMatrix::Lumped(d) => Metric::Lumped(d),
+                MassMatrix::Dense { .. } => Metric::Dense(&dense_mass),
+            };
             let pm = pose_modes.ok_or(Error::ReducedSpace {
                 reason: "the per-pose modes (a PoseModes implementation) are required",
             })?;
@@ -456,10 +564,10 @@ pub fn preprocess(
             let kk = spec.modes_per_keyframe;
             progress.report("pose modes", 0, m as u64);
             let mut failure: Option<Error> = None;
-            let rs = reduced_space(
+            let rs = reduced_space_with_metric(
                 &spec.poses,
                 &base,
-                mass,
+                metric,
                 |i, x| match pm.modes(i, x, subspace, kk, progress) {
                     Ok(v) => {
                         progress.report("pose modes", i as u64 + 1, m as u64);
@@ -496,7 +604,7 @@ pub fn preprocess(
                 gb.iter_mut().enumerate().for_each(|(i, g)| *g += kd[(i, 0)]);
             }
             progress.report("decouple", 0, 1);
-            let red = rs.project(k, mass, &gb)?;
+            let red = rs.project_with_metric(k, metric, &gb)?;
             let d = rs.dim();
             // Re-decouple M_r, K_r with the accurate dense solver of this module.
             let kr = DMatrix::from_row_slice(d, d, &red.stiffness);
@@ -521,7 +629,8 @@ pub fn preprocess(
                 .map(|j| {
                     let l = values[j];
                     let kuj: Vec<f64> = (0..n).map(|i| ku[(i, j)]).collect();
-                    let muj: Vec<f64> = (0..n).map(|i| mass[i] * um[(i, j)]).collect();
+                    let uj: Vec<f64> = (0..n).map(|i| um[(i, j)]).collect();
+                    let muj = model.mass().apply(&uj);
                     // Restricted to range P (the reactions at fixed vertices are not residual).
                     let (kr, mr) = (subspace.restrict(&kuj)?, subspace.restrict(&muj)?);
                     let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
@@ -529,7 +638,13 @@ pub fn preprocess(
                     Ok(norm(&r) / (norm(&kr) + l.abs() * norm(&mr)).max(f64::MIN_POSITIVE))
                 })
                 .collect::<dynamics::Result<Vec<f64>>>()?;
-            let scale = spectral_scale(k, &Mass::Diagonal(mass));
+            let scale = match metric {
+                Metric::Lumped(mass) => spectral_scale(k, &Mass::Diagonal(mass)),
+                Metric::Dense(m) => {
+                    let kd = eigen::diagonal_of(k);
+                    (0..n).map(|i| kd[i].abs() / m[(i, i)]).fold(0.0, f64::max)
+                }
+            };
             let kernel = kernel_dim_complete(&values, scale, &opts.kernel)?;
             let info =
                 SpaceInfo::Reduced { modes_per_keyframe: kk, poses: m, collected: rs.collected };
