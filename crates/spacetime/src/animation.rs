@@ -16,6 +16,14 @@
 //! * **hard keyframes** `ω(t_k) = κ_k = Φᵀ M (x_k − x_b)`;
 //! * **velocities** `ω̇(t_k) = Φᵀ M v_k` where given; the first and last keyframe of a piece
 //!   without a velocity have velocity 0 (the motion starts and ends at rest, §2.5.3);
+//! * **accelerations** `ω̈(t_k) = Φᵀ M a_k` at an end instead (§2.5.3, "as an alternative …
+//!   start and end acceleration"): on the first keyframe of the first piece or the last
+//!   keyframe of a piece, replacing its velocity condition (a wiggly spline takes one condition
+//!   per end, so an end with both is [`Error::EndCondition`]; an interior acceleration would
+//!   have to split the piece and give up C¹, so it is [`Error::EndCondition`] too). The
+//!   condition is on the motion's acceleration `ü = Φ ω̈`, not on a force: gravity and the
+//!   static offset `−g_i/λ_i` of a mode do not enter it (a body released from rest at `x_k`
+//!   accelerates by `−M⁻¹(K u_k + G)`, which is what to prescribe for a free release);
 //! * **soft keyframes** (§2.5.2): the term `w ‖x(t_k) − x_k‖²_M = w Σ_i (ω_i(t_k) − κ_{k,i})² +
 //!   const` (M-norm, so the modes stay decoupled);
 //! * **partial keyframes** (beyond the thesis, §2.9): `w Σ_{v∈S} m_v |x_v(t_k) − p_v|²` on a
@@ -72,15 +80,27 @@ pub enum Velocity {
     },
 }
 
-/// A keyframe: a time, a pose, optionally a velocity and a soft weight.
+/// A prescribed acceleration at an end keyframe (mapped to `ω̈ = Φᵀ M a`, §2.5.3). It has the
+/// shapes of a [`Velocity`] — a full field, or one vector on a vertex subset, zero elsewhere —
+/// so it is the same type: `Acceleration::Field(a)`, `Acceleration::Uniform { vector,
+/// vertices }`.
+pub type Acceleration = Velocity;
+
+/// A keyframe: a time, a pose, optionally a velocity or (at an end) an acceleration, and a soft
+/// weight.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Keyframe {
     /// Time (seconds).
     pub time: f64,
     /// The pose.
     pub pose: Pose,
-    /// Prescribed velocity (`None`: free inside a piece, 0 at a piece's ends).
+    /// Prescribed velocity (`None`: free inside a piece, 0 at a piece's ends unless an
+    /// acceleration is given there).
     pub velocity: Option<Velocity>,
+    /// Prescribed acceleration, an end condition only (the first keyframe of the first piece
+    /// or the last keyframe of a piece; not together with a velocity): `ω̈(t_k) = Φᵀ M a`
+    /// replaces the end's default velocity 0 (module docs).
+    pub acceleration: Option<Acceleration>,
     /// `None`: a hard keyframe (interpolated). `Some(w)`: a soft least-squares term of weight
     /// `w ≥ 0` in the M-norm (§2.5.2); required for partial poses.
     pub weight: Option<f64>,
@@ -89,12 +109,18 @@ pub struct Keyframe {
 impl Keyframe {
     /// A hard keyframe with a full pose.
     pub fn hard(time: f64, pose: Vec<f64>) -> Self {
-        Keyframe { time, pose: Pose::Full(pose), velocity: None, weight: None }
+        Keyframe { time, pose: Pose::Full(pose), velocity: None, acceleration: None, weight: None }
     }
 
     /// A soft keyframe: `weight · ‖x(time) − pose‖²_M`.
     pub fn soft(time: f64, pose: Vec<f64>, weight: f64) -> Self {
-        Keyframe { time, pose: Pose::Full(pose), velocity: None, weight: Some(weight) }
+        Keyframe {
+            time,
+            pose: Pose::Full(pose),
+            velocity: None,
+            acceleration: None,
+            weight: Some(weight),
+        }
     }
 
     /// A partial keyframe: `weight · Σ_v m_v |x_v(time) − p_v|²` over `vertices`.
@@ -103,6 +129,7 @@ impl Keyframe {
             time,
             pose: Pose::Partial { vertices, positions },
             velocity: None,
+            acceleration: None,
             weight: Some(weight),
         }
     }
@@ -112,14 +139,22 @@ impl Keyframe {
         self.velocity = Some(v);
         self
     }
+
+    /// The same keyframe with a prescribed acceleration (an end condition: see
+    /// [`Keyframe::acceleration`]).
+    pub fn with_acceleration(mut self, a: Acceleration) -> Self {
+        self.acceleration = Some(a);
+        self
+    }
 }
 
 /// How a piece starts from the previous piece's last keyframe (the joint).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub enum Joint {
     /// The same velocity field on both sides: the previous last keyframe's velocity (0 when it
-    /// has none). C¹ in full coordinates when both models' spaces contain it; a constraint that
-    /// only one side has removes its components there (the landing of Fig. 2.12).
+    /// has none; when it has an acceleration instead, the velocity the previous piece reaches
+    /// there, `Φ ω̇`). C¹ in full coordinates when both models' spaces contain it; a constraint
+    /// that only one side has removes its components there (the landing of Fig. 2.12).
     #[default]
     Smooth,
     /// A different start velocity: the motion is only C⁰ at the joint (a collision).
@@ -173,6 +208,9 @@ struct Knot {
     kind: KnotKind,
     /// Mode coordinates of the prescribed velocity.
     velocity: Option<Vec<f64>>,
+    /// Mode coordinates of the prescribed acceleration (end knots only; then `velocity` is
+    /// `None`).
+    acceleration: Option<Vec<f64>>,
     /// Keyframe index in the piece (`None` for the joint knot).
     keyframe: Option<usize>,
 }
@@ -220,9 +258,9 @@ impl Animation {
         if self.pieces.is_empty() {
             return Err(Error::TooFewKeyframes { piece: 0, got: 0, needed: 2 });
         }
-        let mut solved = Vec::with_capacity(self.pieces.len());
-        // The previous piece's last keyframe: (time, pose, velocity field).
-        let mut joint: Option<(f64, &Vec<f64>, Option<&Velocity>)> = None;
+        let mut solved: Vec<SolvedPiece> = Vec::with_capacity(self.pieces.len());
+        // The previous piece's last keyframe: (time, pose, the velocity it ends with).
+        let mut joint: Option<(f64, &Vec<f64>, JointVelocity)> = None;
         for (p, piece) in self.pieces.iter().enumerate() {
             let model = self.models.get(piece.model).ok_or(Error::ModelIndex {
                 piece: p,
@@ -235,7 +273,7 @@ impl Animation {
                 return Err(Error::TooFewKeyframes { piece: p, got: order.len(), needed });
             }
             let mut knots = Vec::with_capacity(order.len() + 1);
-            if let Some((t, pose, v)) = joint {
+            if let Some((t, pose, v)) = joint.take() {
                 let first = order[0];
                 if piece.keyframes[first].time <= t {
                     return Err(Error::PieceOrder {
@@ -245,15 +283,21 @@ impl Animation {
                         joint: t,
                     });
                 }
-                let vel = match &piece.joint {
-                    Joint::Smooth => v,
-                    Joint::Jump(v) => Some(v),
-                };
                 let ctx = || format!("piece {p} joint");
+                let velocity = match (&piece.joint, v) {
+                    (Joint::Jump(v), _) => project_velocity(model, Some(v), "velocity", ctx)?,
+                    (Joint::Smooth, JointVelocity::Given(v)) => {
+                        project_velocity(model, v, "velocity", ctx)?
+                    }
+                    (Joint::Smooth, JointVelocity::Reached(field)) => {
+                        model.velocity_coordinates(&field)?
+                    }
+                };
                 knots.push(Knot {
                     time: t,
                     kind: KnotKind::Hard(project_pose(model, pose, ctx)?),
-                    velocity: Some(project_velocity(model, vel, ctx)?),
+                    velocity: Some(velocity),
+                    acceleration: None,
                     keyframe: None,
                 });
             }
@@ -263,21 +307,45 @@ impl Animation {
                 let ctx = || format!("piece {p} keyframe {k}");
                 let end = pos + 1 == order.len() || (knots.is_empty() && pos == 0);
                 let kind = knot_kind(model, p, k, kf, ctx)?;
-                let velocity = if kf.velocity.is_some() || end {
-                    Some(project_velocity(model, kf.velocity.as_ref(), ctx)?)
+                if kf.acceleration.is_some() {
+                    let reason = if !end {
+                        Some(
+                            "an acceleration is an end condition (the first keyframe of the \
+                             first piece or the last keyframe of a piece)",
+                        )
+                    } else if kf.velocity.is_some() {
+                        Some(
+                            "an end takes a velocity or an acceleration, not both (a wiggly \
+                             spline has one condition per end)",
+                        )
+                    } else {
+                        None
+                    };
+                    if let Some(reason) = reason {
+                        return Err(Error::EndCondition { piece: p, keyframe: k, reason });
+                    }
+                }
+                let acceleration = match &kf.acceleration {
+                    Some(a) => Some(project_velocity(model, Some(a), "acceleration", ctx)?),
+                    None => None,
+                };
+                let velocity = if kf.velocity.is_some() || (end && acceleration.is_none()) {
+                    Some(project_velocity(model, kf.velocity.as_ref(), "velocity", ctx)?)
                 } else {
                     None
                 };
-                knots.push(Knot { time: kf.time, kind, velocity, keyframe: Some(k) });
+                knots.push(Knot { time: kf.time, kind, velocity, acceleration, keyframe: Some(k) });
             }
-            if p + 1 < self.pieces.len() {
+            let joint_pose = if p + 1 < self.pieces.len() {
                 let kf = &piece.keyframes[last];
                 match (&kf.pose, kf.weight) {
-                    (Pose::Full(x), None) => joint = Some((kf.time, x, kf.velocity.as_ref())),
+                    (Pose::Full(x), None) => Some((kf.time, x)),
                     _ => return Err(Error::SoftJoint { piece: p, keyframe: last }),
                 }
-            }
-            solved.push(solve_piece(
+            } else {
+                None
+            };
+            let sp = solve_piece(
                 p,
                 piece.model,
                 model,
@@ -285,10 +353,27 @@ impl Animation {
                 &piece.keyframes,
                 self.damping,
                 self.stiffness_scale,
-            )?);
+            )?;
+            if let Some((t, x)) = joint_pose {
+                let kf = &piece.keyframes[last];
+                let v = match kf.acceleration {
+                    // The velocity this piece reaches at its acceleration end.
+                    Some(_) => JointVelocity::Reached(sp.velocity_at(p, t)?),
+                    None => JointVelocity::Given(kf.velocity.as_ref()),
+                };
+                joint = Some((t, x, v));
+            }
+            solved.push(sp);
         }
         Ok(Motion::new(solved))
     }
+}
+
+/// The velocity a piece ends with at a joint: the last keyframe's prescribed one (`None`: 0),
+/// or, after an acceleration end, the one the solved piece reaches (full coordinates).
+enum JointVelocity<'a> {
+    Given(Option<&'a Velocity>),
+    Reached(Vec<f64>),
 }
 
 /// Keyframe indices of a piece sorted by time (validated: finite, distinct).
@@ -313,10 +398,12 @@ fn project_pose(m: &DecoupledModel, x: &[f64], ctx: impl Fn() -> String) -> Resu
     m.coordinates(x)
 }
 
-/// The full velocity field of a [`Velocity`] (`None`: zero).
+/// The full field of a [`Velocity`] or [`Acceleration`] (`None`: zero); `what` names it in
+/// errors ("velocity", "acceleration").
 pub(crate) fn velocity_field(
     m: &DecoupledModel,
     v: Option<&Velocity>,
+    what: &str,
     ctx: impl Fn() -> String,
 ) -> Result<Vec<f64>> {
     let n = m.n();
@@ -324,18 +411,18 @@ pub(crate) fn velocity_field(
     match v {
         None => Ok(vec![0.0; n]),
         Some(Velocity::Field(f)) => {
-            check_len(|| format!("{} velocity", ctx()), n, f.len())?;
-            check_finite(|| format!("{} velocity", ctx()), f)?;
+            check_len(|| format!("{} {what}", ctx()), n, f.len())?;
+            check_finite(|| format!("{} {what}", ctx()), f)?;
             Ok(f.clone())
         }
         Some(Velocity::Uniform { vector, vertices }) => {
-            check_len(|| format!("{} uniform velocity vector", ctx()), pd, vector.len())?;
-            check_finite(|| format!("{} uniform velocity vector", ctx()), vector)?;
+            check_len(|| format!("{} uniform {what} vector", ctx()), pd, vector.len())?;
+            check_finite(|| format!("{} uniform {what} vector", ctx()), vector)?;
             let mut f = vec![0.0; n];
             for &v in vertices {
                 if v >= n / pd {
                     return Err(Error::VertexOutOfRange {
-                        what: format!("{} uniform velocity", ctx()),
+                        what: format!("{} uniform {what}", ctx()),
                         vertex: v,
                         count: n / pd,
                     });
@@ -347,12 +434,14 @@ pub(crate) fn velocity_field(
     }
 }
 
+/// `Φᵀ M v` of a velocity or acceleration field (`what`: its name in errors).
 fn project_velocity(
     m: &DecoupledModel,
     v: Option<&Velocity>,
+    what: &str,
     ctx: impl Fn() -> String,
 ) -> Result<Vec<f64>> {
-    m.velocity_coordinates(&velocity_field(m, v, &ctx)?)
+    m.velocity_coordinates(&velocity_field(m, v, what, &ctx)?)
 }
 
 fn knot_kind(
@@ -414,22 +503,37 @@ fn knot_kind(
 }
 
 /// Half the gradient of the run's `E_f2` with respect to the value at local knot `l`, for the
-/// C² spline with prescribed end velocities (`docs/spacetime.md` §4): the jump of `ω'''` at an
+/// C² spline with its end conditions (`docs/spacetime.md` §4): the jump of `ω'''` at an
 /// interior knot, `f' − 2δf` at the first knot and `−f' + 2δf` at the last, with
-/// `f = ω'' + 2δω' + λω + g` and `f' = ω''' + 2δω'' + λω'`.
-pub(crate) fn half_gradient(s: &Spline, l: usize) -> Result<f64, wiggly::Error> {
+/// `f = ω'' + 2δω' + λω + g` and `f' = ω''' + 2δω'' + λω'`, plus `f(t_m) u'(t_m) − f(t_1) u'(t_1)`
+/// where `unit_slopes = [u'(t_1), u'(t_m)]` are the end slopes of the variation `u` (the
+/// homogeneous spline with value 1 at knot `l`): zero at velocity ends, free at acceleration
+/// ends.
+pub(crate) fn half_gradient(
+    s: &Spline,
+    l: usize,
+    unit_slopes: [f64; 2],
+) -> Result<f64, wiggly::Error> {
     let kn = s.knots();
     let m = kn.len();
-    if l > 0 && l + 1 < m {
-        return Ok(s.jumps3()[l - 1]);
+    let mut v = if l > 0 && l + 1 < m {
+        s.jumps3()[l - 1]
+    } else {
+        let t = kn[l];
+        let p = s.params();
+        let smp = s.eval(t)?;
+        let w3 = s.derivative(t, 3)?;
+        let fp = w3 + 2.0 * p.delta * smp.acceleration + p.lambda * smp.velocity;
+        let v = fp - 2.0 * p.delta * smp.force;
+        if l == 0 { v } else { -v }
+    };
+    if unit_slopes[0] != 0.0 {
+        v -= s.eval(kn[0])?.force * unit_slopes[0];
     }
-    let t = kn[l];
-    let p = s.params();
-    let smp = s.eval(t)?;
-    let w3 = s.derivative(t, 3)?;
-    let fp = w3 + 2.0 * p.delta * smp.acceleration + p.lambda * smp.velocity;
-    let v = fp - 2.0 * p.delta * smp.force;
-    Ok(if l == 0 { v } else { -v })
+    if unit_slopes[1] != 0.0 {
+        v += s.eval(kn[m - 1])?.force * unit_slopes[1];
+    }
+    Ok(v)
 }
 
 fn spline_err(piece: usize) -> impl Fn(wiggly::Error) -> Error {
@@ -508,7 +612,8 @@ fn solve_piece(
 }
 
 /// One run `[a, b]` for all modes: the real spline (`unit = None`) or the homogeneous spline
-/// with value 1 at knot `unit` and zero data elsewhere (`g = 0`, zero end velocities).
+/// with value 1 at knot `unit` and zero data elsewhere (`g = 0`, zero end velocities or, at an
+/// acceleration end, zero acceleration).
 #[allow(clippy::too_many_arguments)]
 fn solve_run(
     params: &[ModeParams],
@@ -525,8 +630,12 @@ fn solve_run(
     let mr = b - a + 1;
     let solver = BatchSolver::new(&times[a..=b])?;
     let mut y = vec![0.0; d * mr];
-    let (mut start, mut end) =
-        (vec![EndCondition::Velocity(0.0); d], vec![EndCondition::Velocity(0.0); d]);
+    // An acceleration end keeps its kind in the homogeneous splines (value 0 there).
+    let zero = |k: &Knot| match k.acceleration {
+        Some(_) => EndCondition::Acceleration(0.0),
+        None => EndCondition::Velocity(0.0),
+    };
+    let (mut start, mut end) = (vec![zero(&knots[a]); d], vec![zero(&knots[b]); d]);
     let hom: Vec<ModeParams>;
     let prm = if homogeneous {
         if let Some(u) = unit {
@@ -540,10 +649,13 @@ fn solve_run(
         for i in 0..d {
             y[i * mr..(i + 1) * mr].copy_from_slice(&values[i * m + a..i * m + b + 1]);
         }
-        let (va, vb) = (knots[a].velocity.as_deref(), knots[b].velocity.as_deref());
+        let cond = |k: &Knot, i: usize| match &k.acceleration {
+            Some(acc) => EndCondition::Acceleration(acc[i]),
+            None => EndCondition::Velocity(k.velocity.as_deref().map_or(0.0, |v| v[i])),
+        };
         for i in 0..d {
-            start[i] = EndCondition::Velocity(va.map_or(0.0, |v| v[i]));
-            end[i] = EndCondition::Velocity(vb.map_or(0.0, |v| v[i]));
+            start[i] = cond(&knots[a], i);
+            end[i] = cond(&knots[b], i);
         }
         params
     };
@@ -580,19 +692,38 @@ fn solve_soft(
             continue;
         }
         let part = solve_run(params, times, values, m, a, b, knots, false, None).map_err(&werr)?;
+        // The variations: homogeneous splines with value 1 at each soft knot of the run.
+        let units: Vec<SplineBatch> = in_run
+            .iter()
+            .map(|&(kb, _)| solve_run(params, times, values, m, a, b, knots, true, Some(kb)))
+            .collect::<Result<_, _>>()
+            .map_err(&werr)?;
+        // Their end slopes [u'(t_a), u'(t_b)] per mode: free only at acceleration ends.
+        let free = [knots[a].acceleration.is_some(), knots[b].acceleration.is_some()];
+        let slopes = |u: &SplineBatch, i: usize| -> Result<[f64; 2]> {
+            let mut out = [0.0; 2];
+            if free[0] || free[1] {
+                let sp = u.spline(i).ok_or(Error::Singular { piece: p })?;
+                for (e, t) in [(0, times[a]), (1, times[b])] {
+                    if free[e] {
+                        out[e] = sp.eval(t).map_err(&werr)?.velocity;
+                    }
+                }
+            }
+            Ok(out)
+        };
         for i in 0..d {
             let sp = part.spline(i).ok_or(Error::Singular { piece: p })?;
-            for &(k, s) in &in_run {
-                hvec[i * ns + s] += half_gradient(&sp, k - a).map_err(&werr)?;
+            for (&(k, s), u) in in_run.iter().zip(&units) {
+                hvec[i * ns + s] += half_gradient(&sp, k - a, slopes(u, i)?).map_err(&werr)?;
             }
         }
-        for &(kb, sb) in &in_run {
-            let hb =
-                solve_run(params, times, values, m, a, b, knots, true, Some(kb)).map_err(&werr)?;
+        for (&(_, sb), hb) in in_run.iter().zip(&units) {
             for i in 0..d {
                 let su = hb.spline(i).ok_or(Error::Singular { piece: p })?;
-                for &(k, s) in &in_run {
-                    hmat[(i * ns + s) * ns + sb] += half_gradient(&su, k - a).map_err(&werr)?;
+                for (&(k, s), u) in in_run.iter().zip(&units) {
+                    hmat[(i * ns + s) * ns + sb] +=
+                        half_gradient(&su, k - a, slopes(u, i)?).map_err(&werr)?;
                 }
             }
         }
@@ -709,31 +840,52 @@ mod tests {
 
     /// `half_gradient` is half the derivative of `E_f2` with respect to a knot value (central
     /// differences of wiggly's exact energies; the energy is quadratic, so the difference is
-    /// exact up to rounding).
+    /// exact up to rounding), at velocity ends, acceleration ends and mixed ends.
     #[test]
     fn half_gradient_matches_energy_differences() {
         let knots = [0.0, 0.4, 0.9, 1.3];
         let y = [0.1, -0.3, 0.25, 0.05];
+        let (v, a) = (EndCondition::Velocity, EndCondition::Acceleration);
         for (l, d, g) in [(40.0, 0.7, -2.0), (0.0, 0.0, 1.5), (5.0, 3.0, 0.3), (-2.0, 0.1, 0.2)] {
             let p = ModeParams::new(l, d, g).unwrap();
-            let solve = |y: &[f64]| {
-                WigglyProblem::new(p, &knots, y)
-                    .unwrap()
-                    .solve_bc(EndCondition::Velocity(0.4), EndCondition::Velocity(-0.2))
-                    .unwrap()
-            };
-            let s = solve(&y);
-            for k in 0..4 {
-                let h = 1e-3;
-                let (mut a, mut b) = (y, y);
-                a[k] += h;
-                b[k] -= h;
-                let fd = (solve(&a).energy().f2 - solve(&b).energy().f2) / (2.0 * h);
-                let an = 2.0 * half_gradient(&s, k).unwrap();
-                let scale = fd.abs().max(an.abs()).max(1.0);
-                // Quadratic energy: the central difference is exact; rounding of energies of
-                // size ~λ²·h: 1e-7 relative.
-                assert!((fd - an).abs() <= 1e-7 * scale, "λ {l} δ {d} knot {k}: {fd} vs {an}");
+            let hom = ModeParams::new(l, d, 0.0).unwrap();
+            for (start, end) in
+                [(v(0.4), v(-0.2)), (a(0.7), a(-1.1)), (a(0.3), v(0.5)), (v(-0.3), a(0.0))]
+            {
+                let solve = |q: ModeParams, y: &[f64], s: EndCondition, e: EndCondition| {
+                    WigglyProblem::new(q, &knots, y).unwrap().solve_bc(s, e).unwrap()
+                };
+                let zero = |c: EndCondition| match c {
+                    EndCondition::Velocity(_) => v(0.0),
+                    EndCondition::Acceleration(_) => a(0.0),
+                };
+                let s = solve(p, &y, start, end);
+                for k in 0..4 {
+                    // The variation: value 1 at knot k, zero data and end conditions, g = 0.
+                    let mut e = [0.0; 4];
+                    e[k] = 1.0;
+                    let u = solve(hom, &e, zero(start), zero(end));
+                    let slope = |c: EndCondition, t: f64| match c {
+                        EndCondition::Velocity(_) => 0.0,
+                        EndCondition::Acceleration(_) => u.eval(t).unwrap().velocity,
+                    };
+                    let slopes = [slope(start, knots[0]), slope(end, knots[3])];
+                    let h = 1e-3;
+                    let (mut yp, mut ym) = (y, y);
+                    yp[k] += h;
+                    ym[k] -= h;
+                    let fd = (solve(p, &yp, start, end).energy().f2
+                        - solve(p, &ym, start, end).energy().f2)
+                        / (2.0 * h);
+                    let an = 2.0 * half_gradient(&s, k, slopes).unwrap();
+                    let scale = fd.abs().max(an.abs()).max(1.0);
+                    // Quadratic energy: the central difference is exact; rounding of energies
+                    // of size ~λ²·h: 1e-7 relative.
+                    assert!(
+                        (fd - an).abs() <= 1e-7 * scale,
+                        "λ {l} δ {d} ends {start:?} {end:?} knot {k}: {fd} vs {an}"
+                    );
+                }
             }
         }
     }

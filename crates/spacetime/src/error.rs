@@ -105,6 +105,18 @@ pub enum Error {
         /// Keyframe index in the piece.
         keyframe: usize,
     },
+    /// An end condition is misplaced: an acceleration on a keyframe that is not an end of its
+    /// piece (the first keyframe of the first piece or the last keyframe of a piece), or an end
+    /// with both a velocity and an acceleration.
+    #[error("piece {piece} keyframe {keyframe}: {reason}")]
+    EndCondition {
+        /// Piece index.
+        piece: usize,
+        /// Keyframe index in the piece.
+        keyframe: usize,
+        /// What is wrong.
+        reason: &'static str,
+    },
     /// A piece names a model that does not exist.
     #[error("piece {piece}: model {model} does not exist (there are {count})")]
     ModelIndex {

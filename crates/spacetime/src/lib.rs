@@ -54,7 +54,7 @@ pub mod model;
 pub mod motion;
 pub mod preprocess;
 
-pub use animation::{Animation, Damping, Joint, Keyframe, Piece, Pose, Velocity};
+pub use animation::{Acceleration, Animation, Damping, Joint, Keyframe, Piece, Pose, Velocity};
 pub use error::{Error, Result};
 pub use model::{LinearisedModel, MassMatrix};
 pub use motion::{Motion, Report, RunSplines, SolvedPiece};

@@ -12,7 +12,8 @@ use std::sync::Arc;
 use wiggly::{ModeParams, Parallelism, Sample, SplineBatch};
 
 /// The splines of one run of a piece (knots `first..=last` of the piece, between prescribed
-/// velocities), all modes in one `wiggly::SplineBatch`.
+/// velocities; an end of the piece may hold an acceleration instead), all modes in one
+/// `wiggly::SplineBatch`.
 #[derive(Debug, Clone)]
 pub struct RunSplines {
     pub(crate) first: usize,
@@ -113,6 +114,22 @@ impl SolvedPiece {
         self.runs.iter().position(|r| t <= self.knots[r.last]).unwrap_or(self.runs.len() - 1)
     }
 
+    /// The velocity field `Φ ω̇(t)` of this piece at `t` in its range (`piece`: its index, for
+    /// errors).
+    pub(crate) fn velocity_at(&self, piece: usize, t: f64) -> Result<Vec<f64>> {
+        let b = &self.runs[self.run_of(t)].batch;
+        let plan = b.plan(&[t]).map_err(|source| Error::Spline { piece, source })?;
+        let mut s = vec![Sample::default_at(t); b.len()];
+        b.samples_into(&plan, &mut s, Parallelism::Sequential)
+            .map_err(|source| Error::Spline { piece, source })?;
+        let n = self.model.n();
+        let mut v = vec![0.0; n];
+        for (smp, c) in s.iter().zip(self.model.modes().chunks_exact(n)) {
+            v.iter_mut().zip(c).for_each(|(a, b)| *a += smp.velocity * b);
+        }
+        Ok(v)
+    }
+
     /// `E_f2` of every mode (exact segment integrals of wiggly), summed over the runs.
     pub fn energy_f2_per_mode(&self) -> Vec<f64> {
         (0..self.model.dim())
@@ -200,19 +217,8 @@ impl Motion {
 
     /// The velocity `ẋ(t) = Φ ω̇(t)` (at a joint, the earlier piece's end velocity).
     pub fn velocity(&self, t: f64) -> Result<Vec<f64>> {
-        let (p, r) = self.locate(t)?;
-        let piece = &self.pieces[p];
-        let b = &piece.runs[r].batch;
-        let plan = b.plan(&[t]).map_err(|source| Error::Spline { piece: p, source })?;
-        let mut s = vec![Sample::default_at(t); b.len()];
-        b.samples_into(&plan, &mut s, Parallelism::Sequential)
-            .map_err(|source| Error::Spline { piece: p, source })?;
-        let n = piece.model.n();
-        let mut v = vec![0.0; n];
-        for (smp, c) in s.iter().zip(piece.model.modes().chunks_exact(n)) {
-            v.iter_mut().zip(c).for_each(|(a, b)| *a += smp.velocity * b);
-        }
-        Ok(v)
+        let (p, _) = self.locate(t)?;
+        self.pieces[p].velocity_at(p, t)
     }
 
     /// Frames at all `times` (any order), frame-major: frame `j` is

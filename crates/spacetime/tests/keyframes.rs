@@ -6,8 +6,8 @@ use common::*;
 use dynamics::constraints::Subspace;
 use eigen::NoProgress;
 use spacetime::{
-    Animation, Damping, DecoupledModel, Error, Joint, Keyframe, LinearisedModel, Piece,
-    PreprocessOptions, Space, Velocity, preprocess,
+    Acceleration, Animation, Damping, DecoupledModel, Error, Joint, Keyframe, LinearisedModel,
+    Piece, PreprocessOptions, Space, Velocity, preprocess,
 };
 use std::sync::Arc;
 
@@ -313,4 +313,181 @@ fn typed_errors_name_the_problem() {
         &NoProgress,
     );
     assert!(matches!(r, Err(Error::PoseOffConstraints { pose: 1, vertex, .. }) if vertex == v));
+}
+
+#[test]
+fn soft_keyframe_with_acceleration_ends_is_the_minimiser_of_the_total_energy() {
+    // As `soft_keyframe_is_the_minimiser_of_the_total_energy`, with accelerations at both ends
+    // (the gradient then has the end terms f(t_m)u'(t_m) − f(t_1)u'(t_1) of the variations,
+    // docs/spacetime.md §4), and a soft first keyframe too (the end formula of a soft knot).
+    let (dec, rest, _) = clamped_bar([0.0, -9.81, 0.0]);
+    let mid = bend(&rest, 0.2, 0.1);
+    let start = bend(&rest, 0.03, 0.0);
+    let w = 30.0;
+    let up: Vec<f64> = rest.iter().map(|x| 0.5 * x * x).collect();
+    let kfs = vec![
+        Keyframe::soft(0.0, start.clone(), w).with_acceleration(Acceleration::Field(up.clone())),
+        Keyframe::soft(0.45, mid.clone(), w),
+        Keyframe::hard(1.0, bend(&rest, -0.1, 0.0)).with_acceleration(Acceleration::Uniform {
+            vector: vec![0.0, -2.0, 0.0],
+            vertices: vec![3, 40],
+        }),
+    ];
+    let mut a = Animation::new(Arc::clone(&dec), kfs);
+    a.damping = Damping { alpha: 0.1, beta: 0.0005 };
+    let total = |anim: &Animation| {
+        let m = anim.solve().unwrap();
+        let rep = m.report(anim).unwrap();
+        let mut e = rep.energy_f2;
+        for (t, target) in [(0.0, &start), (0.45, &mid)] {
+            let x = m.frame(t).unwrap();
+            let dx: Vec<f64> = x.iter().zip(target).map(|(a, b)| a - b).collect();
+            let mdx = dec.velocity_coordinates(&dx).unwrap();
+            e += w * mdx.iter().map(|v| v * v).sum::<f64>();
+        }
+        e
+    };
+    let base = total(&a);
+    let m = a.solve().unwrap();
+    assert!(m.pieces()[0].soft_residual() < 1e-10);
+    let knot = m.pieces()[0].knot_values().to_vec();
+    let mk = 3usize; // knots per mode
+    for (slot, t) in [(0usize, 0.0), (1, 0.45)] {
+        for i in [0usize, 1, 5] {
+            for h in [1e-4, -1e-4] {
+                // Replace a soft keyframe by a hard one at the solved value + h along mode i.
+                let mut omega: Vec<f64> = (0..dec.dim()).map(|j| knot[j * mk + slot]).collect();
+                omega[i] += h;
+                let mut b = a.clone();
+                let kf = &mut b.pieces[0].keyframes[slot];
+                *kf = Keyframe {
+                    weight: None,
+                    pose: spacetime::Pose::Full(dec.state(&omega).unwrap()),
+                    time: t,
+                    ..kf.clone()
+                };
+                let e = total(&b);
+                // A quadratic minimum: e − base = O(h²) ≥ 0 up to rounding of the energies.
+                assert!(e >= base - 1e-9 * base.abs(), "knot {slot} mode {i}, h {h}: {e} < {base}");
+            }
+        }
+    }
+}
+
+#[test]
+fn acceleration_end_conditions_hold_and_a_smooth_joint_after_one_is_c1() {
+    let (dec, rest, clamped) = clamped_bar([0.0, -9.81, 0.0]);
+    let nv = clamped.len();
+    let free: Vec<usize> = (0..nv).filter(|&v| !clamped[v]).collect();
+    let acc = Acceleration::Uniform { vector: vec![0.0, 3.0, 0.0], vertices: free.clone() };
+    let anim = Animation {
+        models: vec![Arc::clone(&dec)],
+        pieces: vec![
+            Piece {
+                model: 0,
+                keyframes: vec![
+                    Keyframe::hard(0.0, rest.clone()),
+                    Keyframe::hard(0.5, bend(&rest, 0.1, 0.0)).with_acceleration(acc.clone()),
+                ],
+                joint: Joint::Smooth,
+            },
+            Piece {
+                model: 0,
+                keyframes: vec![Keyframe::hard(1.0, rest.clone())],
+                joint: Joint::Smooth,
+            },
+        ],
+        damping: Damping { alpha: 0.2, beta: 0.001 },
+        stiffness_scale: 1.0,
+    };
+    let m = anim.solve().unwrap();
+    let rep = m.report(&anim).unwrap();
+    assert!(rep.keyframe_error <= 1e-12, "{:e}", rep.keyframe_error);
+    // The end condition of piece 0: ω̈(0.5) = ΦᵀM a for every mode (wiggly's end row, exact up
+    // to rounding of the Hermite evaluation: 1e-9 relative to |ω̈| ≲ 10).
+    let want = dec
+        .velocity_coordinates(&{
+            let mut a = vec![0.0; rest.len()];
+            for &v in &free {
+                a[3 * v + 1] = 3.0;
+            }
+            a
+        })
+        .unwrap();
+    let p0 = &m.pieces()[0];
+    let run = p0.runs().last().unwrap();
+    for (i, w) in want.iter().enumerate() {
+        let s = run.splines().spline(i).unwrap();
+        let got = s.eval(0.5).unwrap().acceleration;
+        assert!((got - w).abs() <= 1e-9 * (1.0 + w.abs()), "mode {i}: {got} vs {w}");
+    }
+    // Smooth joint after an acceleration end: piece 1 starts with the velocity piece 0 reached
+    // (same model: equal mode velocities to rounding of Φᵀ M Φ ω̇ = ω̇, 1e-12 relative).
+    let p1 = &m.pieces()[1];
+    let mut vmax = 0.0f64;
+    for i in 0..dec.dim() {
+        let v0 = run.splines().spline(i).unwrap().eval(0.5).unwrap().velocity;
+        let v1 = p1.runs()[0].splines().spline(i).unwrap().eval(0.5).unwrap().velocity;
+        vmax = vmax.max(v0.abs());
+        assert!((v0 - v1).abs() <= 1e-12 * (1.0 + v0.abs()), "mode {i}: {v0} vs {v1}");
+    }
+    assert!(vmax > 1e-3, "the joint is not at rest");
+    // A jump joint keeps its own velocity instead.
+    let mut jump = anim.clone();
+    jump.pieces[1].joint = Joint::Jump(Velocity::Field(vec![0.0; rest.len()]));
+    let mj = jump.solve().unwrap();
+    let v = mj.pieces()[1].runs()[0].splines().spline(0).unwrap().eval(0.5).unwrap().velocity;
+    // Evaluated at the knot: rounding of the Hermite basis (1e-17 measured).
+    assert!(v.abs() <= 1e-12, "{v}");
+}
+
+#[test]
+fn misplaced_accelerations_are_typed_errors() {
+    let (dec, rest, _) = clamped_bar([0.0; 3]);
+    let acc = Acceleration::Field(vec![0.0; rest.len()]);
+    let three = vec![
+        Keyframe::hard(0.0, rest.clone()),
+        Keyframe::hard(0.5, bend(&rest, 0.1, 0.0)),
+        Keyframe::hard(1.0, rest.clone()),
+    ];
+    // Interior keyframe (keyframes are sorted by time: index 2 at t = 0.5 is interior).
+    let mut kfs = three.clone();
+    kfs.swap(1, 2);
+    kfs[2] = kfs[2].clone().with_acceleration(acc.clone());
+    let r = Animation::new(Arc::clone(&dec), kfs).solve();
+    assert!(matches!(r, Err(Error::EndCondition { piece: 0, keyframe: 2, .. })), "{r:?}");
+    // Velocity and acceleration on one end.
+    let mut kfs = three.clone();
+    kfs[0] = kfs[0]
+        .clone()
+        .with_velocity(Velocity::Field(vec![0.0; rest.len()]))
+        .with_acceleration(acc.clone());
+    let r = Animation::new(Arc::clone(&dec), kfs).solve();
+    assert!(matches!(r, Err(Error::EndCondition { piece: 0, keyframe: 0, .. })), "{r:?}");
+    // The first keyframe of a later piece follows the joint: it is interior.
+    let anim = Animation {
+        models: vec![Arc::clone(&dec)],
+        pieces: vec![
+            Piece { model: 0, keyframes: three[..2].to_vec(), joint: Joint::Smooth },
+            Piece {
+                model: 0,
+                keyframes: vec![
+                    Keyframe::hard(0.8, rest.clone()).with_acceleration(acc.clone()),
+                    Keyframe::hard(1.0, rest.clone()),
+                ],
+                joint: Joint::Smooth,
+            },
+        ],
+        damping: Damping::default(),
+        stiffness_scale: 1.0,
+    };
+    let r = anim.solve();
+    assert!(matches!(r, Err(Error::EndCondition { piece: 1, keyframe: 0, .. })), "{r:?}");
+    // A wrong length names the acceleration.
+    let mut kfs = three;
+    kfs[2] = kfs[2].clone().with_acceleration(Acceleration::Field(vec![0.0; 5]));
+    match Animation::new(dec, kfs).solve() {
+        Err(Error::Shape { what, .. }) => assert!(what.contains("acceleration"), "{what}"),
+        r => panic!("{r:?}"),
+    }
 }

@@ -11,8 +11,8 @@ use dynamics::linear::{LinearOptions, linearise};
 use eigen::NoProgress;
 use mesh_core::generate::{self, TetBoxParams};
 use spacetime::{
-    Animation, Damping, DecoupledModel, Keyframe, LinearisedModel, PreprocessOptions, ReducedSpec,
-    Space, StvkPoseModes, Velocity, preprocess,
+    Acceleration, Animation, Damping, DecoupledModel, Keyframe, LinearisedModel, PreprocessOptions,
+    ReducedSpec, Space, StvkPoseModes, Velocity, preprocess,
 };
 use std::sync::Arc;
 
@@ -33,28 +33,38 @@ struct FreeVibration {
 }
 
 impl FreeVibration {
-    fn omega(&self, j: usize, t: f64) -> (f64, f64) {
+    /// `ω_j(t)`, `ω̇_j(t)`, `ω̈_j(t)`: `e^{−δt}(A cos ηt + B sin ηt)` differentiated by hand
+    /// (each derivative maps `(A, B) → (−δA + ηB, −δB − ηA)`).
+    fn omega(&self, j: usize, t: f64) -> (f64, f64, f64) {
         let l = self.lambda[j];
         let d = 0.5 * (self.alpha + self.beta * l);
         let eta = (l - d * d).sqrt();
         let (a, b) = self.coef[j];
         let (s, c) = (eta * t).sin_cos();
         let e = (-d * t).exp();
-        let w = e * (a * c + b * s);
-        let wd = e * ((-d * a + eta * b) * c + (-d * b - eta * a) * s);
-        (w, wd)
+        let (a1, b1) = (-d * a + eta * b, -d * b - eta * a);
+        let (a2, b2) = (-d * a1 + eta * b1, -d * b1 - eta * a1);
+        (e * (a * c + b * s), e * (a1 * c + b1 * s), e * (a2 * c + b2 * s))
     }
 
-    fn state(&self, t: f64) -> (Vec<f64>, Vec<f64>) {
+    /// Position, velocity and acceleration fields at `t`.
+    fn motion(&self, t: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
         let mut x = self.base.clone();
         let mut v = vec![0.0; x.len()];
+        let mut a = vec![0.0; x.len()];
         for j in 0..self.modes.len() {
-            let (w, wd) = self.omega(j, t);
+            let (w, wd, wdd) = self.omega(j, t);
             for (i, p) in self.modes[j].iter().enumerate() {
                 x[i] += w * p;
                 v[i] += wd * p;
+                a[i] += wdd * p;
             }
         }
+        (x, v, a)
+    }
+
+    fn state(&self, t: f64) -> (Vec<f64>, Vec<f64>) {
+        let (x, v, _) = self.motion(t);
         (x, v)
     }
 }
@@ -80,22 +90,41 @@ fn vibration(
     (fv, LinearisedModel::from_mesh_model(&mm, None).unwrap(), sub, mesh)
 }
 
-fn vibration_keyframes(fv: &FreeVibration, times: &[f64]) -> Vec<Keyframe> {
+/// What the ends of the vibration keyframes prescribe (the exact values of the motion).
+#[derive(Debug, Clone, Copy)]
+enum EndKind {
+    Velocity,
+    Acceleration,
+}
+
+fn vibration_keyframes(fv: &FreeVibration, times: &[f64], ends: [EndKind; 2]) -> Vec<Keyframe> {
     let m = times.len();
     times
         .iter()
         .enumerate()
         .map(|(k, &t)| {
-            let (x, v) = fv.state(t);
+            let (x, v, a) = fv.motion(t);
             let kf = Keyframe::hard(t, x);
-            if k == 0 || k + 1 == m { kf.with_velocity(Velocity::Field(v)) } else { kf }
+            let end = match k {
+                0 => ends[0],
+                k if k + 1 == m => ends[1],
+                _ => return kf,
+            };
+            match end {
+                EndKind::Velocity => kf.with_velocity(Velocity::Field(v)),
+                EndKind::Acceleration => kf.with_acceleration(Acceleration::Field(a)),
+            }
         })
         .collect()
 }
 
 fn check_vibration(dec: DecoupledModel, fv: &FreeVibration, tol: f64) {
+    check_vibration_with(dec, fv, tol, [EndKind::Velocity; 2]);
+}
+
+fn check_vibration_with(dec: DecoupledModel, fv: &FreeVibration, tol: f64, ends: [EndKind; 2]) {
     let times = [0.0, 0.35, 0.8, 1.2];
-    let mut anim = Animation::new(Arc::new(dec), vibration_keyframes(fv, &times));
+    let mut anim = Animation::new(Arc::new(dec), vibration_keyframes(fv, &times, ends));
     anim.damping = Damping { alpha: fv.alpha, beta: fv.beta };
     let motion = anim.solve().unwrap();
     let ts: Vec<f64> = (0..=60).map(|j| 1.2 * j as f64 / 60.0).collect();
@@ -109,7 +138,7 @@ fn check_vibration(dec: DecoupledModel, fv: &FreeVibration, tol: f64) {
     }
     assert!(
         err <= tol * amp,
-        "free vibration reproduced to {:e} of the amplitude {amp:e}",
+        "free vibration ({ends:?} ends) reproduced to {:e} of the amplitude {amp:e}",
         err / amp
     );
     // E_f2 of the exact motion is 0; the minimiser's is rounding (relative to ∫|ü|² ~ λ² amp²).
@@ -151,6 +180,36 @@ fn free_vibration_is_reproduced_in_the_algorithm2_space() {
     // accurate to ~1e-12), so the reduced eigenpairs contain them. Measured 3e-11 of the
     // amplitude; bound 1e-9 (as the full space).
     check_vibration(dec, &fv, 1e-9);
+}
+
+#[test]
+fn free_vibration_is_reproduced_with_exact_end_accelerations() {
+    // The oracle above with its exact end accelerations ü = Σ φ_j ω̈_j instead of the
+    // velocities (and mixed ends): the exact motion has f ≡ 0, is C² with L*L ω = 0 in every
+    // segment and meets the conditions, so it is the spline (the acceleration-end system is
+    // regular away from resonances).
+    let (fv, model, sub, mesh) = vibration(0.2, 0.002);
+    let (a, v) = (EndKind::Acceleration, EndKind::Velocity);
+    for ends in [[a, a], [a, v], [v, a]] {
+        // Same budget as the velocity ends (the same eigenpairs leak into the stiff modes):
+        // measured 1.4e-10 of the amplitude for every combination; bound 1e-9.
+        check_vibration_with(full(&model, &sub), &fv, 1e-9, ends);
+    }
+    let times = [0.0, 0.35, 0.8, 1.2];
+    let poses: Vec<Vec<f64>> = times.iter().map(|&t| fv.state(t).0).collect();
+    let pm = StvkPoseModes { mesh: &mesh, params: STVK, options: LinearOptions::default() };
+    let dec = preprocess(
+        &model,
+        &sub,
+        &Space::Reduced(ReducedSpec::new(poses, 4)),
+        Some(&pm),
+        &PreprocessOptions::default(),
+        &NoProgress,
+    )
+    .unwrap();
+    // The Algorithm 2 space of the keyframes contains the excited modes (see above): measured
+    // 3.3e-11; bound 1e-9.
+    check_vibration_with(dec, &fv, 1e-9, [a, a]);
 }
 
 #[test]
@@ -240,6 +299,88 @@ fn clamped_cubic(t: &[f64], y: &[f64], v0: f64, v1: f64, at: f64) -> f64 {
         u.powi(3) - u * u,
     );
     h00 * y[j] + h10 * hh * s[j] + h01 * y[j + 1] + h11 * hh * s[j + 1]
+}
+
+/// An independent cubic spline with prescribed second derivatives `a0`, `a1` at the ends (the
+/// natural spline when both are 0), in the moment form: `M_k = s''(t_k)` from
+/// `h_{k−1} M_{k−1} + 2(h_{k−1} + h_k) M_k + h_k M_{k+1} = 6(Δ_k − Δ_{k−1})`, then
+/// `s = M_j (t_{j+1} − t)³/6h + M_{j+1}(t − t_j)³/6h + (y_j/h − M_j h/6)(t_{j+1} − t)
+/// + (y_{j+1}/h − M_{j+1} h/6)(t − t_j)` (a different form from `clamped_cubic`'s slopes).
+fn second_derivative_cubic(t: &[f64], y: &[f64], a0: f64, a1: f64, at: f64) -> f64 {
+    let m = t.len();
+    let h: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+    let mut mm = vec![0.0; m];
+    mm[0] = a0;
+    mm[m - 1] = a1;
+    if m > 2 {
+        let n = m - 2;
+        let (mut a, mut b, mut c, mut r) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        for k in 1..m - 1 {
+            let (dl, dr) = ((y[k] - y[k - 1]) / h[k - 1], (y[k + 1] - y[k]) / h[k]);
+            a[k - 1] = h[k - 1];
+            b[k - 1] = 2.0 * (h[k - 1] + h[k]);
+            c[k - 1] = h[k];
+            r[k - 1] = 6.0 * (dr - dl);
+        }
+        r[0] -= a[0] * a0;
+        r[n - 1] -= c[n - 1] * a1;
+        // Thomas algorithm (diagonally dominant).
+        for i in 1..n {
+            let w = a[i] / b[i - 1];
+            b[i] -= w * c[i - 1];
+            r[i] -= w * r[i - 1];
+        }
+        mm[n] = r[n - 1] / b[n - 1];
+        for i in (0..n - 1).rev() {
+            mm[i + 1] = (r[i] - c[i] * mm[i + 2]) / b[i];
+        }
+    }
+    let j = (0..m - 1).find(|&j| at <= t[j + 1]).unwrap_or(m - 2);
+    let (hh, p, q) = (h[j], t[j + 1] - at, at - t[j]);
+    mm[j] * p.powi(3) / (6.0 * hh)
+        + mm[j + 1] * q.powi(3) / (6.0 * hh)
+        + (y[j] / hh - mm[j] * hh / 6.0) * p
+        + (y[j + 1] / hh - mm[j + 1] * hh / 6.0) * q
+}
+
+#[test]
+fn zero_stiffness_with_acceleration_ends_gives_second_derivative_cubic_splines() {
+    // As below (the rod, s = 0, α = β = 0, non-uniform knots), with accelerations at both ends:
+    // every coordinate is the cubic spline with those second derivatives there (Φ spans the
+    // whole space, so ΦΦᵀM a = a), and the natural spline for zero accelerations.
+    let rod = Rod::uniform(4, 1.0, 1.0, 2.0, 9.81, false).unwrap();
+    let model = LinearisedModel::from_rod(&rod, None).unwrap();
+    let dec = Arc::new(full(&model, &Subspace::full(4, 1).unwrap()));
+    let rest = rod.rest_state();
+    let times = [0.0, 0.3, 1.1, 1.5, 2.4];
+    let poses: Vec<Vec<f64>> = (0..5)
+        .map(|k| {
+            rest.iter().enumerate().map(|(i, a)| a + 0.3 * ((k * 3 + i) as f64).sin()).collect()
+        })
+        .collect();
+    for (a0, a1) in
+        [(vec![1.5, -0.7, 0.2, 2.0], vec![-0.9, 0.4, 0.0, 1.1]), (vec![0.0; 4], vec![0.0; 4])]
+    {
+        let mut kfs: Vec<Keyframe> =
+            times.iter().zip(&poses).map(|(&t, x)| Keyframe::hard(t, x.clone())).collect();
+        kfs[0].acceleration = Some(Acceleration::Field(a0.clone()));
+        kfs[4] = kfs[4].clone().with_acceleration(Acceleration::Field(a1.clone()));
+        let mut anim = Animation::new(Arc::clone(&dec), kfs);
+        anim.stiffness_scale = 0.0;
+        let motion = anim.solve().unwrap();
+        let mut err = 0.0f64;
+        for j in 0..=96 {
+            let t = 2.4 * j as f64 / 96.0;
+            let x = motion.frame(t).unwrap();
+            for c in 0..4 {
+                let y: Vec<f64> = poses.iter().map(|p| p[c]).collect();
+                err = err.max((x[c] - second_derivative_cubic(&times, &y, a0[c], a1[c], t)).abs());
+            }
+        }
+        // The same cubic through the modal detour (M of condition ~10²): a few ulps of the O(1)
+        // angles, as for the clamped ends (measured 1.3e-15); bound 1e-12.
+        assert!(err <= 1e-12, "ends {a0:?} {a1:?}: cubic limit differs by {err:e}");
+    }
 }
 
 #[test]
