@@ -57,13 +57,14 @@ pub mod motion;
 pub mod preprocess;
 pub mod scene;
 
-pub use animation::{Animation, Damping, Joint, Keyframe, Piece, Pose, Velocity};
+pub use animation::{Acceleration, Animation, Damping, Joint, Keyframe, Piece, Pose, Velocity};
 pub use body::{Body, Elements};
 pub use error::{Error, Result};
 pub use model::{LinearisedModel, MassMatrix};
 pub use motion::{Motion, Report, RunSplines, SolvedPiece};
 pub use preprocess::{
-    DecoupledModel, FORMAT_VERSION, FULL_MAX_DIM, KernelInfo, PoseModes, PreprocessOptions,
-    ReducedSpec, ShellPoseModes, Space, SpaceInfo, StvkPoseModes, preprocess,
+    DecoupledModel, FORMAT_VERSION, FULL_MAX_DIM, KernelInfo, LuxoPoseModes, PoseModes,
+    PreprocessOptions, ReducedSpec, RodPoseModes, ShellPoseModes, Space, SpaceInfo, StvkPoseModes,
+    preprocess,
 };
 pub use scene::{Prepared, Scene, ScenePiece, SceneSpace};

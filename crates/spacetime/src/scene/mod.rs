@@ -678,6 +678,9 @@ impl Loader<'_> {
         if let Some(v) = &k.velocity {
             kf = kf.with_velocity(self.field(body, v, &format!("{field}.velocity"))?);
         }
+        if let Some(a) = &k.acceleration {
+            kf = kf.with_acceleration(self.field(body, a, &format!("{field}.acceleration"))?);
+        }
         Ok(kf)
     }
 

@@ -138,6 +138,7 @@ pub(crate) struct KeyframeSpec {
     pub vertices: Option<Vec<usize>>,
     pub weight: Option<f64>,
     pub velocity: Option<FieldSpec>,
+    pub acceleration: Option<FieldSpec>,
 }
 
 /// How a piece joins the previous one.
