@@ -273,6 +273,8 @@ impl Animation {
                 return Err(Error::TooFewKeyframes { piece: p, got: order.len(), needed });
             }
             let mut knots = Vec::with_capacity(order.len() + 1);
+            let cache =
+                PoseCache::new(model, p, joint.as_ref().map(|j| j.1.as_slice()), &piece.keyframes)?;
             if let Some((t, pose, v)) = joint.take() {
                 let first = order[0];
                 if piece.keyframes[first].time <= t {
@@ -295,7 +297,7 @@ impl Animation {
                 };
                 knots.push(Knot {
                     time: t,
-                    kind: KnotKind::Hard(project_pose(model, pose, ctx)?),
+                    kind: KnotKind::Hard(cache.coordinates(model, pose, ctx)?),
                     velocity: Some(velocity),
                     acceleration: None,
                     keyframe: None,
@@ -306,7 +308,7 @@ impl Animation {
                 let kf = &piece.keyframes[k];
                 let ctx = || format!("piece {p} keyframe {k}");
                 let end = pos + 1 == order.len() || (knots.is_empty() && pos == 0);
-                let kind = knot_kind(model, p, k, kf, ctx)?;
+                let kind = knot_kind(model, &cache, p, k, kf, ctx)?;
                 if kf.acceleration.is_some() {
                     let reason = if !end {
                         Some(
@@ -434,18 +436,69 @@ pub(crate) fn velocity_field(
     }
 }
 
-/// `Φᵀ M v` of a velocity or acceleration field (`what`: its name in errors).
+/// `Φᵀ M v` of a velocity or acceleration field (`what`: its name in errors; `None` is the zero
+/// field, whose coordinates are zero without a product).
 fn project_velocity(
     m: &DecoupledModel,
     v: Option<&Velocity>,
     what: &str,
     ctx: impl Fn() -> String,
 ) -> Result<Vec<f64>> {
-    m.velocity_coordinates(&velocity_field(m, v, what, &ctx)?)
+    match v {
+        None => Ok(vec![0.0; m.dim()]),
+        Some(_) => m.velocity_coordinates(&velocity_field(m, v, what, &ctx)?),
+    }
+}
+
+/// The mode coordinates of every full pose of a piece (its keyframes' and the joint's),
+/// validated and computed by one product ([`DecoupledModel::coordinates_many`]) so `Φ` is
+/// read once per piece and solve; looked up by the pose's address.
+struct PoseCache<'a> {
+    poses: Vec<&'a [f64]>,
+    coordinates: Vec<Vec<f64>>,
+}
+
+impl<'a> PoseCache<'a> {
+    fn new(
+        m: &DecoupledModel,
+        p: usize,
+        joint: Option<&'a [f64]>,
+        keyframes: &'a [Keyframe],
+    ) -> Result<Self> {
+        let mut poses: Vec<&'a [f64]> = Vec::with_capacity(keyframes.len() + 1);
+        if let Some(x) = joint {
+            check_len(|| format!("piece {p} joint pose"), m.n(), x.len())?;
+            check_finite(|| format!("piece {p} joint pose"), x)?;
+            poses.push(x);
+        }
+        for (k, kf) in keyframes.iter().enumerate() {
+            if let Pose::Full(x) = &kf.pose {
+                check_len(|| format!("piece {p} keyframe {k} pose"), m.n(), x.len())?;
+                check_finite(|| format!("piece {p} keyframe {k} pose"), x)?;
+                poses.push(x);
+            }
+        }
+        let coordinates = m.coordinates_many(&poses)?;
+        Ok(PoseCache { poses, coordinates })
+    }
+
+    /// The coordinates of `x` (computed alone if it is not one of the cached poses).
+    fn coordinates(
+        &self,
+        m: &DecoupledModel,
+        x: &[f64],
+        ctx: impl Fn() -> String,
+    ) -> Result<Vec<f64>> {
+        match self.poses.iter().position(|q| std::ptr::eq(*q, x)) {
+            Some(i) => Ok(self.coordinates[i].clone()),
+            None => project_pose(m, x, ctx),
+        }
+    }
 }
 
 fn knot_kind(
     m: &DecoupledModel,
+    cache: &PoseCache<'_>,
     p: usize,
     k: usize,
     kf: &Keyframe,
@@ -455,9 +508,9 @@ fn knot_kind(
         check_non_negative(|| format!("{} weight", ctx()), w)?;
     }
     match (&kf.pose, kf.weight) {
-        (Pose::Full(x), None) => Ok(KnotKind::Hard(project_pose(m, x, &ctx)?)),
+        (Pose::Full(x), None) => Ok(KnotKind::Hard(cache.coordinates(m, x, &ctx)?)),
         (Pose::Full(x), Some(weight)) => {
-            Ok(KnotKind::Soft { target: project_pose(m, x, &ctx)?, weight })
+            Ok(KnotKind::Soft { target: cache.coordinates(m, x, &ctx)?, weight })
         }
         (Pose::Partial { .. }, None) => Err(Error::PartialKeyframe {
             piece: p,

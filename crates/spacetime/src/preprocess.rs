@@ -743,6 +743,43 @@ impl DecoupledModel {
         Ok(self.project(&self.mass.apply(&d)))
     }
 
+    /// Mode coordinates of several poses at once (one product `Φᵀ [M(x₁ − x_b) …]`, so `Φ`
+    /// is read once however many poses there are: the interaction phase of a large mesh is
+    /// bound by that read). Column `j` equals [`DecoupledModel::coordinates`] of pose `j` to
+    /// rounding.
+    pub fn coordinates_many(&self, poses: &[&[f64]]) -> Result<Vec<Vec<f64>>> {
+        let n = self.n;
+        let mut my = vec![0.0; n * poses.len()];
+        for (j, x) in poses.iter().enumerate() {
+            check_len(|| format!("pose {j}"), n, x.len())?;
+            let col = &mut my[j * n..(j + 1) * n];
+            match self.mass.lumped() {
+                Some(m) => {
+                    for (((c, a), b), w) in col.iter_mut().zip(x.iter()).zip(&self.base).zip(m) {
+                        *c = w * (a - b);
+                    }
+                }
+                None => {
+                    let d: Vec<f64> = x.iter().zip(&self.base).map(|(a, b)| a - b).collect();
+                    col.copy_from_slice(&self.mass.apply(&d));
+                }
+            }
+        }
+        let mut out = vec![0.0; self.dim * poses.len()];
+        let phi = faer::MatRef::from_column_major_slice(&self.modes, n, self.dim);
+        let y = faer::MatRef::from_column_major_slice(&my, n, poses.len());
+        let dst = faer::MatMut::from_column_major_slice_mut(&mut out, self.dim, poses.len());
+        faer::linalg::matmul::matmul(
+            dst,
+            faer::Accum::Replace,
+            phi.transpose(),
+            y,
+            1.0,
+            faer::Par::Seq,
+        );
+        Ok(out.chunks_exact(self.dim.max(1)).take(poses.len()).map(<[f64]>::to_vec).collect())
+    }
+
     /// Mode coordinates of a velocity field: `ψ = Φᵀ M v` (§2.5.3).
     pub fn velocity_coordinates(&self, v: &[f64]) -> Result<Vec<f64>> {
         check_len(|| "velocity".into(), self.n, v.len())?;

@@ -16,8 +16,8 @@ use crate::animation::{Animation, Damping, Joint, Keyframe, Piece, Pose, Velocit
 use crate::body::{Body, flatten};
 use crate::error::{Error, Result};
 use crate::preprocess::{
-    DecoupledModel, PoseModes, PreprocessOptions, ReducedSpec, ShellPoseModes, Space,
-    StvkPoseModes, preprocess,
+    DecoupledModel, LuxoPoseModes, PoseModes, PreprocessOptions, ReducedSpec, RodPoseModes,
+    ShellPoseModes, Space, StvkPoseModes, preprocess,
 };
 use dynamics::chain::Rod;
 use dynamics::constraints::{Axis, Constraints, Plane};
@@ -256,7 +256,8 @@ impl Scene {
             Body::Stvk { mesh, params } => {
                 Some(Box::new(StvkPoseModes { mesh, params: *params, options }))
             }
-            Body::Rod(_) | Body::Luxo(_) => None,
+            Body::Rod(rod) => Some(Box::new(RodPoseModes { rod })),
+            Body::Luxo(lamp) => Some(Box::new(LuxoPoseModes { lamp })),
         }
     }
 }
