@@ -136,7 +136,7 @@ impl Output {
     }
 }
 
-/// Options of [`write`].
+/// Options of [`write()`].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ExportOptions {
     /// Always bake glTF frames (for viewers that cap the number of active morph targets).
@@ -145,7 +145,7 @@ pub struct ExportOptions {
     pub fps: Option<f64>,
 }
 
-/// What [`write`] wrote.
+/// What [`write()`] wrote.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Written {
     /// Files written.

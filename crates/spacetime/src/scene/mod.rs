@@ -580,21 +580,23 @@ impl Loader<'_> {
         Ok(out)
     }
 
+    /// The numbers of inline coordinates or of a file: a mesh or `x y z` text for mesh models
+    /// (flattened), a list of numbers for rods and the lamp.
+    fn numbers(&self, body: &Body, c: &Coordinates) -> Result<Vec<f64>> {
+        Ok(match c {
+            Coordinates::Inline(v) => v.clone(),
+            Coordinates::File(name) if body.is_linear() => {
+                flatten(&files::read_points(&self.file(name))?)
+            }
+            Coordinates::File(name) => files::read_numbers(&self.file(name))?,
+        })
+    }
+
     /// A full state from inline numbers or a file (a mesh or `x y z` text for mesh models; a
     /// whitespace-separated list of numbers for rods and the lamp).
     fn state(&self, body: &Body, c: &Coordinates, field: &str) -> Result<Vec<f64>> {
         let n = body.rest_state().len();
-        let x = match c {
-            Coordinates::Inline(v) => v.clone(),
-            Coordinates::File(name) => {
-                let path = self.file(name);
-                if body.is_linear() {
-                    flatten(&files::read_points(&path)?)
-                } else {
-                    files::read_numbers(&path)?
-                }
-            }
-        };
+        let x = self.numbers(body, c)?;
         if x.len() != n {
             let unit =
                 if body.point_dim() == 3 { "coordinates (3 per vertex)" } else { "coordinates" };
@@ -696,17 +698,7 @@ impl Loader<'_> {
         field: &str,
     ) -> Result<Vec<f64>> {
         let pd = body.point_dim();
-        let all: Vec<f64> = match c {
-            Coordinates::Inline(v) => v.clone(),
-            Coordinates::File(name) => {
-                let path = self.file(name);
-                if body.is_linear() {
-                    flatten(&files::read_points(&path)?)
-                } else {
-                    files::read_numbers(&path)?
-                }
-            }
-        };
+        let all = self.numbers(body, c)?;
         let n = body.rest_state().len();
         let out = if all.len() == pd * list.len() {
             all
