@@ -88,6 +88,9 @@ pub fn run(args: &AnimateArgs) -> Result<()> {
             p.display()
         )));
     }
+    if let Some(p) = &args.preview {
+        spacetime::export::check_folder(p)?;
+    }
     if args.preview_panels == 0 || args.preview_panels > 64 {
         return Err(CliError::Usage("--preview-panels must be in 1..=64".into()));
     }

@@ -299,5 +299,12 @@ fn bad_scenes_exit_1_naming_the_field_and_write_nothing() {
     fails(&["animate", &s, "-o", o], "is fixed but the pose moves it");
     fails(&["animate", &s, "-o", b.dir.join("x.stl").to_str().unwrap()], "expected OUT.glb");
     fails(&["animate", b.dir.join("absent.json").to_str().unwrap(), "-o", o], "absent.json");
+    let good: String = b.bent.iter().map(|p| format!("{} {} {}\n", p.x, p.y, p.z)).collect();
+    std::fs::write(b.dir.join("bent.txt"), good).unwrap();
+    let s = scene(&b, "ok.json", REDUCED, "");
+    let nowhere = b.dir.join("no").join("such").join("a.glb");
+    fails(&["animate", &s, "-o", nowhere.to_str().unwrap()], "its folder does not exist");
+    let sheet = b.dir.join("no").join("sheet.png");
+    fails(&["animate", &s, "-o", o, "--preview", sheet.to_str().unwrap()], "sheet.png");
     assert!(!out.exists(), "no output file on error");
 }

@@ -121,8 +121,12 @@ impl Output {
         matches!(self, Output::Pc2(_))
     }
 
-    /// Check, before anything is computed, that `body` can be written this way.
+    /// Check, before anything is computed, that `body` can be written this way and that the
+    /// folder of a `.glb` or `.pc2` exists (a frame sequence's folder is created).
     pub fn check(&self, body: &Body) -> Result<()> {
+        if let Output::Glb(p) | Output::Pc2(p) = self {
+            check_folder(p)?;
+        }
         if let Output::Frames(p) = self
             && !body.is_linear()
             && p.format != Format::Obj
@@ -133,6 +137,17 @@ impl Output {
             ));
         }
         Ok(())
+    }
+}
+
+/// An error unless the folder `path` would be written in exists.
+pub fn check_folder(path: &Path) -> Result<()> {
+    match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() && !d.is_dir() => Err(Error::Io {
+            path: path.to_path_buf(),
+            source: std::io::Error::new(std::io::ErrorKind::NotFound, "its folder does not exist"),
+        }),
+        _ => Ok(()),
     }
 }
 
