@@ -176,7 +176,8 @@ fn sampled(
     let prepared = scene.preprocess(&PreprocessOptions::default(), &eigen::NoProgress)?;
     let motion = prepared.animation.solve()?;
     let (a, b) = (motion.start(), motion.end());
-    let times: Vec<f64> = (0..=count).map(|k| a + (b - a) * k as f64 / count as f64).collect();
+    let times: Vec<f64> =
+        (0..=count).map(|k| (a + (b - a) * k as f64 / count as f64).min(b)).collect();
     let frames = motion.frames(&times)?;
     let n = motion.n();
     times

@@ -37,6 +37,7 @@
 use crate::error::{Error, Result, check_finite, check_len, check_non_negative};
 use crate::motion::{Motion, RunSplines, SolvedPiece};
 use crate::preprocess::DecoupledModel;
+use crate::projection::{Projection, Slot};
 use nalgebra::DMatrix;
 use std::sync::Arc;
 use wiggly::{BatchSolver, EndCondition, Ends, ModeParams, Spline, SplineBatch};
@@ -230,7 +231,16 @@ impl Animation {
     /// mode coordinates, solve all wiggly splines (`wiggly::BatchSolver`, one batch of `d`
     /// splines per run; a small dense system for soft and partial keyframes) and return the
     /// [`Motion`]. Deterministic and independent of the thread count.
+    /// [`Animation::solve_cached`] keeps the projections between solves.
     pub fn solve(&self) -> Result<Motion> {
+        self.solve_cached(&mut Projection::new())
+    }
+
+    /// [`Animation::solve`] with the keyframes' mode coordinates looked up in `cache` and only
+    /// the missing ones computed (`crate::projection`): what an editor calls after changing
+    /// times, weights, damping or the stiffness scale, so an update costs the wiggly
+    /// coefficients alone. The motion is the same, bit for bit, as with an empty cache.
+    pub fn solve_cached(&self, cache: &mut Projection) -> Result<Motion> {
         check_non_negative(|| "alpha".into(), self.damping.alpha)?;
         check_non_negative(|| "beta".into(), self.damping.beta)?;
         check_non_negative(|| "stiffness scale".into(), self.stiffness_scale)?;
@@ -258,9 +268,10 @@ impl Animation {
         if self.pieces.is_empty() {
             return Err(Error::TooFewKeyframes { piece: 0, got: 0, needed: 2 });
         }
+        cache.match_shape(self.pieces.iter().map(|p| (p.model, p.keyframes.len())).collect());
         let mut solved: Vec<SolvedPiece> = Vec::with_capacity(self.pieces.len());
-        // The previous piece's last keyframe: (time, pose, the velocity it ends with).
-        let mut joint: Option<(f64, &Vec<f64>, JointVelocity)> = None;
+        // The previous piece's last keyframe: (its index, time, pose, the velocity it ends with).
+        let mut joint: Option<(usize, f64, &Vec<f64>, JointVelocity)> = None;
         for (p, piece) in self.pieces.iter().enumerate() {
             let model = self.models.get(piece.model).ok_or(Error::ModelIndex {
                 piece: p,
@@ -273,9 +284,13 @@ impl Animation {
                 return Err(Error::TooFewKeyframes { piece: p, got: order.len(), needed });
             }
             let mut knots = Vec::with_capacity(order.len() + 1);
-            let cache =
-                PoseCache::new(model, p, joint.as_ref().map(|j| j.1.as_slice()), &piece.keyframes)?;
-            if let Some((t, pose, v)) = joint.take() {
+            cache.fill_poses(
+                model,
+                p,
+                joint.as_ref().map(|j| (j.0, j.2.as_slice())),
+                &piece.keyframes,
+            )?;
+            if let Some((src, t, pose, v)) = joint.take() {
                 let first = order[0];
                 if piece.keyframes[first].time <= t {
                     return Err(Error::PieceOrder {
@@ -286,18 +301,24 @@ impl Animation {
                     });
                 }
                 let ctx = || format!("piece {p} joint");
+                let slot = Slot::JointVelocity(src);
                 let velocity = match (&piece.joint, v) {
-                    (Joint::Jump(v), _) => project_velocity(model, Some(v), "velocity", ctx)?,
-                    (Joint::Smooth, JointVelocity::Given(v)) => {
-                        project_velocity(model, v, "velocity", ctx)?
+                    (Joint::Jump(v), _) => {
+                        cache.get(p, slot, || project_velocity(model, Some(v), "velocity", ctx))?
                     }
+                    (Joint::Smooth, JointVelocity::Given(v)) => {
+                        cache.get(p, slot, || project_velocity(model, v, "velocity", ctx))?
+                    }
+                    // Depends on the previous piece's solve: never cached.
                     (Joint::Smooth, JointVelocity::Reached(field)) => {
                         model.velocity_coordinates(&field)?
                     }
                 };
+                let coordinates =
+                    cache.get(p, Slot::JointPose(src), || project_pose(model, pose, ctx))?;
                 knots.push(Knot {
                     time: t,
-                    kind: KnotKind::Hard(cache.coordinates(model, pose, ctx)?),
+                    kind: KnotKind::Hard(coordinates),
                     velocity: Some(velocity),
                     acceleration: None,
                     keyframe: None,
@@ -308,7 +329,7 @@ impl Animation {
                 let kf = &piece.keyframes[k];
                 let ctx = || format!("piece {p} keyframe {k}");
                 let end = pos + 1 == order.len() || (knots.is_empty() && pos == 0);
-                let kind = knot_kind(model, &cache, p, k, kf, ctx)?;
+                let kind = knot_kind(model, cache, p, k, kf, ctx)?;
                 if kf.acceleration.is_some() {
                     let reason = if !end {
                         Some(
@@ -328,11 +349,15 @@ impl Animation {
                     }
                 }
                 let acceleration = match &kf.acceleration {
-                    Some(a) => Some(project_velocity(model, Some(a), "acceleration", ctx)?),
+                    Some(a) => Some(cache.get(p, Slot::Acceleration(k), || {
+                        project_velocity(model, Some(a), "acceleration", ctx)
+                    })?),
                     None => None,
                 };
                 let velocity = if kf.velocity.is_some() || (end && acceleration.is_none()) {
-                    Some(project_velocity(model, kf.velocity.as_ref(), "velocity", ctx)?)
+                    Some(cache.get(p, Slot::Velocity(k), || {
+                        project_velocity(model, kf.velocity.as_ref(), "velocity", ctx)
+                    })?)
                 } else {
                     None
                 };
@@ -341,7 +366,7 @@ impl Animation {
             let joint_pose = if p + 1 < self.pieces.len() {
                 let kf = &piece.keyframes[last];
                 match (&kf.pose, kf.weight) {
-                    (Pose::Full(x), None) => Some((kf.time, x)),
+                    (Pose::Full(x), None) => Some((last, kf.time, x)),
                     _ => return Err(Error::SoftJoint { piece: p, keyframe: last }),
                 }
             } else {
@@ -356,14 +381,14 @@ impl Animation {
                 self.damping,
                 self.stiffness_scale,
             )?;
-            if let Some((t, x)) = joint_pose {
+            if let Some((src, t, x)) = joint_pose {
                 let kf = &piece.keyframes[last];
                 let v = match kf.acceleration {
                     // The velocity this piece reaches at its acceleration end.
                     Some(_) => JointVelocity::Reached(sp.velocity_at(p, t)?),
                     None => JointVelocity::Given(kf.velocity.as_ref()),
                 };
-                joint = Some((t, x, v));
+                joint = Some((src, t, x, v));
             }
             solved.push(sp);
         }
@@ -450,55 +475,9 @@ fn project_velocity(
     }
 }
 
-/// The mode coordinates of every full pose of a piece (its keyframes' and the joint's),
-/// validated and computed by one product ([`DecoupledModel::coordinates_many`]) so `Φ` is
-/// read once per piece and solve; looked up by the pose's address.
-struct PoseCache<'a> {
-    poses: Vec<&'a [f64]>,
-    coordinates: Vec<Vec<f64>>,
-}
-
-impl<'a> PoseCache<'a> {
-    fn new(
-        m: &DecoupledModel,
-        p: usize,
-        joint: Option<&'a [f64]>,
-        keyframes: &'a [Keyframe],
-    ) -> Result<Self> {
-        let mut poses: Vec<&'a [f64]> = Vec::with_capacity(keyframes.len() + 1);
-        if let Some(x) = joint {
-            check_len(|| format!("piece {p} joint pose"), m.n(), x.len())?;
-            check_finite(|| format!("piece {p} joint pose"), x)?;
-            poses.push(x);
-        }
-        for (k, kf) in keyframes.iter().enumerate() {
-            if let Pose::Full(x) = &kf.pose {
-                check_len(|| format!("piece {p} keyframe {k} pose"), m.n(), x.len())?;
-                check_finite(|| format!("piece {p} keyframe {k} pose"), x)?;
-                poses.push(x);
-            }
-        }
-        let coordinates = m.coordinates_many(&poses)?;
-        Ok(PoseCache { poses, coordinates })
-    }
-
-    /// The coordinates of `x` (computed alone if it is not one of the cached poses).
-    fn coordinates(
-        &self,
-        m: &DecoupledModel,
-        x: &[f64],
-        ctx: impl Fn() -> String,
-    ) -> Result<Vec<f64>> {
-        match self.poses.iter().position(|q| std::ptr::eq(*q, x)) {
-            Some(i) => Ok(self.coordinates[i].clone()),
-            None => project_pose(m, x, ctx),
-        }
-    }
-}
-
 fn knot_kind(
     m: &DecoupledModel,
-    cache: &PoseCache<'_>,
+    cache: &mut Projection,
     p: usize,
     k: usize,
     kf: &Keyframe,
@@ -508,10 +487,13 @@ fn knot_kind(
         check_non_negative(|| format!("{} weight", ctx()), w)?;
     }
     match (&kf.pose, kf.weight) {
-        (Pose::Full(x), None) => Ok(KnotKind::Hard(cache.coordinates(m, x, &ctx)?)),
-        (Pose::Full(x), Some(weight)) => {
-            Ok(KnotKind::Soft { target: cache.coordinates(m, x, &ctx)?, weight })
+        (Pose::Full(x), None) => {
+            Ok(KnotKind::Hard(cache.get(p, Slot::Pose(k), || project_pose(m, x, &ctx))?))
         }
+        (Pose::Full(x), Some(weight)) => Ok(KnotKind::Soft {
+            target: cache.get(p, Slot::Pose(k), || project_pose(m, x, &ctx))?,
+            weight,
+        }),
         (Pose::Partial { .. }, None) => Err(Error::PartialKeyframe {
             piece: p,
             keyframe: k,

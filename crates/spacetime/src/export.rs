@@ -486,7 +486,11 @@ pub fn contact_sheet(
     let (start, end) = (motion.start(), motion.end());
     let times: Vec<f64> = (0..panels)
         .map(|k| {
-            if panels == 1 { start } else { start + (end - start) * k as f64 / (panels - 1) as f64 }
+            if panels == 1 {
+                start
+            } else {
+                (start + (end - start) * k as f64 / (panels - 1) as f64).min(end)
+            }
         })
         .collect();
     let n = motion.n();

@@ -55,6 +55,7 @@ pub mod export;
 pub mod model;
 pub mod motion;
 pub mod preprocess;
+pub mod projection;
 pub mod scene;
 
 pub use animation::{Acceleration, Animation, Damping, Joint, Keyframe, Piece, Pose, Velocity};
@@ -67,4 +68,5 @@ pub use preprocess::{
     PreprocessOptions, ReducedSpec, RodPoseModes, ShellPoseModes, Space, SpaceInfo, StvkPoseModes,
     preprocess,
 };
+pub use projection::Projection;
 pub use scene::{Prepared, Scene, ScenePiece, SceneSpace};

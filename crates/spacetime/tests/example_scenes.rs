@@ -57,7 +57,8 @@ fn sampled(
     let motion = prepared.animation.solve().unwrap();
     let report = motion.report(&prepared.animation).unwrap();
     let (a, b) = (motion.start(), motion.end());
-    let times: Vec<f64> = (0..=count).map(|k| a + (b - a) * k as f64 / count as f64).collect();
+    let times: Vec<f64> =
+        (0..=count).map(|k| (a + (b - a) * k as f64 / count as f64).min(b)).collect();
     let frames = motion.frames(&times).unwrap();
     let values =
         frames.chunks_exact(motion.n()).map(|x| f(&scene.body.points(x).unwrap())).collect();
