@@ -98,8 +98,14 @@ pub fn run(args: &AnimateArgs) -> Result<()> {
     let prepared = scene.preprocess(&PreprocessOptions::default(), &bar);
     bar.0.finish_and_clear();
     let prepared = prepared?;
+    // The first solve projects the keyframes; the second, with those projections cached, is
+    // what an edit of times, weights, damping or stiffness costs (Algorithm 1's update).
+    let mut cache = spacetime::Projection::new();
+    let first = Instant::now();
+    prepared.animation.solve_cached(&mut cache)?;
+    let solve_seconds = first.elapsed().as_secs_f64();
     let update = Instant::now();
-    let motion = prepared.animation.solve()?;
+    let motion = prepared.animation.solve_cached(&mut cache)?;
     let update_seconds = update.elapsed().as_secs_f64();
     let report = motion.report(&prepared.animation)?;
     let fps = args.times.is_empty().then_some(args.fps);
@@ -118,6 +124,7 @@ pub fn run(args: &AnimateArgs) -> Result<()> {
         pieces: prepared.animation.pieces.len(),
         preprocess_seconds: prepared.seconds,
         update_seconds,
+        solve_seconds,
         energy_f2: report.energy_f2,
         energy_f2_per_mode: report.energy_f2_per_mode.clone(),
         keyframe_error: report.keyframe_error,

@@ -251,9 +251,12 @@ pub struct AnimateOutput {
     pub pieces: usize,
     /// Preprocess wall time: linearisation, every eigensolve and decoupling (s).
     pub preprocess_seconds: f64,
-    /// The interaction phase alone: projecting the keyframes and solving all wiggly
-    /// coefficients for the current parameters, no file I/O (s).
+    /// The interaction phase alone: all wiggly coefficients for the current parameters with the
+    /// keyframes' mode coordinates already projected (what an edit of times, weights, damping
+    /// or stiffness costs), no file I/O (s).
     pub update_seconds: f64,
+    /// The first solve, projecting every keyframe pose and velocity as well (s).
+    pub solve_seconds: f64,
     /// E_f2 summed over pieces and modes (thesis eq. 2.20).
     pub energy_f2: f64,
     /// E_f2 per piece, per mode.
