@@ -38,7 +38,19 @@ pub fn dihedral_angle<D: DualNum<Primitive = f64> + Copy>(p: [P3<D>; 4]) -> D {
     let n1 = cross(e, sub(p[2], p[0]));
     let n2 = cross(sub(p[0], p[1]), sub(p[3], p[1]));
     let s = dot(cross(n1, n2), e) / dot(e, e).sqrt();
-    s.atan2(dot(n1, n2))
+    let c = dot(n1, n2);
+    // num-dual's `atan2` differentiates `atan(s/c)`, whose derivatives are NaN at `c = 0`
+    // exactly: a right-angle hinge, e.g. every edge of a box. Where `|s| > |c|` the
+    // complementary form `atan2(s, c) = ±π/2 − atan(c/s)` has the same derivatives and no pole;
+    // its derivative part is shifted onto f64's `atan2(s, c)` exactly (`r − r.re` has real part
+    // 0), so the value is the same in both branches and for `f64` nothing changes.
+    if s.re().abs() > c.re().abs() {
+        let r = -(c / s).atan();
+        let r0 = r.re();
+        r - r0 + s.re().atan2(c.re())
+    } else {
+        s.atan2(c)
+    }
 }
 
 /// [`dihedral_angle`] of mesh positions.
@@ -161,6 +173,32 @@ mod tests {
             // sin α, cos α and the products of O(1) values round to a few ulps; atan2 returns α
             // to about as many (≤ 1e-15 for α ≤ 3).
             assert!((theta + alpha).abs() < 1e-14, "alpha {alpha}: {theta}");
+        }
+    }
+
+    #[test]
+    fn derivatives_are_finite_and_exact_at_a_right_angle() {
+        // p3 = (0.5, −t, 1): the fold angle α = atan2(1, t), θ = −α = atan(t) − π/2, so
+        // θ' = 1/(1 + t²) and θ'' = −2t/(1 + t²)². At t = 0 the normals are exactly
+        // orthogonal (n₁·n₂ = 0: the pole of atan(s/c)). Closed forms of O(1) values: 1e-14.
+        for t in [0.0, 1e-9, 0.3, -2.0, 40.0] {
+            let (v, d1, d2) = num_dual::second_derivative(
+                |t| {
+                    let z = num_dual::Dual2::from_re(0.0);
+                    let c = |x: f64| num_dual::Dual2::from_re(x);
+                    dihedral_angle([
+                        [z, z, z],
+                        [c(1.0), z, z],
+                        [c(0.5), c(1.0), z],
+                        [c(0.5), -t, c(1.0)],
+                    ])
+                },
+                t,
+            );
+            let q = 1.0 + t * t;
+            assert!((v - (t.atan() - PI / 2.0)).abs() < 1e-14, "t = {t}: θ = {v}");
+            assert!((d1 - 1.0 / q).abs() < 1e-14, "t = {t}: θ' = {d1}");
+            assert!((d2 + 2.0 * t / (q * q)).abs() < 1e-14, "t = {t}: θ'' = {d2}");
         }
     }
 
