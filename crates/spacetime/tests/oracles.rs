@@ -7,7 +7,7 @@ mod common;
 use common::*;
 use dynamics::chain::Rod;
 use dynamics::constraints::{Constraints, Subspace};
-use dynamics::linear::{LinearOptions, linearise};
+use dynamics::linear::LinearOptions;
 use eigen::NoProgress;
 use mesh_core::generate::{self, TetBoxParams};
 use spacetime::{
@@ -15,48 +15,11 @@ use spacetime::{
     Space, StvkPoseModes, Velocity, preprocess,
 };
 use std::sync::Arc;
+use test_support::cubic::clamped_cubic;
+use test_support::free_vibration::FreeVibration;
 
 fn full(model: &LinearisedModel, sub: &Subspace) -> DecoupledModel {
     preprocess(model, sub, &Space::Full, None, &PreprocessOptions::default(), &NoProgress).unwrap()
-}
-
-/// An exact damped free vibration `u(t) = x̂ + Σ_j e^{−δ_j t}(a_j cos η_j t + b_j sin η_j t) φ_j`
-/// of `M ü + (αM + βK) u̇ + K u = 0`, from modes of `dynamics::linear::linearise` (a code path
-/// independent of the spacetime preprocess).
-struct FreeVibration {
-    base: Vec<f64>,
-    modes: Vec<Vec<f64>>,
-    lambda: Vec<f64>,
-    alpha: f64,
-    beta: f64,
-    coef: Vec<(f64, f64)>,
-}
-
-impl FreeVibration {
-    fn omega(&self, j: usize, t: f64) -> (f64, f64) {
-        let l = self.lambda[j];
-        let d = 0.5 * (self.alpha + self.beta * l);
-        let eta = (l - d * d).sqrt();
-        let (a, b) = self.coef[j];
-        let (s, c) = (eta * t).sin_cos();
-        let e = (-d * t).exp();
-        let w = e * (a * c + b * s);
-        let wd = e * ((-d * a + eta * b) * c + (-d * b - eta * a) * s);
-        (w, wd)
-    }
-
-    fn state(&self, t: f64) -> (Vec<f64>, Vec<f64>) {
-        let mut x = self.base.clone();
-        let mut v = vec![0.0; x.len()];
-        for j in 0..self.modes.len() {
-            let (w, wd) = self.omega(j, t);
-            for (i, p) in self.modes[j].iter().enumerate() {
-                x[i] += w * p;
-                v[i] += wd * p;
-            }
-        }
-        (x, v)
-    }
 }
 
 fn vibration(
@@ -66,17 +29,8 @@ fn vibration(
     let (mesh, clamped) = bar();
     let mm = bar_model(&mesh, [0.0; 3]);
     let sub = clamped_subspace(&clamped);
-    let lin =
-        linearise(&mm, &mm.rest, &sub, &LinearOptions { k: 6, ..Default::default() }).unwrap();
-    let pick = [0usize, 2, 3];
-    let fv = FreeVibration {
-        base: mm.rest.clone(),
-        modes: pick.iter().map(|&j| lin.modes[j].clone()).collect(),
-        lambda: pick.iter().map(|&j| lin.eigenvalues[j]).collect(),
-        alpha,
-        beta,
-        coef: vec![(0.02, -0.01), (0.008, 0.004), (-0.005, 0.006)],
-    };
+    let coef = vec![(0.02, -0.01), (0.008, 0.004), (-0.005, 0.006)];
+    let fv = FreeVibration::of_modes(&mm, &sub, 6, &[0, 2, 3], coef, alpha, beta).unwrap();
     (fv, LinearisedModel::from_mesh_model(&mm, None).unwrap(), sub, mesh)
 }
 
@@ -114,7 +68,7 @@ fn check_vibration(dec: DecoupledModel, fv: &FreeVibration, tol: f64) {
     );
     // E_f2 of the exact motion is 0; the minimiser's is rounding (relative to ∫|ü|² ~ λ² amp²).
     let rep = motion.report(&anim).unwrap();
-    let lmax = fv.lambda.iter().fold(0.0f64, |a, l| a.max(*l));
+    let lmax = fv.lambda_max();
     assert!(rep.energy_f2 <= 1e-12 * (lmax * amp).powi(2), "E_f2 = {:e}", rep.energy_f2);
 }
 
@@ -200,48 +154,6 @@ fn hard_keyframes_are_interpolated_and_fixed_vertices_never_move() {
     }
 }
 
-/// An independent clamped cubic spline (Hermite form, knot slopes from the C² tridiagonal
-/// system solved by the Thomas algorithm).
-fn clamped_cubic(t: &[f64], y: &[f64], v0: f64, v1: f64, at: f64) -> f64 {
-    let m = t.len();
-    let h: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
-    let mut s = vec![0.0; m];
-    s[0] = v0;
-    s[m - 1] = v1;
-    if m > 2 {
-        // Rows k = 1..m−2: h_k s_{k−1} + 2(h_{k−1} + h_k) s_k + h_{k−1} s_{k+1} = 3(h_k Δ_{k−1} + h_{k−1} Δ_k)
-        let n = m - 2;
-        let (mut a, mut b, mut c, mut r) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        for k in 1..m - 1 {
-            let (dl, dr) = ((y[k] - y[k - 1]) / h[k - 1], (y[k + 1] - y[k]) / h[k]);
-            a[k - 1] = h[k];
-            b[k - 1] = 2.0 * (h[k - 1] + h[k]);
-            c[k - 1] = h[k - 1];
-            r[k - 1] = 3.0 * (h[k] * dl + h[k - 1] * dr);
-        }
-        r[0] -= a[0] * v0;
-        r[n - 1] -= c[n - 1] * v1;
-        for i in 1..n {
-            let w = a[i] / b[i - 1];
-            b[i] -= w * c[i - 1];
-            r[i] -= w * r[i - 1];
-        }
-        s[n] = r[n - 1] / b[n - 1];
-        for i in (0..n - 1).rev() {
-            s[i + 1] = (r[i] - c[i] * s[i + 2]) / b[i];
-        }
-    }
-    let j = (0..m - 1).find(|&j| at <= t[j + 1]).unwrap_or(m - 2);
-    let (hh, u) = (h[j], (at - t[j]) / h[j]);
-    let (h00, h10, h01, h11) = (
-        2.0 * u.powi(3) - 3.0 * u * u + 1.0,
-        u.powi(3) - 2.0 * u * u + u,
-        -2.0 * u.powi(3) + 3.0 * u * u,
-        u.powi(3) - u * u,
-    );
-    h00 * y[j] + h10 * hh * s[j] + h01 * y[j + 1] + h11 * hh * s[j + 1]
-}
-
 #[test]
 fn zero_stiffness_without_damping_gives_clamped_cubic_splines() {
     // The 4-link rod under gravity (its dense metric): s = 0 removes K and G, α = β = 0.
@@ -269,7 +181,7 @@ fn zero_stiffness_without_damping_gives_clamped_cubic_splines() {
         let x = motion.frame(t).unwrap();
         for c in 0..4 {
             let y: Vec<f64> = poses.iter().map(|p| p[c]).collect();
-            err = err.max((x[c] - clamped_cubic(&times, &y, v0[c], v1[c], t)).abs());
+            err = err.max((x[c] - clamped_cubic(&times, &y, v0[c], v1[c], &[t])[0][0]).abs());
         }
     }
     // Both are the same cubic; the modal detour (ω = ΦᵀM(x − x̂), x = x̂ + Φω with an M of
