@@ -12,6 +12,7 @@ mod io;
 mod ordering;
 mod patchlayout;
 mod peer;
+mod spacetime;
 mod spectral;
 mod wiggly;
 
@@ -24,7 +25,7 @@ use std::process::Command;
 /// Arguments of `cargo xtask bench`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct BenchArgs {
-    /// The benchmark to run (all when omitted). Known: `io`, `spectral`, `wiggly`, `cmc`, `dynamics`, `patchlayout`.
+    /// The benchmark to run (all when omitted). Known: `io`, `spectral`, `ordering`, `wiggly`, `cmc`, `dynamics`, `patchlayout`, `spacetime`.
     pub name: Option<String>,
     /// Also run the peer scripts, creating their Python environment under target/peer-venv
     /// if needed (needs PyPI access the first time).
@@ -53,7 +54,7 @@ pub struct BenchRow {
 
 /// Names of the benchmarks, in the order `bench` without NAME runs them.
 const BENCHES: &[&str] =
-    &["io", "spectral", "ordering", "wiggly", "cmc", "dynamics", "patchlayout"];
+    &["io", "spectral", "ordering", "wiggly", "cmc", "dynamics", "patchlayout", "spacetime"];
 
 /// `cargo xtask bench`: run in release mode (re-invoking cargo when this is a debug build).
 pub fn run(args: &BenchArgs) -> Result<bool, BoxError> {
@@ -99,6 +100,7 @@ pub fn run_inner(args: &BenchArgs) -> Result<bool, BoxError> {
             "cmc" => cmc::run(&dir, args.peer)?,
             "dynamics" => dynamics::run(&dir, args.peer)?,
             "patchlayout" => patchlayout::run(&dir, args.peer)?,
+            "spacetime" => spacetime::run(&dir, args.peer)?,
             _ => unreachable!("checked against BENCHES"),
         };
         let path = write_rows(&dir, name, &rows)?;

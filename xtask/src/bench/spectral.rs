@@ -23,7 +23,7 @@ use std::path::Path;
 use std::time::Instant;
 
 /// Peak resident memory of this process so far (`VmHWM` of /proc/self/status), in MiB.
-fn peak_rss_mib() -> Option<f64> {
+pub(super) fn peak_rss_mib() -> Option<f64> {
     let s = std::fs::read_to_string("/proc/self/status").ok()?;
     let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
     let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
