@@ -66,7 +66,7 @@ pub use motion::{Motion, Report, RunSplines, SolvedPiece};
 pub use preprocess::{
     DecoupledModel, FORMAT_VERSION, FULL_MAX_DIM, KernelInfo, LuxoPoseModes, PoseModes,
     PreprocessOptions, ReducedSpec, RodPoseModes, ShellPoseModes, Space, SpaceInfo, StvkPoseModes,
-    preprocess,
+    pose_mode_options, preprocess,
 };
 pub use projection::Projection;
 pub use scene::{Prepared, Scene, ScenePiece, SceneSpace};

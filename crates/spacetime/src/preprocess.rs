@@ -144,6 +144,32 @@ pub struct ShellPoseModes<'a> {
     pub options: LinearOptions,
 }
 
+/// The eigensolver options of Algorithm 2's per-pose modes: `dynamics::linear`'s defaults
+/// without the LDLᵀ inertia certificate. The modes only add directions to the span `V` (a mode
+/// missed below would change the space, not the correctness of the animation in it), and the
+/// certificate is a second factorisation per pose: on one thread it took 1.0 of the 4.1 s of
+/// a 27k-vertex pose solve (`docs/spacetime.md`, "Benchmarks").
+pub fn pose_mode_options() -> LinearOptions {
+    LinearOptions {
+        eigen: eigen::EigenOptions::default().with_certify(false),
+        ..Default::default()
+    }
+}
+
+impl<'a> ShellPoseModes<'a> {
+    /// The per-pose modes of `mesh` with `params` and [`pose_mode_options`].
+    pub fn new(mesh: &'a TriMesh, params: ShellParams) -> Self {
+        ShellPoseModes { mesh, params, options: pose_mode_options() }
+    }
+}
+
+impl<'a> StvkPoseModes<'a> {
+    /// The per-pose modes of `mesh` with `params` and [`pose_mode_options`].
+    pub fn new(mesh: &'a TetMesh, params: StvkParams) -> Self {
+        StvkPoseModes { mesh, params, options: pose_mode_options() }
+    }
+}
+
 impl PoseModes for ShellPoseModes<'_> {
     fn modes(
         &self,
@@ -422,9 +448,10 @@ fn dense(a: &mesh_core::sparse::SparseMatrix) -> DMatrix<f64> {
 /// All pairs of the dense `K φ = λ M φ` (`M` SPD), ascending, M-orthonormal, each vector's
 /// largest-magnitude entry positive (the lowest index among entries within 10⁻¹² of it), with
 /// backward errors `‖Kφ − λMφ‖ / ((‖K‖_F + |λ|‖M‖_F)‖φ‖)`: the Cholesky reduction
-/// `C = L⁻¹KL⁻ᵀ` and nalgebra's symmetric QR eigensolver. (`eigen`'s dense path was measured at
-/// relative residuals up to 5e-7 on the clamped bar of the tests, against 1e-11 here; see
-/// `docs/spacetime.md` §2.)
+/// `C = L⁻¹KL⁻ᵀ` (a row scaling for a lumped `M`) and a symmetric QR eigensolver — faer's on one
+/// thread, checked, with nalgebra's as the fallback (`eigen`'s dense path, divide and conquer,
+/// was measured at relative residuals up to 5e-7 on the clamped bar of the tests; see
+/// `docs/spacetime.md` §2).
 fn dense_decouple(
     k: &DMatrix<f64>,
     m: &DMatrix<f64>,
@@ -450,29 +477,98 @@ fn dense_decouple(
         (&linv * k * linv.transpose(), linv.transpose())
     };
     let c = (&c + c.transpose()) * 0.5;
+    // faer's blocked tridiagonalisation and QR algorithm (one thread): 2.0 s against
+    // nalgebra's 4.4 s at n = 1374, backward errors 3e-15 (its divide and conquer, the default,
+    // reached only 3e-11 there and 1e-9 on a stiff bar). Kept when every backward error is at
+    // most DENSE_RESIDUAL_TOL; otherwise nalgebra's QR iteration (4e-16 on both) is computed.
+    if let Some((values, vectors)) = faer_eigen(&c) {
+        let out = finish_decouple(k, m, diagonal, &linv_t, &values, &vectors);
+        if out.2.iter().all(|r| *r <= DENSE_RESIDUAL_TOL) {
+            return Ok(out);
+        }
+    }
     let e = c.symmetric_eigen();
+    let values: Vec<f64> = e.eigenvalues.iter().copied().collect();
+    Ok(finish_decouple(k, m, diagonal, &linv_t, &values, &e.eigenvectors))
+}
+
+/// All pairs of the symmetric `c` by faer's solver on one thread (`Par::Seq`: the same bits
+/// whatever the thread count); `None` if it fails.
+fn faer_eigen(c: &DMatrix<f64>) -> Option<(Vec<f64>, DMatrix<f64>)> {
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::linalg::evd;
+    let n = c.nrows();
+    let a = faer::Mat::<f64>::from_fn(n, n, |i, j| c[(i, j)]);
+    let mut s = faer::diag::Diag::<f64>::zeros(n);
+    let mut u = faer::Mat::<f64>::zeros(n, n);
+    let par = faer::Par::Seq;
+    // The QR algorithm on the tridiagonal form, never divide and conquer (whose results were
+    // measured at backward errors of 3e-11 on the block and 1e-9 on a stiff bar).
+    let mut config = <evd::SelfAdjointEvdParams as faer::Auto<f64>>::auto();
+    config.recursion_threshold = usize::MAX;
+    let params = faer::Spec::<evd::SelfAdjointEvdParams, f64>::new(config);
+    let req = evd::self_adjoint_evd_scratch::<f64>(n, evd::ComputeEigenvectors::Yes, par, params);
+    let mut buf = MemBuffer::try_new(req).ok()?;
+    evd::self_adjoint_evd(
+        a.as_ref(),
+        s.as_mut(),
+        Some(u.as_mut()),
+        par,
+        MemStack::new(&mut buf),
+        params,
+    )
+    .ok()?;
+    let values = (0..n).map(|j| s[j]).collect();
+    Some((values, DMatrix::from_fn(n, n, |i, j| u[(i, j)])))
+}
+
+/// Backward error that a dense decoupling must reach (both QR iterations reach 1e-16 to 3e-15
+/// on the tests' models and the block; rounding of an `O(n³)` solve is `≈ n ε`).
+const DENSE_RESIDUAL_TOL: f64 = 1e-12;
+
+/// Sort the pairs of `C v = λ v`, map `φ = L⁻ᵀ v` (a row scaling for a diagonal `M`), fix the
+/// signs, and compute every backward error from one product `K X` (and `M X`).
+fn finish_decouple(
+    k: &DMatrix<f64>,
+    m: &DMatrix<f64>,
+    diagonal: bool,
+    linv_t: &DMatrix<f64>,
+    unsorted: &[f64],
+    vectors: &DMatrix<f64>,
+) -> (Vec<f64>, DMatrix<f64>, Vec<f64>) {
+    let n = k.nrows();
     let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&a, &b| e.eigenvalues[a].total_cmp(&e.eigenvalues[b]));
-    let values: Vec<f64> = order.iter().map(|&j| e.eigenvalues[j]).collect();
-    let mut x = DMatrix::zeros(n, n);
-    for (col, &j) in order.iter().enumerate() {
-        let mut v = &linv_t * e.eigenvectors.column(j);
+    order.sort_by(|&a, &b| unsorted[a].total_cmp(&unsorted[b]));
+    let values: Vec<f64> = order.iter().map(|&j| unsorted[j]).collect();
+    let sorted = DMatrix::from_fn(n, n, |i, col| vectors[(i, order[col])]);
+    let mut x = if diagonal {
+        let mut x = sorted;
+        for i in 0..n {
+            let s = linv_t[(i, i)];
+            x.row_mut(i).iter_mut().for_each(|v| *v *= s);
+        }
+        x
+    } else {
+        linv_t * sorted
+    };
+    for col in 0..n {
+        let mut v = x.column_mut(col);
         let big = v.iter().fold(0.0f64, |a, b| a.max(b.abs()));
         let first = v.iter().position(|b| b.abs() >= big * (1.0 - 1e-12)).unwrap_or(0);
         if v[first] < 0.0 {
-            v = -v;
+            v.neg_mut();
         }
-        x.set_column(col, &v);
     }
+    let kx = k * &x;
+    let mx = if diagonal { DMatrix::from_fn(n, n, |i, j| m[(i, i)] * x[(i, j)]) } else { m * &x };
     let (kf, mf) = (k.norm(), m.norm());
     let residuals = (0..n)
         .map(|j| {
-            let v = x.column(j);
-            let r = (k * v - m * v * values[j]).norm();
-            r / ((kf + values[j].abs() * mf) * v.norm()).max(f64::MIN_POSITIVE)
+            let r = (kx.column(j) - mx.column(j) * values[j]).norm();
+            r / ((kf + values[j].abs() * mf) * x.column(j).norm()).max(f64::MIN_POSITIVE)
         })
         .collect();
-    Ok((values, x, residuals))
+    (values, x, residuals)
 }
 
 /// The preprocess (Algorithm 1, first part; Algorithm 2 for [`Space::Reduced`]): the decoupled
@@ -878,5 +974,44 @@ impl DecoupledModel {
             check_finite(|| format!("preprocess file {what}"), v)?;
         }
         self.mass.validate()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A badly scaled SPD pencil like a stiff model's: `K = Q diag(10^(8 t)) Qᵀ`, lumped `M`.
+    fn pencil(n: usize) -> (DMatrix<f64>, DMatrix<f64>) {
+        let mut rng = eigen::rng::SplitMix64::new(7);
+        let a = DMatrix::from_fn(n, n, |_, _| rng.next_f64() - 0.5);
+        let q = a.qr().q();
+        let d = DMatrix::from_diagonal(&nalgebra::DVector::from_fn(n, |i, _| {
+            10f64.powf(8.0 * i as f64 / (n - 1) as f64)
+        }));
+        let k = &q * d * q.transpose();
+        let k = (&k + k.transpose()) * 0.5;
+        let m = DMatrix::from_diagonal(&nalgebra::DVector::from_fn(n, |i, _| 1.0 + (i % 3) as f64));
+        (k, m)
+    }
+
+    #[test]
+    fn faer_and_nalgebra_decouplings_agree() {
+        let (k, m) = pencil(40);
+        let (values, _, res) = dense_decouple(&k, &m).unwrap();
+        // The fallback path on the same pencil.
+        let s: Vec<f64> = (0..40).map(|i| 1.0 / m[(i, i)].sqrt()).collect();
+        let c = DMatrix::from_fn(40, 40, |i, j| s[i] * k[(i, j)] * s[j]);
+        let e = c.clone().symmetric_eigen();
+        let lt = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(s));
+        let unsorted: Vec<f64> = e.eigenvalues.iter().copied().collect();
+        let (v2, _, r2) = finish_decouple(&k, &m, true, &lt, &unsorted, &e.eigenvectors);
+        assert!(faer_eigen(&c).is_some());
+        for (a, b) in values.iter().zip(&v2) {
+            // Both backward stable: |Δλ| ≤ n ε ‖C‖ with ‖C‖ ≤ 1e8.
+            assert!((a - b).abs() <= 1e-6, "{a} vs {b}");
+        }
+        // Every backward error at rounding level (DENSE_RESIDUAL_TOL), on both paths.
+        assert!(res.iter().chain(&r2).all(|r| *r <= DENSE_RESIDUAL_TOL), "{res:?}");
     }
 }

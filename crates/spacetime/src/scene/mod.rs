@@ -21,7 +21,6 @@ use crate::preprocess::{
 };
 use dynamics::chain::Rod;
 use dynamics::constraints::{Axis, Constraints, Plane};
-use dynamics::linear::LinearOptions;
 use dynamics::luxo::Luxo;
 use dynamics::shell::ShellParams;
 use dynamics::stvk::{Material, StvkParams};
@@ -248,14 +247,9 @@ impl Scene {
 
     /// Algorithm 2's per-pose modes for the body.
     fn pose_modes(&self) -> Option<Box<dyn PoseModes + '_>> {
-        let options = LinearOptions::default();
         match &self.body {
-            Body::Shell { mesh, params } => {
-                Some(Box::new(ShellPoseModes { mesh, params: *params, options }))
-            }
-            Body::Stvk { mesh, params } => {
-                Some(Box::new(StvkPoseModes { mesh, params: *params, options }))
-            }
+            Body::Shell { mesh, params } => Some(Box::new(ShellPoseModes::new(mesh, *params))),
+            Body::Stvk { mesh, params } => Some(Box::new(StvkPoseModes::new(mesh, *params))),
             Body::Rod(rod) => Some(Box::new(RodPoseModes { rod })),
             Body::Luxo(lamp) => Some(Box::new(LuxoPoseModes { lamp })),
         }
