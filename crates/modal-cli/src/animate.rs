@@ -33,6 +33,10 @@ pub struct AnimateArgs {
     /// Number of snapshots of the contact sheet.
     #[arg(long, default_value_t = 8)]
     pub preview_panels: usize,
+    /// Keep the preprocess in this file: reuse it while the body, constraints, spaces and
+    /// (reduced) poses are unchanged, else compute it and write the file.
+    #[arg(long, value_name = "FILE.json")]
+    pub preprocessed: Option<PathBuf>,
     /// glTF: always bake frames as morph targets (for viewers that cap active targets).
     #[arg(long)]
     pub bake: bool,
@@ -88,16 +92,20 @@ pub fn run(args: &AnimateArgs) -> Result<()> {
             p.display()
         )));
     }
-    if let Some(p) = &args.preview {
+    for p in args.preview.iter().chain(&args.preprocessed) {
         spacetime::export::check_folder(p)?;
     }
     if args.preview_panels == 0 || args.preview_panels > 64 {
         return Err(CliError::Usage("--preview-panels must be in 1..=64".into()));
     }
     let bar = StageBar::new();
-    let prepared = scene.preprocess(&PreprocessOptions::default(), &bar);
+    let opts = PreprocessOptions::default();
+    let prepared = match &args.preprocessed {
+        Some(file) => scene.preprocess_cached(file, &opts, &bar),
+        None => scene.preprocess(&opts, &bar).map(|p| (p, false)),
+    };
     bar.0.finish_and_clear();
-    let prepared = prepared?;
+    let (prepared, preprocess_cached) = prepared?;
     // The first solve projects the keyframes; the second, with those projections cached, is
     // what an edit of times, weights, damping or stiffness costs (Algorithm 1's update).
     let mut cache = spacetime::Projection::new();
@@ -123,6 +131,7 @@ pub fn run(args: &AnimateArgs) -> Result<()> {
         dims: models.iter().map(|m| m.dim()).collect(),
         pieces: prepared.animation.pieces.len(),
         preprocess_seconds: prepared.seconds,
+        preprocess_cached,
         update_seconds,
         solve_seconds,
         energy_f2: report.energy_f2,

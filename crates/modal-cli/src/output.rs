@@ -255,6 +255,9 @@ pub struct AnimateOutput {
     /// keyframes' mode coordinates already projected (what an edit of times, weights, damping
     /// or stiffness costs), no file I/O (s).
     pub update_seconds: f64,
+    /// Whether the preprocess was read from `--preprocessed FILE` (then `preprocess_seconds`
+    /// is the time to read it).
+    pub preprocess_cached: bool,
     /// The first solve, projecting every keyframe pose and velocity as well (s).
     pub solve_seconds: f64,
     /// E_f2 summed over pieces and modes (thesis eq. 2.20).

@@ -308,3 +308,44 @@ fn bad_scenes_exit_1_naming_the_field_and_write_nothing() {
     fails(&["animate", &s, "-o", o, "--preview", sheet.to_str().unwrap()], "sheet.png");
     assert!(!out.exists(), "no output file on error");
 }
+
+#[test]
+fn the_preprocess_file_is_reused_while_the_scene_keeps_its_preprocess() {
+    let b = bar("cache");
+    let cache = b.dir.join("pre.json");
+    let c = cache.to_str().unwrap();
+    let run = |scene: &str, out: &str| {
+        let o = b.dir.join(out);
+        let j =
+            ok_json(&["animate", scene, "-o", o.to_str().unwrap(), "--json", "--preprocessed", c]);
+        (j["preprocess_cached"].as_bool().unwrap(), std::fs::read(o).unwrap())
+    };
+    let s = scene(&b, "a.json", REDUCED, "");
+    let (first, a) = run(&s, "a.pc2");
+    assert!(!first && cache.exists(), "computed and written");
+    let (second, a2) = run(&s, "a2.pc2");
+    assert!(second, "read back");
+    assert_eq!(a, a2, "bit-identical frames from the saved preprocess");
+    // Interaction parameters do not touch the preprocess…
+    let s = scene(&b, "b.json", REDUCED, r#", "stiffness_scale": 2.0"#);
+    let (third, b1) = run(&s, "b.pc2");
+    assert!(third);
+    assert_ne!(a, b1);
+    // …a reduced space's poses do.
+    let moved: String = b
+        .rest
+        .iter()
+        .zip(&b.bent)
+        .map(|(r, q)| format!("{} {} {}\n", q.x, r.y + 0.5 * (q.y - r.y), q.z))
+        .collect();
+    std::fs::write(b.dir.join("bent.txt"), moved).unwrap();
+    let (fourth, _) = run(&s, "c.pc2");
+    assert!(!fourth, "a changed pose recomputes");
+    // A file that is not a preprocess is refused, naming it, and left as it is.
+    std::fs::write(&cache, "not json").unwrap();
+    let out =
+        modal(&["animate", &s, "-o", b.dir.join("d.pc2").to_str().unwrap(), "--preprocessed", c]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("pre.json"));
+    assert_eq!(std::fs::read_to_string(&cache).unwrap(), "not json");
+}

@@ -9,8 +9,11 @@
 //! file and line. [`Scene::preprocess`] then runs Algorithm 1's preprocess once per distinct
 //! (constraints, space) pair and returns the [`Animation`] of the interaction phase.
 
+mod cache;
 mod files;
 mod schema;
+
+pub use cache::PREPROCESS_FILE_VERSION;
 
 use crate::animation::{Animation, Damping, Joint, Keyframe, Piece, Pose, Velocity};
 use crate::body::{Body, flatten};
