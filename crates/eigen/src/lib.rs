@@ -126,6 +126,7 @@ fn side_by_side_with<A: Send, B: Send>(
 
 use crate::sparse::{SparseMatrix, symmetry_error};
 use faer::{Mat, Par};
+use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
@@ -182,6 +183,11 @@ pub struct EigenOptions {
     pub seed: u64,
     /// Two eigenvalues closer than `cluster_tol · max(|λ|, 10⁻¹⁰ s)` belong to one cluster.
     pub cluster_tol: f64,
+    /// A remembered symbolic analysis for a caller that solves many problems of one sparsity
+    /// pattern (Algorithm 2's per-pose modes: one mesh, several poses): the fill-reducing
+    /// ordering and symbolic factorisation of `K − σM` are computed once per pattern and
+    /// reused (the same analysis as without the cache, so the same bits). Default `None`.
+    pub analysis_cache: Option<Arc<AnalysisCache>>,
     /// Pairs per slice for spectrum slicing ([`slicing`](self) docs); requests above
     /// `3/2 · slice` pairs are sliced. 0 disables slicing. Default 200: for fewer pairs one run
     /// is faster than slices, which over-compute at their edges and need refined LDLᵀ solves
@@ -202,6 +208,7 @@ impl Default for EigenOptions {
             seed: 0x5eed,
             cluster_tol: 1e-8,
             slice: 200,
+            analysis_cache: None,
         }
     }
 }
@@ -215,6 +222,12 @@ impl EigenOptions {
         self.tol = tol;
         self
     }
+    /// With an [`AnalysisCache`] shared by the solves that get these options.
+    pub fn with_analysis_cache(mut self, cache: Arc<AnalysisCache>) -> Self {
+        self.analysis_cache = Some(cache);
+        self
+    }
+
     /// With the block size [`EigenOptions::block`] set.
     pub fn with_block(mut self, block: usize) -> Self {
         self.block = Some(block);
@@ -478,7 +491,8 @@ fn solve_lanczos(
     let n = k_mat.nrows();
     let par = faer::get_global_parallelism();
     let mut stats = SolverStats::default();
-    let (sigma, llt) = find_shift(k_mat, m, opts.shift, scale, &mut stats)?;
+    let (sigma, llt) =
+        find_shift(k_mat, m, opts.shift, scale, opts.analysis_cache.as_deref(), &mut stats)?;
 
     let b = opts.block.unwrap_or(8).clamp(1, (n / 4).max(1));
     let mut guard = (k / 20).max(4).max(b / 2);
@@ -607,12 +621,53 @@ fn default_max_dim(wanted: usize, b: usize) -> usize {
     (9 * wanted).div_ceil(4).max(wanted + 10 * b)
 }
 
+/// One remembered [`Analysis`] (see [`EigenOptions::analysis_cache`]): the pattern it was made
+/// for (compared entry by entry, so a different pattern is never given a wrong analysis) and
+/// the analysis. Thread-safe; a new pattern replaces the old one.
+#[derive(Default)]
+pub struct AnalysisCache {
+    slot: std::sync::Mutex<Option<(Vec<usize>, Vec<usize>, Analysis)>>,
+}
+
+impl std::fmt::Debug for AnalysisCache {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let n = self.slot.lock().ok().and_then(|s| s.as_ref().map(|(c, _, _)| c.len() - 1));
+        f.debug_struct("AnalysisCache").field("pattern_columns", &n).finish()
+    }
+}
+
+impl AnalysisCache {
+    /// An empty cache.
+    pub fn new() -> Self {
+        AnalysisCache::default()
+    }
+
+    /// The analysis of `a`'s pattern: the remembered one when the pattern is the same, else a
+    /// new one (then remembered).
+    pub fn analysis(&self, a: &SparseMatrix) -> Result<Analysis> {
+        let (cp, ri) = (a.symbolic().col_ptr(), a.symbolic().row_idx());
+        if let Ok(slot) = self.slot.lock()
+            && let Some((c, r, an)) = slot.as_ref()
+            && c.as_slice() == cp
+            && r.as_slice() == ri
+        {
+            return Ok(an.clone());
+        }
+        let an = Analysis::new(a)?;
+        if let Ok(mut slot) = self.slot.lock() {
+            *slot = Some((cp.to_vec(), ri.to_vec(), an.clone()));
+        }
+        Ok(an)
+    }
+}
+
 /// Find σ below the spectrum and the Cholesky factor of `K − σM`.
 pub(crate) fn find_shift(
     k_mat: &SparseMatrix,
     m: &Mass<'_>,
     shift: Shift,
     scale: f64,
+    cache: Option<&AnalysisCache>,
     stats: &mut SolverStats,
 ) -> Result<(f64, Factor)> {
     // Every K − σM has the same pattern: one symbolic analysis serves all attempts.
@@ -620,9 +675,10 @@ pub(crate) fn find_shift(
     let mut try_factor = |sigma: f64| -> Result<Option<Factor>> {
         let t = Instant::now();
         let a = shifted(k_mat, m, sigma)?;
-        let an = match analysis.take() {
-            Some(an) => an,
-            None => Analysis::new(&a)?,
+        let an = match (analysis.take(), cache) {
+            (Some(an), _) => an,
+            (None, Some(c)) => c.analysis(&a)?,
+            (None, None) => Analysis::new(&a)?,
         };
         let r = Factor::cholesky_analysed(&a, &an);
         analysis = Some(an);

@@ -124,7 +124,8 @@ pub(super) fn solve_sliced(
     let floor = 1e-10 * scale;
 
     // Slice 0, from below the spectrum.
-    let (sigma0, llt) = find_shift(k_mat, m, opts.shift, scale, &mut stats)?;
+    let (sigma0, llt) =
+        find_shift(k_mat, m, opts.shift, scale, opts.analysis_cache.as_deref(), &mut stats)?;
     // Every shifted matrix of the slices has the pattern of the first factor.
     let analysis = llt.analysis();
     let solve = |x: MatMut<'_, f64>, par: Par| llt.solve_in_place_on(x, par);

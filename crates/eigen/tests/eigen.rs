@@ -306,3 +306,39 @@ fn sparse_mass_lanczos_matches_dense_and_reports_the_full_gram_error() {
     );
     assert!(full < 1e-12, "{full}");
 }
+
+#[test]
+fn an_analysis_cache_gives_the_same_bits_and_follows_the_pattern() {
+    use eigen::AnalysisCache;
+    use std::sync::Arc;
+    let (k, m) = grid(24);
+    let plain = lowest_eigenpairs(&k, Mass::Diagonal(&m), 6, &EigenOptions::default()).unwrap();
+    let cache = Arc::new(AnalysisCache::new());
+    let opts = EigenOptions::default().with_analysis_cache(Arc::clone(&cache));
+    // The first solve fills the cache, the second (a scaled matrix: same pattern) reuses it.
+    let first = lowest_eigenpairs(&k, Mass::Diagonal(&m), 6, &opts).unwrap();
+    let k2 = from_triplets(
+        k.nrows(),
+        k.ncols(),
+        &eigen::sparse::to_triplets(&k)
+            .iter()
+            .map(|t| Triplet::new(t.row, t.col, 2.0 * t.val))
+            .collect::<Vec<_>>(),
+    )
+    .unwrap();
+    let second = lowest_eigenpairs(&k2, Mass::Diagonal(&m), 6, &opts).unwrap();
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&first.values), bits(&plain.values), "the cache changes nothing");
+    let doubled: Vec<f64> = plain.values.iter().map(|l| 2.0 * l).collect();
+    for (a, b) in second.values.iter().zip(&doubled) {
+        // 2K has eigenvalues 2λ: rounding of the solve, tol 3e-13 relative.
+        assert!((a - b).abs() <= 1e-9 * b, "{a} vs {b}");
+    }
+    // Another pattern (a larger grid) gets its own analysis, not the remembered one.
+    let (k3, m3) = grid(20);
+    let other = lowest_eigenpairs(&k3, Mass::Diagonal(&m3), 4, &opts).unwrap();
+    let exact = exact_grid(20, 4);
+    for (a, b) in other.values.iter().zip(&exact) {
+        assert!((a - b).abs() <= 1e-9 * b, "{a} vs {b}");
+    }
+}

@@ -145,15 +145,17 @@ pub struct ShellPoseModes<'a> {
 }
 
 /// The eigensolver options of Algorithm 2's per-pose modes: `dynamics::linear`'s defaults
-/// without the LDLᵀ inertia certificate. The modes only add directions to the span `V` (a mode
-/// missed below would change the space, not the correctness of the animation in it), and the
-/// certificate is a second factorisation per pose: on one thread it took 1.0 of the 4.1 s of
-/// a 27k-vertex pose solve (`docs/spacetime.md`, "Benchmarks").
+/// without the LDLᵀ inertia certificate, and with one [`eigen::AnalysisCache`] for all poses.
+/// The modes only add directions to the span `V` (a mode missed below would change the space,
+/// not the correctness of the animation in it), and the certificate is a second factorisation
+/// per pose: on one thread it took 1.0 of the 4.1 s of a 27k-vertex pose solve. Every pose has
+/// the mesh's pattern, so its ordering and symbolic analysis (0.25 s there) are computed once
+/// (`docs/spacetime.md`, "Benchmarks").
 pub fn pose_mode_options() -> LinearOptions {
-    LinearOptions {
-        eigen: eigen::EigenOptions::default().with_certify(false),
-        ..Default::default()
-    }
+    let eigen = eigen::EigenOptions::default()
+        .with_certify(false)
+        .with_analysis_cache(std::sync::Arc::new(eigen::AnalysisCache::new()));
+    LinearOptions { eigen, ..Default::default() }
 }
 
 impl<'a> ShellPoseModes<'a> {
