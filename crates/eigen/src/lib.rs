@@ -626,12 +626,19 @@ fn default_max_dim(wanted: usize, b: usize) -> usize {
 /// the analysis. Thread-safe; a new pattern replaces the old one.
 #[derive(Default)]
 pub struct AnalysisCache {
-    slot: std::sync::Mutex<Option<(Vec<usize>, Vec<usize>, Analysis)>>,
+    slot: std::sync::Mutex<Option<Remembered>>,
+}
+
+/// A pattern (CSC column pointers and row indices) and its analysis.
+struct Remembered {
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    analysis: Analysis,
 }
 
 impl std::fmt::Debug for AnalysisCache {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let n = self.slot.lock().ok().and_then(|s| s.as_ref().map(|(c, _, _)| c.len() - 1));
+        let n = self.slot.lock().ok().and_then(|s| s.as_ref().map(|r| r.col_ptr.len() - 1));
         f.debug_struct("AnalysisCache").field("pattern_columns", &n).finish()
     }
 }
@@ -647,15 +654,19 @@ impl AnalysisCache {
     pub fn analysis(&self, a: &SparseMatrix) -> Result<Analysis> {
         let (cp, ri) = (a.symbolic().col_ptr(), a.symbolic().row_idx());
         if let Ok(slot) = self.slot.lock()
-            && let Some((c, r, an)) = slot.as_ref()
-            && c.as_slice() == cp
-            && r.as_slice() == ri
+            && let Some(r) = slot.as_ref()
+            && r.col_ptr.as_slice() == cp
+            && r.row_idx.as_slice() == ri
         {
-            return Ok(an.clone());
+            return Ok(r.analysis.clone());
         }
         let an = Analysis::new(a)?;
         if let Ok(mut slot) = self.slot.lock() {
-            *slot = Some((cp.to_vec(), ri.to_vec(), an.clone()));
+            *slot = Some(Remembered {
+                col_ptr: cp.to_vec(),
+                row_idx: ri.to_vec(),
+                analysis: an.clone(),
+            });
         }
         Ok(an)
     }
