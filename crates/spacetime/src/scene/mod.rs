@@ -173,6 +173,8 @@ impl Scene {
         let mut models: Vec<Arc<DecoupledModel>> = Vec::new();
         let mut shared: Vec<(ConstraintSet, usize)> = Vec::new();
         let mut pieces = Vec::with_capacity(self.pieces.len());
+        // One per-pose solver for every piece, so its analysis cache serves them all.
+        let modes = self.pose_modes();
         for (p, piece) in self.pieces.iter().enumerate() {
             let reuse = match piece.space {
                 SceneSpace::Full => {
@@ -214,7 +216,6 @@ impl Scene {
                             Space::Reduced(spec)
                         }
                     };
-                    let modes = self.pose_modes();
                     let dec = preprocess(&model, &sub, &space, modes.as_deref(), opts, progress)?;
                     models.push(Arc::new(dec));
                     if piece.space == SceneSpace::Full {
