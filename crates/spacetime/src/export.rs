@@ -208,13 +208,9 @@ pub fn write(
             reason: "no sample time",
         });
     }
-    let n = motion.n();
-    let mut frames = vec![0.0; n * times.len()];
-    motion.frames_into(times, &mut frames)?;
-    let points: Vec<Vec<Vec3>> =
-        frames.chunks_exact(n).map(|x| body.points(x)).collect::<Result<_>>()?;
     match output {
         Output::Pc2(path) => {
+            let points = frame_points(body, motion, times)?;
             let rate = pc2_rate(times, opts.fps)?;
             // The drawn vertices only (a solid's interior ones are invisible), so the cache
             // matches the surface `modal convert` writes and Blender's Mesh Cache plays it.
@@ -232,7 +228,7 @@ pub fn write(
                     .map_err(|e| Error::Io { path: dir.to_path_buf(), source: e })?;
             }
             let mut files = Vec::with_capacity(times.len());
-            for (k, p) in points.iter().enumerate() {
+            for (k, p) in frame_points(body, motion, times)?.iter().enumerate() {
                 let path = pattern.path(k);
                 let bytes = frame_bytes(body, p, pattern.format, k, times[k])?;
                 mesh_core::io::write_atomic(&path, &bytes)?;
@@ -241,11 +237,19 @@ pub fn write(
             Ok(Written { files, morph_targets: 0, baked: false })
         }
         Output::Glb(path) => {
-            let (bytes, targets, baked) = glb_bytes(body, motion, times, &points, opts.bake)?;
+            let (bytes, targets, baked) = glb_bytes(body, motion, times, opts.bake)?;
             mesh_core::io::write_atomic(path, &bytes)?;
             Ok(Written { files: vec![path.clone()], morph_targets: targets, baked })
         }
     }
+}
+
+/// The drawn points of the motion at every time (one batched evaluation of the frames).
+fn frame_points(body: &Body, motion: &Motion, times: &[f64]) -> Result<Vec<Vec<Vec3>>> {
+    let n = motion.n();
+    let mut frames = vec![0.0; n * times.len()];
+    motion.frames_into(times, &mut frames)?;
+    frames.chunks_exact(n).map(|x| body.points(x)).collect()
 }
 
 /// PC2's sample rate in frames per second: `fps`, or from uniform `times`.
@@ -372,7 +376,6 @@ fn glb_bytes(
     body: &Body,
     motion: &Motion,
     times: &[f64],
-    points: &[Vec<Vec3>],
     bake: bool,
 ) -> Result<(Vec<u8>, usize, bool)> {
     let (kept, elements) = drawn(body);
@@ -435,6 +438,7 @@ fn glb_bytes(
         }
         (base0, targets, names, weights)
     } else {
+        let points = frame_points(body, motion, times)?;
         let base0 = pick(&points[0]);
         let targets: Vec<Vec<Vec3>> = points
             .iter()
@@ -493,13 +497,10 @@ pub fn contact_sheet(
             }
         })
         .collect();
-    let n = motion.n();
-    let mut frames = vec![0.0; n * panels];
-    motion.frames_into(&times, &mut frames)?;
-    let points: Vec<Vec<[f64; 3]>> = frames
-        .chunks_exact(n)
-        .map(|x| Ok(body.points(x)?.iter().map(|p| [p.x, p.y, p.z]).collect()))
-        .collect::<Result<_>>()?;
+    let points: Vec<Vec<[f64; 3]>> = frame_points(body, motion, &times)?
+        .iter()
+        .map(|f| f.iter().map(|p| [p.x, p.y, p.z]).collect())
+        .collect();
     // A panel is a keyframe's when its time is one to 10⁻⁹ of the time span (evenly spaced
     // times hit the first and last keyframe exactly, interior ones only when they fall there).
     let tol = 1e-9 * (end - start).abs().max(1e-300);
