@@ -269,6 +269,36 @@ fn projection_by_product_seconds(anim: &Animation) -> Result<f64, BoxError> {
     Ok(t0.elapsed().as_secs_f64())
 }
 
+/// The update rows' timings of `anim` (best of [`REPEAT`] each): the first solve, which
+/// projects every keyframe (`Φ` read once per piece), and the update after an edit of times,
+/// weights, damping or stiffness, which reuses those projections (`Projection`); with the
+/// replayed parts of [`update_split`].
+struct Updates {
+    first: f64,
+    update: f64,
+    motion: spacetime::Motion,
+    proj: f64,
+    wiggly: f64,
+    product: f64,
+}
+
+fn updates(anim: &Animation) -> Result<Updates, BoxError> {
+    let (first, r) = best_of(REPEAT, || anim.solve());
+    r?;
+    let mut cache = spacetime::Projection::new();
+    anim.solve_cached(&mut cache)?;
+    let (update, motion) = best_of(REPEAT, || anim.solve_cached(&mut cache));
+    let motion = motion?;
+    Ok(Updates {
+        first: first.wall,
+        update: update.wall,
+        proj: min_seconds(|| projection_seconds(anim))?,
+        wiggly: min_seconds(|| wiggly_seconds(&motion))?,
+        product: min_seconds(|| projection_by_product_seconds(anim))?,
+        motion,
+    })
+}
+
 /// Where an update goes: the projections, the wiggly solves (each timed alone, best of
 /// [`REPEAT`]) and the rest of `Animation::solve` (validation, allocation, copies).
 fn update_split(total: f64, proj: f64, product: f64, wig: f64, knots: usize) -> String {
@@ -467,17 +497,8 @@ fn dino(rows: &mut Vec<BenchRow>) -> Result<(), BoxError> {
         stiffness_scale: 1.0,
     };
     eprintln!("bench spacetime: dinosaur update and frames");
-    // The first solve projects every keyframe (Φ read once per piece); an update after an edit
-    // of times, weights, damping or stiffness reuses those projections (Projection).
-    let (ts, first) = best_of(REPEAT, || anim.solve());
-    first?;
-    let mut cache = spacetime::Projection::new();
-    anim.solve_cached(&mut cache)?;
-    let (tu, motion) = best_of(REPEAT, || anim.solve_cached(&mut cache));
-    let motion = motion?;
-    let t_proj = min_seconds(|| projection_seconds(&anim))?;
-    let t_wig = min_seconds(|| wiggly_seconds(&motion))?;
-    let t_prod = min_seconds(|| projection_by_product_seconds(&anim))?;
+    let Updates { first, update, motion, proj: t_proj, wiggly: t_wig, product: t_prod } =
+        updates(&anim)?;
     let report = motion.report(&anim)?;
     let end = times[DINO_KEYFRAMES - 1];
     let frame_times: Vec<f64> = (0..FRAMES).map(|j| end * j as f64 / (FRAMES - 1) as f64).collect();
@@ -519,7 +540,7 @@ fn dino(rows: &mut Vec<BenchRow>) -> Result<(), BoxError> {
             goal(t_pre, 30.0, "s")
         ),
     ));
-    let tu_ms = tu.wall * 1e3;
+    let tu_ms = update * 1e3;
     rows.push(thesis_row(
         "spacetime_dino_update",
         tu_ms,
@@ -527,8 +548,8 @@ fn dino(rows: &mut Vec<BenchRow>) -> Result<(), BoxError> {
         600.0,
         format!(
             "Animation::solve_cached with the keyframes' projections kept (spacetime::Projection): every wiggly coefficient of the 5 pieces (d = 18 each, 11 hard keyframes, rest at the ends and joints), α = 0.1, β = 0.001; the first solve, projecting every pose too, {:.2} ms; {}; keyframe error {:.1e}, E_f2 {:.3e}; one thread, best of {REPEAT}; {}",
-            ts.wall * 1e3,
-            update_split(ts.wall, t_proj, t_prod, t_wig, DINO_KEYFRAMES + DINO_PIECES - 1),
+            first * 1e3,
+            update_split(first, t_proj, t_prod, t_wig, DINO_KEYFRAMES + DINO_PIECES - 1),
             report.keyframe_error,
             report.energy_f2,
             goal(tu_ms, 1.0, "ms")
@@ -648,16 +669,9 @@ fn block(rows: &mut Vec<BenchRow>) -> Result<(), BoxError> {
         stiffness_scale: 1.0,
     };
     eprintln!("bench spacetime: block update");
-    let (ts, first) = best_of(REPEAT, || anim.solve());
-    first?;
-    let mut cache = spacetime::Projection::new();
-    anim.solve_cached(&mut cache)?;
-    let (tu, motion) = best_of(REPEAT, || anim.solve_cached(&mut cache));
-    let motion = motion?;
+    let Updates { first, update, motion, proj: t_proj, wiggly: t_wig, product: t_prod } =
+        updates(&anim)?;
     let report = motion.report(&anim)?;
-    let t_proj = min_seconds(|| projection_seconds(&anim))?;
-    let t_wig = min_seconds(|| wiggly_seconds(&motion))?;
-    let t_prod = min_seconds(|| projection_by_product_seconds(&anim))?;
     rows.push(thesis_row(
         "spacetime_block_preprocess",
         t_pre,
@@ -669,7 +683,7 @@ fn block(rows: &mut Vec<BenchRow>) -> Result<(), BoxError> {
             goal(t_pre, 5.0, "s")
         ),
     ));
-    let tu_ms = tu.wall * 1e3;
+    let tu_ms = update * 1e3;
     rows.push(thesis_row(
         "spacetime_block_update",
         tu_ms,
@@ -677,8 +691,8 @@ fn block(rows: &mut Vec<BenchRow>) -> Result<(), BoxError> {
         540.0,
         format!(
             "Animation::solve_cached of the jumping block (the keyframes' projections kept): 3 pieces (base fixed, free, base fixed; C¹ take-off with a prescribed upward velocity, landing with the base moving down), 6 hard keyframes, {d_fixed} / {d_free} / {d_fixed} modes, α = 0.2, β = 0.001; the first solve, projecting every pose too, {:.2} ms; {}; keyframe error {:.1e}; one thread, best of {REPEAT}; {}",
-            ts.wall * 1e3,
-            update_split(ts.wall, t_proj, t_prod, t_wig, 8),
+            first * 1e3,
+            update_split(first, t_proj, t_prod, t_wig, 8),
             report.keyframe_error,
             goal(tu_ms, 5.0, "ms")
         ),
