@@ -67,7 +67,7 @@ fn check_vibration(dec: DecoupledModel, fv: &FreeVibration, tol: f64) {
 }
 
 fn check_vibration_with(dec: DecoupledModel, fv: &FreeVibration, tol: f64, ends: [EndKind; 2]) {
-    let times = [0.0, 0.35, 0.8, 1.2];
+    let times = VIBRATION_TIMES;
     let mut anim = Animation::new(Arc::new(dec), vibration_keyframes(fv, &times, ends));
     anim.damping = Damping { alpha: fv.alpha, beta: fv.beta };
     let motion = anim.solve().unwrap();
@@ -102,23 +102,28 @@ fn free_vibration_is_reproduced_in_the_full_space() {
     check_vibration(dec, &fv, 1e-9);
 }
 
+/// The keyframe times of the vibration oracles.
+const VIBRATION_TIMES: [f64; 4] = [0.0, 0.35, 0.8, 1.2];
+
+/// The Algorithm 2 space of the vibration's keyframe poses ([`VIBRATION_TIMES`]):
+/// k = 4 ≤ 6 modes per keyframe of the energy at each pose, in the clamped subspace; the
+/// excited modes enter only through the keyframe differences (not inserted by hand).
+fn vibration_space(
+    fv: &FreeVibration,
+    model: &LinearisedModel,
+    sub: &Subspace,
+    mesh: &mesh_core::TetMesh,
+) -> DecoupledModel {
+    let poses: Vec<Vec<f64>> = VIBRATION_TIMES.iter().map(|&t| fv.state(t).0).collect();
+    let pm = StvkPoseModes { mesh, params: STVK, options: LinearOptions::default() };
+    let space = Space::Reduced(ReducedSpec::new(poses, 4));
+    preprocess(model, sub, &space, Some(&pm), &PreprocessOptions::default(), &NoProgress).unwrap()
+}
+
 #[test]
 fn free_vibration_is_reproduced_in_the_algorithm2_space() {
     let (fv, model, sub, mesh) = vibration(0.2, 0.002);
-    let times = [0.0, 0.35, 0.8, 1.2];
-    let poses: Vec<Vec<f64>> = times.iter().map(|&t| fv.state(t).0).collect();
-    // k = 4 ≤ 6 modes per keyframe of the energy at each pose, in the clamped subspace; the
-    // excited modes enter only through the keyframe differences (not inserted by hand).
-    let pm = StvkPoseModes { mesh: &mesh, params: STVK, options: LinearOptions::default() };
-    let dec = preprocess(
-        &model,
-        &sub,
-        &Space::Reduced(ReducedSpec::new(poses, 4)),
-        Some(&pm),
-        &PreprocessOptions::default(),
-        &NoProgress,
-    )
-    .unwrap();
+    let dec = vibration_space(&fv, &model, &sub, &mesh);
     assert!(dec.dim() <= 4 * 5 && dec.dim() >= 4, "dim {}", dec.dim());
     // The keyframe differences span the three excited modes (SVD rank tolerance 1e-8, columns
     // accurate to ~1e-12), so the reduced eigenpairs contain them. Measured 3e-11 of the
@@ -139,18 +144,7 @@ fn free_vibration_is_reproduced_with_exact_end_accelerations() {
         // measured 1.4e-10 of the amplitude for every combination; bound 1e-9.
         check_vibration_with(full(&model, &sub), &fv, 1e-9, ends);
     }
-    let times = [0.0, 0.35, 0.8, 1.2];
-    let poses: Vec<Vec<f64>> = times.iter().map(|&t| fv.state(t).0).collect();
-    let pm = StvkPoseModes { mesh: &mesh, params: STVK, options: LinearOptions::default() };
-    let dec = preprocess(
-        &model,
-        &sub,
-        &Space::Reduced(ReducedSpec::new(poses, 4)),
-        Some(&pm),
-        &PreprocessOptions::default(),
-        &NoProgress,
-    )
-    .unwrap();
+    let dec = vibration_space(&fv, &model, &sub, &mesh);
     // The Algorithm 2 space of the keyframes contains the excited modes (see above): measured
     // 3.3e-11; bound 1e-9.
     check_vibration_with(dec, &fv, 1e-9, [a, a]);
