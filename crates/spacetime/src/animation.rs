@@ -35,7 +35,8 @@
 //! *runs* solved separately (the velocity decouples the two sides).
 
 use crate::error::{Error, Result, check_finite, check_len, check_non_negative};
-use crate::motion::{Motion, RunSplines, SolvedPiece};
+use crate::motion::{Group, Motion, RunSplines, SolvedPiece};
+use crate::multipoint::Method;
 use crate::preprocess::DecoupledModel;
 use crate::projection::{Projection, Slot};
 use nalgebra::DMatrix;
@@ -169,8 +170,13 @@ pub enum Joint {
 /// it. Keyframes are sorted by time inside the piece (any order may be given).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Piece {
-    /// Index into [`Animation::models`].
+    /// Index into [`Animation::models`] (the one-point model).
     pub model: usize,
+    /// Multi-point dynamics (§2.8, [`Animation::method`] blend or couple): one model per knot
+    /// of the piece in time order — for a later piece the joint knot first, then the
+    /// keyframes sorted by time — each linearised at its own state and all in one space.
+    /// Empty: one-point with [`Piece::model`].
+    pub models: Vec<usize>,
     /// The keyframes.
     pub keyframes: Vec<Keyframe>,
     /// The joint with the previous piece (ignored for the first piece).
@@ -193,6 +199,9 @@ pub struct Animation {
     pub damping: Damping,
     /// Stiffness scale `s ≥ 0` (`K → sK`, `G → sG`).
     pub stiffness_scale: f64,
+    /// How the models of a multi-point piece ([`Piece::models`]) are combined
+    /// (`crate::multipoint`); pieces without them are one-point whatever this says.
+    pub method: Method,
 }
 
 /// What a knot of a piece is.
@@ -204,16 +213,16 @@ pub(crate) enum KnotKind {
 }
 
 #[derive(Debug, Clone)]
-struct Knot {
-    time: f64,
-    kind: KnotKind,
+pub(crate) struct Knot {
+    pub(crate) time: f64,
+    pub(crate) kind: KnotKind,
     /// Mode coordinates of the prescribed velocity.
-    velocity: Option<Vec<f64>>,
+    pub(crate) velocity: Option<Vec<f64>>,
     /// Mode coordinates of the prescribed acceleration (end knots only; then `velocity` is
     /// `None`).
-    acceleration: Option<Vec<f64>>,
+    pub(crate) acceleration: Option<Vec<f64>>,
     /// Keyframe index in the piece (`None` for the joint knot).
-    keyframe: Option<usize>,
+    pub(crate) keyframe: Option<usize>,
 }
 
 impl Animation {
@@ -221,9 +230,10 @@ impl Animation {
     pub fn new(model: Arc<DecoupledModel>, keyframes: Vec<Keyframe>) -> Self {
         Animation {
             models: vec![model],
-            pieces: vec![Piece { model: 0, keyframes, joint: Joint::Smooth }],
+            pieces: vec![Piece { model: 0, models: Vec::new(), keyframes, joint: Joint::Smooth }],
             damping: Damping::default(),
             stiffness_scale: 1.0,
+            method: Method::OnePoint,
         }
     }
 
@@ -268,101 +278,52 @@ impl Animation {
         if self.pieces.is_empty() {
             return Err(Error::TooFewKeyframes { piece: 0, got: 0, needed: 2 });
         }
-        cache.match_shape(self.pieces.iter().map(|p| (p.model, p.keyframes.len())).collect());
+        let lanes: Vec<(usize, usize, usize)> = self
+            .pieces
+            .iter()
+            .enumerate()
+            .flat_map(|(p, piece)| {
+                self.members(piece).into_iter().map(move |m| (p, m, piece.keyframes.len()))
+            })
+            .collect();
+        cache.match_shape(lanes);
         let mut solved: Vec<SolvedPiece> = Vec::with_capacity(self.pieces.len());
+        let mut groups: Vec<Group> = Vec::with_capacity(self.pieces.len());
         // The previous piece's last keyframe: (its index, time, pose, the velocity it ends with).
         let mut joint: Option<(usize, f64, &Vec<f64>, JointVelocity)> = None;
+        let mut lane = 0;
         for (p, piece) in self.pieces.iter().enumerate() {
-            let model = self.models.get(piece.model).ok_or(Error::ModelIndex {
-                piece: p,
-                model: piece.model,
-                count: self.models.len(),
-            })?;
+            let members = self.members(piece);
             let order = sorted(p, &piece.keyframes)?;
             let needed = if p == 0 { 2 } else { 1 };
             if order.len() < needed {
                 return Err(Error::TooFewKeyframes { piece: p, got: order.len(), needed });
             }
-            let mut knots = Vec::with_capacity(order.len() + 1);
-            cache.fill_poses(
-                model,
-                p,
-                joint.as_ref().map(|j| (j.0, j.2.as_slice())),
-                &piece.keyframes,
-            )?;
-            if let Some((src, t, pose, v)) = joint.take() {
-                let first = order[0];
-                if piece.keyframes[first].time <= t {
-                    return Err(Error::PieceOrder {
-                        piece: p,
-                        keyframe: first,
-                        time: piece.keyframes[first].time,
-                        joint: t,
-                    });
-                }
-                let ctx = || format!("piece {p} joint");
-                let slot = Slot::JointVelocity(src);
-                let velocity = match (&piece.joint, v) {
-                    (Joint::Jump(v), _) => {
-                        cache.get(p, slot, || project_velocity(model, Some(v), "velocity", ctx))?
-                    }
-                    (Joint::Smooth, JointVelocity::Given(v)) => {
-                        cache.get(p, slot, || project_velocity(model, v, "velocity", ctx))?
-                    }
-                    // Depends on the previous piece's solve: never cached.
-                    (Joint::Smooth, JointVelocity::Reached(field)) => {
-                        model.velocity_coordinates(&field)?
-                    }
-                };
-                let coordinates =
-                    cache.get(p, Slot::JointPose(src), || project_pose(model, pose, ctx))?;
-                knots.push(Knot {
-                    time: t,
-                    kind: KnotKind::Hard(coordinates),
-                    velocity: Some(velocity),
-                    acceleration: None,
-                    keyframe: None,
+            let method = if piece.models.is_empty() { Method::OnePoint } else { self.method };
+            let knot_count = order.len() + usize::from(joint.is_some());
+            if !piece.models.is_empty() && piece.models.len() != knot_count {
+                return Err(Error::MultiPoint {
+                    piece: p,
+                    reason: format!(
+                        "{} models given for {knot_count} knots (one per knot: the joint, then \
+                         the keyframes by time)",
+                        piece.models.len()
+                    ),
                 });
             }
-            let last = *order.last().unwrap_or(&0);
-            for (pos, &k) in order.iter().enumerate() {
-                let kf = &piece.keyframes[k];
-                let ctx = || format!("piece {p} keyframe {k}");
-                let end = pos + 1 == order.len() || (knots.is_empty() && pos == 0);
-                let kind = knot_kind(model, cache, p, k, kf, ctx)?;
-                if kf.acceleration.is_some() {
-                    let reason = if !end {
-                        Some(
-                            "an acceleration is an end condition (the first keyframe of the \
-                             first piece or the last keyframe of a piece)",
-                        )
-                    } else if kf.velocity.is_some() {
-                        Some(
-                            "an end takes a velocity or an acceleration, not both (a wiggly \
-                             spline has one condition per end)",
-                        )
-                    } else {
-                        None
-                    };
-                    if let Some(reason) = reason {
-                        return Err(Error::EndCondition { piece: p, keyframe: k, reason });
-                    }
-                }
-                let acceleration = match &kf.acceleration {
-                    Some(a) => Some(cache.get(p, Slot::Acceleration(k), || {
-                        project_velocity(model, Some(a), "acceleration", ctx)
-                    })?),
-                    None => None,
-                };
-                let velocity = if kf.velocity.is_some() || (end && acceleration.is_none()) {
-                    Some(cache.get(p, Slot::Velocity(k), || {
-                        project_velocity(model, kf.velocity.as_ref(), "velocity", ctx)
-                    })?)
-                } else {
-                    None
-                };
-                knots.push(Knot { time: kf.time, kind, velocity, acceleration, keyframe: Some(k) });
+            let mut member_knots: Vec<(usize, &Arc<DecoupledModel>, Vec<Knot>)> =
+                Vec::with_capacity(members.len());
+            for &mi in &members {
+                let model = self.models.get(mi).ok_or(Error::ModelIndex {
+                    piece: p,
+                    model: mi,
+                    count: self.models.len(),
+                })?;
+                let knots = piece_knots(p, lane, model, piece, &order, joint.as_ref(), cache)?;
+                member_knots.push((mi, model, knots));
+                lane += 1;
             }
+            let last = *order.last().unwrap_or(&0);
             let joint_pose = if p + 1 < self.pieces.len() {
                 let kf = &piece.keyframes[last];
                 match (&kf.pose, kf.weight) {
@@ -372,28 +333,139 @@ impl Animation {
             } else {
                 None
             };
-            let sp = solve_piece(
-                p,
-                piece.model,
-                model,
-                &knots,
-                &piece.keyframes,
-                self.damping,
-                self.stiffness_scale,
-            )?;
+            let first = solved.len();
+            match method {
+                Method::OnePoint | Method::Blend => {
+                    for (mi, model, knots) in &member_knots {
+                        solved.push(solve_piece(
+                            p,
+                            *mi,
+                            model,
+                            knots,
+                            &piece.keyframes,
+                            self.damping,
+                            self.stiffness_scale,
+                        )?);
+                    }
+                }
+                Method::Couple => {
+                    solved.extend(crate::coupling::solve_coupled(
+                        p,
+                        &member_knots,
+                        self.damping,
+                        self.stiffness_scale,
+                        cache,
+                    )?);
+                }
+            }
+            let knots: Vec<f64> = member_knots[0].2.iter().map(|k| k.time).collect();
+            groups.push(Group { method, members: first..solved.len(), knots });
             if let Some((src, t, x)) = joint_pose {
                 let kf = &piece.keyframes[last];
                 let v = match kf.acceleration {
-                    // The velocity this piece reaches at its acceleration end.
-                    Some(_) => JointVelocity::Reached(sp.velocity_at(p, t)?),
+                    // The velocity this piece reaches at its acceleration end (the last
+                    // member has full weight there, for every method).
+                    Some(_) => JointVelocity::Reached(solved[solved.len() - 1].velocity_at(p, t)?),
                     None => JointVelocity::Given(kf.velocity.as_ref()),
                 };
                 joint = Some((src, t, x, v));
             }
-            solved.push(sp);
         }
-        Ok(Motion::new(solved))
+        Ok(Motion::with_groups(solved, groups))
     }
+
+    /// The models of a piece: its multi-point models, or its one model.
+    fn members(&self, piece: &Piece) -> Vec<usize> {
+        if piece.models.is_empty() { vec![piece.model] } else { piece.models.clone() }
+    }
+}
+
+/// The knots of piece `p` in the coordinates of `model` (cache lane `lane`): the joint knot of
+/// a later piece (the previous piece's last keyframe), then the keyframes by time, with their
+/// velocities and accelerations projected and validated.
+fn piece_knots(
+    p: usize,
+    lane: usize,
+    model: &Arc<DecoupledModel>,
+    piece: &Piece,
+    order: &[usize],
+    joint: Option<&(usize, f64, &Vec<f64>, JointVelocity)>,
+    cache: &mut Projection,
+) -> Result<Vec<Knot>> {
+    let mut knots = Vec::with_capacity(order.len() + 1);
+    cache.fill_poses(model, lane, p, joint.map(|j| (j.0, j.2.as_slice())), &piece.keyframes)?;
+    if let Some((src, t, pose, v)) = joint {
+        let (src, t) = (*src, *t);
+        let first = order[0];
+        if piece.keyframes[first].time <= t {
+            return Err(Error::PieceOrder {
+                piece: p,
+                keyframe: first,
+                time: piece.keyframes[first].time,
+                joint: t,
+            });
+        }
+        let ctx = || format!("piece {p} joint");
+        let slot = Slot::JointVelocity(src);
+        let velocity = match (&piece.joint, v) {
+            (Joint::Jump(v), _) => {
+                cache.get(lane, slot, || project_velocity(model, Some(v), "velocity", ctx))?
+            }
+            (Joint::Smooth, JointVelocity::Given(v)) => {
+                cache.get(lane, slot, || project_velocity(model, *v, "velocity", ctx))?
+            }
+            // Depends on the previous piece's solve: never cached.
+            (Joint::Smooth, JointVelocity::Reached(field)) => model.velocity_coordinates(field)?,
+        };
+        let coordinates =
+            cache.get(lane, Slot::JointPose(src), || project_pose(model, pose, ctx))?;
+        knots.push(Knot {
+            time: t,
+            kind: KnotKind::Hard(coordinates),
+            velocity: Some(velocity),
+            acceleration: None,
+            keyframe: None,
+        });
+    }
+    for (pos, &k) in order.iter().enumerate() {
+        let kf = &piece.keyframes[k];
+        let ctx = || format!("piece {p} keyframe {k}");
+        let end = pos + 1 == order.len() || (knots.is_empty() && pos == 0);
+        let kind = knot_kind(model, cache, lane, p, k, kf, ctx)?;
+        if kf.acceleration.is_some() {
+            let reason = if !end {
+                Some(
+                    "an acceleration is an end condition (the first keyframe of the \
+                     first piece or the last keyframe of a piece)",
+                )
+            } else if kf.velocity.is_some() {
+                Some(
+                    "an end takes a velocity or an acceleration, not both (a wiggly \
+                     spline has one condition per end)",
+                )
+            } else {
+                None
+            };
+            if let Some(reason) = reason {
+                return Err(Error::EndCondition { piece: p, keyframe: k, reason });
+            }
+        }
+        let acceleration = match &kf.acceleration {
+            Some(a) => Some(cache.get(lane, Slot::Acceleration(k), || {
+                project_velocity(model, Some(a), "acceleration", ctx)
+            })?),
+            None => None,
+        };
+        let velocity = if kf.velocity.is_some() || (end && acceleration.is_none()) {
+            Some(cache.get(lane, Slot::Velocity(k), || {
+                project_velocity(model, kf.velocity.as_ref(), "velocity", ctx)
+            })?)
+        } else {
+            None
+        };
+        knots.push(Knot { time: kf.time, kind, velocity, acceleration, keyframe: Some(k) });
+    }
+    Ok(knots)
 }
 
 /// The velocity a piece ends with at a joint: the last keyframe's prescribed one (`None`: 0),
@@ -478,6 +550,7 @@ fn project_velocity(
 fn knot_kind(
     m: &DecoupledModel,
     cache: &mut Projection,
+    lane: usize,
     p: usize,
     k: usize,
     kf: &Keyframe,
@@ -488,10 +561,10 @@ fn knot_kind(
     }
     match (&kf.pose, kf.weight) {
         (Pose::Full(x), None) => {
-            Ok(KnotKind::Hard(cache.get(p, Slot::Pose(k), || project_pose(m, x, &ctx))?))
+            Ok(KnotKind::Hard(cache.get(lane, Slot::Pose(k), || project_pose(m, x, &ctx))?))
         }
         (Pose::Full(x), Some(weight)) => Ok(KnotKind::Soft {
-            target: cache.get(p, Slot::Pose(k), || project_pose(m, x, &ctx))?,
+            target: cache.get(lane, Slot::Pose(k), || project_pose(m, x, &ctx))?,
             weight,
         }),
         (Pose::Partial { .. }, None) => Err(Error::PartialKeyframe {

@@ -130,6 +130,15 @@ pub enum Error {
         /// Keyframe index in the piece.
         keyframe: usize,
     },
+    /// A multi-point piece (§2.8) cannot be solved as given: models and knots do not match, a
+    /// keyframe coupling cannot take (soft or partial), or the coupled system failed.
+    #[error("piece {piece}: multi-point dynamics: {reason}")]
+    MultiPoint {
+        /// Piece index.
+        piece: usize,
+        /// What is wrong.
+        reason: String,
+    },
     /// An end condition is misplaced: an acceleration on a keyframe that is not an end of its
     /// piece (the first keyframe of the first piece or the last keyframe of a piece), or an end
     /// with both a velocity and an acceleration.

@@ -427,13 +427,17 @@ fn glb_bytes(
         }
         let mut weights = vec![0.0; times.len() * targets.len()];
         for (k, &t) in times.iter().enumerate() {
-            let (p, w) = motion.coordinates(t)?;
-            let mi = motion.pieces()[p].model_index();
-            let Some(&(_, start, dim, off)) = blocks.iter().find(|b| b.0 == mi) else { continue };
+            // x(t) = Σ h (x_b + Φ ω) − base0 over the models with weight (blending: two).
             let row = &mut weights[k * targets.len()..(k + 1) * targets.len()];
-            row[start..start + dim].copy_from_slice(&w[..dim]);
-            if let Some(o) = off {
-                row[o] = 1.0;
+            for (p, h, w) in motion.weighted_coordinates(t)? {
+                let mi = motion.pieces()[p].model_index();
+                let Some(&(_, start, dim, off)) = blocks.iter().find(|b| b.0 == mi) else {
+                    continue;
+                };
+                row[start..start + dim].iter_mut().zip(&w[..dim]).for_each(|(r, x)| *r += h * x);
+                if let Some(o) = off {
+                    row[o] += h;
+                }
             }
         }
         (base0, targets, names, weights)

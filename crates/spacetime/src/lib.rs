@@ -50,10 +50,12 @@
 pub mod animation;
 mod bits;
 pub mod body;
+mod coupling;
 pub mod error;
 pub mod export;
 pub mod model;
 pub mod motion;
+pub mod multipoint;
 pub mod preprocess;
 pub mod projection;
 pub mod scene;
@@ -63,10 +65,11 @@ pub use body::{Body, Elements};
 pub use error::{Error, Result};
 pub use model::{LinearisedModel, MassMatrix};
 pub use motion::{Motion, Report, RunSplines, SolvedPiece};
+pub use multipoint::{Jet, Method, Side};
 pub use preprocess::{
     DecoupledModel, FORMAT_VERSION, FULL_MAX_DIM, KernelInfo, LuxoPoseModes, PoseModes,
     PreprocessOptions, ReducedSpec, RodPoseModes, ShellPoseModes, Space, SpaceInfo, StvkPoseModes,
-    pose_mode_options, preprocess,
+    pose_mode_options, preprocess, preprocess_many,
 };
 pub use projection::Projection;
 pub use scene::{Prepared, Scene, ScenePiece, SceneSpace};

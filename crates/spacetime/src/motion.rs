@@ -4,10 +4,12 @@
 
 use crate::animation::{Animation, KnotKind, Pose};
 use crate::error::{Error, Result};
+use crate::multipoint::{Jet, Method, Side, blend_weights, fade_boundaries};
 use crate::preprocess::DecoupledModel;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, MatMut, MatRef, Par};
 use serde::Serialize;
+use std::ops::Range;
 use std::sync::Arc;
 use wiggly::{ModeParams, Parallelism, Sample, SplineBatch};
 
@@ -140,12 +142,25 @@ impl SolvedPiece {
     }
 }
 
+/// How the solved pieces of one animation piece make its motion: `members` index
+/// [`Motion::pieces`]; one-point has one member, blending one per model over the whole piece
+/// (weighted by `crate::multipoint::blend_weights` on `knots`), coupling one per model
+/// interval in time order.
+#[derive(Debug, Clone)]
+pub(crate) struct Group {
+    pub(crate) method: Method,
+    pub(crate) members: Range<usize>,
+    pub(crate) knots: Vec<f64>,
+}
+
 /// The result of [`Animation::solve`]: evaluate frames at any time in
 /// `[first keyframe, last keyframe]`. At a joint the earlier piece is used (both agree on the
-/// pose; the velocity may jump).
+/// pose; the velocity may jump). A multi-point piece (§2.8) is several solved pieces: blended
+/// (`x = Σ_j h_j(t) (z_j + Φ_j ω_j(t))`) or coupled (consecutive in time).
 #[derive(Debug, Clone)]
 pub struct Motion {
     pieces: Vec<SolvedPiece>,
+    groups: Vec<Group>,
 }
 
 /// Residuals and energies of a motion ([`Motion::report`]).
@@ -153,7 +168,11 @@ pub struct Motion {
 pub struct Report {
     /// `E_f2` summed over pieces and modes (eq. 2.20).
     pub energy_f2: f64,
-    /// `E_f2` per piece, per mode.
+    /// `E_f2` per piece.
+    pub energy_f2_per_piece: Vec<f64>,
+    /// `E_f2` per piece, per mode (a multi-point piece: its models' modes one model after the
+    /// other; blending weights each model's force by its `h_j`, `∫ h_j f_j²`, by Gauss–Legendre
+    /// quadrature).
     pub energy_f2_per_mode: Vec<Vec<f64>>,
     /// The largest distance (per vertex, model units) of the motion from a hard full keyframe
     /// at its time — rounding in a space that contains the keyframes.
@@ -161,18 +180,51 @@ pub struct Report {
     /// Per piece, per keyframe (the piece's list order): the largest per-vertex distance from
     /// its pose (hard and soft: all vertices; partial: the listed vertices).
     pub keyframe_errors: Vec<Vec<f64>>,
-    /// Per piece: relative residual of the soft/partial solve.
+    /// Per piece: relative residual of the soft/partial solve (the largest over its models).
     pub soft_residuals: Vec<f64>,
 }
 
+/// A solved piece and one of its runs.
+type RunKey = (usize, usize);
+
+/// One solved piece's share of the motion at a time: (piece, run, `[h, ḣ, ḧ]`).
+type Share = (usize, usize, [f64; 3]);
+
 impl Motion {
+    /// One-point pieces, one each.
+    #[allow(dead_code)]
     pub(crate) fn new(pieces: Vec<SolvedPiece>) -> Self {
-        Motion { pieces }
+        let groups = (0..pieces.len())
+            .map(|p| Group {
+                method: Method::OnePoint,
+                members: p..p + 1,
+                knots: pieces[p].knots.clone(),
+            })
+            .collect();
+        Motion { pieces, groups }
     }
 
-    /// The solved pieces.
+    pub(crate) fn with_groups(pieces: Vec<SolvedPiece>, groups: Vec<Group>) -> Self {
+        Motion { pieces, groups }
+    }
+
+    /// The solved pieces: one per one-point piece, one per model of a multi-point piece
+    /// (blending: each over the whole piece; coupling: each over its model's interval).
     pub fn pieces(&self) -> &[SolvedPiece] {
         &self.pieces
+    }
+
+    /// The animation piece that solved piece `index` belongs to, and its method.
+    pub fn piece_of(&self, index: usize) -> Option<(usize, Method)> {
+        self.groups
+            .iter()
+            .position(|g| g.members.contains(&index))
+            .map(|g| (g, self.groups[g].method))
+    }
+
+    /// The solved pieces (indices into [`Motion::pieces`]) of animation piece `piece`.
+    pub fn members(&self, piece: usize) -> Option<Range<usize>> {
+        self.groups.get(piece).map(|g| g.members.clone())
     }
 
     /// First keyframe time.
@@ -190,23 +242,87 @@ impl Motion {
         self.pieces[0].model.n()
     }
 
-    fn locate(&self, t: f64) -> Result<(usize, usize)> {
+    fn check_time(&self, t: f64) -> Result<()> {
         if !(t >= self.start() && t <= self.end()) {
             return Err(Error::TimeOutOfRange { time: t, start: self.start(), end: self.end() });
         }
-        let p = self.pieces.iter().position(|q| t <= q.end()).unwrap_or(self.pieces.len() - 1);
-        Ok((p, self.pieces[p].run_of(t)))
+        Ok(())
     }
 
-    /// The piece used at time `t` and the mode coordinates `ω(t)` of its model.
+    /// The animation piece at `t` (at a joint: the earlier one, or the later one from the
+    /// right).
+    fn group_at(&self, t: f64, side: Side) -> Result<usize> {
+        self.check_time(t)?;
+        let end = |g: &Group| self.pieces[g.members.end - 1].end();
+        let last = self.groups.len() - 1;
+        Ok(match side {
+            Side::Left => self.groups.iter().position(|g| t <= end(g)),
+            Side::Right => self.groups[..last].iter().position(|g| t < end(g)),
+        }
+        .unwrap_or(last))
+    }
+
+    /// The solved pieces that make the motion of group `g` at `t`, with their weights.
+    fn shares(&self, g: usize, t: f64, side: Side) -> Vec<Share> {
+        let group = &self.groups[g];
+        let run = |p: usize| self.pieces[p].run_of(t);
+        match group.method {
+            Method::OnePoint => {
+                let p = group.members.start;
+                vec![(p, run(p), [1.0, 0.0, 0.0])]
+            }
+            Method::Couple => {
+                let last = group.members.end - 1;
+                let p = group
+                    .members
+                    .clone()
+                    .find(|&p| match side {
+                        Side::Left => t <= self.pieces[p].end(),
+                        Side::Right => p == last || t < self.pieces[p].end(),
+                    })
+                    .unwrap_or(last);
+                vec![(p, run(p), [1.0, 0.0, 0.0])]
+            }
+            Method::Blend => blend_weights(&group.knots, t, side)
+                .into_iter()
+                .map(|(j, h)| {
+                    let p = group.members.start + j;
+                    (p, run(p), h)
+                })
+                .collect(),
+        }
+    }
+
+    fn locate(&self, t: f64) -> Result<Vec<Share>> {
+        let g = self.group_at(t, Side::Left)?;
+        Ok(self.shares(g, t, Side::Left))
+    }
+
+    /// The solved piece with the largest weight at `t` and the mode coordinates `ω(t)` of its
+    /// model (one-point and coupling: the only one).
     pub fn coordinates(&self, t: f64) -> Result<(usize, Vec<f64>)> {
-        let (p, r) = self.locate(t)?;
+        let shares = self.locate(t)?;
+        let best = shares
+            .iter()
+            .max_by(|a, b| a.2[0].total_cmp(&b.2[0]))
+            .copied()
+            .ok_or(Error::TimeOutOfRange { time: t, start: self.start(), end: self.end() })?;
+        Ok((best.0, self.omega(best.0, best.1, t)?))
+    }
+
+    /// Every solved piece with weight at `t`: `(piece, h(t), ω(t))`, so that
+    /// `x(t) = Σ h (x_b + Φ ω)` over them (the morph-target export writes these weights).
+    pub fn weighted_coordinates(&self, t: f64) -> Result<Vec<(usize, f64, Vec<f64>)>> {
+        self.locate(t)?.into_iter().map(|(p, r, h)| Ok((p, h[0], self.omega(p, r, t)?))).collect()
+    }
+
+    fn omega(&self, p: usize, r: usize, t: f64) -> Result<Vec<f64>> {
         let b = &self.pieces[p].runs[r].batch;
         let plan = b.plan(&[t]).map_err(|source| Error::Spline { piece: p, source })?;
         let mut w = vec![0.0; b.len()];
         b.values_into(&plan, &mut w, Parallelism::Sequential)
             .map_err(|source| Error::Spline { piece: p, source })?;
-        Ok((p, w))
+        Ok(w)
     }
 
     /// The frame `x(t) = x_b + Φ ω(t)` (the path of [`Motion::frames`] for one time; a batch
@@ -215,16 +331,57 @@ impl Motion {
         self.frames(&[t])
     }
 
-    /// The velocity `ẋ(t) = Φ ω̇(t)` (at a joint, the earlier piece's end velocity).
+    /// The velocity `ẋ(t)` (at a joint, the earlier piece's end velocity).
     pub fn velocity(&self, t: f64) -> Result<Vec<f64>> {
-        let (p, _) = self.locate(t)?;
-        self.pieces[p].velocity_at(p, t)
+        Ok(self.jet(t, Side::Left)?.v)
+    }
+
+    /// `x, ẋ, ẍ` at `t` as the one-sided limit from `side` (at a joint between pieces, a
+    /// switch of coupling or a fade boundary of blending the formula changes; elsewhere both
+    /// sides agree). Blending: `ẋ = Σ ḣ_j x_j + h_j ẋ_j`, `ẍ = Σ ḧ_j x_j + 2ḣ_j ẋ_j + h_j ẍ_j`.
+    pub fn jet(&self, t: f64, side: Side) -> Result<Jet> {
+        let g = self.group_at(t, side)?;
+        let n = self.n();
+        let mut jet = Jet { x: vec![0.0; n], v: vec![0.0; n], a: vec![0.0; n] };
+        for (p, r, h) in self.shares(g, t, side) {
+            let piece = &self.pieces[p];
+            // The run from the chosen side at an interior prescribed velocity (C¹ there).
+            let r = match side {
+                Side::Right => piece
+                    .runs
+                    .iter()
+                    .position(|q| t < piece.knots[q.last])
+                    .unwrap_or(piece.runs.len() - 1),
+                Side::Left => r,
+            };
+            let b = &piece.runs[r].batch;
+            let plan = b.plan(&[t]).map_err(|source| Error::Spline { piece: p, source })?;
+            let mut s = vec![Sample::default_at(t); b.len()];
+            b.samples_into(&plan, &mut s, Parallelism::Sequential)
+                .map_err(|source| Error::Spline { piece: p, source })?;
+            let mut x = piece.model.base().to_vec();
+            let mut v = vec![0.0; n];
+            let mut a = vec![0.0; n];
+            for (smp, c) in s.iter().zip(piece.model.modes().chunks_exact(n)) {
+                for i in 0..n {
+                    x[i] += smp.value * c[i];
+                    v[i] += smp.velocity * c[i];
+                    a[i] += smp.acceleration * c[i];
+                }
+            }
+            for i in 0..n {
+                jet.x[i] += h[0] * x[i];
+                jet.v[i] += h[1] * x[i] + h[0] * v[i];
+                jet.a[i] += h[2] * x[i] + 2.0 * h[1] * v[i] + h[0] * a[i];
+            }
+        }
+        Ok(jet)
     }
 
     /// Frames at all `times` (any order), frame-major: frame `j` is
-    /// `out[j·n .. (j+1)·n]`. Times are grouped by piece and run; each group is one
+    /// `out[j·n .. (j+1)·n]`. Times are grouped by solved piece and run; each group is one
     /// `wiggly::EvalPlan` over all modes and one product `x_b 1ᵀ + Φ Ω` (sequential, so the
-    /// result does not depend on the thread count).
+    /// result does not depend on the thread count), added to the frames with its weight.
     pub fn frames(&self, times: &[f64]) -> Result<Vec<f64>> {
         let n = self.n();
         let mut out = vec![0.0; n * times.len()];
@@ -236,21 +393,24 @@ impl Motion {
     pub fn frames_into(&self, times: &[f64], out: &mut [f64]) -> Result<()> {
         let n = self.n();
         crate::error::check_len(|| "frame buffer".into(), n * times.len(), out.len())?;
-        let mut groups: Vec<((usize, usize), Vec<usize>)> = Vec::new();
+        // (solved piece, run) → the frames it adds to, with their weights.
+        let mut groups: Vec<(RunKey, Vec<(usize, f64)>)> = Vec::new();
         for (j, &t) in times.iter().enumerate() {
-            let key = self.locate(t)?;
-            match groups.iter_mut().find(|g| g.0 == key) {
-                Some(g) => g.1.push(j),
-                None => groups.push((key, vec![j])),
+            for (p, r, h) in self.locate(t)? {
+                match groups.iter_mut().find(|g| g.0 == (p, r)) {
+                    Some(g) => g.1.push((j, h[0])),
+                    None => groups.push(((p, r), vec![(j, h[0])])),
+                }
             }
         }
+        out.fill(0.0);
         let mut omega = Vec::new();
         let mut block = Vec::new();
         for ((p, r), idx) in groups {
             let piece = &self.pieces[p];
             let b = &piece.runs[r].batch;
             let d = b.len();
-            let ts: Vec<f64> = idx.iter().map(|&j| times[j]).collect();
+            let ts: Vec<f64> = idx.iter().map(|&(j, _)| times[j]).collect();
             let plan = b.plan(&ts).map_err(|source| Error::Spline { piece: p, source })?;
             let ng = ts.len();
             omega.clear();
@@ -270,40 +430,122 @@ impl Motion {
                 let dst = MatMut::from_column_major_slice_mut(&mut block, n, ng);
                 matmul(dst, Accum::Add, u, w, 1.0, Par::Seq);
             }
-            for (q, &j) in idx.iter().enumerate() {
-                out[j * n..(j + 1) * n].copy_from_slice(&block[q * n..(q + 1) * n]);
+            for (q, &(j, h)) in idx.iter().enumerate() {
+                let src = &block[q * n..(q + 1) * n];
+                // One-point and coupling: h = 1 and 0 + 1·x = x exactly.
+                out[j * n..(j + 1) * n].iter_mut().zip(src).for_each(|(o, x)| *o += h * x);
             }
         }
         Ok(())
+    }
+
+    /// `E_f2` per mode of animation piece `g`, its models one after the other (module docs of
+    /// [`Report`]).
+    fn energy_f2_of(&self, g: usize) -> Result<Vec<f64>> {
+        let group = &self.groups[g];
+        if group.method != Method::Blend {
+            return Ok(group
+                .members
+                .clone()
+                .flat_map(|p| self.pieces[p].energy_f2_per_mode())
+                .collect());
+        }
+        // ∫ h_j f_j² over each window part (constant or smoothstep weights, smooth f_j): a
+        // 4-panel 8-point Gauss–Legendre rule per part.
+        let (nodes, weights) = gauss_legendre_8();
+        let mut out = Vec::new();
+        for (j, p) in group.members.clone().enumerate() {
+            let piece = &self.pieces[p];
+            let d = piece.model.dim();
+            let mut e = vec![0.0; d];
+            let mut cuts: Vec<f64> = group.knots.clone();
+            cuts.extend(fade_boundaries(&group.knots));
+            cuts.sort_by(f64::total_cmp);
+            for w in cuts.windows(2) {
+                let (a, b) = (w[0], w[1]);
+                let mid = 0.5 * (a + b);
+                let h_mid = blend_weights(&group.knots, mid, Side::Left)
+                    .iter()
+                    .find(|(k, _)| *k == j)
+                    .map_or(0.0, |(_, h)| h[0]);
+                let upper = blend_weights(&group.knots, b, Side::Left)
+                    .iter()
+                    .any(|(k, h)| *k == j && h[0] > 0.0);
+                if h_mid == 0.0 && !upper {
+                    continue;
+                }
+                const PANELS: usize = 4;
+                let len = (b - a) / PANELS as f64;
+                for q in 0..PANELS {
+                    let c = a + (q as f64 + 0.5) * len;
+                    for (x, wq) in nodes.iter().zip(&weights) {
+                        let t = c + 0.5 * len * x;
+                        let h = blend_weights(&group.knots, t, Side::Left)
+                            .iter()
+                            .find(|(k, _)| *k == j)
+                            .map_or(0.0, |(_, h)| h[0]);
+                        if h == 0.0 {
+                            continue;
+                        }
+                        let r = piece.run_of(t);
+                        let bt = &piece.runs[r].batch;
+                        let plan =
+                            bt.plan(&[t]).map_err(|source| Error::Spline { piece: p, source })?;
+                        let mut s = vec![Sample::default_at(t); bt.len()];
+                        bt.samples_into(&plan, &mut s, Parallelism::Sequential)
+                            .map_err(|source| Error::Spline { piece: p, source })?;
+                        for (i, smp) in s.iter().enumerate() {
+                            e[i] += 0.5 * len * wq * h * smp.force * smp.force;
+                        }
+                    }
+                }
+            }
+            out.extend(e);
+        }
+        Ok(out)
     }
 
     /// Energies and keyframe residuals against the animation this motion was solved from.
     pub fn report(&self, anim: &Animation) -> Result<Report> {
         crate::error::check_len(
             || "pieces of the animation".into(),
-            self.pieces.len(),
+            self.groups.len(),
             anim.pieces.len(),
         )?;
-        let mut per_mode = Vec::with_capacity(self.pieces.len());
-        let mut errors = Vec::with_capacity(self.pieces.len());
+        let mut per_mode = Vec::with_capacity(self.groups.len());
+        let mut errors = Vec::with_capacity(self.groups.len());
         let mut keyframe_error = 0.0f64;
-        for (p, (sp, piece)) in self.pieces.iter().zip(&anim.pieces).enumerate() {
-            per_mode.push(sp.energy_f2_per_mode());
-            let pd = sp.model.point_dim();
+        let mut soft = Vec::with_capacity(self.groups.len());
+        for (g, piece) in anim.pieces.iter().enumerate() {
+            per_mode.push(self.energy_f2_of(g)?);
+            let group = &self.groups[g];
+            let first = &self.pieces[group.members.start];
+            soft.push(
+                group.members.clone().map(|p| self.pieces[p].soft_residual).fold(0.0, f64::max),
+            );
+            let pd = first.model.point_dim();
             let mut e = vec![0.0; piece.keyframes.len()];
-            for (k, kind) in &sp.kinds {
-                let Some(k) = *k else { continue };
+            // Every keyframe once (a coupled member holds only its own).
+            let mut kinds: Vec<(usize, &KnotKind)> = Vec::new();
+            for p in group.members.clone() {
+                for (k, kind) in &self.pieces[p].kinds {
+                    if let Some(k) = *k
+                        && !kinds.iter().any(|(q, _)| *q == k)
+                    {
+                        kinds.push((k, kind));
+                    }
+                }
+            }
+            for (k, kind) in kinds {
                 let kf = &piece.keyframes[k];
                 // Evaluate in this piece's own splines (at a joint time the earlier piece of
                 // `frame` would be used; both interpolate the joint).
-                let r = sp.run_of(kf.time);
-                let b = &sp.runs[r].batch;
-                let plan =
-                    b.plan(&[kf.time]).map_err(|source| Error::Spline { piece: p, source })?;
-                let mut w = vec![0.0; b.len()];
-                b.values_into(&plan, &mut w, Parallelism::Sequential)
-                    .map_err(|source| Error::Spline { piece: p, source })?;
-                let x = sp.model.state(&w)?;
+                let mut x = vec![0.0; first.model.n()];
+                for (p, r, h) in self.shares(g, kf.time, Side::Left) {
+                    let sp = &self.pieces[p];
+                    let xp = sp.model.state(&self.omega(p, r, kf.time)?)?;
+                    x.iter_mut().zip(&xp).for_each(|(a, b)| *a += h[0] * b);
+                }
                 let dist = |a: &[f64], b: &[f64]| {
                     a.iter().zip(b).map(|(u, v)| (u - v) * (u - v)).sum::<f64>().sqrt()
                 };
@@ -327,14 +569,36 @@ impl Motion {
             }
             errors.push(e);
         }
+        let per_piece: Vec<f64> = per_mode.iter().map(|v| v.iter().sum()).collect();
         Ok(Report {
-            energy_f2: per_mode.iter().flatten().sum(),
+            energy_f2: per_piece.iter().sum(),
+            energy_f2_per_piece: per_piece,
             energy_f2_per_mode: per_mode,
             keyframe_error,
             keyframe_errors: errors,
-            soft_residuals: self.pieces.iter().map(|p| p.soft_residual).collect(),
+            soft_residuals: soft,
         })
     }
+}
+
+/// Nodes and weights of the 8-point Gauss–Legendre rule on `[−1, 1]`.
+fn gauss_legendre_8() -> ([f64; 8], [f64; 8]) {
+    let x = [
+        0.183_434_642_495_649_8,
+        0.525_532_409_916_329,
+        0.796_666_477_413_626_7,
+        0.960_289_856_497_536_3,
+    ];
+    let w = [
+        0.362_683_783_378_362,
+        0.313_706_645_877_887_3,
+        0.222_381_034_453_374_5,
+        0.101_228_536_290_376_3,
+    ];
+    (
+        [-x[3], -x[2], -x[1], -x[0], x[0], x[1], x[2], x[3]],
+        [w[3], w[2], w[1], w[0], w[0], w[1], w[2], w[3]],
+    )
 }
 
 trait DefaultAt {

@@ -577,7 +577,7 @@ fn finish_decouple(
 /// model of `model` in `space`, constrained to `subspace` (`dynamics::constraints`; use
 /// `Subspace::full` for none). `pose_modes` is required for a reduced space. Progress stages:
 /// `"pose modes"` (poses done of all) and the eigensolver's `"eigenpairs"`; `"decouple"` 0/1
-/// then 1/1 around the final dense solve.
+/// then 1/1 around the final dense solve. [`preprocess_many`] with one model.
 pub fn preprocess(
     model: &LinearisedModel,
     subspace: &Subspace,
@@ -586,185 +586,337 @@ pub fn preprocess(
     opts: &PreprocessOptions,
     progress: &dyn Progress,
 ) -> Result<DecoupledModel> {
-    let start = Instant::now();
-    let n = model.dim();
+    preprocess_many(&[model], subspace, space, pose_modes, opts, progress)?
+        .pop()
+        .ok_or(Error::ReducedSpace { reason: "no model was decoupled" })
+}
+
+/// The preprocess of multi-point dynamics (thesis §2.8): one decoupled model per linearisation
+/// `models[j]` (`M_j`, `K_j = ∇²V(z_j)`, `G_j = ∇V(z_j)`, all of the same body), all in **one**
+/// space: in the full space each is `PᵀK_jP y = λ PᵀM_jP y` with base `z_j`; in a reduced
+/// space Algorithm 2 runs once (the metric of `models[0]`, base point `spec.base` or `z_1`) and
+/// each model is decoupled in it with base `z_j`: `K_j = VᵀK(z_j)V`, `G_j = Vᵀ∇V(z_j)`,
+/// `M_j = VᵀM(z_j)V` (eq. 2.35–2.36 at `z_j`). Every `z_j − x_b` must lie in `span V` (give
+/// the linearisation states among `spec.poses`), else [`Error::ReducedSpace`]. `K(z_j)` may be
+/// indefinite away from rest: its negative `λ` are kept (the wiggly basis takes `λ < 0`).
+///
+/// With one model this is [`preprocess`] exactly (base `spec.base` or `x̂`). Each model's
+/// [`DecoupledModel::preprocess_seconds`] counts the shared space and its own decoupling.
+pub fn preprocess_many(
+    models: &[&LinearisedModel],
+    subspace: &Subspace,
+    space: &Space,
+    pose_modes: Option<&dyn PoseModes>,
+    opts: &PreprocessOptions,
+    progress: &dyn Progress,
+) -> Result<Vec<DecoupledModel>> {
+    let Some(first) = models.first() else {
+        return Ok(Vec::new());
+    };
+    let n = first.dim();
     check_len(|| "constraint subspace".into(), n, subspace.n_full)?;
-    if subspace.block != model.point_dim() {
+    if subspace.block != first.point_dim() {
         return Err(Error::Shape {
             what: "constraint subspace coordinates per point".into(),
-            expected: model.point_dim(),
+            expected: first.point_dim(),
             got: subspace.block,
         });
     }
-    let k = model.stiffness();
-    let xhat = model.linearisation();
-    let (base, modes, eigenvalues, modal_gradient, kernel, info, residuals) = match space {
+    for (j, m) in models.iter().enumerate() {
+        check_len(|| format!("linearisation {j} coordinates"), n, m.dim())?;
+        if m.point_dim() != first.point_dim() {
+            return Err(Error::Shape {
+                what: format!("linearisation {j} coordinates per point"),
+                expected: first.point_dim(),
+                got: m.point_dim(),
+            });
+        }
+    }
+    let mut out = Vec::with_capacity(models.len());
+    match space {
         Space::Full => {
             let r = subspace.dim();
             if r > opts.full_max_dim {
                 return Err(Error::FullSpaceTooLarge { dim: r, limit: opts.full_max_dim });
             }
-            progress.report("decouple", 0, 1);
-            let kc = dense(&subspace.project(k)?);
-            let mc = match model.mass() {
-                MassMatrix::Lumped(d) => DMatrix::from_diagonal(&nalgebra::DVector::from_vec(
-                    subspace.project_diagonal(d)?,
-                )),
-                m @ MassMatrix::Dense { .. } => restricted(subspace, |c| m.apply(c))?,
-            };
-            let (values, y, res) = dense_decouple(&kc, &mc)?;
-            progress.report("decouple", 1, 1);
-            let scale = (0..r).map(|i| kc[(i, i)].abs() / mc[(i, i)]).fold(0.0, f64::max);
-            let kernel = kernel_dim_complete(&values, scale, &opts.kernel)?;
-            let mut modes = Vec::with_capacity(n * r);
-            let mut g = Vec::with_capacity(r);
-            for j in 0..r {
-                let yj: Vec<f64> = y.column(j).iter().copied().collect();
-                let phi = subspace.expand(&yj)?;
-                g.push(phi.iter().zip(model.gradient()).map(|(a, b)| a * b).sum());
-                modes.extend_from_slice(&phi);
+            for model in models {
+                let own = Instant::now();
+                let parts = full_model(model, subspace, opts, progress)?;
+                out.push(finish(model, parts, own.elapsed().as_secs_f64()));
             }
-            (xhat.to_vec(), modes, values, g, kernel, SpaceInfo::Full { free: r }, res)
         }
         Space::Reduced(spec) => {
-            // The metric of Algorithm 2: lumped (meshes) or dense (chains, `M = DᵀND`).
-            let dense_mass = match model.mass() {
-                MassMatrix::Lumped(_) => DMatrix::zeros(0, 0),
-                MassMatrix::Dense { n, values } => DMatrix::from_row_slice(*n, *n, values),
-            };
-            let metric = match model.mass() {
-                MassMatrix::Lumped(d) => Metric::Lumped(d),
-                MassMatrix::Dense { .. } => Metric::Dense(&dense_mass),
-            };
-            let pm = pose_modes.ok_or(Error::ReducedSpace {
-                reason: "the per-pose modes (a PoseModes implementation) are required",
-            })?;
+            let shared = Instant::now();
+            let xhat = first.linearisation();
             let base = spec.base.clone().unwrap_or_else(|| xhat.to_vec());
-            check_len(|| "reduced space base point".into(), n, base.len())?;
-            check_finite(|| "reduced space base point".into(), &base)?;
-            let size = xhat.iter().chain(&base).fold(1e-300f64, |a, x| a.max(x.abs()));
-            let tol = opts.constraint_tol * size;
-            let d0: Vec<f64> = base.iter().zip(xhat).map(|(a, b)| a - b).collect();
-            let (vertex, distance) = off_constraints(subspace, &d0)?;
-            if distance > tol {
-                return Err(Error::PoseOffConstraints { pose: usize::MAX, vertex, distance });
-            }
-            for (i, x) in spec.poses.iter().enumerate() {
-                check_len(|| format!("reduced space pose {i}"), n, x.len())?;
-                check_finite(|| format!("reduced space pose {i}"), x)?;
-                let d: Vec<f64> = x.iter().zip(&base).map(|(a, b)| a - b).collect();
-                let (vertex, distance) = off_constraints(subspace, &d)?;
-                if distance > tol {
-                    return Err(Error::PoseOffConstraints { pose: i, vertex, distance });
+            let rs = reduced_basis(first, subspace, spec, &base, pose_modes, opts, progress)?;
+            let t_space = shared.elapsed().as_secs_f64();
+            for model in models {
+                let own = Instant::now();
+                let b =
+                    if models.len() == 1 { base.clone() } else { model.linearisation().to_vec() };
+                if models.len() > 1 {
+                    check_in_span(&rs, model, &base)?;
                 }
+                let parts = reduced_model(model, subspace, &rs, spec, b, opts, progress)?;
+                out.push(finish(model, parts, t_space + own.elapsed().as_secs_f64()));
             }
-            let m = spec.poses.len();
-            let kk = spec.modes_per_keyframe;
-            progress.report("pose modes", 0, m as u64);
-            let mut failure: Option<Error> = None;
-            let rs = reduced_space_with_metric(
-                &spec.poses,
-                &base,
-                metric,
-                |i, x| match pm.modes(i, x, subspace, kk, progress) {
-                    Ok(v) => {
-                        progress.report("pose modes", i as u64 + 1, m as u64);
-                        Ok(v)
-                    }
-                    Err(e) => {
-                        failure = Some(e);
-                        Err(dynamics::Error::InvalidParameter {
-                            name: "pose modes",
-                            reason: format!("pose {i}"),
-                        })
-                    }
-                },
-                &ReductionOptions { rank_tol: spec.rank_tol },
-            );
-            if let Some(e) = failure {
-                return Err(e);
-            }
-            let rs = rs?;
-            // Rounding of the SVD can leave ~1e-17 entries on constrained coordinates: project
-            // every column back onto range P (exact zeros for fixed coordinates).
-            let basis: Vec<Vec<f64>> = rs
-                .basis
-                .iter()
-                .map(|v| subspace.expand(&subspace.restrict(v)?))
-                .collect::<dynamics::Result<_>>()?;
-            let rs = ReducedSpace { basis, ..rs };
-            // G_r = Vᵀ(G + K(x_b − x̂)): the linear force at the base point.
-            let mut gb = model.gradient().to_vec();
-            if d0.iter().any(|v| *v != 0.0) {
-                let dm = Mat::<f64>::from_fn(n, 1, |i, _| d0[i]);
-                let mut kd = Mat::<f64>::zeros(n, 1);
-                eigen::sparse_apply(k, dm.as_ref(), kd.as_mut());
-                gb.iter_mut().enumerate().for_each(|(i, g)| *g += kd[(i, 0)]);
-            }
-            progress.report("decouple", 0, 1);
-            let red = rs.project_with_metric(k, metric, &gb)?;
-            let d = rs.dim();
-            // Re-decouple M_r, K_r with the accurate dense solver of this module.
-            let kr = DMatrix::from_row_slice(d, d, &red.stiffness);
-            let mr = DMatrix::from_row_slice(d, d, &red.mass);
-            let (values, c, _) = dense_decouple(&kr, &mr)?;
-            let g_r: Vec<f64> =
-                (0..d).map(|j| (0..d).map(|a| c[(a, j)] * red.gradient[a]).sum()).collect();
-            progress.report("decouple", 1, 1);
-            let mut modes = vec![0.0; n * d];
-            for j in 0..d {
-                let col = &mut modes[j * n..(j + 1) * n];
-                for (a, v) in rs.basis.iter().enumerate() {
-                    col.iter_mut().zip(v).for_each(|(x, y)| *x += c[(a, j)] * y);
-                }
-            }
-            // Ritz residuals ‖Kφ − λMφ‖ / (‖Kφ‖ + |λ| ‖Mφ‖): how far each reduced mode is from
-            // a mode of the full constrained model (0 when the space contains it).
-            let um = Mat::<f64>::from_fn(n, d, |i, j| modes[j * n + i]);
-            let mut ku = Mat::<f64>::zeros(n, d);
-            eigen::sparse_apply(k, um.as_ref(), ku.as_mut());
-            let residuals = (0..d)
-                .map(|j| {
-                    let l = values[j];
-                    let kuj: Vec<f64> = (0..n).map(|i| ku[(i, j)]).collect();
-                    let uj: Vec<f64> = (0..n).map(|i| um[(i, j)]).collect();
-                    let muj = model.mass().apply(&uj);
-                    // Restricted to range P (the reactions at fixed vertices are not residual).
-                    let (kr, mr) = (subspace.restrict(&kuj)?, subspace.restrict(&muj)?);
-                    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
-                    let r: Vec<f64> = kr.iter().zip(&mr).map(|(a, b)| a - l * b).collect();
-                    Ok(norm(&r) / (norm(&kr) + l.abs() * norm(&mr)).max(f64::MIN_POSITIVE))
-                })
-                .collect::<dynamics::Result<Vec<f64>>>()?;
-            let scale = match metric {
-                Metric::Lumped(mass) => spectral_scale(k, &Mass::Diagonal(mass)),
-                Metric::Dense(m) => {
-                    let kd = eigen::diagonal_of(k);
-                    (0..n).map(|i| kd[i].abs() / m[(i, i)]).fold(0.0, f64::max)
-                }
-            };
-            let kernel = kernel_dim_complete(&values, scale, &opts.kernel)?;
-            let info =
-                SpaceInfo::Reduced { modes_per_keyframe: kk, poses: m, collected: rs.collected };
-            (base, modes, values, g_r, kernel, info, residuals)
         }
-    };
-    let dim = eigenvalues.len();
-    Ok(DecoupledModel {
+    }
+    Ok(out)
+}
+
+/// The pieces of a [`DecoupledModel`] before [`finish`].
+struct Parts {
+    base: Vec<f64>,
+    modes: Vec<f64>,
+    eigenvalues: Vec<f64>,
+    modal_gradient: Vec<f64>,
+    kernel: KernelDecision,
+    info: SpaceInfo,
+    residuals: Vec<f64>,
+}
+
+fn finish(model: &LinearisedModel, p: Parts, seconds: f64) -> DecoupledModel {
+    DecoupledModel {
         format: FORMAT_VERSION,
         point_dim: model.point_dim(),
-        n,
-        dim,
-        base,
-        modes,
-        eigenvalues,
-        modal_gradient,
+        n: model.dim(),
+        dim: p.eigenvalues.len(),
+        base: p.base,
+        modes: p.modes,
+        eigenvalues: p.eigenvalues,
+        modal_gradient: p.modal_gradient,
         mass: model.mass().clone(),
-        kernel: kernel.into(),
-        space: info,
+        kernel: p.kernel.into(),
+        space: p.info,
+        residuals: p.residuals,
+        seconds,
+    }
+}
+
+/// The full space of one linearisation: the dense `PᵀKP y = λ PᵀMP y`, `Φ = P Y`, base `x̂`.
+fn full_model(
+    model: &LinearisedModel,
+    subspace: &Subspace,
+    opts: &PreprocessOptions,
+    progress: &dyn Progress,
+) -> Result<Parts> {
+    let r = subspace.dim();
+    let k = model.stiffness();
+    progress.report("decouple", 0, 1);
+    let kc = dense(&subspace.project(k)?);
+    let mc = match model.mass() {
+        MassMatrix::Lumped(d) => {
+            DMatrix::from_diagonal(&nalgebra::DVector::from_vec(subspace.project_diagonal(d)?))
+        }
+        m @ MassMatrix::Dense { .. } => restricted(subspace, |c| m.apply(c))?,
+    };
+    let (values, y, residuals) = dense_decouple(&kc, &mc)?;
+    progress.report("decouple", 1, 1);
+    let scale = (0..r).map(|i| kc[(i, i)].abs() / mc[(i, i)]).fold(0.0, f64::max);
+    let kernel = kernel_dim_complete(&values, scale, &opts.kernel)?;
+    let n = model.dim();
+    let mut modes = Vec::with_capacity(n * r);
+    let mut g = Vec::with_capacity(r);
+    for j in 0..r {
+        let yj: Vec<f64> = y.column(j).iter().copied().collect();
+        let phi = subspace.expand(&yj)?;
+        g.push(phi.iter().zip(model.gradient()).map(|(a, b)| a * b).sum());
+        modes.extend_from_slice(&phi);
+    }
+    Ok(Parts {
+        base: model.linearisation().to_vec(),
+        modes,
+        eigenvalues: values,
+        modal_gradient: g,
+        kernel,
+        info: SpaceInfo::Full { free: r },
         residuals,
-        seconds: start.elapsed().as_secs_f64(),
     })
+}
+
+/// The metric of Algorithm 2 for `model`: lumped (meshes) or dense (chains, `M = DᵀND`);
+/// `store` keeps the dense matrix alive.
+fn metric_of<'a>(model: &'a LinearisedModel, store: &'a mut DMatrix<f64>) -> Metric<'a> {
+    match model.mass() {
+        MassMatrix::Lumped(d) => Metric::Lumped(d),
+        MassMatrix::Dense { n, values } => {
+            *store = DMatrix::from_row_slice(*n, *n, values);
+            Metric::Dense(store)
+        }
+    }
+}
+
+/// Algorithm 2's basis `V` (M-orthonormal, in `range P`) from `spec.poses` around `base`, with
+/// the per-pose modes of `pose_modes`; every pose and the base checked against the constraints.
+fn reduced_basis(
+    model: &LinearisedModel,
+    subspace: &Subspace,
+    spec: &ReducedSpec,
+    base: &[f64],
+    pose_modes: Option<&dyn PoseModes>,
+    opts: &PreprocessOptions,
+    progress: &dyn Progress,
+) -> Result<ReducedSpace> {
+    let n = model.dim();
+    let xhat = model.linearisation();
+    let mut store = DMatrix::zeros(0, 0);
+    let metric = metric_of(model, &mut store);
+    let pm = pose_modes.ok_or(Error::ReducedSpace {
+        reason: "the per-pose modes (a PoseModes implementation) are required",
+    })?;
+    check_len(|| "reduced space base point".into(), n, base.len())?;
+    check_finite(|| "reduced space base point".into(), base)?;
+    let size = xhat.iter().chain(base).fold(1e-300f64, |a, x| a.max(x.abs()));
+    let tol = opts.constraint_tol * size;
+    let d0: Vec<f64> = base.iter().zip(xhat).map(|(a, b)| a - b).collect();
+    let (vertex, distance) = off_constraints(subspace, &d0)?;
+    if distance > tol {
+        return Err(Error::PoseOffConstraints { pose: usize::MAX, vertex, distance });
+    }
+    for (i, x) in spec.poses.iter().enumerate() {
+        check_len(|| format!("reduced space pose {i}"), n, x.len())?;
+        check_finite(|| format!("reduced space pose {i}"), x)?;
+        let d: Vec<f64> = x.iter().zip(base).map(|(a, b)| a - b).collect();
+        let (vertex, distance) = off_constraints(subspace, &d)?;
+        if distance > tol {
+            return Err(Error::PoseOffConstraints { pose: i, vertex, distance });
+        }
+    }
+    let m = spec.poses.len();
+    let kk = spec.modes_per_keyframe;
+    progress.report("pose modes", 0, m as u64);
+    let mut failure: Option<Error> = None;
+    let rs = reduced_space_with_metric(
+        &spec.poses,
+        base,
+        metric,
+        |i, x| match pm.modes(i, x, subspace, kk, progress) {
+            Ok(v) => {
+                progress.report("pose modes", i as u64 + 1, m as u64);
+                Ok(v)
+            }
+            Err(e) => {
+                failure = Some(e);
+                Err(dynamics::Error::InvalidParameter {
+                    name: "pose modes",
+                    reason: format!("pose {i}"),
+                })
+            }
+        },
+        &ReductionOptions { rank_tol: spec.rank_tol },
+    );
+    if let Some(e) = failure {
+        return Err(e);
+    }
+    let rs = rs?;
+    // Rounding of the SVD can leave ~1e-17 entries on constrained coordinates: project
+    // every column back onto range P (exact zeros for fixed coordinates).
+    let basis: Vec<Vec<f64>> = rs
+        .basis
+        .iter()
+        .map(|v| subspace.expand(&subspace.restrict(v)?))
+        .collect::<dynamics::Result<_>>()?;
+    Ok(ReducedSpace { basis, ..rs })
+}
+
+/// `z − x_b ∈ span V` for the linearisation state `z` of `model` (to `10⁻⁸` of its size, the
+/// default rank tolerance of Algorithm 2): else its model could not share the space.
+fn check_in_span(rs: &ReducedSpace, model: &LinearisedModel, base: &[f64]) -> Result<()> {
+    let z = model.linearisation();
+    let d: Vec<f64> = z.iter().zip(base).map(|(a, b)| a - b).collect();
+    let md = model.mass().apply(&d);
+    let mut rest = d.clone();
+    for v in &rs.basis {
+        let c: f64 = v.iter().zip(&md).map(|(a, b)| a * b).sum();
+        rest.iter_mut().zip(v).for_each(|(r, x)| *r -= c * x);
+    }
+    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let size = norm(&d).max(norm(z)).max(1e-300);
+    if norm(&rest) > 1e-8 * size {
+        return Err(Error::ReducedSpace {
+            reason: "a linearisation state is not in the reduced space (add it to the poses)",
+        });
+    }
+    Ok(())
+}
+
+/// One linearisation decoupled in the reduced space `rs` with base `base` (§2.7.1,
+/// eq. 2.35–2.36): `M_r = VᵀMV`, `K_r = VᵀKV`, `G_r = Vᵀ(G + K(x_b − x̂))` (the linear force at
+/// the base point; `VᵀG` when `x_b = x̂`), `K_r C = M_r C Λ`, `Φ = V C`, with the Ritz residuals
+/// of the modes and the kernel decision.
+fn reduced_model(
+    model: &LinearisedModel,
+    subspace: &Subspace,
+    rs: &ReducedSpace,
+    spec: &ReducedSpec,
+    base: Vec<f64>,
+    opts: &PreprocessOptions,
+    progress: &dyn Progress,
+) -> Result<Parts> {
+    let n = model.dim();
+    let k = model.stiffness();
+    let xhat = model.linearisation();
+    let mut store = DMatrix::zeros(0, 0);
+    let metric = metric_of(model, &mut store);
+    let d0: Vec<f64> = base.iter().zip(xhat).map(|(a, b)| a - b).collect();
+    // G_r = Vᵀ(G + K(x_b − x̂)): the linear force at the base point.
+    let mut gb = model.gradient().to_vec();
+    if d0.iter().any(|v| *v != 0.0) {
+        let dm = Mat::<f64>::from_fn(n, 1, |i, _| d0[i]);
+        let mut kd = Mat::<f64>::zeros(n, 1);
+        eigen::sparse_apply(k, dm.as_ref(), kd.as_mut());
+        gb.iter_mut().enumerate().for_each(|(i, g)| *g += kd[(i, 0)]);
+    }
+    progress.report("decouple", 0, 1);
+    let red = rs.project_with_metric(k, metric, &gb)?;
+    let d = rs.dim();
+    // Re-decouple M_r, K_r with the accurate dense solver of this module.
+    let kr = DMatrix::from_row_slice(d, d, &red.stiffness);
+    let mr = DMatrix::from_row_slice(d, d, &red.mass);
+    let (values, c, _) = dense_decouple(&kr, &mr)?;
+    let g_r: Vec<f64> = (0..d).map(|j| (0..d).map(|a| c[(a, j)] * red.gradient[a]).sum()).collect();
+    progress.report("decouple", 1, 1);
+    let mut modes = vec![0.0; n * d];
+    for j in 0..d {
+        let col = &mut modes[j * n..(j + 1) * n];
+        for (a, v) in rs.basis.iter().enumerate() {
+            col.iter_mut().zip(v).for_each(|(x, y)| *x += c[(a, j)] * y);
+        }
+    }
+    // Ritz residuals ‖Kφ − λMφ‖ / (‖Kφ‖ + |λ| ‖Mφ‖): how far each reduced mode is from
+    // a mode of the full constrained model (0 when the space contains it).
+    let um = Mat::<f64>::from_fn(n, d, |i, j| modes[j * n + i]);
+    let mut ku = Mat::<f64>::zeros(n, d);
+    eigen::sparse_apply(k, um.as_ref(), ku.as_mut());
+    let residuals = (0..d)
+        .map(|j| {
+            let l = values[j];
+            let kuj: Vec<f64> = (0..n).map(|i| ku[(i, j)]).collect();
+            let uj: Vec<f64> = (0..n).map(|i| um[(i, j)]).collect();
+            let muj = model.mass().apply(&uj);
+            // Restricted to range P (the reactions at fixed vertices are not residual).
+            let (kr, mr) = (subspace.restrict(&kuj)?, subspace.restrict(&muj)?);
+            let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+            let r: Vec<f64> = kr.iter().zip(&mr).map(|(a, b)| a - l * b).collect();
+            Ok(norm(&r) / (norm(&kr) + l.abs() * norm(&mr)).max(f64::MIN_POSITIVE))
+        })
+        .collect::<dynamics::Result<Vec<f64>>>()?;
+    let scale = match metric {
+        Metric::Lumped(mass) => spectral_scale(k, &Mass::Diagonal(mass)),
+        Metric::Dense(m) => {
+            let kd = eigen::diagonal_of(k);
+            (0..n).map(|i| kd[i].abs() / m[(i, i)]).fold(0.0, f64::max)
+        }
+    };
+    let kernel = kernel_dim_complete(&values, scale, &opts.kernel)?;
+    let info = SpaceInfo::Reduced {
+        modes_per_keyframe: spec.modes_per_keyframe,
+        poses: spec.poses.len(),
+        collected: rs.collected,
+    };
+    Ok(Parts { base, modes, eigenvalues: values, modal_gradient: g_r, kernel, info, residuals })
 }
 
 impl DecoupledModel {

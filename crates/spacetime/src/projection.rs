@@ -34,9 +34,12 @@ pub(crate) enum Slot {
 /// Cached mode coordinates (see the module docs).
 #[derive(Debug, Clone, Default)]
 pub struct Projection {
-    /// (model, keyframe count) per piece of the animation the entries belong to.
-    shape: Vec<(usize, usize)>,
+    /// (piece, model, keyframe count) per lane — a piece's model, one lane per model of a
+    /// multi-point piece — of the animation the entries belong to.
+    shape: Vec<(usize, usize, usize)>,
     entries: HashMap<(usize, Slot), Vec<f64>>,
+    /// Changes of basis between two models (`crate::multipoint`, coupling), by model pair.
+    transitions: HashMap<(usize, usize), (Vec<f64>, Vec<f64>)>,
 }
 
 impl Projection {
@@ -58,48 +61,71 @@ impl Projection {
     /// Drop everything.
     pub fn clear(&mut self) {
         self.entries.clear();
+        self.transitions.clear();
         self.shape.clear();
     }
 
     /// Drop what depends on keyframe `keyframe` of piece `piece` (its pose, velocity and
     /// acceleration, and the next piece's joint built from it).
     pub fn forget(&mut self, piece: usize, keyframe: usize) {
-        self.entries.retain(|&(p, slot), _| match slot {
-            Slot::Pose(k) | Slot::Velocity(k) | Slot::Acceleration(k) => {
-                !(p == piece && k == keyframe)
+        let shape = &self.shape;
+        self.entries.retain(|&(lane, slot), _| {
+            let p = shape.get(lane).map_or(usize::MAX, |s| s.0);
+            match slot {
+                Slot::Pose(k) | Slot::Velocity(k) | Slot::Acceleration(k) => {
+                    !(p == piece && k == keyframe)
+                }
+                Slot::JointPose(k) | Slot::JointVelocity(k) => !(p == piece + 1 && k == keyframe),
             }
-            Slot::JointPose(k) | Slot::JointVelocity(k) => !(p == piece + 1 && k == keyframe),
         });
     }
 
     /// Clear the cache if it was made for an animation of another shape.
-    pub(crate) fn match_shape(&mut self, shape: Vec<(usize, usize)>) {
+    pub(crate) fn match_shape(&mut self, shape: Vec<(usize, usize, usize)>) {
         if self.shape != shape {
             self.entries.clear();
+            self.transitions.clear();
             self.shape = shape;
         }
+    }
+
+    /// The cached change of basis from model `a` to model `b`, or `compute`'s (then cached).
+    #[allow(dead_code)] // used by coupling (wired next)
+    pub(crate) fn transition(
+        &mut self,
+        a: usize,
+        b: usize,
+        compute: impl FnOnce() -> Result<(Vec<f64>, Vec<f64>)>,
+    ) -> Result<(Vec<f64>, Vec<f64>)> {
+        if let Some(t) = self.transitions.get(&(a, b)) {
+            return Ok(t.clone());
+        }
+        let t = compute()?;
+        self.transitions.insert((a, b), t.clone());
+        Ok(t)
     }
 
     /// The cached vector, or `compute`'s (then cached).
     pub(crate) fn get(
         &mut self,
-        piece: usize,
+        lane: usize,
         slot: Slot,
         compute: impl FnOnce() -> Result<Vec<f64>>,
     ) -> Result<Vec<f64>> {
-        if let Some(v) = self.entries.get(&(piece, slot)) {
+        if let Some(v) = self.entries.get(&(lane, slot)) {
             return Ok(v.clone());
         }
         let v = compute()?;
-        self.entries.insert((piece, slot), v.clone());
+        self.entries.insert((lane, slot), v.clone());
         Ok(v)
     }
 
-    /// Project every full pose of piece `p` not cached yet (the joint pose `joint = (k, x)` of
-    /// the previous piece included), validated, by one product.
+    /// Project every full pose of piece `p` (cache lane `lane`) not cached yet (the joint
+    /// pose `joint = (k, x)` of the previous piece included), validated, by one product.
     pub(crate) fn fill_poses(
         &mut self,
         m: &DecoupledModel,
+        lane: usize,
         p: usize,
         joint: Option<(usize, &[f64])>,
         keyframes: &[Keyframe],
@@ -107,7 +133,7 @@ impl Projection {
         let mut slots = Vec::new();
         let mut poses: Vec<&[f64]> = Vec::new();
         if let Some((k, x)) = joint
-            && !self.entries.contains_key(&(p, Slot::JointPose(k)))
+            && !self.entries.contains_key(&(lane, Slot::JointPose(k)))
         {
             check_len(|| format!("piece {p} joint pose"), m.n(), x.len())?;
             check_finite(|| format!("piece {p} joint pose"), x)?;
@@ -116,7 +142,7 @@ impl Projection {
         }
         for (k, kf) in keyframes.iter().enumerate() {
             if let Pose::Full(x) = &kf.pose
-                && !self.entries.contains_key(&(p, Slot::Pose(k)))
+                && !self.entries.contains_key(&(lane, Slot::Pose(k)))
             {
                 check_len(|| format!("piece {p} keyframe {k} pose"), m.n(), x.len())?;
                 check_finite(|| format!("piece {p} keyframe {k} pose"), x)?;
@@ -128,7 +154,7 @@ impl Projection {
             return Ok(());
         }
         for (slot, c) in slots.into_iter().zip(m.coordinates_many(&poses)?) {
-            self.entries.insert((p, slot), c);
+            self.entries.insert((lane, slot), c);
         }
         Ok(())
     }

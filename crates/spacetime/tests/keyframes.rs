@@ -206,6 +206,7 @@ fn compound_pieces_join_c1_and_c0() {
         pieces: vec![
             Piece {
                 model: 0,
+                models: Vec::new(),
                 keyframes: vec![
                     Keyframe::hard(0.0, rest.clone()),
                     Keyframe::hard(0.3, squat.clone()),
@@ -215,17 +216,20 @@ fn compound_pieces_join_c1_and_c0() {
             },
             Piece {
                 model: 1,
+                models: Vec::new(),
                 keyframes: vec![Keyframe::hard(1.0, rest.clone()).with_velocity(down.clone())],
                 joint: Joint::Smooth,
             },
             Piece {
                 model: 0,
+                models: Vec::new(),
                 keyframes: vec![Keyframe::hard(1.5, rest.clone())],
                 joint: Joint::Smooth,
             },
         ],
         damping: Damping { alpha: 0.2, beta: 0.001 },
         stiffness_scale: 1.0,
+        method: spacetime::Method::OnePoint,
     };
     let m = anim.solve().unwrap();
     let rep = m.report(&anim).unwrap();
@@ -385,6 +389,7 @@ fn acceleration_end_conditions_hold_and_a_smooth_joint_after_one_is_c1() {
         pieces: vec![
             Piece {
                 model: 0,
+                models: Vec::new(),
                 keyframes: vec![
                     Keyframe::hard(0.0, rest.clone()),
                     Keyframe::hard(0.5, bend(&rest, 0.1, 0.0)).with_acceleration(acc.clone()),
@@ -393,12 +398,14 @@ fn acceleration_end_conditions_hold_and_a_smooth_joint_after_one_is_c1() {
             },
             Piece {
                 model: 0,
+                models: Vec::new(),
                 keyframes: vec![Keyframe::hard(1.0, rest.clone())],
                 joint: Joint::Smooth,
             },
         ],
         damping: Damping { alpha: 0.2, beta: 0.001 },
         stiffness_scale: 1.0,
+        method: spacetime::Method::OnePoint,
     };
     let m = anim.solve().unwrap();
     let rep = m.report(&anim).unwrap();
@@ -468,9 +475,15 @@ fn misplaced_accelerations_are_typed_errors() {
     let anim = Animation {
         models: vec![Arc::clone(&dec)],
         pieces: vec![
-            Piece { model: 0, keyframes: three[..2].to_vec(), joint: Joint::Smooth },
             Piece {
                 model: 0,
+                models: Vec::new(),
+                keyframes: three[..2].to_vec(),
+                joint: Joint::Smooth,
+            },
+            Piece {
+                model: 0,
+                models: Vec::new(),
                 keyframes: vec![
                     Keyframe::hard(0.8, rest.clone()).with_acceleration(acc.clone()),
                     Keyframe::hard(1.0, rest.clone()),
@@ -480,6 +493,7 @@ fn misplaced_accelerations_are_typed_errors() {
         ],
         damping: Damping::default(),
         stiffness_scale: 1.0,
+        method: spacetime::Method::OnePoint,
     };
     let r = anim.solve();
     assert!(matches!(r, Err(Error::EndCondition { piece: 1, keyframe: 0, .. })), "{r:?}");

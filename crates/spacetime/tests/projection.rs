@@ -34,6 +34,7 @@ fn animation() -> (Animation, Vec<f64>) {
         pieces: vec![
             Piece {
                 model: 0,
+                models: Vec::new(),
                 keyframes: vec![
                     Keyframe::hard(0.0, rest.clone()),
                     Keyframe::soft(0.4, a.clone(), 50.0),
@@ -43,12 +44,14 @@ fn animation() -> (Animation, Vec<f64>) {
             },
             Piece {
                 model: 0,
+                models: Vec::new(),
                 keyframes: vec![Keyframe::hard(1.3, rest.clone())],
                 joint: Joint::Smooth,
             },
         ],
         damping: Damping { alpha: 0.1, beta: 0.001 },
         stiffness_scale: 1.0,
+        method: spacetime::Method::OnePoint,
     };
     (anim, a)
 }

@@ -485,6 +485,7 @@ fn dino(rows: &mut Vec<BenchRow>) -> Result<(), BoxError> {
             let ks = if p == 0 { vec![0, 1, 2] } else { vec![2 * p + 1, 2 * p + 2] };
             Piece {
                 model: p,
+                models: Vec::new(),
                 keyframes: ks.iter().map(|&k| Keyframe::hard(times[k], poses[k].clone())).collect(),
                 joint: Joint::Smooth,
             }
@@ -495,6 +496,7 @@ fn dino(rows: &mut Vec<BenchRow>) -> Result<(), BoxError> {
         pieces,
         damping: Damping { alpha: 0.1, beta: 0.001 },
         stiffness_scale: 1.0,
+        method: spacetime::Method::OnePoint,
     };
     eprintln!("bench spacetime: dinosaur update and frames");
     let Updates { first, update, motion, proj: t_proj, wiggly: t_wig, product: t_prod } =
@@ -648,6 +650,7 @@ fn block(rows: &mut Vec<BenchRow>) -> Result<(), BoxError> {
         pieces: vec![
             Piece {
                 model: 0,
+                models: Vec::new(),
                 keyframes: vec![
                     Keyframe::hard(0.0, rest.clone()),
                     Keyframe::hard(0.3, squat),
@@ -657,16 +660,23 @@ fn block(rows: &mut Vec<BenchRow>) -> Result<(), BoxError> {
             },
             Piece {
                 model: 1,
+                models: Vec::new(),
                 keyframes: vec![
                     Keyframe::hard(0.9, air),
                     Keyframe::hard(1.2, land).with_velocity(down),
                 ],
                 joint: Joint::Smooth,
             },
-            Piece { model: 0, keyframes: vec![Keyframe::hard(1.6, rest)], joint: Joint::Smooth },
+            Piece {
+                model: 0,
+                models: Vec::new(),
+                keyframes: vec![Keyframe::hard(1.6, rest)],
+                joint: Joint::Smooth,
+            },
         ],
         damping: Damping { alpha: 0.2, beta: 0.001 },
         stiffness_scale: 1.0,
+        method: spacetime::Method::OnePoint,
     };
     eprintln!("bench spacetime: block update");
     let Updates { first, update, motion, proj: t_proj, wiggly: t_wig, product: t_prod } =

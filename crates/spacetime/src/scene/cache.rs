@@ -21,13 +21,16 @@ use std::path::Path;
 use std::sync::Arc;
 
 /// Version of the preprocess file.
-pub const PREPROCESS_FILE_VERSION: u32 = 1;
+pub const PREPROCESS_FILE_VERSION: u32 = 2;
 
 #[derive(Serialize, Deserialize)]
 struct PreprocessFile {
     format: u32,
     key: String,
     piece_models: Vec<usize>,
+    /// Multi-point: the model of every knot, per piece (empty lists for one-point).
+    knot_models: Vec<Vec<usize>>,
+    model_states: Vec<String>,
     models: Vec<DecoupledModel>,
 }
 
@@ -112,6 +115,17 @@ impl Scene {
             None => d.word(0),
             Some(x) => d.f64s(x),
         }
+        // Multi-point: every keyframe's linearisation state (the method does not enter the
+        // preprocess).
+        match &self.keyframe_linearisations {
+            None => d.word(0),
+            Some(states) => {
+                d.word(1);
+                for z in states.iter().flatten() {
+                    d.f64s(&z.state);
+                }
+            }
+        }
         d.word(self.pieces.len() as u64);
         for (p, piece) in self.pieces.iter().enumerate() {
             constraints_digest(&mut d, &piece.constraints);
@@ -167,15 +181,19 @@ impl Scene {
                 && file.key == key
                 && file.piece_models.len() == self.pieces.len()
                 && file.piece_models.iter().all(|&m| m < file.models.len())
+                && file.knot_models.len() == self.pieces.len()
+                && file.knot_models.iter().flatten().all(|&m| m < file.models.len())
+                && file.model_states.len() == file.models.len()
             {
                 let models: Vec<Arc<DecoupledModel>> =
                     file.models.into_iter().map(Arc::new).collect();
                 let pieces = self
                     .pieces
                     .iter()
-                    .zip(&file.piece_models)
-                    .map(|(p, &m)| Piece {
+                    .zip(file.piece_models.iter().zip(&file.knot_models))
+                    .map(|(p, (&m, knots))| Piece {
                         model: m,
+                        models: knots.clone(),
                         keyframes: p.keyframes.clone(),
                         joint: p.joint.clone(),
                     })
@@ -185,8 +203,14 @@ impl Scene {
                     pieces,
                     damping: self.damping,
                     stiffness_scale: self.stiffness_scale,
+                    method: self.method,
                 };
-                return Ok((Prepared { animation, seconds: start.elapsed().as_secs_f64() }, true));
+                let prepared = Prepared {
+                    animation,
+                    seconds: start.elapsed().as_secs_f64(),
+                    model_states: file.model_states,
+                };
+                return Ok((prepared, true));
             }
         }
         let prepared = self.preprocess(opts, progress)?;
@@ -194,6 +218,8 @@ impl Scene {
             format: PREPROCESS_FILE_VERSION,
             key,
             piece_models: prepared.animation.pieces.iter().map(|p| p.model).collect(),
+            knot_models: prepared.animation.pieces.iter().map(|p| p.models.clone()).collect(),
+            model_states: prepared.model_states.clone(),
             models: prepared.animation.models.iter().map(|m| (**m).clone()).collect(),
         };
         let text =

@@ -18,9 +18,11 @@ pub use cache::PREPROCESS_FILE_VERSION;
 use crate::animation::{Animation, Damping, Joint, Keyframe, Piece, Pose, Velocity};
 use crate::body::{Body, flatten};
 use crate::error::{Error, Result};
+use crate::model::LinearisedModel;
+use crate::multipoint::Method;
 use crate::preprocess::{
     DecoupledModel, LuxoPoseModes, PoseModes, PreprocessOptions, ReducedSpec, RodPoseModes,
-    ShellPoseModes, Space, StvkPoseModes, preprocess,
+    ShellPoseModes, Space, StvkPoseModes, preprocess, preprocess_many,
 };
 use dynamics::chain::Rod;
 use dynamics::constraints::{Axis, Constraints, Plane};
@@ -30,8 +32,8 @@ use dynamics::stvk::{Material, StvkParams};
 use eigen::Progress;
 use mesh_core::Vec3;
 use schema::{
-    Coordinates, FieldSpec, JointSpec, KeyframeSpec, ModelSpec, OneOrMany, SceneFile, Selection,
-    SpaceSpec,
+    Coordinates, FieldSpec, JointSpec, KeyframeSpec, LineariseSpec, ModelSpec, OneOrMany,
+    SceneFile, Selection, SpaceSpec,
 };
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -99,14 +101,29 @@ pub struct Scene {
     pub body: Body,
     /// Gravitational acceleration vector (mesh frame).
     pub gravity: [f64; 3],
-    /// The linearisation state (`None`: rest).
+    /// The linearisation state of a one-point scene (`None`: rest).
     pub linearise_at: Option<Vec<f64>>,
+    /// How multi-point pieces combine their models (`"method"`, §2.8).
+    pub method: Method,
+    /// Multi-point dynamics: where each keyframe's model is linearised, per piece, per
+    /// keyframe in file order (`None`: one-point). A later piece's joint knot takes the state
+    /// of the previous piece's last keyframe.
+    pub keyframe_linearisations: Option<Vec<Vec<Linearisation>>>,
     /// The pieces, in time order.
     pub pieces: Vec<ScenePiece>,
     /// Rayleigh damping.
     pub damping: Damping,
     /// Stiffness scale `s`.
     pub stiffness_scale: f64,
+}
+
+/// A linearisation state of multi-point dynamics and where it came from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Linearisation {
+    /// The state `z_j` (full coordinates).
+    pub state: Vec<f64>,
+    /// `"rest"`, the keyframe's field (`pieces[1].keyframes[0]`), or the file it was read from.
+    pub label: String,
 }
 
 /// The output of [`Scene::preprocess`].
@@ -116,6 +133,8 @@ pub struct Prepared {
     pub animation: Animation,
     /// Wall time of the preprocess (linearisation, every eigensolve and decoupling), seconds.
     pub seconds: f64,
+    /// Where each of `animation.models` is linearised (`"rest"`, a keyframe's field, a file).
+    pub model_states: Vec<String>,
 }
 
 /// A scene error at `field`.
@@ -164,6 +183,9 @@ impl Scene {
         opts: &PreprocessOptions,
         progress: &dyn Progress,
     ) -> Result<Prepared> {
+        if self.keyframe_linearisations.is_some() {
+            return self.preprocess_multipoint(opts, progress);
+        }
         let start = Instant::now();
         progress.report("hessian", 0, 1);
         let model = self.body.linearise(self.gravity, self.linearise_at.as_deref())?;
@@ -186,36 +208,7 @@ impl Scene {
                 Some(m) => m,
                 None => {
                     let sub = piece.constraints.constraints(n_points, block)?.subspace()?;
-                    let space = match piece.space {
-                        SceneSpace::Full => Space::Full,
-                        SceneSpace::Reduced { modes_per_keyframe, rank_tol } => {
-                            let mut poses: Vec<Vec<f64>> = piece
-                                .keyframes
-                                .iter()
-                                .filter_map(|k| match &k.pose {
-                                    Pose::Full(x) => Some(x.clone()),
-                                    Pose::Partial { .. } => None,
-                                })
-                                .collect();
-                            if p > 0 {
-                                poses.insert(0, self.joint_pose(p)?);
-                            }
-                            // A pose given twice (a motion from rest back to rest) adds nothing
-                            // to Algorithm 2's span but another eigensolve: keep the first.
-                            let mut distinct: Vec<Vec<f64>> = Vec::with_capacity(poses.len());
-                            for x in poses {
-                                if !distinct.contains(&x) {
-                                    distinct.push(x);
-                                }
-                            }
-                            let poses = distinct;
-                            let mut spec = ReducedSpec::new(poses, modes_per_keyframe);
-                            if let Some(t) = rank_tol {
-                                spec.rank_tol = t;
-                            }
-                            Space::Reduced(spec)
-                        }
-                    };
+                    let space = self.space_of(p, Vec::new())?;
                     let dec = preprocess(&model, &sub, &space, modes.as_deref(), opts, progress)?;
                     models.push(Arc::new(dec));
                     if piece.space == SceneSpace::Full {
@@ -226,6 +219,141 @@ impl Scene {
             };
             pieces.push(Piece {
                 model: index,
+                models: Vec::new(),
+                keyframes: piece.keyframes.clone(),
+                joint: piece.joint.clone(),
+            });
+        }
+        let label = if self.linearise_at.is_some() { "linearise_at" } else { "rest" };
+        let model_states = vec![label.to_string(); models.len()];
+        let animation = Animation {
+            models,
+            pieces,
+            damping: self.damping,
+            stiffness_scale: self.stiffness_scale,
+            method: Method::OnePoint,
+        };
+        Ok(Prepared { animation, seconds: start.elapsed().as_secs_f64(), model_states })
+    }
+
+    /// The space of piece `p`: full, or Algorithm 2 on its full keyframe poses, its joint pose
+    /// and `extra` poses (multi-point linearisation states), each distinct pose once.
+    fn space_of(&self, p: usize, extra: Vec<Vec<f64>>) -> Result<Space> {
+        let piece = &self.pieces[p];
+        Ok(match piece.space {
+            SceneSpace::Full => Space::Full,
+            SceneSpace::Reduced { modes_per_keyframe, rank_tol } => {
+                let mut poses: Vec<Vec<f64>> = piece
+                    .keyframes
+                    .iter()
+                    .filter_map(|k| match &k.pose {
+                        Pose::Full(x) => Some(x.clone()),
+                        Pose::Partial { .. } => None,
+                    })
+                    .collect();
+                if p > 0 {
+                    poses.insert(0, self.joint_pose(p)?);
+                }
+                poses.extend(extra);
+                // A pose given twice (a motion from rest back to rest) adds nothing to
+                // Algorithm 2's span but another eigensolve: keep the first.
+                let mut distinct: Vec<Vec<f64>> = Vec::with_capacity(poses.len());
+                for x in poses {
+                    if !distinct.contains(&x) {
+                        distinct.push(x);
+                    }
+                }
+                let mut spec = ReducedSpec::new(distinct, modes_per_keyframe);
+                if let Some(t) = rank_tol {
+                    spec.rank_tol = t;
+                }
+                Space::Reduced(spec)
+            }
+        })
+    }
+
+    /// The preprocess of multi-point dynamics (§2.8, `crate::preprocess_many`): per piece one
+    /// model per knot (the joint, then the keyframes by time), linearised at its state (one
+    /// Hessian per distinct state for the whole scene), all in the piece's space — a reduced
+    /// one built once from its poses and states with the first knot's state as base point.
+    /// Knots with the same state share a model. Progress: `"hessian"` (states done of all),
+    /// then per piece `preprocess_many`'s stages.
+    fn preprocess_multipoint(
+        &self,
+        opts: &PreprocessOptions,
+        progress: &dyn Progress,
+    ) -> Result<Prepared> {
+        let start = Instant::now();
+        let states = self.keyframe_linearisations.as_ref().ok_or(Error::ReducedSpace {
+            reason: "a multi-point scene needs its linearisation states",
+        })?;
+        // The knot states of every piece: (state, label), the joint first.
+        let mut knots: Vec<Vec<&Linearisation>> = Vec::with_capacity(self.pieces.len());
+        for (p, piece) in self.pieces.iter().enumerate() {
+            let mut order: Vec<usize> = (0..piece.keyframes.len()).collect();
+            order.sort_by(|&a, &b| piece.keyframes[a].time.total_cmp(&piece.keyframes[b].time));
+            let mut list = Vec::with_capacity(order.len() + 1);
+            if p > 0 {
+                let prev = &self.pieces[p - 1].keyframes;
+                let last = (0..prev.len())
+                    .max_by(|&a, &b| prev[a].time.total_cmp(&prev[b].time))
+                    .unwrap_or(0);
+                list.push(&states[p - 1][last]);
+            }
+            list.extend(order.iter().map(|&k| &states[p][k]));
+            knots.push(list);
+        }
+        // One linearisation per distinct state.
+        let mut distinct: Vec<&Linearisation> = Vec::new();
+        for z in knots.iter().flatten() {
+            if !distinct.iter().any(|d| d.state == z.state) {
+                distinct.push(z);
+            }
+        }
+        let count = distinct.len() as u64;
+        progress.report("hessian", 0, count);
+        let mut linear = Vec::with_capacity(distinct.len());
+        for (i, z) in distinct.iter().enumerate() {
+            linear.push(self.body.linearise(self.gravity, Some(&z.state))?);
+            progress.report("hessian", i as u64 + 1, count);
+        }
+        let which =
+            |z: &Linearisation| distinct.iter().position(|d| d.state == z.state).unwrap_or(0);
+        let block = self.body.point_dim();
+        let n_points = self.body.rest_state().len() / block;
+        let modes = self.pose_modes();
+        let mut models: Vec<Arc<DecoupledModel>> = Vec::new();
+        let mut model_states = Vec::new();
+        let mut pieces = Vec::with_capacity(self.pieces.len());
+        for (p, piece) in self.pieces.iter().enumerate() {
+            // The piece's distinct states, in knot order.
+            let mut own: Vec<usize> = Vec::new();
+            for z in &knots[p] {
+                let i = which(z);
+                if !own.contains(&i) {
+                    own.push(i);
+                }
+            }
+            let sub = piece.constraints.constraints(n_points, block)?.subspace()?;
+            let extra: Vec<Vec<f64>> = own.iter().map(|&i| distinct[i].state.clone()).collect();
+            let mut space = self.space_of(p, extra)?;
+            if let Space::Reduced(spec) = &mut space {
+                spec.base = Some(knots[p][0].state.clone());
+            }
+            let refs: Vec<&LinearisedModel> = own.iter().map(|&i| &linear[i]).collect();
+            let decs = preprocess_many(&refs, &sub, &space, modes.as_deref(), opts, progress)?;
+            let first = models.len();
+            for (dec, &i) in decs.into_iter().zip(&own) {
+                models.push(Arc::new(dec));
+                model_states.push(distinct[i].label.clone());
+            }
+            let per_knot: Vec<usize> = knots[p]
+                .iter()
+                .map(|z| first + own.iter().position(|&i| i == which(z)).unwrap_or(0))
+                .collect();
+            pieces.push(Piece {
+                model: per_knot[0],
+                models: per_knot,
                 keyframes: piece.keyframes.clone(),
                 joint: piece.joint.clone(),
             });
@@ -235,8 +363,9 @@ impl Scene {
             pieces,
             damping: self.damping,
             stiffness_scale: self.stiffness_scale,
+            method: self.method,
         };
-        Ok(Prepared { animation, seconds: start.elapsed().as_secs_f64() })
+        Ok(Prepared { animation, seconds: start.elapsed().as_secs_f64(), model_states })
     }
 
     /// The pose the piece `p > 0` starts from: the previous piece's last keyframe (by time).
@@ -267,6 +396,14 @@ fn strip_position(e: &serde_json::Error) -> String {
         Some(i) => s[..i].to_string(),
         None => s,
     }
+}
+
+/// The `linearise_at` field, read.
+enum Lin {
+    Rest,
+    One(Vec<f64>, String),
+    Keyframes,
+    Files(Vec<(Vec<f64>, String)>),
 }
 
 /// Reads the files a scene names and builds the validated [`Scene`].
@@ -300,9 +437,22 @@ impl Loader<'_> {
         }
         let body = self.body(&f, gravity)?;
         let n = body.rest_state().len();
-        let linearise_at = match &f.linearise_at {
-            None => None,
-            Some(c) => Some(self.state(&body, c, "linearise_at")?),
+        let method = match f.method.as_deref() {
+            None => Method::OnePoint,
+            Some(m) => m.parse().map_err(|_| {
+                self.err("method", format!("{m:?} is not \"one-point\", \"blend\" or \"couple\""))
+            })?,
+        };
+        let lin = self.linearise(&body, f.linearise_at.as_ref())?;
+        if method == Method::OnePoint && matches!(lin, Lin::Keyframes | Lin::Files(_)) {
+            return Err(self.err(
+                "linearise_at",
+                "one linearisation per keyframe needs \"method\": \"blend\" or \"couple\"",
+            ));
+        }
+        let linearise_at = match &lin {
+            Lin::One(x, _) if method == Method::OnePoint => Some(x.clone()),
+            _ => None,
         };
         let damping = match &f.damping {
             None => Damping::default(),
@@ -349,7 +499,18 @@ impl Loader<'_> {
             return Err(self.err("pieces", "at least one piece is needed"));
         }
         let rest = body.rest_state();
+        let total: usize = pieces_in.iter().map(|x| x.1.len()).sum();
+        if let Lin::Files(list) = &lin
+            && list.len() != total
+        {
+            return Err(self.err(
+                "linearise_at",
+                format!("{} pose files given; the scene has {total} keyframes", list.len()),
+            ));
+        }
         let mut pieces = Vec::with_capacity(pieces_in.len());
+        let mut states: Vec<Vec<Linearisation>> = Vec::new();
+        let mut offset = 0;
         for (p, (field, kfs, spec)) in pieces_in.iter().enumerate() {
             let prefix = field.trim_end_matches(".keyframes");
             let fixed = match spec.and_then(|s| s.fixed.as_ref()) {
@@ -385,20 +546,130 @@ impl Loader<'_> {
             for (k, spec) in kfs.iter().enumerate() {
                 let name = format!("{field}[{k}]");
                 let kf = self.keyframe(&body, spec, &name)?;
-                self.check_constraints(&body, &rest, &constraints, &kf, &name)?;
+                if method == Method::Couple && kf.weight.is_some() {
+                    return Err(self.err(
+                        format!("{name}.weight"),
+                        "coupling interpolates hard full keyframes (no weight, no partial pose)",
+                    ));
+                }
                 keyframes.push(kf);
             }
+            // Where fixed vertices must stay: the one-point linearisation state; for
+            // multi-point, the state of the piece's first knot (the joint, or its first
+            // keyframe), which every keyframe and every state of the piece must agree with.
+            let by_time = |ks: &[Keyframe], first: bool| -> usize {
+                let mut order: Vec<usize> = (0..ks.len()).collect();
+                order.sort_by(|&a, &b| ks[a].time.total_cmp(&ks[b].time));
+                if first { order[0] } else { order[order.len() - 1] }
+            };
+            let reference = if method == Method::OnePoint {
+                linearise_at.clone().unwrap_or_else(|| rest.clone())
+            } else {
+                let mut own = Vec::with_capacity(keyframes.len());
+                for (k, kf) in keyframes.iter().enumerate() {
+                    let name = format!("{field}[{k}]");
+                    own.push(self.keyframe_state(&lin, kf, offset + k, &rest, &name)?);
+                }
+                let r = match states.last() {
+                    Some(prev) => prev[by_time(
+                        pieces.last().map_or(&[][..], |q: &ScenePiece| &q.keyframes),
+                        false,
+                    )]
+                    .state
+                    .clone(),
+                    None => own[by_time(&keyframes, true)].state.clone(),
+                };
+                for (k, z) in own.iter().enumerate() {
+                    let name = format!("linearise_at (state of {field}[{k}])");
+                    self.check_constraints(
+                        &body,
+                        &r,
+                        &constraints,
+                        &Keyframe::hard(0.0, z.state.clone()),
+                        &name,
+                    )?;
+                }
+                states.push(own);
+                r
+            };
+            for (k, kf) in keyframes.iter().enumerate() {
+                let name = format!("{field}[{k}]");
+                self.check_constraints(&body, &reference, &constraints, kf, &name)?;
+            }
+            offset += kfs.len();
             let _ = n;
             pieces.push(ScenePiece { keyframes, constraints, joint, space });
         }
+        let keyframe_linearisations = (method != Method::OnePoint).then_some(states);
         Ok(Scene {
             path: self.path.to_path_buf(),
             body,
             gravity,
             linearise_at,
+            method,
+            keyframe_linearisations,
             pieces,
             damping,
             stiffness_scale,
+        })
+    }
+
+    /// The `linearise_at` field.
+    fn linearise(&self, body: &Body, spec: Option<&LineariseSpec>) -> Result<Lin> {
+        Ok(match spec {
+            None => Lin::Rest,
+            Some(LineariseSpec::Word(w)) if w == "rest" => Lin::Rest,
+            Some(LineariseSpec::Word(w)) if w == "keyframes" => Lin::Keyframes,
+            Some(LineariseSpec::Word(name)) => Lin::One(
+                self.state(body, &Coordinates::File(name.clone()), "linearise_at")?,
+                name.clone(),
+            ),
+            Some(LineariseSpec::Inline(v)) => Lin::One(
+                self.state(body, &Coordinates::Inline(v.clone()), "linearise_at")?,
+                "linearise_at".into(),
+            ),
+            Some(LineariseSpec::Files(list)) => Lin::Files(
+                list.iter()
+                    .enumerate()
+                    .map(|(i, name)| {
+                        let x = self.state(
+                            body,
+                            &Coordinates::File(name.clone()),
+                            &format!("linearise_at[{i}]"),
+                        )?;
+                        Ok((x, name.clone()))
+                    })
+                    .collect::<Result<_>>()?,
+            ),
+        })
+    }
+
+    /// The multi-point linearisation state of keyframe `kf` (number `index` in the scene).
+    fn keyframe_state(
+        &self,
+        lin: &Lin,
+        kf: &Keyframe,
+        index: usize,
+        rest: &[f64],
+        field: &str,
+    ) -> Result<Linearisation> {
+        Ok(match lin {
+            Lin::Rest => Linearisation { state: rest.to_vec(), label: "rest".into() },
+            Lin::One(x, name) => Linearisation { state: x.clone(), label: name.clone() },
+            Lin::Keyframes => match &kf.pose {
+                Pose::Full(x) => Linearisation { state: x.clone(), label: field.to_string() },
+                Pose::Partial { .. } => {
+                    return Err(self.err(
+                        format!("{field}.pose"),
+                        "a partial keyframe has no full pose to linearise at: give \
+                         linearise_at a list of pose files",
+                    ));
+                }
+            },
+            Lin::Files(list) => {
+                let (x, name) = &list[index];
+                Linearisation { state: x.clone(), label: name.clone() }
+            }
         })
     }
 
@@ -718,8 +989,10 @@ impl Loader<'_> {
         Ok(out)
     }
 
-    /// A pose must keep fixed vertices at rest and sliding vertices in their plane (to 10⁻⁹ of
-    /// the model's size: poses written by generators keep them bit for bit).
+    /// A pose must keep fixed vertices where `rest` (the reference state: rest, the one-point
+    /// linearisation state, or a multi-point piece's first state) has them and sliding
+    /// vertices in their plane (to 10⁻⁹ of the model's size: poses written by generators keep
+    /// them bit for bit).
     fn check_constraints(
         &self,
         body: &Body,

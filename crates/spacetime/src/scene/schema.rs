@@ -11,7 +11,8 @@ pub(crate) struct SceneFile {
     pub mesh: Option<String>,
     pub model: ModelSpec,
     pub gravity: Option<[f64; 3]>,
-    pub linearise_at: Option<Coordinates>,
+    pub linearise_at: Option<LineariseSpec>,
+    pub method: Option<String>,
     pub fixed: Option<OneOrMany<Selection>>,
     pub sliding: Option<OneOrMany<Selection>>,
     pub keyframes: Option<Vec<KeyframeSpec>>,
@@ -111,6 +112,16 @@ pub(crate) struct Selection {
 pub(crate) enum Coordinates {
     Inline(Vec<f64>),
     File(String),
+}
+
+/// Where to linearise: `"rest"`, `"keyframes"`, one state (a file or inline numbers), or one
+/// pose file per keyframe.
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+pub(crate) enum LineariseSpec {
+    Inline(Vec<f64>),
+    Word(String),
+    Files(Vec<String>),
 }
 
 /// A velocity or acceleration: a file, inline numbers, or one vector on listed vertices.

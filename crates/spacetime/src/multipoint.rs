@@ -1,0 +1,200 @@
+//! Multi-point dynamics (thesis §2.8): a piece animated with several linear models, one per
+//! knot, each linearised at its own state `z_j` (`x(t) = Σ_j h_j(t) (z_j + Φ_j ω_j(t))`,
+//! eq. 2.37), combined by **blending** (§2.8.1) or **coupling** (§2.8.2).
+//!
+//! The printed influence intervals are garbled (`docs/spacetime.md` §9, errata §11: the
+//! "times" `(t_j − t_{j−1})/4` and `3(t_j − t_{j−1})/4` are lengths). The windows used here:
+//!
+//! * **Blending.** Between consecutive knots `τ_k < τ_{k+1}` (gap `h`), model `k` has weight 1
+//!   on `[τ_k, τ_k + h/4]`, model `k + 1` weight 1 on `[τ_k + 3h/4, τ_{k+1}]`, and across the
+//!   middle half the weight moves from one to the other by the quintic smoothstep
+//!   `S(u) = 6u⁵ − 15u⁴ + 10u³`, `u = (t − τ_k − h/4)/(h/2)`: `h_{k+1} = S(u)`,
+//!   `h_k = 1 − S(u)`. The weights sum to one, are C² (`S' = S'' = 0` at `u = 0, 1`; the
+//!   cubic `3u² − 2u³` is only C¹), and at most two are non-zero. Each model's curve is the
+//!   one-point solution through all the piece's keyframes with the same end conditions, so
+//!   `x(τ_k) = z_k(τ_k)` interpolates and `x` is C² wherever every `z_j` is.
+//! * **Coupling.** Model `j` alone on `[s_{j−1}, s_j]`, the switches `s_j = (τ_j + τ_{j+1})/2`
+//!   at the midpoints; the curves are coupled by C² conditions through the change of basis at
+//!   each switch (`wiggly::coupled`).
+
+use crate::error::{Error, Result};
+use serde::Serialize;
+
+/// How a piece's linear models are combined (scene field `"method"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// One linear model (§2.6).
+    #[default]
+    OnePoint,
+    /// Blending of independent one-point solutions (§2.8.1).
+    Blend,
+    /// Coupling with hard switches at the midpoints (§2.8.2).
+    Couple,
+}
+
+impl Method {
+    /// The scene file's name of the method.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::OnePoint => "one-point",
+            Method::Blend => "blend",
+            Method::Couple => "couple",
+        }
+    }
+}
+
+impl std::str::FromStr for Method {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Method> {
+        match s {
+            "one-point" => Ok(Method::OnePoint),
+            "blend" => Ok(Method::Blend),
+            "couple" => Ok(Method::Couple),
+            _ => Err(Error::InvalidParameter {
+                name: format!("method {s:?}"),
+                value: 0.0,
+                reason: "must be \"one-point\", \"blend\" or \"couple\"",
+            }),
+        }
+    }
+}
+
+/// Which one-sided limit to evaluate at a time where the motion's formula changes (a fade
+/// boundary, a switch, a piece joint): `Left` is the limit from earlier times.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Side {
+    /// From earlier times.
+    Left,
+    /// From later times.
+    Right,
+}
+
+/// Position, velocity and acceleration of every coordinate at one time ([`crate::Motion::jet`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Jet {
+    /// `x(t)`.
+    pub x: Vec<f64>,
+    /// `ẋ(t)`.
+    pub v: Vec<f64>,
+    /// `ẍ(t)`.
+    pub a: Vec<f64>,
+}
+
+/// The quintic smoothstep `S(u) = 6u⁵ − 15u⁴ + 10u³` and its first two derivatives.
+pub fn smoothstep5(u: f64) -> [f64; 3] {
+    let u2 = u * u;
+    [
+        u2 * u * (10.0 + u * (-15.0 + 6.0 * u)),
+        30.0 * u2 * (1.0 - u) * (1.0 - u),
+        60.0 * u * (1.0 - u) * (1.0 - 2.0 * u),
+    ]
+}
+
+/// The blending weights at `t` (module docs): up to two `(model, [h, ḣ, ḧ])`, for knots
+/// `knots` (ascending, model `k` belongs to knot `k`). `side` picks the branch at a window
+/// boundary (the constant or the smoothstep part), so one-sided limits can be compared.
+/// `t` outside `[knots[0], knots[last]]` is clamped.
+pub fn blend_weights(knots: &[f64], t: f64, side: Side) -> Vec<(usize, [f64; 3])> {
+    let m = knots.len();
+    if m < 2 {
+        return vec![(0, [1.0, 0.0, 0.0])];
+    }
+    // The gap [τ_k, τ_{k+1}] holding t (from the chosen side).
+    let k = match side {
+        Side::Left => knots[1..].iter().position(|&b| t <= b).unwrap_or(m - 2),
+        Side::Right => knots[1..m - 1].iter().position(|&b| t < b).unwrap_or(m - 2),
+    };
+    let (a, b) = (knots[k], knots[k + 1]);
+    let h = b - a;
+    let (lo, hi) = (a + 0.25 * h, a + 0.75 * h);
+    let in_fade = match side {
+        Side::Left => t > lo && t <= hi,
+        Side::Right => t >= lo && t < hi,
+    };
+    if !in_fade {
+        let near = if t < lo || (side == Side::Left && t <= lo) { k } else { k + 1 };
+        return vec![(near, [1.0, 0.0, 0.0])];
+    }
+    let u = ((t - lo) / (0.5 * h)).clamp(0.0, 1.0);
+    let [s, ds, dds] = smoothstep5(u);
+    let (c1, c2) = (2.0 / h, 4.0 / (h * h));
+    vec![(k, [1.0 - s, -ds * c1, -dds * c2]), (k + 1, [s, ds * c1, dds * c2])]
+}
+
+/// The switch times of coupling: the midpoints `(τ_j + τ_{j+1})/2` of consecutive knots.
+pub fn switch_times(knots: &[f64]) -> Vec<f64> {
+    knots.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect()
+}
+
+/// The fade boundaries of blending, `τ_k + h/4` and `τ_k + 3h/4` of every gap, ascending.
+pub fn fade_boundaries(knots: &[f64]) -> Vec<f64> {
+    knots
+        .windows(2)
+        .flat_map(|w| {
+            let h = w[1] - w[0];
+            [w[0] + 0.25 * h, w[0] + 0.75 * h]
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn weights_sum_to_one_and_are_c2_at_the_boundaries() {
+        let knots = [0.0, 1.0, 2.5, 3.0];
+        for i in 0..=300 {
+            let t = 3.0 * i as f64 / 300.0;
+            for side in [Side::Left, Side::Right] {
+                let w = blend_weights(&knots, t, side);
+                let sum: [f64; 3] =
+                    w.iter().fold([0.0; 3], |a, (_, h)| [a[0] + h[0], a[1] + h[1], a[2] + h[2]]);
+                // Exact up to the rounding of 1 − S + S.
+                assert!((sum[0] - 1.0).abs() < 1e-15 && sum[1].abs() < 1e-12, "{t} {sum:?}");
+                assert!(sum[2].abs() < 1e-10, "{t} {sum:?}");
+            }
+        }
+        // Both branches agree at every boundary in value, slope and curvature: S(0) = S'(0) =
+        // S''(0) = 0 and S(1) = 1, S'(1) = S''(1) = 0 exactly.
+        for &b in &fade_boundaries(&knots) {
+            let weight_of = |side, j: usize| {
+                blend_weights(&knots, b, side)
+                    .iter()
+                    .find(|(k, _)| *k == j)
+                    .map_or([0.0; 3], |(_, h)| *h)
+            };
+            for j in 0..knots.len() {
+                let (l, r) = (weight_of(Side::Left, j), weight_of(Side::Right, j));
+                for q in 0..3 {
+                    assert!((l[q] - r[q]).abs() < 1e-12, "boundary {b} model {j} order {q}");
+                }
+            }
+        }
+        // Full weight at every knot.
+        for (k, &t) in knots.iter().enumerate() {
+            assert_eq!(blend_weights(&knots, t, Side::Left), vec![(k, [1.0, 0.0, 0.0])]);
+        }
+    }
+
+    #[test]
+    fn smoothstep_derivatives_match_finite_differences() {
+        for &u in &[0.1, 0.37, 0.5, 0.81] {
+            let e = 1e-5;
+            let [_, d, dd] = smoothstep5(u);
+            let fd = (smoothstep5(u + e)[0] - smoothstep5(u - e)[0]) / (2.0 * e);
+            let fdd = (smoothstep5(u + e)[1] - smoothstep5(u - e)[1]) / (2.0 * e);
+            // Central differences: O(e²) error with derivatives of size ≤ 60.
+            assert!((d - fd).abs() < 1e-8 && (dd - fdd).abs() < 1e-7, "{u}");
+        }
+    }
+
+    #[test]
+    fn method_names_round_trip() {
+        for m in [Method::OnePoint, Method::Blend, Method::Couple] {
+            assert_eq!(m.name().parse::<Method>().unwrap(), m);
+        }
+        assert!("blending".parse::<Method>().is_err());
+    }
+}
