@@ -93,6 +93,61 @@ impl SplineBatch {
         ))
     }
 
+    /// `d` splines on shared knots from their Hermite data (the parametrisation of every solver,
+    /// docs/wiggly.md §2): `values[i·m + k] = ω_i(t_k)` and `slopes[i·m + k] = ω_i'(t_k)`. Each
+    /// segment is the unique solution of the Euler–Lagrange equation (Lemma 2, eq. 2.22) with
+    /// these end values and slopes, evaluated by the same segment evaluators as
+    /// [`BatchSolver::solve_bc`] (so a `solve_bc` result rebuilt from its own knot velocities is
+    /// bit-identical). The result is C¹ and interpolating by construction; it is C² only if the
+    /// slopes come from a solve that imposes it (e.g. [`crate::CoupledProblem::solve`]).
+    ///
+    /// Errors: invalid knots, `values`/`slopes` not of length `d·m`, non-finite data, parameters
+    /// out of range, or a segment whose evaluator is not finite (each wrapped in
+    /// [`Error::Batch`] with the spline index when it belongs to one spline).
+    pub fn from_hermite(
+        knots: &[f64],
+        params: &[ModeParams],
+        values: &[f64],
+        slopes: &[f64],
+    ) -> Result<SplineBatch> {
+        check_knots(knots)?;
+        let m = knots.len();
+        check_len("values", params.len() * m, values.len())?;
+        check_len("slopes", params.len() * m, slopes.len())?;
+        for (i, p) in params.iter().enumerate() {
+            p.validate().map_err(|e| e.in_spline(i))?;
+        }
+        check_finite("values", values)?;
+        check_finite("slopes", slopes)?;
+        let mut out = SplineBatch::new();
+        out.resize(knots, params, values);
+        out.velocities.copy_from_slice(slopes);
+        let mut ws = Workspace::new();
+        for i in 0..params.len() {
+            ws.prepare(&params[i], knots).map_err(|e| e.in_spline(i))?;
+            finish(
+                &ws.setups,
+                &values[i * m..(i + 1) * m],
+                &slopes[i * m..(i + 1) * m],
+                &mut out.segs[i * (m - 1)..(i + 1) * (m - 1)],
+                &mut out.accelerations[i * m..(i + 1) * m],
+            )
+            .map_err(|e| e.in_spline(i))?;
+        }
+        Ok(out)
+    }
+
+    /// The mode parameters of the splines.
+    pub fn params(&self) -> &[ModeParams] {
+        &self.params
+    }
+
+    /// Keyframe values of spline `i` at the knots (`None` if out of range).
+    pub fn knot_values(&self, i: usize) -> Option<&[f64]> {
+        let m = self.knots.len();
+        self.values.get(i * m..(i + 1) * m)
+    }
+
     fn resize(&mut self, knots: &[f64], params: &[ModeParams], values: &[f64]) {
         let (d, m) = (params.len(), knots.len());
         self.knots.clear();

@@ -121,12 +121,66 @@ pub enum Error {
         #[source]
         source: Box<Error>,
     },
+    /// An error in the data of one linear model of a coupled problem (its parameters, keyframe
+    /// values, end conditions or prescribed velocities; thesis §2.8.2).
+    #[error("model {model}: {source}")]
+    InModel {
+        /// Index `j` of the model (= of its keyframe `t_j`, 0-based).
+        model: usize,
+        /// What went wrong with it.
+        #[source]
+        source: Box<Error>,
+    },
+    /// An error in the change of basis `ω_{j+1} = T_j ω_j + b_j` at switch `j` of a coupled
+    /// problem (its shape or a non-finite entry; thesis §2.8.2).
+    #[error("transition {switch}: {source}")]
+    InTransition {
+        /// Index `j` of the switch between keyframes `j` and `j + 1` (0-based).
+        switch: usize,
+        /// What went wrong with it.
+        #[source]
+        source: Box<Error>,
+    },
+    /// A switch time of a coupled problem does not lie strictly between its two keyframes.
+    #[error("switch {index}: time {time} is not strictly inside ({start}, {end})")]
+    SwitchOutOfRange {
+        /// Index `j` of the switch (between keyframes `j` and `j + 1`, 0-based).
+        index: usize,
+        /// The switch time given (or the midpoint, when it rounds onto a keyframe).
+        time: f64,
+        /// Keyframe `t_j`.
+        start: f64,
+        /// Keyframe `t_{j+1}`.
+        end: f64,
+    },
+    /// A linear solve finished, but its relative residual (componentwise backward error) is
+    /// above the tolerance: the system is numerically singular or too ill-conditioned for the
+    /// result to be trusted.
+    #[error("{context}: relative residual {residual:e} exceeds {tolerance:e}")]
+    ResidualTooLarge {
+        /// Which system (for example `"coupled KKT"`).
+        context: &'static str,
+        /// The residual reached.
+        residual: f64,
+        /// The tolerance.
+        tolerance: f64,
+    },
 }
 
 impl Error {
     /// Wraps an error with the index of the spline it belongs to.
     pub(crate) fn in_spline(self, spline: usize) -> Error {
         Error::Batch { spline, source: Box::new(self) }
+    }
+
+    /// Wraps an error with the index of the coupled problem's model it belongs to.
+    pub(crate) fn in_model(self, model: usize) -> Error {
+        Error::InModel { model, source: Box::new(self) }
+    }
+
+    /// Wraps an error with the index of the coupled problem's transition it belongs to.
+    pub(crate) fn in_transition(self, switch: usize) -> Error {
+        Error::InTransition { switch, source: Box::new(self) }
     }
 }
 

@@ -88,6 +88,7 @@
 mod banded;
 mod basis;
 mod batch;
+mod coupled;
 mod energy;
 mod error;
 mod gram;
@@ -101,6 +102,7 @@ mod spline;
 
 pub use basis::Regime;
 pub use batch::{BatchEnergy, BatchSolver, CHUNK, Ends, EvalPlan, Parallelism, SplineBatch};
+pub use coupled::{CoupledProblem, CoupledSolution, KKT_TOLERANCE, Transition};
 pub use error::{Error, Result};
 pub use params::{Case, MAX_DELTA, MAX_LAMBDA, ModeParams};
 pub use solve_bc::EndCondition;

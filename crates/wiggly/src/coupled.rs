@@ -1,0 +1,758 @@
+//! Coupled multi-point wiggly splines (thesis §2.8.2, re-derived; docs/wiggly.md §12).
+//!
+//! A piece has keyframes `t_0 < … < t_{n−1}` (`n ≥ 2`) and one linear model per keyframe, model
+//! `j` linearised at keyframe `j` with `d` decoupled modes of its own `(λ, δ, g)`. Model `j` is
+//! active on `I_j = [s_{j−1}, s_j]` between the *switch times* `s_j ∈ (t_j, t_{j+1})` (default:
+//! the midpoints; `s_{−1} = t_0`, `s_{n−1} = t_{n−1}`), so the piece has `2(n − 1)` segments per
+//! mode: `[t_0, s_0]` for model 0, `[s_{j−1}, t_j]` and `[t_j, s_j]` for an inner model,
+//! `[s_{n−2}, t_{n−1}]` for the last. The curve `ω_j(t) ∈ R^d` of model `j` must
+//!
+//! * interpolate its keyframe, `ω_j(t_j) = κ_j`;
+//! * be C² at an inner keyframe (C¹ only where a velocity `ω̇_j(t_j)` is prescribed);
+//! * change basis at each switch, `ω_{j+1} = T_j ω_j + b_j`, `ω̇_{j+1} = T_j ω̇_j`,
+//!   `ω̈_{j+1} = T_j ω̈_j` (the only place where modes couple);
+//! * meet one [`EndCondition`] per mode at `t_0` (model 0) and at `t_{n−1}` (model `n − 1`);
+//! * solve its mode's Euler–Lagrange equation (Lemma 2, eq. 2.22) on every segment;
+//!
+//! and, among all such curves (`d` degrees of freedom are left per switch), minimise the total
+//! energy `Σ_j Σ_i ∫_{I_j} (ω̈ + 2δω̇ + λω + g)² dt` (eq. 2.31 without regularisation). The
+//! printed system (eq. 2.40–2.41: one segment per model, no end conditions, smooth through each
+//! keyframe) cannot reproduce the one-point spline even when all models agree; this one does
+//! (with `T_j = I`, `b_j = 0` and equal parameters it is exactly
+//! [`crate::WigglyProblem::solve_bc`] with velocity ends on the keyframes — see below for
+//! acceleration ends).
+//!
+//! **Unknowns and system.** Every segment is parametrised by its Hermite data (docs/wiggly.md
+//! §2): the slope `v_j` at each keyframe, the value `y_j` and slope `w_j` on the left of each
+//! switch; the right side of a switch is `(T_j y_j + b_j, T_j w_j)`, so value and slope coupling
+//! hold by construction. The energy is quadratic in `x = (v, y, w)` (segment forms
+//! `energy::energy_form`), the remaining conditions (C² or prescribed velocity at each keyframe,
+//! end conditions, acceleration coupling at each switch) are linear, `C x = c`, with one
+//! Lagrange multiplier each. The KKT system `[A Cᵀ; C 0] (x, μ) = (−p, c)` (`E = xᵀAx + 2pᵀx +
+//! const`), ordered by time as `(v_j, μ_j, y_j, w_j, ν_j)` blocks of `d`, is banded with half
+//! bandwidth below `5d`; it is solved by the banded LU with partial pivoting in
+//! `O(n d³)` time and `O(n d²)` memory, never as a dense matrix, followed by one step of
+//! iterative refinement. It is non-singular when each mode has a velocity condition at one end
+//! (a null direction would be a free vibration with zero value and slope at that end, hence
+//! zero, and zero again after every switch); with acceleration conditions at both ends an
+//! undamped mode can resonate (reported as [`Error::Singular`]).
+//!
+//! **Acceleration ends.** The one-point spline with a prescribed end acceleration is not the
+//! minimiser of `E_f2` in the coupled family even when all models agree: the extra knots at the
+//! switches allow a lower energy (the natural condition `f(t_0) = 0` of a free end slope pulls
+//! the curve), so the coupled curve differs from it (tested: its energy is lower). With velocity
+//! ends (or prescribed keyframe velocities) the one-point spline is the minimiser of `E_f2` over
+//! all C² interpolants and is reproduced.
+
+use crate::banded::Banded;
+use crate::batch::SplineBatch;
+use crate::energy::{Form, energy_form, maps};
+use crate::error::{Error, Result, check_finite, check_knots, check_len};
+use crate::gram::gram;
+use crate::params::ModeParams;
+use crate::segment::Setup;
+use crate::solve_bc::EndCondition;
+use crate::solve_energy::validate_end;
+use serde::{Deserialize, Serialize};
+
+/// Largest relative residual of the coupled KKT system that [`CoupledProblem::solve`] accepts
+/// (componentwise backward error `max_i |r_i| / (|A||x| + |b|)_i`, Oettli–Prager). LU with
+/// partial pivoting followed by one step of iterative refinement reaches `O(ε)` unless the
+/// system is numerically singular (Skeel 1980); `1e-8` leaves seven orders of magnitude of
+/// margin for rounding and still rejects a singular system that slipped past the pivot test.
+pub const KKT_TOLERANCE: f64 = 1e-8;
+
+/// The change of basis at a switch (thesis §2.8.2): mode coordinates of the next model are
+/// `ω_{j+1} = T ω_j + b`, velocities and accelerations `T ω̇_j`, `T ω̈_j`. For
+/// `x = z_j + Φ_j ω_j = z_{j+1} + Φ_{j+1} ω_{j+1}` with mass-orthonormal `Φ`, `T = Φ_{j+1}ᵀ M Φ_j`
+/// and `b = Φ_{j+1}ᵀ M (z_j − z_{j+1})`. `T` need not be orthogonal.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Transition {
+    /// `T`, `d × d`, row-major (`matrix[i·d + k]` multiplies mode `k` of the model before the
+    /// switch into mode `i` of the model after it).
+    pub matrix: Vec<f64>,
+    /// `b`, length `d`.
+    pub offset: Vec<f64>,
+}
+
+impl Transition {
+    /// `T = I`, `b = 0` (both models use the same coordinates).
+    pub fn identity(d: usize) -> Transition {
+        let mut matrix = vec![0.0; d * d];
+        for i in 0..d {
+            matrix[i * d + i] = 1.0;
+        }
+        Transition { matrix, offset: vec![0.0; d] }
+    }
+
+    fn validate(&self, d: usize) -> Result<()> {
+        check_len("transition matrix", d * d, self.matrix.len())?;
+        check_len("transition offset", d, self.offset.len())?;
+        check_finite("transition matrix", &self.matrix)?;
+        check_finite("transition offset", &self.offset)
+    }
+
+    /// `T x (+ b)` into `out`.
+    fn map_into(&self, x: &[f64], with_offset: bool, out: &mut [f64]) {
+        let d = out.len();
+        for (i, o) in out.iter_mut().enumerate() {
+            let row = &self.matrix[i * d..(i + 1) * d];
+            let mut acc = if with_offset { self.offset[i] } else { 0.0 };
+            for (t, xk) in row.iter().zip(x) {
+                acc += t * xk;
+            }
+            *o = acc;
+        }
+    }
+}
+
+/// A coupled multi-point problem (thesis §2.8.2, re-derived in the module docs): keyframe times,
+/// switch times, `n` linear models of `d` modes each, keyframe values per model, the transitions
+/// at the switches, end conditions and optional prescribed keyframe velocities.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CoupledProblem {
+    knots: Vec<f64>,
+    switches: Vec<f64>,
+    params: Vec<Vec<ModeParams>>,
+    values: Vec<Vec<f64>>,
+    transitions: Vec<Transition>,
+    start: Vec<EndCondition>,
+    end: Vec<EndCondition>,
+    velocities: Vec<Option<Vec<f64>>>,
+}
+
+impl CoupledProblem {
+    /// Validates and stores a problem with switches at the midpoints between keyframes.
+    ///
+    /// * `knots`: keyframe times `t_0 < … < t_{n−1}`, `n ≥ 2`;
+    /// * `params[j][i]`: parameters of mode `i` of model `j` (`n × d`, `d ≥ 1`; `λ < 0` allowed);
+    /// * `values[j][i]`: keyframe value `κ_j` of mode `i` in model `j` (`n × d`);
+    /// * `transitions[j]`: the change of basis at switch `j`, from model `j` to `j + 1` (`n − 1`);
+    /// * `start[i]`, `end[i]`: the condition of mode `i` at `t_0` (model 0) and `t_{n−1}`
+    ///   (model `n − 1`).
+    ///
+    /// Errors: [`Error::TooFewKnots`], [`Error::KnotsNotIncreasing`], [`Error::NonFinite`],
+    /// [`Error::LengthMismatch`] (counts of models, transitions, end conditions), `d = 0`
+    /// ([`Error::OutOfRange`]), per-model problems wrapped in [`Error::InModel`], per-transition
+    /// problems in [`Error::InTransition`], and [`Error::SwitchOutOfRange`] if a midpoint rounds
+    /// onto a keyframe.
+    pub fn new(
+        knots: &[f64],
+        params: Vec<Vec<ModeParams>>,
+        values: Vec<Vec<f64>>,
+        transitions: Vec<Transition>,
+        start: Vec<EndCondition>,
+        end: Vec<EndCondition>,
+    ) -> Result<CoupledProblem> {
+        check_knots(knots)?;
+        let n = knots.len();
+        check_len("params (models)", n, params.len())?;
+        check_len("values (models)", n, values.len())?;
+        check_len("transitions", n - 1, transitions.len())?;
+        let d = params[0].len();
+        if d == 0 {
+            return Err(Error::OutOfRange {
+                what: "modes per model",
+                value: 0.0,
+                reason: "need at least one mode",
+            });
+        }
+        for (j, (p, v)) in params.iter().zip(&values).enumerate() {
+            let check = || -> Result<()> {
+                check_len("params", d, p.len())?;
+                for (i, pi) in p.iter().enumerate() {
+                    pi.validate().map_err(|e| e.in_spline(i))?;
+                }
+                check_len("values", d, v.len())?;
+                check_finite("values", v)
+            };
+            check().map_err(|e| e.in_model(j))?;
+        }
+        for (j, t) in transitions.iter().enumerate() {
+            t.validate(d).map_err(|e| e.in_transition(j))?;
+        }
+        check_len("start conditions", d, start.len())?;
+        check_len("end conditions", d, end.len())?;
+        for c in &start {
+            validate_end(Some(*c), "start condition")?;
+        }
+        for c in &end {
+            validate_end(Some(*c), "end condition")?;
+        }
+        let mids: Vec<f64> = knots.windows(2).map(|w| w[0] + 0.5 * (w[1] - w[0])).collect();
+        CoupledProblem {
+            knots: knots.to_vec(),
+            switches: Vec::new(),
+            params,
+            values,
+            transitions,
+            start,
+            end,
+            velocities: vec![None; n],
+        }
+        .with_switches(&mids)
+    }
+
+    /// Replaces the switch times: `switches[j] ∈ (t_j, t_{j+1})` strictly, `n − 1` of them.
+    /// Errors: [`Error::LengthMismatch`], [`Error::NonFinite`], [`Error::SwitchOutOfRange`].
+    pub fn with_switches(mut self, switches: &[f64]) -> Result<CoupledProblem> {
+        check_len("switches", self.knots.len() - 1, switches.len())?;
+        check_finite("switches", switches)?;
+        for (j, &s) in switches.iter().enumerate() {
+            let (a, b) = (self.knots[j], self.knots[j + 1]);
+            if !(s > a && s < b) {
+                return Err(Error::SwitchOutOfRange { index: j, time: s, start: a, end: b });
+            }
+        }
+        self.switches = switches.to_vec();
+        Ok(self)
+    }
+
+    /// Prescribes velocities at inner keyframes (`velocities[j] = Some(ω̇_j(t_j))`, `d` values,
+    /// in model `j`'s coordinates); there the curve is only C¹, as in the one-point solver's runs
+    /// between prescribed velocities. Length `n`; entries `0` and `n − 1` must be `None` (the
+    /// ends have their [`EndCondition`]s). Errors: [`Error::LengthMismatch`], and wrapped in
+    /// [`Error::InModel`]: a wrong length, a non-finite value, or [`Error::OutOfRange`] for an
+    /// end keyframe.
+    pub fn with_velocities(mut self, velocities: Vec<Option<Vec<f64>>>) -> Result<CoupledProblem> {
+        let n = self.knots.len();
+        let d = self.dim();
+        check_len("velocities (keyframes)", n, velocities.len())?;
+        for (j, v) in velocities.iter().enumerate() {
+            let Some(v) = v else { continue };
+            let check = || -> Result<()> {
+                if j == 0 || j == n - 1 {
+                    return Err(Error::OutOfRange {
+                        what: "prescribed velocity at keyframe",
+                        value: j as f64,
+                        reason: "the first and last keyframes take the start/end EndCondition",
+                    });
+                }
+                check_len("velocities", d, v.len())?;
+                check_finite("velocities", v)
+            };
+            check().map_err(|e| e.in_model(j))?;
+        }
+        self.velocities = velocities;
+        Ok(self)
+    }
+
+    /// Number of modes per model, `d`.
+    pub fn dim(&self) -> usize {
+        self.params[0].len()
+    }
+
+    /// The keyframe times `t_0 < … < t_{n−1}`.
+    pub fn knots(&self) -> &[f64] {
+        &self.knots
+    }
+
+    /// The switch times `s_0 < … < s_{n−2}`.
+    pub fn switches(&self) -> &[f64] {
+        &self.switches
+    }
+
+    /// The mode parameters, `params()[j][i]` for mode `i` of model `j`.
+    pub fn params(&self) -> &[Vec<ModeParams>] {
+        &self.params
+    }
+
+    /// The keyframe values, `values()[j][i] = κ_{j,i}`.
+    pub fn values(&self) -> &[Vec<f64>] {
+        &self.values
+    }
+
+    /// The transitions at the switches.
+    pub fn transitions(&self) -> &[Transition] {
+        &self.transitions
+    }
+
+    /// The start conditions (one per mode of model 0).
+    pub fn start(&self) -> &[EndCondition] {
+        &self.start
+    }
+
+    /// The end conditions (one per mode of model `n − 1`).
+    pub fn end(&self) -> &[EndCondition] {
+        &self.end
+    }
+
+    /// The prescribed keyframe velocities (`None` where the curve is C²).
+    pub fn velocities(&self) -> &[Option<Vec<f64>>] {
+        &self.velocities
+    }
+
+    /// Solves the coupled problem (module docs): assembles the banded KKT system, factors it by
+    /// banded LU with partial pivoting, refines once, checks the relative residual against
+    /// [`KKT_TOLERANCE`] and builds one [`SplineBatch`] per model. `O(n d³)` time, `O(n d²)`
+    /// memory.
+    ///
+    /// Errors: [`Error::Singular`] (context `"coupled KKT"`: e.g. an undamped mode with
+    /// acceleration conditions at both ends at a resonance), [`Error::ResidualTooLarge`],
+    /// [`Error::NonFiniteResult`] wrapped in [`Error::InModel`] and [`Error::Batch`] for a
+    /// segment whose evaluator overflows.
+    pub fn solve(&self) -> Result<CoupledSolution> {
+        let n = self.knots.len();
+        let d = self.dim();
+        let lay = Layout { d };
+        let segs = self.segments()?;
+        let size = lay.size(n);
+        let mut sys = System { trip: Vec::new(), rhs: vec![0.0; size] };
+
+        // Energy: every segment of every mode of every model.
+        for j in 0..n {
+            for i in 0..d {
+                if j > 0 {
+                    sys.add_energy(&self.hermite(&lay, j, i, Side::Left), &segs.left(j, i).form);
+                }
+                if j + 1 < n {
+                    sys.add_energy(&self.hermite(&lay, j, i, Side::Right), &segs.right(j, i).form);
+                }
+            }
+        }
+        // Keyframe rows: end conditions, prescribed velocities or C².
+        for j in 0..n {
+            for i in 0..d {
+                let q = lay.mu(j, i);
+                let cond = if j == 0 {
+                    Some(self.start[i])
+                } else if j == n - 1 {
+                    Some(self.end[i])
+                } else {
+                    self.velocities[j].as_ref().map(|v| EndCondition::Velocity(v[i]))
+                };
+                let after =
+                    || acc_start(&segs.right(j, i).setup, &self.hermite(&lay, j, i, Side::Right));
+                let before =
+                    || acc_end(&segs.left(j, i).setup, &self.hermite(&lay, j, i, Side::Left));
+                match cond {
+                    Some(EndCondition::Velocity(v)) => {
+                        sys.add_constraint(q, Lin::var(lay.v(j, i)), v);
+                    }
+                    Some(EndCondition::Acceleration(a)) => {
+                        sys.add_constraint(q, if j == 0 { after() } else { before() }, a);
+                    }
+                    None => {
+                        let mut lin = after();
+                        lin.add(&before(), -1.0);
+                        sys.add_constraint(q, lin, 0.0);
+                    }
+                }
+            }
+        }
+        // Switch rows: ω̈_{j+1}(s_j) = T_j ω̈_j(s_j).
+        for j in 0..n - 1 {
+            let before: Vec<Lin> = (0..d)
+                .map(|k| acc_end(&segs.right(j, k).setup, &self.hermite(&lay, j, k, Side::Right)))
+                .collect();
+            let t = &self.transitions[j].matrix;
+            for i in 0..d {
+                let mut lin = acc_start(
+                    &segs.left(j + 1, i).setup,
+                    &self.hermite(&lay, j + 1, i, Side::Left),
+                );
+                for (k, b) in before.iter().enumerate() {
+                    let tik = t[i * d + k];
+                    if tik != 0.0 {
+                        lin.add(b, -tik);
+                    }
+                }
+                sys.add_constraint(lay.nu(j, i), lin, 0.0);
+            }
+        }
+
+        let (x, residual) = sys.solve(size)?;
+        self.finish(&lay, &x, residual)
+    }
+
+    /// The prepared segments of every mode of every model.
+    fn segments(&self) -> Result<Segments> {
+        let n = self.knots.len();
+        let d = self.dim();
+        let mut out = Segments {
+            d,
+            left: Vec::with_capacity((n - 1) * d),
+            right: Vec::with_capacity((n - 1) * d),
+        };
+        for j in 0..n {
+            for (i, p) in self.params[j].iter().enumerate() {
+                let prep = |h: f64, local: usize| -> Result<Seg> {
+                    let setup = Setup::new(p.lambda, p.delta, p.g, h).ok_or_else(|| {
+                        Error::NonFiniteResult { segment: local }.in_spline(i).in_model(j)
+                    })?;
+                    let mp = maps(&setup);
+                    let g = gram(&setup.basis);
+                    let form =
+                        energy_form(&setup.basis, &g, &mp, p.delta, p.lambda, p.g, 0.0, 0.0, 0.0);
+                    Ok(Seg { setup, form })
+                };
+                if j > 0 {
+                    out.left.push(prep(self.knots[j] - self.switches[j - 1], 0)?);
+                }
+                if j + 1 < n {
+                    out.right.push(prep(self.switches[j] - self.knots[j], usize::from(j > 0))?);
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    /// The Hermite data `(y_a, v_a, y_b, v_b)` of one segment as affine functions of the
+    /// unknowns.
+    fn hermite(&self, lay: &Layout, j: usize, i: usize, side: Side) -> [Lin; 4] {
+        let kappa = Lin::constant(self.values[j][i]);
+        match side {
+            Side::Right => {
+                [kappa, Lin::var(lay.v(j, i)), Lin::var(lay.y(j, i)), Lin::var(lay.w(j, i))]
+            }
+            Side::Left => {
+                let d = lay.d;
+                let tr = &self.transitions[j - 1];
+                let row = &tr.matrix[i * d..(i + 1) * d];
+                let mut ya = Lin::constant(tr.offset[i]);
+                let mut va = Lin::constant(0.0);
+                for (k, &t) in row.iter().enumerate() {
+                    if t != 0.0 {
+                        ya.terms.push((lay.y(j - 1, k), t));
+                        va.terms.push((lay.w(j - 1, k), t));
+                    }
+                }
+                [ya, va, kappa, Lin::var(lay.v(j, i))]
+            }
+        }
+    }
+
+    /// Builds the per-model spline batches from the solved unknowns.
+    fn finish(&self, lay: &Layout, x: &[f64], residual: f64) -> Result<CoupledSolution> {
+        let n = self.knots.len();
+        let d = lay.d;
+        let mut models = Vec::with_capacity(n);
+        let (mut ya, mut va) = (vec![0.0; d], vec![0.0; d]);
+        for j in 0..n {
+            let mut knots = Vec::with_capacity(3);
+            if j > 0 {
+                knots.push(self.switches[j - 1]);
+                let tr = &self.transitions[j - 1];
+                tr.map_into(&x[lay.y(j - 1, 0)..lay.y(j - 1, 0) + d], true, &mut ya);
+                tr.map_into(&x[lay.w(j - 1, 0)..lay.w(j - 1, 0) + d], false, &mut va);
+            }
+            knots.push(self.knots[j]);
+            if j + 1 < n {
+                knots.push(self.switches[j]);
+            }
+            let m = knots.len();
+            let (mut values, mut slopes) = (Vec::with_capacity(d * m), Vec::with_capacity(d * m));
+            for i in 0..d {
+                if j > 0 {
+                    values.push(ya[i]);
+                    slopes.push(va[i]);
+                }
+                values.push(self.values[j][i]);
+                slopes.push(x[lay.v(j, i)]);
+                if j + 1 < n {
+                    values.push(x[lay.y(j, i)]);
+                    slopes.push(x[lay.w(j, i)]);
+                }
+            }
+            let batch = SplineBatch::from_hermite(&knots, &self.params[j], &values, &slopes)
+                .map_err(|e| e.in_model(j))?;
+            models.push(batch);
+        }
+        let switch_jumps = (0..n - 1)
+            .map(|j| {
+                let (a, b) = (&models[j], &models[j + 1]);
+                let last = a.knots().len() - 1;
+                let tr = &self.transitions[j];
+                let mut jumps = [0.0f64; 3];
+                let (mut before, mut mapped) = (vec![0.0; d], vec![0.0; d]);
+                for (order, jump) in jumps.iter_mut().enumerate() {
+                    let get = |s, i| knot_data(s, i, order);
+                    for (k, bk) in before.iter_mut().enumerate() {
+                        *bk = get(a, k)[last];
+                    }
+                    tr.map_into(&before, order == 0, &mut mapped);
+                    for i in 0..d {
+                        *jump = jump.max((get(b, i)[0] - mapped[i]).abs());
+                    }
+                }
+                jumps
+            })
+            .collect();
+        Ok(CoupledSolution {
+            knots: self.knots.clone(),
+            switches: self.switches.clone(),
+            models,
+            residual,
+            switch_jumps,
+        })
+    }
+}
+
+/// A solved coupled problem: one [`SplineBatch`] per model `j`, on the knots `[s_{j−1}, t_j,
+/// s_j]` (model 0: `[t_0, s_0]`, model `n − 1`: `[s_{n−2}, t_{n−1}]`), holding that model's `d`
+/// mode curves on its interval `I_j`; evaluate it with the batch API
+/// ([`SplineBatch::plan`], [`SplineBatch::values_into`], [`SplineBatch::samples_into`],
+/// [`SplineBatch::spline`]).
+#[derive(Debug, Clone)]
+pub struct CoupledSolution {
+    knots: Vec<f64>,
+    switches: Vec<f64>,
+    models: Vec<SplineBatch>,
+    residual: f64,
+    switch_jumps: Vec<[f64; 3]>,
+}
+
+impl CoupledSolution {
+    /// The per-model spline batches, in keyframe order.
+    pub fn models(&self) -> &[SplineBatch] {
+        &self.models
+    }
+
+    /// The spline batch of model `j` (`None` if out of range).
+    pub fn model(&self, j: usize) -> Option<&SplineBatch> {
+        self.models.get(j)
+    }
+
+    /// The per-model spline batches, by value.
+    pub fn into_models(self) -> Vec<SplineBatch> {
+        self.models
+    }
+
+    /// The keyframe times.
+    pub fn knots(&self) -> &[f64] {
+        &self.knots
+    }
+
+    /// The switch times.
+    pub fn switches(&self) -> &[f64] {
+        &self.switches
+    }
+
+    /// The model active at time `t`: `j` with `s_{j−1} ≤ t < s_j` (a switch time belongs to the
+    /// model after it; times outside `[t_0, t_{n−1}]` give the first or last model).
+    pub fn active_model(&self, t: f64) -> usize {
+        self.switches.partition_point(|&s| s <= t)
+    }
+
+    /// The relative residual (componentwise backward error) of the solved KKT system, at most
+    /// [`KKT_TOLERANCE`].
+    pub fn residual(&self) -> f64 {
+        self.residual
+    }
+
+    /// Per switch `j`, the largest (over modes) absolute jump
+    /// `|ω_{j+1}^{(k)}(s_j) − T_j ω_j^{(k)}(s_j) − b_j [k = 0]|` for `k = 0, 1, 2`, each model
+    /// evaluated by its own segment evaluator: zero to rounding (a self-check of the solve).
+    pub fn switch_jumps(&self) -> &[[f64; 3]] {
+        &self.switch_jumps
+    }
+
+    /// The total energy `Σ_j Σ_i ∫_{I_j} f² dt` that the solve minimises (exact segment
+    /// integrals, [`crate::Spline::energy`]).
+    pub fn energy_f2(&self) -> f64 {
+        self.models
+            .iter()
+            .map(|b| (0..b.len()).filter_map(|i| b.spline(i)).map(|s| s.energy().f2).sum::<f64>())
+            .sum()
+    }
+}
+
+/// Value (`order` 0), slope (1) or acceleration (2) of spline `i` at the knots.
+fn knot_data(s: &SplineBatch, i: usize, order: usize) -> &[f64] {
+    match order {
+        0 => s.knot_values(i),
+        1 => s.knot_velocities(i),
+        _ => s.knot_accelerations(i),
+    }
+    .unwrap_or(&[])
+}
+
+/// Which segment of a model: before its keyframe (`[s_{j−1}, t_j]`) or after (`[t_j, s_j]`).
+#[derive(Debug, Clone, Copy)]
+enum Side {
+    Left,
+    Right,
+}
+
+/// The prepared segments: `left` of keyframes `1..n`, `right` of keyframes `0..n−1`, `d` each.
+struct Segments {
+    d: usize,
+    left: Vec<Seg>,
+    right: Vec<Seg>,
+}
+
+impl Segments {
+    /// `[s_{j−1}, t_j]` of mode `i` (`j ≥ 1`).
+    fn left(&self, j: usize, i: usize) -> &Seg {
+        &self.left[(j - 1) * self.d + i]
+    }
+    /// `[t_j, s_j]` of mode `i` (`j ≤ n − 2`).
+    fn right(&self, j: usize, i: usize) -> &Seg {
+        &self.right[j * self.d + i]
+    }
+}
+
+/// A prepared segment and its `E_f2` form in `(y_a, v_a, y_b, v_b, 1)`.
+#[derive(Debug, Clone, Copy)]
+struct Seg {
+    setup: Setup,
+    form: Form,
+}
+
+/// Unknown indices, time-ordered blocks `(v_j, μ_j, y_j, w_j, ν_j)` of `d` each.
+struct Layout {
+    d: usize,
+}
+
+impl Layout {
+    fn size(&self, n: usize) -> usize {
+        5 * self.d * (n - 1) + 2 * self.d
+    }
+    fn v(&self, j: usize, i: usize) -> usize {
+        5 * self.d * j + i
+    }
+    fn mu(&self, j: usize, i: usize) -> usize {
+        5 * self.d * j + self.d + i
+    }
+    fn y(&self, j: usize, i: usize) -> usize {
+        5 * self.d * j + 2 * self.d + i
+    }
+    fn w(&self, j: usize, i: usize) -> usize {
+        5 * self.d * j + 3 * self.d + i
+    }
+    fn nu(&self, j: usize, i: usize) -> usize {
+        5 * self.d * j + 4 * self.d + i
+    }
+}
+
+/// An affine function `Σ a_k x_k + c` of the unknowns.
+#[derive(Debug, Clone, Default)]
+struct Lin {
+    terms: Vec<(usize, f64)>,
+    c: f64,
+}
+
+impl Lin {
+    fn var(k: usize) -> Lin {
+        Lin { terms: vec![(k, 1.0)], c: 0.0 }
+    }
+    fn constant(c: f64) -> Lin {
+        Lin { terms: Vec::new(), c }
+    }
+    /// `self += s · other`.
+    fn add(&mut self, other: &Lin, s: f64) {
+        self.terms.extend(other.terms.iter().map(|&(k, a)| (k, s * a)));
+        self.c += s * other.c;
+    }
+}
+
+/// `ω''` at the start of a segment: `rm · ξ + pm`.
+fn acc_start(s: &Setup, e: &[Lin; 4]) -> Lin {
+    let mut l = Lin::constant(s.pm);
+    for a in 0..4 {
+        l.add(&e[a], s.rm[a]);
+    }
+    l
+}
+
+/// `ω''` at the end of a segment: `rp · ξ + pp`.
+fn acc_end(s: &Setup, e: &[Lin; 4]) -> Lin {
+    let mut l = Lin::constant(s.pp);
+    for a in 0..4 {
+        l.add(&e[a], s.rp[a]);
+    }
+    l
+}
+
+/// The KKT system as triplets (duplicates add up) and its right-hand side.
+struct System {
+    trip: Vec<(usize, usize, f64)>,
+    rhs: Vec<f64>,
+}
+
+impl System {
+    /// Adds the stationarity terms of `E = ξ̂ᵀ Q ξ̂` with `ξ̂ = (e_0, …, e_3, 1)`: `½ ∂E/∂x_r =
+    /// Σ_ab Q_ab α_ar e_b + Σ_a α_ar Q_a4` (matrix part `A`, constant part `p` moved to the
+    /// right-hand side).
+    fn add_energy(&mut self, e: &[Lin; 4], q: &Form) {
+        for a in 0..4 {
+            for &(r, al) in &e[a].terms {
+                let mut p = q[a][4];
+                for b in 0..4 {
+                    p += q[a][b] * e[b].c;
+                    for &(c, be) in &e[b].terms {
+                        self.trip.push((r, c, q[a][b] * al * be));
+                    }
+                }
+                self.rhs[r] -= al * p;
+            }
+        }
+    }
+
+    /// Adds the constraint `lin = target` with multiplier row/column `q` (both triangles).
+    fn add_constraint(&mut self, q: usize, lin: Lin, target: f64) {
+        for &(k, a) in &lin.terms {
+            self.trip.push((q, k, a));
+            self.trip.push((k, q, a));
+        }
+        self.rhs[q] += target - lin.c;
+    }
+
+    /// `b − A x`.
+    fn residual_vec(&self, x: &[f64]) -> Vec<f64> {
+        let mut r = self.rhs.clone();
+        for &(i, j, a) in &self.trip {
+            r[i] -= a * x[j];
+        }
+        r
+    }
+
+    /// Componentwise backward error `max_i |b − Ax|_i / (|A||x| + |b|)_i`.
+    fn backward_error(&self, x: &[f64]) -> f64 {
+        let r = self.residual_vec(x);
+        let mut den: Vec<f64> = self.rhs.iter().map(|b| b.abs()).collect();
+        for &(i, j, a) in &self.trip {
+            den[i] += (a * x[j]).abs();
+        }
+        r.iter().zip(&den).fold(0.0f64, |m, (ri, di)| {
+            if *di > 0.0 {
+                m.max(ri.abs() / di)
+            } else if *ri != 0.0 {
+                f64::INFINITY
+            } else {
+                m
+            }
+        })
+    }
+
+    /// Banded LU with partial pivoting, one step of iterative refinement, residual check.
+    fn solve(&self, size: usize) -> Result<(Vec<f64>, f64)> {
+        let (mut kl, mut ku) = (0, 0);
+        for &(i, j, _) in &self.trip {
+            kl = kl.max(i.saturating_sub(j));
+            ku = ku.max(j.saturating_sub(i));
+        }
+        let mut band = Banded::new();
+        band.reset(size, kl, ku);
+        for &(i, j, a) in &self.trip {
+            band.add(i, j, a);
+        }
+        band.factor("coupled KKT")?;
+        let mut x = self.rhs.clone();
+        band.solve(&mut x);
+        let mut r = self.residual_vec(&x);
+        band.solve(&mut r);
+        for (xi, ri) in x.iter_mut().zip(&r) {
+            *xi += ri;
+        }
+        let residual = self.backward_error(&x);
+        if !(residual <= KKT_TOLERANCE) {
+            return Err(Error::ResidualTooLarge {
+                context: "coupled KKT",
+                residual,
+                tolerance: KKT_TOLERANCE,
+            });
+        }
+        Ok((x, residual))
+    }
+}
