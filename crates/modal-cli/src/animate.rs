@@ -3,7 +3,7 @@
 //! validated, and the output name parsed, before any progress is drawn or any file written.
 
 use crate::error::{CliError, Result};
-use crate::output::{AnimateOutput, JsonStyle, print_report};
+use crate::output::{AnimateModel, AnimateOutput, AnimatePiece, JsonStyle, print_report};
 use spacetime::export::{ExportOptions, Output, contact_sheet, uniform_times, write};
 use spacetime::{PreprocessOptions, Scene};
 use std::path::PathBuf;
@@ -65,6 +65,47 @@ impl eigen::Progress for StageBar {
         self.0.set_length(total);
         self.0.set_position(done);
     }
+}
+
+/// The `piece_models` rows of the JSON report.
+fn piece_models(prepared: &spacetime::Prepared, report: &spacetime::Report) -> Vec<AnimatePiece> {
+    let anim = &prepared.animation;
+    anim.pieces
+        .iter()
+        .enumerate()
+        .map(|(p, piece)| {
+            let mut list =
+                if piece.models.is_empty() { vec![piece.model] } else { piece.models.clone() };
+            list.dedup();
+            let models: Vec<AnimateModel> = list
+                .iter()
+                .map(|&i| {
+                    let m = &anim.models[i];
+                    let values = m.eigenvalues();
+                    AnimateModel {
+                        index: i,
+                        linearised_at: prepared.model_states.get(i).cloned().unwrap_or_default(),
+                        dim: m.dim(),
+                        smallest_eigenvalue: values.first().copied().unwrap_or(f64::NAN),
+                        negative_eigenvalues: values.iter().filter(|&&l| l < 0.0).count(),
+                    }
+                })
+                .collect();
+            AnimatePiece {
+                method: if piece.models.is_empty() {
+                    spacetime::Method::OnePoint
+                } else {
+                    anim.method
+                },
+                smallest_eigenvalue: models
+                    .iter()
+                    .map(|m| m.smallest_eigenvalue)
+                    .fold(f64::INFINITY, f64::min),
+                models,
+                energy_f2: report.energy_f2_per_piece.get(p).copied().unwrap_or(f64::NAN),
+            }
+        })
+        .collect()
 }
 
 /// Run `modal animate`.
@@ -143,6 +184,8 @@ pub fn run(args: &AnimateArgs) -> Result<()> {
         baked: written.baked,
         files: written.files.len(),
         output: args.output.clone(),
+        method: scene.method,
+        piece_models: piece_models(&prepared, &report),
     };
     let json = args.json.then_some(JsonStyle::Pretty);
     print_report(&out, json, |w| {
@@ -157,6 +200,11 @@ pub fn run(args: &AnimateArgs) -> Result<()> {
             out.update_seconds
         )?;
         writeln!(w, "E_f2 {:.6e}, keyframe error {:.3e}", out.energy_f2, out.keyframe_error)?;
+        if out.method != spacetime::Method::OnePoint {
+            let lowest: Vec<String> =
+                out.piece_models.iter().map(|p| format!("{:.4e}", p.smallest_eigenvalue)).collect();
+            writeln!(w, "{}: smallest λ per piece [{}]", out.method.name(), lowest.join(", "))?;
+        }
         writeln!(w, "wrote {} file(s): {}", out.files, out.output)
     })
 }

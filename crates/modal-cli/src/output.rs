@@ -279,6 +279,39 @@ pub struct AnimateOutput {
     pub files: usize,
     /// The output name as given.
     pub output: String,
+    /// `"one-point"`, `"blend"` or `"couple"` (thesis §2.6, §2.8.1, §2.8.2).
+    pub method: spacetime::Method,
+    /// Per piece: its method, its linear models and its E_f2.
+    pub piece_models: Vec<AnimatePiece>,
+}
+
+/// One piece of `modal animate --json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct AnimatePiece {
+    /// How the piece's models are combined (one-point when it has one).
+    pub method: spacetime::Method,
+    /// Its linear models, one per knot for multi-point (the joint first, then the keyframes
+    /// by time; knots with the same state share one).
+    pub models: Vec<AnimateModel>,
+    /// The smallest eigenvalue over its models (negative: linearised away from a minimum).
+    pub smallest_eigenvalue: f64,
+    /// E_f2 of the piece (blending: `Σ_j ∫ h_j f_j²`).
+    pub energy_f2: f64,
+}
+
+/// One linear model of a piece in `modal animate --json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct AnimateModel {
+    /// Index in the animation's models (`dims`).
+    pub index: usize,
+    /// Where it is linearised: `"rest"`, `"linearise_at"`, a keyframe's field or a file.
+    pub linearised_at: String,
+    /// Its dimension.
+    pub dim: usize,
+    /// Its smallest eigenvalue λ₁.
+    pub smallest_eigenvalue: f64,
+    /// How many of its eigenvalues are below 0 (kept, never clamped).
+    pub negative_eigenvalues: usize,
 }
 
 /// `modal vib --json`.

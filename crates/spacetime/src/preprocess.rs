@@ -1030,6 +1030,39 @@ impl DecoupledModel {
         Ok(out.chunks_exact(self.dim.max(1)).take(poses.len()).map(<[f64]>::to_vec).collect())
     }
 
+    /// The change of basis from `from`'s mode coordinates to this model's (coupling, §2.8.2):
+    /// `T = Φᵀ M Φ_from` (`d × d_from`, row-major) and `b = Φᵀ M (x_b,from − x_b)`, so that
+    /// `x_b,from + Φ_from ω = x_b + Φ (T ω + b)` whenever both spaces are the same (one product
+    /// `Φᵀ (M Φ_from)`).
+    pub fn change_of_basis(&self, from: &DecoupledModel) -> Result<(Vec<f64>, Vec<f64>)> {
+        check_len(|| "model coordinates".into(), self.n, from.n)?;
+        let n = self.n;
+        let mut mphi = vec![0.0; n * from.dim];
+        for (c, col) in from.modes.chunks_exact(n).enumerate() {
+            mphi[c * n..(c + 1) * n].copy_from_slice(&self.mass.apply(col));
+        }
+        let mut t = vec![0.0; self.dim * from.dim];
+        if self.dim > 0 && from.dim > 0 {
+            let phi = faer::MatRef::from_column_major_slice(&self.modes, n, self.dim);
+            let y = faer::MatRef::from_column_major_slice(&mphi, n, from.dim);
+            // Column-major d × d_from = row-major d_from × d: transpose when reading.
+            let dst = faer::MatMut::from_column_major_slice_mut(&mut t, self.dim, from.dim);
+            faer::linalg::matmul::matmul(
+                dst,
+                faer::Accum::Replace,
+                phi.transpose(),
+                y,
+                1.0,
+                faer::Par::Seq,
+            );
+        }
+        let matrix = (0..self.dim)
+            .flat_map(|i| (0..from.dim).map(move |k| (i, k)))
+            .map(|(i, k)| t[k * self.dim + i])
+            .collect();
+        Ok((matrix, self.coordinates(&from.base)?))
+    }
+
     /// Mode coordinates of a velocity field: `ψ = Φᵀ M v` (§2.5.3).
     pub fn velocity_coordinates(&self, v: &[f64]) -> Result<Vec<f64>> {
         check_len(|| "velocity".into(), self.n, v.len())?;

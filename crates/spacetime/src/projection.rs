@@ -90,7 +90,6 @@ impl Projection {
     }
 
     /// The cached change of basis from model `a` to model `b`, or `compute`'s (then cached).
-    #[allow(dead_code)] // used by coupling (wired next)
     pub(crate) fn transition(
         &mut self,
         a: usize,

@@ -123,3 +123,100 @@ fn scene_errors_name_the_field() {
     let e = err("blend", r#"["a.txt", "b.txt", "c.txt"]"#, "");
     assert!(e.contains("a.txt"), "{e}");
 }
+
+#[test]
+fn coupling_at_the_keyframes_interpolates_and_is_c2_at_every_switch() {
+    let (prepared, motion) = solve(&rod_scene("couple", r#""keyframes""#, ""));
+    assert_eq!(motion.pieces().len(), 3, "one solved piece per model interval");
+    let report = motion.report(&prepared.animation).unwrap();
+    assert!(report.keyframe_error < 1e-10, "{}", report.keyframe_error);
+    let knots = [0.0, 1.0, 2.5];
+    let mut checks = spacetime::multipoint::switch_times(&knots);
+    checks.push(1.0);
+    for t in checks {
+        let (l, r) = (motion.jet(t, Side::Left).unwrap(), motion.jet(t, Side::Right).unwrap());
+        // The coupled KKT solve: C² through T_j to its backward error (≤ 1e-8 relative on
+        // coordinates of size ~1, second derivatives of size ~10).
+        assert!(max_diff(&l.x, &r.x) < 1e-10, "x at {t}: {}", max_diff(&l.x, &r.x));
+        assert!(max_diff(&l.v, &r.v) < 1e-9, "v at {t}: {}", max_diff(&l.v, &r.v));
+        assert!(max_diff(&l.a, &r.a) < 1e-8, "a at {t}: {}", max_diff(&l.a, &r.a));
+    }
+    // Coupling and blending are different motions between keyframes.
+    let (_, blend) = solve(&rod_scene("blend", r#""keyframes""#, ""));
+    assert!(max_diff(&motion.frame(0.5).unwrap(), &blend.frame(0.5).unwrap()) > 1e-4);
+}
+
+/// A quadratic potential `V(x) = ½ (x − x̄)ᵀ K (x − x̄) + Gᵀx` has the same linear model
+/// wherever it is linearised: blending and coupling at any states give the one-point motion.
+#[test]
+fn a_quadratic_potential_gives_the_one_point_motion_at_any_states() {
+    use dynamics::constraints::Subspace;
+    use spacetime::{Animation, Keyframe, LinearisedModel, MassMatrix, Piece, Space};
+    let n = 6;
+    // A chain of springs with a soft anchor: K SPD, lumped masses.
+    let mut t = Vec::new();
+    for i in 0..n {
+        t.push(faer::sparse::Triplet::new(i, i, 2.5 + 0.1 * i as f64));
+        if i + 1 < n {
+            t.push(faer::sparse::Triplet::new(i, i + 1, -1.0));
+            t.push(faer::sparse::Triplet::new(i + 1, i, -1.0));
+        }
+    }
+    let k = mesh_core::sparse::from_triplets(n, n, &t).unwrap();
+    let xbar = vec![0.0; n];
+    let g0: Vec<f64> = (0..n).map(|i| 0.3 - 0.05 * i as f64).collect();
+    let mass = MassMatrix::Lumped((0..n).map(|i| 1.0 + 0.2 * i as f64).collect());
+    let at = |z: &[f64]| {
+        let mut grad = g0.clone();
+        for tr in mesh_core::sparse::to_triplets(&k) {
+            grad[tr.row] += tr.val * (z[tr.col] - xbar[tr.col]);
+        }
+        LinearisedModel::new(1, z.to_vec(), mass.clone(), k.clone(), grad).unwrap()
+    };
+    let poses: Vec<Vec<f64>> = (0..4)
+        .map(|j| (0..n).map(|i| ((i * 7 + j * 3) % 5) as f64 * 0.2 - 0.4).collect())
+        .collect();
+    let times = [0.0, 0.7, 1.5, 2.0];
+    let keyframes: Vec<Keyframe> =
+        times.iter().zip(&poses).map(|(&t, x)| Keyframe::hard(t, x.clone())).collect();
+    let sub = Subspace::full(n, 1).unwrap();
+    let opts = PreprocessOptions::default();
+    let linear: Vec<LinearisedModel> = poses.iter().map(|z| at(z)).collect();
+    let refs: Vec<&LinearisedModel> = linear.iter().collect();
+    let models =
+        spacetime::preprocess_many(&refs, &sub, &Space::Full, None, &opts, &eigen::NoProgress)
+            .unwrap();
+    let one =
+        spacetime::preprocess(&at(&xbar), &sub, &Space::Full, None, &opts, &eigen::NoProgress)
+            .unwrap();
+    let mut all: Vec<std::sync::Arc<spacetime::DecoupledModel>> =
+        models.into_iter().map(std::sync::Arc::new).collect();
+    all.push(std::sync::Arc::new(one));
+    let ts = times_between(0.0, 2.0, 61);
+    let mut one_point = Animation::new(std::sync::Arc::clone(&all[4]), keyframes.clone());
+    one_point.damping.alpha = 0.3;
+    let reference = one_point.solve().unwrap().frames(&ts).unwrap();
+    for method in [Method::Blend, Method::Couple] {
+        let anim = Animation {
+            models: all.clone(),
+            pieces: vec![Piece {
+                model: 0,
+                models: vec![0, 1, 2, 3],
+                keyframes: keyframes.clone(),
+                joint: spacetime::Joint::Smooth,
+            }],
+            damping: one_point.damping,
+            stiffness_scale: 1.0,
+            method,
+        };
+        let frames = anim.solve().unwrap().frames(&ts).unwrap();
+        // Each model is the same linear model in other coordinates (eigenvectors of equal λ
+        // may rotate): agreement to the rounding of the dense decouple and the solves.
+        let e = max_diff(&frames, &reference);
+        assert!(e < 1e-9, "{method:?}: {e}");
+    }
+}
+
+fn times_between(a: f64, b: f64, n: usize) -> Vec<f64> {
+    times(a, b, n)
+}
