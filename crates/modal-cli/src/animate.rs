@@ -74,9 +74,15 @@ fn piece_models(prepared: &spacetime::Prepared, report: &spacetime::Report) -> V
         .iter()
         .enumerate()
         .map(|(p, piece)| {
-            let mut list =
+            let knots =
                 if piece.models.is_empty() { vec![piece.model] } else { piece.models.clone() };
-            list.dedup();
+            // Each model once, in knot order (knots with the same state share one).
+            let mut list: Vec<usize> = Vec::with_capacity(knots.len());
+            for m in knots {
+                if !list.contains(&m) {
+                    list.push(m);
+                }
+            }
             let models: Vec<AnimateModel> = list
                 .iter()
                 .map(|&i| {

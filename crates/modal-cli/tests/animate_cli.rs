@@ -349,3 +349,47 @@ fn the_preprocess_file_is_reused_while_the_scene_keeps_its_preprocess() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("pre.json"));
     assert_eq!(std::fs::read_to_string(&cache).unwrap(), "not json");
 }
+
+/// Multi-point dynamics (§2.8): the bar linearised at its keyframes (rest and bent: two
+/// models), blended and coupled, written as glTF (both models' modes as morph targets, with the
+/// blending weights) and PC2; the keyframes are hit and `--json` lists the models.
+#[test]
+fn multipoint_scenes_hit_the_keyframes_in_every_format() {
+    let b = bar("multipoint");
+    let surf = surface_vertices(&b);
+    let bent: Vec<Vec3> = surf.iter().map(|&v| b.bent[v]).collect();
+    for method in ["blend", "couple"] {
+        let extra = format!(r#", "method": "{method}", "linearise_at": "keyframes""#);
+        let s = scene(&b, &format!("{method}.json"), REDUCED, &extra);
+        let out = b.dir.join(format!("{method}.glb"));
+        let j = ok_json(&["animate", &s, "-o", out.to_str().unwrap(), "--json"]);
+        assert_eq!(j["method"], method, "{j}");
+        let piece = &j["piece_models"][0];
+        assert_eq!(piece["method"], method);
+        let models = piece["models"].as_array().unwrap();
+        assert_eq!(models.len(), 2, "rest and bent: {j}");
+        assert_eq!(models[0]["linearised_at"], "keyframes[0]");
+        assert_eq!(models[1]["linearised_at"], "keyframes[1]");
+        assert!(piece["energy_f2"].as_f64().unwrap() > 0.0);
+        // Rounding of the wiggly (and, coupling, the banded KKT) solves on |x| ≤ 1.1.
+        assert!(j["keyframe_error"].as_f64().unwrap() < 1e-10, "{j}");
+        assert_eq!(j["baked"], false, "two reduced models fit as morph targets: {j}");
+        let (doc, bin) = glb(&out);
+        // f32 storage of positions, modes and weights (see the one-point test): 1e-6.
+        assert!(max_dist(&glb_shape(&doc, &bin, 15), &bent) < 1e-6, "{method}");
+        let pc2 = b.dir.join(format!("{method}.pc2"));
+        ok_json(&["animate", &s, "-o", pc2.to_str().unwrap(), "--json"]);
+        let bytes = std::fs::read(&pc2).unwrap();
+        let points = u32::from_le_bytes(bytes[16..20].try_into().unwrap()) as usize;
+        let frame = |k: usize, v: usize| -> Vec3 {
+            let at = 32 + 12 * (k * points + v);
+            let f = |o: usize| f32::from_le_bytes(bytes[at + o..at + o + 4].try_into().unwrap());
+            Vec3::new(f(0) as f64, f(4) as f64, f(8) as f64)
+        };
+        let shape: Vec<[f64; 3]> =
+            (0..points).map(|v| frame(15, v)).map(|p| [p.x, p.y, p.z]).collect();
+        assert!(max_dist(&shape, &bent) < 1e-6, "{method} pc2");
+    }
+    let s = scene(&b, "bad.json", REDUCED, r#", "linearise_at": "keyframes""#);
+    fails(&["animate", &s, "-o", b.dir.join("x.glb").to_str().unwrap()], "linearise_at");
+}

@@ -220,3 +220,38 @@ fn a_quadratic_potential_gives_the_one_point_motion_at_any_states() {
 fn times_between(a: f64, b: f64, n: usize) -> Vec<f64> {
     times(a, b, n)
 }
+
+/// Two pieces joined at a shared keyframe (the joint knot takes the previous piece's last
+/// state): both methods interpolate every keyframe and join C¹ (the joint velocity is given).
+#[test]
+fn compound_pieces_join_at_their_shared_keyframe() {
+    let pose = |b: f64| -> Vec<f64> { (0..4).map(|i| -FRAC_PI_2 + b * (i + 1) as f64).collect() };
+    for method in ["blend", "couple"] {
+        let text = format!(
+            r#"{{"version": 1,
+ "model": {{"kind": "rod", "links": 4, "length": 4.0, "mass": 1.0, "bending": 1.0, "fix_root": true}},
+ "gravity": [0, -9.81, 0], "method": "{method}", "linearise_at": "keyframes",
+ "pieces": [
+  {{"keyframes": [{{"time": 0.0, "pose": {:?}}}, {{"time": 1.0, "pose": {:?}}},
+                 {{"time": 2.0, "pose": {:?}, "velocity": [0.3, 0.1, -0.2, 0.4]}}]}},
+  {{"keyframes": [{{"time": 2.8, "pose": {:?}}}, {{"time": 3.5, "pose": {:?}}}]}}]}}"#,
+            pose(0.0),
+            pose(0.4),
+            pose(0.7),
+            pose(0.2),
+            pose(-0.3),
+        );
+        let scene = Scene::from_json(&text, Path::new("two.json")).unwrap();
+        let (prepared, motion) = solve(&scene);
+        // Piece 1 has three knots (joint + 2 keyframes), each its own model; the joint's
+        // state is piece 0's last keyframe, in piece 1's (equal) constraints: shared.
+        assert_eq!(prepared.animation.pieces[1].models.len(), 3, "{method}");
+        let report = motion.report(&prepared.animation).unwrap();
+        assert!(report.keyframe_error < 1e-10, "{method}: {}", report.keyframe_error);
+        let (l, r) = (motion.jet(2.0, Side::Left).unwrap(), motion.jet(2.0, Side::Right).unwrap());
+        assert!(max_diff(&l.x, &r.x) < 1e-12, "{method}: x at the joint");
+        // The joint velocity is prescribed on both sides.
+        assert!(max_diff(&l.v, &r.v) < 1e-10, "{method}: v at the joint {}", max_diff(&l.v, &r.v));
+        assert!(max_diff(&l.v, &[0.3, 0.1, -0.2, 0.4]) < 1e-10, "{method}");
+    }
+}
