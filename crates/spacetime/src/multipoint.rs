@@ -2,7 +2,7 @@
 //! knot, each linearised at its own state `z_j` (`x(t) = Σ_j h_j(t) (z_j + Φ_j ω_j(t))`,
 //! eq. 2.37), combined by **blending** (§2.8.1) or **coupling** (§2.8.2).
 //!
-//! The printed influence intervals are garbled (`docs/spacetime.md` §9, errata §11: the
+//! The printed influence intervals are garbled (`docs/spacetime.md` §8, `docs/errata.md` §11: the
 //! "times" `(t_j − t_{j−1})/4` and `3(t_j − t_{j−1})/4` are lengths). The windows used here:
 //!
 //! * **Blending.** Between consecutive knots `τ_k < τ_{k+1}` (gap `h`), model `k` has weight 1
