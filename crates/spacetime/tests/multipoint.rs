@@ -255,3 +255,60 @@ fn compound_pieces_join_at_their_shared_keyframe() {
         assert!(max_diff(&l.v, &[0.3, 0.1, -0.2, 0.4]) < 1e-10, "{method}");
     }
 }
+
+/// A multi-point piece keeps its fixed coordinates where its keyframes have them, not at rest:
+/// refused for one-point (linearised at rest), accepted and held for multi-point.
+#[test]
+fn fixed_points_follow_the_pieces_states_not_rest() {
+    let pose = |b: f64| -> Vec<f64> {
+        (0..4).map(|i| if i == 0 { -FRAC_PI_2 + 0.3 } else { -FRAC_PI_2 + b * i as f64 }).collect()
+    };
+    let text = |method: &str, lin: &str| {
+        format!(
+            r#"{{"version": 1,
+ "model": {{"kind": "rod", "links": 4, "length": 4.0, "mass": 1.0, "bending": 1.0, "fix_root": true}},
+ "gravity": [0, -9.81, 0], "method": "{method}", "linearise_at": "{lin}", "fixed": {{"vertices": [0]}},
+ "keyframes": [{{"time": 0.0, "pose": {:?}}}, {{"time": 1.0, "pose": {:?}}}, {{"time": 2.0, "pose": {:?}}}]}}"#,
+            pose(0.1),
+            pose(0.5),
+            pose(-0.2)
+        )
+    };
+    let e = Scene::from_json(&text("one-point", "rest"), Path::new("f.json")).unwrap_err();
+    assert!(e.to_string().contains("is fixed but the pose moves it"), "{e}");
+    for method in ["blend", "couple"] {
+        let scene = Scene::from_json(&text(method, "keyframes"), Path::new("f.json")).unwrap();
+        let (_, motion) = solve(&scene);
+        for t in times(0.0, 2.0, 40) {
+            // A fixed coordinate is outside every Φ_j: its state's value, up to the rounding
+            // of the constraint basis' zero rows times |ω| ≲ 10 (a few ulps of 1.27).
+            let x0 = motion.frame(t).unwrap()[0];
+            assert!((x0 - (-FRAC_PI_2 + 0.3)).abs() < 1e-14, "{method} t = {t}: {x0}");
+        }
+    }
+}
+
+/// `Scene::preprocess_cached` keeps a multi-point preprocess (every knot's model) and reloads it
+/// bit for bit.
+#[test]
+fn a_multipoint_preprocess_file_reloads_bit_for_bit() {
+    let dir = std::env::temp_dir().join(format!("modal-multipoint-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("pre.json");
+    let scene = rod_scene("couple", r#""keyframes""#, "");
+    let opts = PreprocessOptions::default();
+    let (a, cached) = scene.preprocess_cached(&file, &opts, &eigen::NoProgress).unwrap();
+    assert!(!cached);
+    let (b, cached) = scene.preprocess_cached(&file, &opts, &eigen::NoProgress).unwrap();
+    assert!(cached);
+    assert_eq!(a.model_states, b.model_states);
+    assert_eq!(a.animation.pieces, b.animation.pieces);
+    let ts = times(0.0, 2.5, 31);
+    let fa = a.animation.solve().unwrap().frames(&ts).unwrap();
+    let fb = b.animation.solve().unwrap().frames(&ts).unwrap();
+    assert!(fa.iter().zip(&fb).all(|(x, y)| x.to_bits() == y.to_bits()));
+    // Another linearisation is another key: recomputed.
+    let other = rod_scene("couple", r#""rest""#, "");
+    assert!(!other.preprocess_cached(&file, &opts, &eigen::NoProgress).unwrap().1);
+    let _ = std::fs::remove_dir_all(&dir);
+}
