@@ -32,6 +32,17 @@ pub trait CellFunctions<const N: usize, const R: usize>: Send + Sync {
     fn coords(&self, cell: usize) -> [usize; N];
     /// The component functions `f_{σ,k}(x)` on the cell's coordinates.
     fn components<D: DualNum<Primitive = f64> + Copy>(&self, cell: usize, x: &[D; N]) -> [D; R];
+    /// The gradients `∇f_{σ,k}(x)` in closed form, generic in the number type, if the family
+    /// has them (`None`: it does not). Then the exact Hessian takes first-order duals only —
+    /// the Jacobian of this gradient, `O(N)` per operation instead of the `O(N²)` of
+    /// second-order duals ([`CellEnergy::hessian`]).
+    fn gradients<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        _cell: usize,
+        _x: &[D; N],
+    ) -> Option<[[D; N]; R]> {
+        None
+    }
 }
 
 /// A deformation energy (eq. 2.13) built from [`CellFunctions`], with its weights and rest values
@@ -113,8 +124,22 @@ impl<F: CellFunctions<N, R>, const N: usize, const R: usize> CellEnergy<F, N, R>
         )
     }
 
-    /// Cell-local Hessians at the state `x` (exact second derivatives, [`Dual2SVec64`]).
+    /// Cell-local Hessians at the state `x`, exact: `Σ_k ω_k (∇f_k ∇f_kᵀ + (f_k − f̄_k) ∇²f_k)`.
+    /// With closed-form gradients ([`CellFunctions::gradients`]) `∇²f_k` is the Jacobian of
+    /// the gradient (first-order duals; the second term is the Jacobian of
+    /// `Σ_k ω_k r_k ∇f_k` with the residuals `r_k` held at their values), otherwise the
+    /// Hessian of the cell energy by second-order duals ([`Dual2SVec64`]); both agree to
+    /// rounding (`tests` of `shell`).
     pub fn hessian(&self, x: &[f64]) -> LocalHessians<N> {
+        let probe: [f64; N] = [0.0; N];
+        if self.n_cells() > 0 && self.functions.gradients(0, &probe).is_some() {
+            return self.hessian_from_gradients(x);
+        }
+        self.hessian_dual2(x)
+    }
+
+    /// [`CellEnergy::hessian`] by second-order duals of the cell energy.
+    pub fn hessian_dual2(&self, x: &[f64]) -> LocalHessians<N> {
         LocalHessians::build(self.n_cells(), |c| {
             let (_, _, h) = num_dual::hessian(
                 |v: SVector<Dual2SVec64<N>, N>| {
@@ -125,6 +150,61 @@ impl<F: CellFunctions<N, R>, const N: usize, const R: usize> CellEnergy<F, N, R>
             );
             (self.functions.coords(c), h)
         })
+    }
+
+    /// [`CellEnergy::hessian`] from the closed-form gradients (their Jacobian by first-order
+    /// duals); a cell without them falls back to second-order duals.
+    fn hessian_from_gradients(&self, x: &[f64]) -> LocalHessians<N> {
+        LocalHessians::build(self.n_cells(), |c| {
+            let local = self.local(c, x);
+            let a: [f64; N] = std::array::from_fn(|i| local[i]);
+            let f = self.functions.components(c, &a);
+            let Some(g) = self.functions.gradients(c, &a) else {
+                return self.hessian_dual2_cell(c, x);
+            };
+            let r: [f64; R] =
+                std::array::from_fn(|k| self.weights[c][k] * (f[k] - self.rest[c][k]));
+            let (_, second): (SVector<f64, N>, SMatrix<f64, N, N>) = num_dual::jacobian(
+                |v: SVector<DualSVec64<N>, N>| -> SVector<DualSVec64<N>, N> {
+                    let xd: [DualSVec64<N>; N] = std::array::from_fn(|i| v[i]);
+                    let gd =
+                        self.functions.gradients(c, &xd).unwrap_or([[DualSVec64::from(0.0); N]; R]);
+                    SVector::from_fn(|i, _| {
+                        let mut acc = DualSVec64::from(0.0);
+                        for k in 0..R {
+                            acc += gd[k][i] * r[k];
+                        }
+                        acc
+                    })
+                },
+                &local,
+            );
+            let mut h = SMatrix::<f64, N, N>::zeros();
+            for (gk, &w) in g.iter().zip(&self.weights[c]) {
+                for i in 0..N {
+                    for j in 0..N {
+                        h[(i, j)] += w * gk[i] * gk[j];
+                    }
+                }
+            }
+            for i in 0..N {
+                for j in 0..N {
+                    h[(i, j)] += 0.5 * (second[(i, j)] + second[(j, i)]);
+                }
+            }
+            (self.functions.coords(c), h)
+        })
+    }
+
+    fn hessian_dual2_cell(&self, c: usize, x: &[f64]) -> ([usize; N], SMatrix<f64, N, N>) {
+        let (_, _, h) = num_dual::hessian(
+            |v: SVector<Dual2SVec64<N>, N>| {
+                let a: [Dual2SVec64<N>; N] = std::array::from_fn(|i| v[i]);
+                self.cell_energy(c, &a)
+            },
+            &self.local(c, x),
+        );
+        (self.functions.coords(c), h)
     }
 
     /// Cell-local Hessians at the rest state by Lemma 1: `Σ_k ω_k ∇f_k ∇f_kᵀ` (first derivatives
