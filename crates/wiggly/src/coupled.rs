@@ -200,7 +200,7 @@ impl CoupledProblem {
         check_finite("switches", switches)?;
         for (j, &s) in switches.iter().enumerate() {
             let (a, b) = (self.knots[j], self.knots[j + 1]);
-            if !(s > a && s < b) {
+            if s <= a || s >= b {
                 return Err(Error::SwitchOutOfRange { index: j, time: s, start: a, end: b });
             }
         }
@@ -746,7 +746,7 @@ impl System {
             *xi += ri;
         }
         let residual = self.backward_error(&x);
-        if !(residual <= KKT_TOLERANCE) {
+        if residual.is_nan() || residual > KKT_TOLERANCE {
             return Err(Error::ResidualTooLarge {
                 context: "coupled KKT",
                 residual,
