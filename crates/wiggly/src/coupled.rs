@@ -1,4 +1,5 @@
-//! Coupled multi-point wiggly splines (thesis §2.8.2, re-derived; docs/wiggly.md §12).
+//! Coupled multi-point wiggly splines (thesis §2.8.2, re-derived; docs/wiggly.md §12 has the
+//! derivation, the well-posedness argument and the tests).
 //!
 //! A piece has keyframes `t_0 < … < t_{n−1}` (`n ≥ 2`) and one linear model per keyframe, model
 //! `j` linearised at keyframe `j` with `d` decoupled modes of its own `(λ, δ, g)`. Model `j` is
@@ -106,9 +107,44 @@ impl Transition {
     }
 }
 
-/// A coupled multi-point problem (thesis §2.8.2, re-derived in the module docs): keyframe times,
-/// switch times, `n` linear models of `d` modes each, keyframe values per model, the transitions
-/// at the switches, end conditions and optional prescribed keyframe velocities.
+/// A coupled multi-point problem (thesis §2.8.2, re-derived in docs/wiggly.md §12): keyframe
+/// times, switch times, `n` linear models of `d` modes each, keyframe values per model, the
+/// transitions at the switches, end conditions and optional prescribed keyframe velocities.
+///
+/// Model `j` (linearised at keyframe `t_j`) is active on `[s_{j−1}, s_j]`; its mode curves
+/// interpolate `κ_j` at `t_j`, are C² there (C¹ where a velocity is prescribed), solve their
+/// Euler–Lagrange equations (eq. 2.22) on each segment and change basis at each switch,
+/// `ω_{j+1} = T_j ω_j + b_j`, `ω̇_{j+1} = T_j ω̇_j`, `ω̈_{j+1} = T_j ω̈_j`; the `d` degrees of
+/// freedom left per switch minimise `Σ_j Σ_i ∫_{I_j} f² dt` (eq. 2.31). With `T_j = I`, `b_j = 0`,
+/// equal parameters and velocity ends this is the one-point spline of
+/// [`crate::WigglyProblem::solve_bc`].
+///
+/// ```
+/// use wiggly::{CoupledProblem, EndCondition, ModeParams, Transition};
+/// // Three keyframes, two modes; the middle model is stiffer, the last one unstable (λ < 0).
+/// let p = |l: f64| ModeParams::new(l, 0.2, 0.5).unwrap();
+/// let params = vec![vec![p(9.0), p(25.0)], vec![p(16.0), p(36.0)], vec![p(-4.0), p(30.0)]];
+/// let values = vec![vec![0.0, 1.0], vec![0.5, -0.2], vec![0.0, 0.3]];
+/// // The second model's modes are the first's rotated by 30°, shifted by b.
+/// let (c, s) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
+/// let rot = Transition { matrix: vec![c, -s, s, c], offset: vec![0.1, 0.0] };
+/// let transitions = vec![rot, Transition::identity(2)];
+/// let ends = vec![EndCondition::Velocity(0.0); 2];
+/// let knots = [0.0, 1.0, 2.5];
+/// let prob =
+///     CoupledProblem::new(&knots, params, values, transitions, ends.clone(), ends).unwrap();
+/// let sol = prob.solve().unwrap();
+/// // Model 1 lives on [s_0, t_1, s_1] = [0.5, 1.0, 1.75] and interpolates its keyframe.
+/// let m1 = sol.model(1).unwrap();
+/// assert_eq!(m1.knots(), &[0.5, 1.0, 1.75]);
+/// let plan = m1.plan(&[1.0]).unwrap();
+/// let mut at_t1 = [0.0; 2];
+/// m1.values_into(&plan, &mut at_t1, wiggly::Parallelism::Sequential).unwrap();
+/// assert!((at_t1[0] - 0.5).abs() < 1e-12 && (at_t1[1] + 0.2).abs() < 1e-12);
+/// assert_eq!(sol.active_model(1.2), 1);
+/// assert!(sol.residual() <= wiggly::KKT_TOLERANCE);
+/// assert!(sol.switch_jumps().iter().all(|j| j.iter().all(|x| x.abs() < 1e-10)));
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct CoupledProblem {
     knots: Vec<f64>,
@@ -282,8 +318,8 @@ impl CoupledProblem {
         &self.velocities
     }
 
-    /// Solves the coupled problem (module docs): assembles the banded KKT system, factors it by
-    /// banded LU with partial pivoting, refines once, checks the relative residual against
+    /// Solves the coupled problem (docs/wiggly.md §12): assembles the banded KKT system, factors
+    /// it by banded LU with partial pivoting, refines once, checks the relative residual against
     /// [`KKT_TOLERANCE`] and builds one [`SplineBatch`] per model. `O(n d³)` time, `O(n d²)`
     /// memory.
     ///

@@ -65,6 +65,11 @@
 //!   (docs/errata.md §7: the constant term has the factor `h`); we integrate `ω²` itself,
 //!   particular solution included.
 //! * [`WigglyProblem::solve_periodic`] — looping splines with C² closure.
+//! * [`CoupledProblem::solve`] — multi-point coupling (thesis §2.8.2): `n` linear models, one
+//!   per keyframe, switched at times between the keyframes with a change of basis
+//!   `ω_{j+1} = T_j ω_j + b_j` that couples the modes; interpolation, C² and end conditions, the
+//!   remaining freedom minimising `E_f2`, solved as one banded KKT system in `O(n d³)`; one
+//!   [`SplineBatch`] per model.
 //! * [`BatchSolver`] — `d` splines on shared knots, allocation-free per spline, rayon-parallel
 //!   and bit-identical for any thread count.
 //!

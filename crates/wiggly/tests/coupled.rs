@@ -605,10 +605,8 @@ fn bad_input_is_a_typed_error() {
     let mut x = ok();
     x.1[2][1] = f64::INFINITY;
     let e = mk(&knots, x).unwrap_err();
-    assert!(
-        matches!(&e, Error::InModel { model: 2, source } if matches!(**source, Error::NonFinite { what: "values", index: 1, .. })),
-        "{e}"
-    );
+    let Error::InModel { model: 2, source } = &e else { panic!("{e}") };
+    assert!(matches!(**source, Error::NonFinite { what: "values", index: 1, .. }), "{e}");
     let mut x = ok();
     x.2[1].matrix.pop();
     assert!(matches!(mk(&knots, x), Err(Error::InTransition { switch: 1, .. })));
@@ -629,10 +627,8 @@ fn bad_input_is_a_typed_error() {
     // Switches outside their intervals, on a keyframe, wrong count, NaN.
     let prob = mk(&knots, ok()).unwrap();
     for (sw, index) in [([1.2, 1.5], 0), ([0.5, 1.0], 1), ([0.0, 1.5], 0), ([0.5, 2.5], 1)] {
-        assert!(
-            matches!(prob.clone().with_switches(&sw), Err(Error::SwitchOutOfRange { index: i, .. }) if i == index),
-            "{sw:?}"
-        );
+        let e = prob.clone().with_switches(&sw).unwrap_err();
+        assert!(matches!(e, Error::SwitchOutOfRange { index: i, .. } if i == index), "{sw:?}");
     }
     assert!(matches!(prob.clone().with_switches(&[0.5]), Err(Error::LengthMismatch { .. })));
     assert!(matches!(prob.clone().with_switches(&[0.5, f64::NAN]), Err(Error::NonFinite { .. })));
@@ -642,15 +638,13 @@ fn bad_input_is_a_typed_error() {
         (vec![None, Some(vec![0.0]), None], 1),
         (vec![None, Some(vec![0.0, f64::NAN]), None], 1),
     ] {
-        assert!(
-            matches!(prob.clone().with_velocities(vel), Err(Error::InModel { model: m, .. }) if m == model)
-        );
+        let e = prob.clone().with_velocities(vel).unwrap_err();
+        assert!(matches!(e, Error::InModel { model: m, .. } if m == model), "{e}");
     }
     assert!(matches!(prob.clone().with_velocities(vec![None]), Err(Error::LengthMismatch { .. })));
-    // A singular system: an undamped mode with zero accelerations at both ends of one model
-    // pair at a resonance of the whole span, `λ = (π/2)²` on [0, 2] (sin(πt/2) is a free
-    // vibration with zero value and acceleration at 0 and 2 and through the keyframe at 1 it
-    // is not zero — so use keyframes where it vanishes: 0, 2, 4 with λ = (π/2)²).
+    // A singular system: with λ = (π/2)², δ = 0 the free vibration sin(πt/2) vanishes at the
+    // keyframes 0, 2, 4 and has zero acceleration at both ends, so adding it to any solution
+    // changes neither the conditions nor E_f2 = 0 of the vibration (docs/wiggly.md §12).
     let q = ModeParams::new((std::f64::consts::PI / 2.0).powi(2), 0.0, 0.0).unwrap();
     let sing = CoupledProblem::new(
         &[0.0, 2.0, 4.0],
