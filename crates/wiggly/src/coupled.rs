@@ -328,13 +328,48 @@ impl CoupledProblem {
     /// [`Error::NonFiniteResult`] wrapped in [`Error::InModel`] and [`Error::Batch`] for a
     /// segment whose evaluator overflows.
     pub fn solve(&self) -> Result<CoupledSolution> {
-        let n = self.knots.len();
-        let d = self.dim();
-        let lay = Layout { d };
-        let segs = self.segments()?;
-        let size = lay.size(n);
-        let mut sys = System { trip: Vec::new(), rhs: vec![0.0; size] };
+        CoupledSolver::new(self)?.solve(self)
+    }
 
+    /// Whether `other` has the same system matrix (everything but keyframe values, transition
+    /// offsets, end-condition values and prescribed-velocity values); `Err` names what differs.
+    fn same_matrix(&self, other: &CoupledProblem) -> Result<()> {
+        let kind = |c: &EndCondition| matches!(c, EndCondition::Velocity(_));
+        let differs = |what| Err(Error::StructureMismatch { what });
+        if self.knots != other.knots {
+            return differs("knots");
+        }
+        if self.switches != other.switches {
+            return differs("switches");
+        }
+        if self.params != other.params {
+            return differs("params");
+        }
+        if self.transitions.iter().zip(&other.transitions).any(|(a, b)| a.matrix != b.matrix) {
+            return differs("transition matrices");
+        }
+        if !self.start.iter().map(kind).eq(other.start.iter().map(kind)) {
+            return differs("start condition kinds");
+        }
+        if !self.end.iter().map(kind).eq(other.end.iter().map(kind)) {
+            return differs("end condition kinds");
+        }
+        if !self
+            .velocities
+            .iter()
+            .map(Option::is_some)
+            .eq(other.velocities.iter().map(Option::is_some))
+        {
+            return differs("keyframes with prescribed velocities");
+        }
+        Ok(())
+    }
+
+    /// Adds the KKT system of this problem to `sys` (matrix entries only if `sys.record`).
+    fn assemble(&self, segs: &Segments, lay: &Layout, sys: &mut System) {
+        let n = self.knots.len();
+        let d = lay.d;
+        let lay = *lay;
         // Energy: every segment of every mode of every model.
         for j in 0..n {
             for i in 0..d {
@@ -396,9 +431,6 @@ impl CoupledProblem {
                 sys.add_constraint(lay.nu(j, i), lin, 0.0);
             }
         }
-
-        let (x, residual) = sys.solve(size)?;
-        self.finish(&lay, &x, residual)
     }
 
     /// The prepared segments of every mode of every model.
@@ -524,6 +556,78 @@ impl CoupledProblem {
     }
 }
 
+/// A factored coupled system (thesis §2.8.2, docs/wiggly.md §12): the banded LU of the KKT
+/// matrix of one [`CoupledProblem`], reusable for every problem that differs from it only in
+/// right-hand-side data — keyframe values, transition offsets `b_j`, end-condition values and
+/// prescribed-velocity values. A new solve then costs `O(n d²)` (two banded triangular solves,
+/// one refinement step and the residual) instead of the `O(n d³)` factorisation.
+#[derive(Debug, Clone)]
+pub struct CoupledSolver {
+    problem: CoupledProblem,
+    segs: Segments,
+    lay: Layout,
+    trip: Vec<(usize, usize, f64)>,
+    band: Banded,
+}
+
+impl CoupledSolver {
+    /// Assembles and factors the KKT system of `problem` (banded LU with partial pivoting).
+    /// Errors: [`Error::Singular`] (context `"coupled KKT"`), [`Error::NonFiniteResult`] (wrapped
+    /// in [`Error::InModel`] and [`Error::Batch`]) for a segment that overflows.
+    pub fn new(problem: &CoupledProblem) -> Result<CoupledSolver> {
+        let lay = Layout { d: problem.dim() };
+        let size = lay.size(problem.knots.len());
+        let segs = problem.segments()?;
+        let mut sys = System { record: true, trip: Vec::new(), rhs: vec![0.0; size] };
+        problem.assemble(&segs, &lay, &mut sys);
+        let (mut kl, mut ku) = (0, 0);
+        for &(i, j, _) in &sys.trip {
+            kl = kl.max(i.saturating_sub(j));
+            ku = ku.max(j.saturating_sub(i));
+        }
+        let mut band = Banded::new();
+        band.reset(size, kl, ku);
+        for &(i, j, a) in &sys.trip {
+            band.add(i, j, a);
+        }
+        band.factor("coupled KKT")?;
+        Ok(CoupledSolver { problem: problem.clone(), segs, lay, trip: sys.trip, band })
+    }
+
+    /// The problem the matrix was built from.
+    pub fn problem(&self) -> &CoupledProblem {
+        &self.problem
+    }
+
+    /// Solves `problem`, which must have the same matrix as the factored one (same knots,
+    /// switches, parameters, transition matrices, kinds of end conditions and keyframes with
+    /// prescribed velocities; [`Error::StructureMismatch`] otherwise): one banded solve, one step
+    /// of iterative refinement, the residual check against [`KKT_TOLERANCE`]
+    /// ([`Error::ResidualTooLarge`]), and one [`SplineBatch`] per model.
+    pub fn solve(&self, problem: &CoupledProblem) -> Result<CoupledSolution> {
+        self.problem.same_matrix(problem)?;
+        let size = self.lay.size(problem.knots.len());
+        let mut sys = System { record: false, trip: Vec::new(), rhs: vec![0.0; size] };
+        problem.assemble(&self.segs, &self.lay, &mut sys);
+        let mut x = sys.rhs.clone();
+        self.band.solve(&mut x);
+        let mut r = System::residual_vec(&self.trip, &sys.rhs, &x);
+        self.band.solve(&mut r);
+        for (xi, ri) in x.iter_mut().zip(&r) {
+            *xi += ri;
+        }
+        let residual = System::backward_error(&self.trip, &sys.rhs, &x);
+        if residual.is_nan() || residual > KKT_TOLERANCE {
+            return Err(Error::ResidualTooLarge {
+                context: "coupled KKT",
+                residual,
+                tolerance: KKT_TOLERANCE,
+            });
+        }
+        problem.finish(&self.lay, &x, residual)
+    }
+}
+
 /// A solved coupled problem: one [`SplineBatch`] per model `j`, on the knots `[s_{j−1}, t_j,
 /// s_j]` (model 0: `[t_0, s_0]`, model `n − 1`: `[s_{n−2}, t_{n−1}]`), holding that model's `d`
 /// mode curves on its interval `I_j`; evaluate it with the batch API
@@ -611,6 +715,7 @@ enum Side {
 }
 
 /// The prepared segments: `left` of keyframes `1..n`, `right` of keyframes `0..n−1`, `d` each.
+#[derive(Debug, Clone)]
 struct Segments {
     d: usize,
     left: Vec<Seg>,
@@ -636,6 +741,7 @@ struct Seg {
 }
 
 /// Unknown indices, time-ordered blocks `(v_j, μ_j, y_j, w_j, ν_j)` of `d` each.
+#[derive(Debug, Clone, Copy)]
 struct Layout {
     d: usize,
 }
@@ -702,6 +808,9 @@ fn acc_end(s: &Setup, e: &[Lin; 4]) -> Lin {
 
 /// The KKT system as triplets (duplicates add up) and its right-hand side.
 struct System {
+    /// Whether matrix entries are recorded (only the right-hand side is needed for a new solve
+    /// with a factored matrix).
+    record: bool,
     trip: Vec<(usize, usize, f64)>,
     rhs: Vec<f64>,
 }
@@ -716,8 +825,10 @@ impl System {
                 let mut p = q[a][4];
                 for b in 0..4 {
                     p += q[a][b] * e[b].c;
-                    for &(c, be) in &e[b].terms {
-                        self.trip.push((r, c, q[a][b] * al * be));
+                    if self.record {
+                        for &(c, be) in &e[b].terms {
+                            self.trip.push((r, c, q[a][b] * al * be));
+                        }
                     }
                 }
                 self.rhs[r] -= al * p;
@@ -727,27 +838,29 @@ impl System {
 
     /// Adds the constraint `lin = target` with multiplier row/column `q` (both triangles).
     fn add_constraint(&mut self, q: usize, lin: Lin, target: f64) {
-        for &(k, a) in &lin.terms {
-            self.trip.push((q, k, a));
-            self.trip.push((k, q, a));
+        if self.record {
+            for &(k, a) in &lin.terms {
+                self.trip.push((q, k, a));
+                self.trip.push((k, q, a));
+            }
         }
         self.rhs[q] += target - lin.c;
     }
 
-    /// `b − A x`.
-    fn residual_vec(&self, x: &[f64]) -> Vec<f64> {
-        let mut r = self.rhs.clone();
-        for &(i, j, a) in &self.trip {
+    /// `b − A x` for the recorded matrix `trip`.
+    fn residual_vec(trip: &[(usize, usize, f64)], rhs: &[f64], x: &[f64]) -> Vec<f64> {
+        let mut r = rhs.to_vec();
+        for &(i, j, a) in trip {
             r[i] -= a * x[j];
         }
         r
     }
 
     /// Componentwise backward error `max_i |b − Ax|_i / (|A||x| + |b|)_i`.
-    fn backward_error(&self, x: &[f64]) -> f64 {
-        let r = self.residual_vec(x);
-        let mut den: Vec<f64> = self.rhs.iter().map(|b| b.abs()).collect();
-        for &(i, j, a) in &self.trip {
+    fn backward_error(trip: &[(usize, usize, f64)], rhs: &[f64], x: &[f64]) -> f64 {
+        let r = System::residual_vec(trip, rhs, x);
+        let mut den: Vec<f64> = rhs.iter().map(|b| b.abs()).collect();
+        for &(i, j, a) in trip {
             den[i] += (a * x[j]).abs();
         }
         r.iter().zip(&den).fold(0.0f64, |m, (ri, di)| {
@@ -759,36 +872,5 @@ impl System {
                 m
             }
         })
-    }
-
-    /// Banded LU with partial pivoting, one step of iterative refinement, residual check.
-    fn solve(&self, size: usize) -> Result<(Vec<f64>, f64)> {
-        let (mut kl, mut ku) = (0, 0);
-        for &(i, j, _) in &self.trip {
-            kl = kl.max(i.saturating_sub(j));
-            ku = ku.max(j.saturating_sub(i));
-        }
-        let mut band = Banded::new();
-        band.reset(size, kl, ku);
-        for &(i, j, a) in &self.trip {
-            band.add(i, j, a);
-        }
-        band.factor("coupled KKT")?;
-        let mut x = self.rhs.clone();
-        band.solve(&mut x);
-        let mut r = self.residual_vec(&x);
-        band.solve(&mut r);
-        for (xi, ri) in x.iter_mut().zip(&r) {
-            *xi += ri;
-        }
-        let residual = self.backward_error(&x);
-        if residual.is_nan() || residual > KKT_TOLERANCE {
-            return Err(Error::ResidualTooLarge {
-                context: "coupled KKT",
-                residual,
-                tolerance: KKT_TOLERANCE,
-            });
-        }
-        Ok((x, residual))
     }
 }

@@ -153,6 +153,13 @@ pub enum Error {
         /// Keyframe `t_{j+1}`.
         end: f64,
     },
+    /// A [`crate::CoupledSolver`] was asked to solve a problem whose system matrix differs from
+    /// the factored one.
+    #[error("coupled problem differs from the factored one in its {what}")]
+    StructureMismatch {
+        /// What differs (for example `"knots"`, `"params"`, `"transition matrices"`).
+        what: &'static str,
+    },
     /// A linear solve finished, but its relative residual (componentwise backward error) is
     /// above the tolerance: the system is numerically singular or too ill-conditioned for the
     /// result to be trusted.

@@ -107,7 +107,7 @@ mod spline;
 
 pub use basis::Regime;
 pub use batch::{BatchEnergy, BatchSolver, CHUNK, Ends, EvalPlan, Parallelism, SplineBatch};
-pub use coupled::{CoupledProblem, CoupledSolution, KKT_TOLERANCE, Transition};
+pub use coupled::{CoupledProblem, CoupledSolution, CoupledSolver, KKT_TOLERANCE, Transition};
 pub use error::{Error, Result};
 pub use params::{Case, MAX_DELTA, MAX_LAMBDA, ModeParams};
 pub use solve_bc::EndCondition;

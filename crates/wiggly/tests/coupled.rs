@@ -4,8 +4,8 @@
 #![allow(clippy::needless_range_loop)]
 
 use wiggly::{
-    CoupledProblem, CoupledSolution, EndCondition, Error, KKT_TOLERANCE, ModeParams, Spline,
-    SplineBatch, Transition, WigglyProblem,
+    CoupledProblem, CoupledSolution, CoupledSolver, EndCondition, Error, KKT_TOLERANCE, ModeParams,
+    Spline, SplineBatch, Transition, WigglyProblem,
 };
 
 /// Deterministic xorshift numbers in `[0, 1)`.
@@ -663,4 +663,86 @@ fn bad_input_is_a_typed_error() {
         ),
         "{e}"
     );
+}
+
+/// The same problem with other right-hand-side data: keyframe values, offsets, end values.
+fn with_new_data(prob: &CoupledProblem, seed: u64) -> CoupledProblem {
+    let mut r = Rng(seed);
+    let values = prob.values().iter().map(|v| v.iter().map(|_| r.sym()).collect()).collect();
+    let transitions = prob
+        .transitions()
+        .iter()
+        .map(|t| Transition {
+            matrix: t.matrix.clone(),
+            offset: t.offset.iter().map(|_| r.sym()).collect(),
+        })
+        .collect();
+    let mut redo = |c: &[EndCondition]| -> Vec<EndCondition> {
+        c.iter()
+            .map(|c| match c {
+                EndCondition::Velocity(_) => EndCondition::Velocity(r.sym()),
+                EndCondition::Acceleration(_) => EndCondition::Acceleration(r.sym()),
+            })
+            .collect()
+    };
+    let (start, end) = (redo(prob.start()), redo(prob.end()));
+    CoupledProblem::new(prob.knots(), prob.params().to_vec(), values, transitions, start, end)
+        .unwrap()
+        .with_switches(prob.switches())
+        .unwrap()
+}
+
+#[test]
+fn a_factored_solver_resolves_new_data_exactly() {
+    let prob = random_problem(5, 4, 21);
+    let solver = CoupledSolver::new(&prob).unwrap();
+    for seed in [1u64, 2, 3] {
+        let other = with_new_data(&prob, seed);
+        let (reused, fresh) = (solver.solve(&other).unwrap(), other.solve().unwrap());
+        // The same matrix entries, factorisation and right-hand side: bit-identical.
+        for (a, b) in reused.models().iter().zip(fresh.models()) {
+            for i in 0..a.len() {
+                assert_eq!(a.knot_velocities(i), b.knot_velocities(i));
+                assert_eq!(a.knot_values(i), b.knot_values(i));
+            }
+        }
+        assert!(violations(&other, &reused) <= 1e-11);
+    }
+    // A different matrix is refused.
+    let mut params = prob.params().to_vec();
+    params[1][0] = ModeParams::new(1.0, 0.0, 0.0).unwrap();
+    let changed = CoupledProblem::new(
+        prob.knots(),
+        params,
+        prob.values().to_vec(),
+        prob.transitions().to_vec(),
+        prob.start().to_vec(),
+        prob.end().to_vec(),
+    )
+    .unwrap()
+    .with_switches(prob.switches())
+    .unwrap();
+    assert!(matches!(solver.solve(&changed), Err(Error::StructureMismatch { what: "params" })));
+    let flipped = CoupledProblem::new(
+        prob.knots(),
+        prob.params().to_vec(),
+        prob.values().to_vec(),
+        prob.transitions().to_vec(),
+        prob.start().iter().map(|_| EndCondition::Velocity(0.0)).collect(),
+        prob.end().to_vec(),
+    )
+    .unwrap()
+    .with_switches(prob.switches())
+    .unwrap();
+    assert!(matches!(
+        solver.solve(&flipped),
+        Err(Error::StructureMismatch { what: "start condition kinds" })
+    ));
+    let moved = prob
+        .clone()
+        .with_switches(
+            &prob.knots().windows(2).map(|w| 0.3 * w[0] + 0.7 * w[1]).collect::<Vec<_>>(),
+        )
+        .unwrap();
+    assert!(matches!(solver.solve(&moved), Err(Error::StructureMismatch { what: "switches" })));
 }
