@@ -33,10 +33,11 @@
 //! const`), ordered by time as `(v_j, μ_j, y_j, w_j, ν_j)` blocks of `d`, is banded with half
 //! bandwidth below `5d`; it is solved by the banded LU with partial pivoting in
 //! `O(n d³)` time and `O(n d²)` memory, never as a dense matrix, followed by one step of
-//! iterative refinement. It is non-singular when each mode has a velocity condition at one end
-//! (a null direction would be a free vibration with zero value and slope at that end, hence
-//! zero, and zero again after every switch); with acceleration conditions at both ends an
-//! undamped mode can resonate (reported as [`Error::Singular`]).
+//! iterative refinement. It is non-singular when every mode has a velocity condition at `t_0`
+//! (a null direction would be a free vibration with zero value and slope there, hence zero, and
+//! zero again after every switch), or every mode at `t_{n−1}` and all `T_j` are invertible (the
+//! same argument backwards); with acceleration conditions at both ends an undamped mode can
+//! resonate (reported as [`Error::Singular`]).
 //!
 //! **Acceleration ends.** The one-point spline with a prescribed end acceleration is not the
 //! minimiser of `E_f2` in the coupled family even when all models agree: the extra knots at the
