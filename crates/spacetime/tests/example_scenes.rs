@@ -4,7 +4,7 @@
 //! higher; a sliding base stays on the floor).
 
 #[allow(dead_code)] // the example's `main` and figure code are not used here
-#[path = "../examples/scenes.rs"]
+#[path = "../examples/scenes/main.rs"]
 mod scenes;
 
 use spacetime::{PreprocessOptions, Scene};

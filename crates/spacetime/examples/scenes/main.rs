@@ -22,6 +22,9 @@ use spacetime::{PreprocessOptions, Scene};
 use std::f64::consts::FRAC_PI_2;
 use std::path::Path;
 
+#[path = "multipoint.rs"]
+mod multipoint;
+
 type Error = Box<dyn std::error::Error>;
 
 /// The block of Figs. 2.12–2.13: a closed shell 1 × 2 × 1, 6 × 16 × 6 cells (458 vertices).
@@ -272,7 +275,8 @@ pub fn generate(dir: &Path) -> Result<(), Error> {
     rod_scenes(dir)?;
     luxo_scenes(dir)?;
     block_scenes(dir)?;
-    solid_scene(dir)
+    solid_scene(dir)?;
+    multipoint::generate(dir)
 }
 
 /// The real-mesh check of issue 17: a closed scan `mesh` as a free shell (bending 1, stretch
