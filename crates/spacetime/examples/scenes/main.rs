@@ -326,7 +326,10 @@ fn main() -> Result<(), Error> {
     generate(dir)?;
     if args.iter().any(|a| a == "--figures") {
         let pictures = args.iter().position(|a| a == "--pictures").and_then(|i| args.get(i + 1));
-        figures(dir, pictures.map(Path::new))?;
+        if !args.iter().any(|a| a == "--multipoint") {
+            figures(dir, pictures.map(Path::new))?;
+        }
+        multipoint::figures(dir, pictures.map(Path::new))?;
     }
     Ok(())
 }

@@ -14,7 +14,11 @@ use mesh_core::Vec3;
 use mesh_core::generate::{PlateParams, plate};
 use mesh_core::io::{AnyMesh, WriteOptions};
 use mesh_core::{TetMesh, VertexAttributes};
+use spacetime::export::contact_sheet;
+use spacetime::multipoint::{Method, Side, fade_boundaries, switch_times};
+use spacetime::{Body, Motion, PreprocessOptions, Scene};
 use std::path::Path;
+use std::time::Instant;
 
 /// Cells per unit length of the walker's voxel grid (cell size 0.05).
 const CELLS_PER_UNIT: f64 = 20.0;
@@ -25,11 +29,10 @@ const HIP_LAYER: usize = 12;
 /// Leg A is the cells with z index below 3 (z < 0.15), leg B those from 7 (z > 0.35).
 const LEG_A_CELLS: usize = 3;
 const LEG_B_FROM: usize = 7;
-/// The ankle and hip points of the rest pose in the walking plane (x, y): the leg's centre line.
-const ANKLE: [f64; 2] = [0.1, 0.1];
-const HIP: [f64; 2] = [0.1, 0.6];
-/// Ankle to hip.
-const LEG: f64 = 0.5;
+/// The foot's bottom centre of the rest pose in the walking plane (x, y), and the hip's height:
+/// a leg's centre line runs from (0.1, 0) up to (0.1, 0.6).
+const FOOT: [f64; 2] = [0.1, 0.0];
+const HIP_HEIGHT: f64 = 0.6;
 
 /// The StVK model of both walking scenes: a soft solid of density 100 under gravity.
 const WALKER_MODEL: &str =
@@ -102,101 +105,109 @@ pub fn walker_mesh() -> Result<TetMesh, Error> {
     Ok(TetMesh::new(positions, tets)?)
 }
 
-/// A rigid motion of the walking plane (rotation by `angle` about the z axis through `pivot`,
-/// then the pivot moved to `to`), applied as `p + (to − pivot) + (R − I)(p − pivot)` so that
-/// the identity and pure translations are exact in floating point (fixed feet keep their
-/// coordinates bit for bit across keyframes).
-#[derive(Clone, Copy)]
-struct Bone {
-    pivot: [f64; 2],
-    to: [f64; 2],
-    angle: f64,
+/// The angle of a leg's cross-section at rest height `s` (from straight up, positive: the foot
+/// ahead of the hip): the foot's angle at the sole, the leg's over `s ∈ [0.2, 0.25]`, upright at
+/// the hip (`s = 0.6`), blended by quintic smoothsteps over `[0, 0.2]` (ankle) and
+/// `[0.25, 0.6]` (hip). The sole itself (`s = 0`) keeps the foot's angle exactly.
+fn leg_angle(s: f64, leg: f64, foot: f64) -> f64 {
+    (foot + (leg - foot) * smoothstep(s / 0.2)) * (1.0 - smoothstep((s - 0.25) / 0.35))
 }
 
-impl Bone {
-    fn apply(&self, p: &Vec3) -> Vec3 {
-        let (s, c) = self.angle.sin_cos();
-        let (dx, dy) = (p.x - self.pivot[0], p.y - self.pivot[1]);
-        let (tx, ty) = (self.to[0] - self.pivot[0], self.to[1] - self.pivot[1]);
-        let rx = (c - 1.0) * dx - s * dy;
-        let ry = s * dx + (c - 1.0) * dy;
-        Vec3::new(p.x + tx + rx, p.y + ty + ry, p.z)
+/// `C(y) − (0, y)` for the bent centre line `C(y) = ∫₀^y (−sin θ(s), cos θ(s)) ds` of a leg
+/// (composite Simpson, 1000 intervals per unit height; exactly 0 while `θ ≡ 0`).
+fn centre_offset(y: f64, leg: f64, foot: f64) -> [f64; 2] {
+    let n = 2 * ((500.0 * y).ceil() as usize).max(1);
+    let h = y / n as f64;
+    let mut sum = [0.0, 0.0];
+    for i in 0..=n {
+        let w = if i == 0 || i == n {
+            1.0
+        } else if i % 2 == 1 {
+            4.0
+        } else {
+            2.0
+        };
+        let t = leg_angle(i as f64 * h, leg, foot);
+        sum[0] -= w * t.sin();
+        sum[1] += w * (t.cos() - 1.0);
     }
+    [sum[0] * h / 3.0, sum[1] * h / 3.0]
 }
 
-/// One leg's placement: where its ankle goes, the leg's angle (positive: the foot ahead of the
-/// hip) and the foot's angle (0: flat on the ground; the leg's angle: rigid with the leg).
+/// One leg's placement: where its sole's centre goes, the leg's angle and the foot's (0: flat
+/// on the ground; the leg's angle: rigid with the leg, in the air).
 #[derive(Clone, Copy)]
 struct LegPose {
-    ankle: [f64; 2],
-    leg_angle: f64,
-    foot_angle: f64,
+    sole: [f64; 2],
+    leg: f64,
+    foot: f64,
 }
 
 impl LegPose {
-    /// A foot flat on the ground with its ankle at `x`, the leg at `angle`.
+    /// A foot flat on the ground with its sole's centre at `x`, the leg at `angle`.
     fn planted(x: f64, angle: f64) -> Self {
-        LegPose { ankle: [x, ANKLE[1]], leg_angle: angle, foot_angle: 0.0 }
+        LegPose { sole: [x, 0.0], leg: angle, foot: 0.0 }
     }
 
     /// Where this leg puts the hip.
     fn hip(&self) -> [f64; 2] {
-        let (s, c) = self.leg_angle.sin_cos();
-        [self.ankle[0] - LEG * s, self.ankle[1] + LEG * c]
+        let d = centre_offset(HIP_HEIGHT, self.leg, self.foot);
+        [self.sole[0] + d[0], self.sole[1] + HIP_HEIGHT + d[1]]
     }
 
     /// A leg hanging from `hip` at `angle`, the foot rigid with it (in the air).
     fn swung(hip: [f64; 2], angle: f64) -> Self {
-        let (s, c) = angle.sin_cos();
-        LegPose { ankle: [hip[0] + LEG * s, hip[1] - LEG * c], leg_angle: angle, foot_angle: angle }
+        let d = centre_offset(HIP_HEIGHT, angle, angle);
+        LegPose { sole: [hip[0] - d[0], hip[1] - HIP_HEIGHT - d[1]], leg: angle, foot: angle }
+    }
+
+    /// A rest point `p` of this leg: on the bent centre line at its height, its cross-section
+    /// rotated by the angle there — written as `p + shift + (C(y) − (0, y)) + (R − I)(x − 0.1)`
+    /// so that a flat planted sole is a pure translation, exact in floating point.
+    fn place(&self, p: &Vec3) -> Vec3 {
+        let d = centre_offset(p.y, self.leg, self.foot);
+        let (s, c) = leg_angle(p.y, self.leg, self.foot).sin_cos();
+        let dx = p.x - FOOT[0];
+        let shift = [self.sole[0] - FOOT[0], self.sole[1] - FOOT[1]];
+        Vec3::new(p.x + shift[0] + d[0] + (c - 1.0) * dx, p.y + shift[1] + d[1] + s * dx, p.z)
     }
 }
 
-/// The walker's pose map: linear blend skinning of five bones (two feet, two legs, the torso)
-/// with C² weights of the rest position — the foot below y = 0.05, blending into the leg up to
-/// y = 0.15; the leg into the torso over y ∈ [0.5, 0.7]; across the body leg A (z ≤ 0.15) into
-/// leg B (z ≥ 0.35), all by the quintic smoothstep. The torso is carried upright to the hip.
+/// The walker's pose map: each leg bent as a beam (cross-sections stay planar and rigid,
+/// rotating with the centre line's tangent, [`leg_angle`]), the torso carried upright to the
+/// hip (the mean of the two legs' hips; they agree for the poses built here).
 fn walker_pose(rest: &[Vec3], a: LegPose, b: LegPose) -> Vec<Vec3> {
-    let hip = {
-        let (ha, hb) = (a.hip(), b.hip());
-        [0.5 * (ha[0] + hb[0]), 0.5 * (ha[1] + hb[1])]
-    };
-    let bones = |l: LegPose| {
-        (
-            Bone { pivot: ANKLE, to: l.ankle, angle: l.foot_angle },
-            Bone { pivot: ANKLE, to: l.ankle, angle: l.leg_angle },
-        )
-    };
-    let (foot_a, leg_a) = bones(a);
-    let (foot_b, leg_b) = bones(b);
-    let torso = Bone { pivot: HIP, to: hip, angle: 0.0 };
+    let (ha, hb) = (a.hip(), b.hip());
+    let hip = [0.5 * (ha[0] + hb[0]), 0.5 * (ha[1] + hb[1])];
+    let shift = Vec3::new(hip[0] - FOOT[0], hip[1] - HIP_HEIGHT, 0.0);
     rest.iter()
         .map(|p| {
-            let side_a = 1.0 - smoothstep((p.z - 0.15) / 0.2);
-            let foot = 1.0 - smoothstep((p.y - 0.05) / 0.1);
-            let up = smoothstep((p.y - 0.5) / 0.2);
-            let leg = 1.0 - foot - up;
-            let mut q = Vec3::zeros();
-            for (w, bone) in [
-                (foot * side_a, foot_a),
-                (leg * side_a, leg_a),
-                (foot * (1.0 - side_a), foot_b),
-                (leg * (1.0 - side_a), leg_b),
-                (up, torso),
-            ] {
-                if w != 0.0 {
-                    q += w * bone.apply(p);
-                }
+            if p.y >= HIP_HEIGHT {
+                p + shift
+            } else if p.z < 0.25 {
+                a.place(p)
+            } else {
+                b.place(p)
             }
-            q
         })
         .collect()
 }
 
-/// The two legs' angles when both feet stand on the ground with ankles at `back` and `front`:
-/// `sin θ = (front − back) / 2ℓ`, the front leg at `+θ`, the back one at `−θ`.
+/// The two legs' angles when both feet stand on the ground with soles at `back` and `front`:
+/// the front leg at `+θ`, the back one at `−θ`, `θ` (bisection) such that both reach one hip,
+/// `∫ sin θ(s) ds = (front − back)/2`.
 fn double_support(back: f64, front: f64) -> (LegPose, LegPose) {
-    let theta = ((front - back) / (2.0 * LEG)).asin();
+    let half = 0.5 * (front - back);
+    let (mut lo, mut hi) = (0.0, std::f64::consts::FRAC_PI_2);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if -centre_offset(HIP_HEIGHT, mid, 0.0)[0] < half {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let theta = 0.5 * (lo + hi);
     (LegPose::planted(back, -theta), LegPose::planted(front, theta))
 }
 
@@ -230,9 +241,9 @@ fn msh(dir: &Path, name: &str, mesh: TetMesh) -> Result<(), Error> {
 /// `walk_step.json` and `walk_step_couple.json`: rest, leg A kicked forward by 75° (foot rigid
 /// with it), then planted 0.4 ahead of foot B, which is fixed throughout.
 fn walk_step(dir: &Path, rest: &[Vec3]) -> Result<(), Error> {
-    let stand = LegPose::planted(ANKLE[0], 0.0);
-    let kick = walker_pose(rest, LegPose::swung(HIP, 75f64.to_radians()), stand);
-    let (back, front) = double_support(ANKLE[0], ANKLE[0] + 0.4);
+    let stand = LegPose::planted(FOOT[0], 0.0);
+    let kick = walker_pose(rest, LegPose::swung([FOOT[0], HIP_HEIGHT], 75f64.to_radians()), stand);
+    let (back, front) = double_support(FOOT[0], FOOT[0] + 0.4);
     let planted = walker_pose(rest, front, back);
     write(dir, "walk_step_kick.txt", &points_text(&kick))?;
     write(dir, "walk_step_planted.txt", &points_text(&planted))?;
@@ -264,7 +275,7 @@ fn walk_step(dir: &Path, rest: &[Vec3]) -> Result<(), Error> {
 /// step's middle keyframe the hip is above the standing foot and the swinging leg is kicked
 /// forward by 45°; between steps both feet stand (the joint keyframes).
 pub fn walker_keyframes(rest: &[Vec3]) -> (Vec<f64>, Vec<Vec<Vec3>>, [bool; 5]) {
-    let x0 = ANKLE[0];
+    let x0 = FOOT[0];
     let (mut a, mut b) = (x0, x0);
     let stance = [false, true, false, true, false];
     let targets = [x0 + 0.3, x0 + 0.6, x0 + 0.9, x0 + 1.2, x0 + 1.2];
@@ -440,7 +451,7 @@ fn cloth(dir: &Path) -> Result<(), Error> {
     let text = format!(
         r#"{{"version": 1,
  "mesh": "cloth.obj",
- "model": {{"kind": "shell", "bending": 0.01, "stretch": 100.0, "density": 1.0}},
+ "model": {{"kind": "shell", "bending": 1.0, "stretch": 100.0, "density": 1.0}},
  "gravity": [0, -9.81, 0],
  "method": "blend",
  "linearise_at": "keyframes",
@@ -479,4 +490,227 @@ pub fn generate(dir: &Path) -> Result<(), Error> {
     walk_step(dir, &rest)?;
     walker(dir, &rest)?;
     cloth(dir)
+}
+
+/// The multi-point scenes, in the order of `docs/spacetime.md` §9.
+pub const SCENES: [&str; 5] = [
+    "walk_step.json",
+    "walk_step_couple.json",
+    "cloth.json",
+    "walker_blend.json",
+    "walker_couple.json",
+];
+
+/// The cells whose size is measured (tetrahedra of a solid, triangles of a shell) and the
+/// edges of the body.
+fn cells_and_edges(body: &Body) -> (Vec<Vec<usize>>, Vec<[usize; 2]>) {
+    let cells: Vec<Vec<usize>> = match body {
+        Body::Stvk { mesh, .. } => mesh.tets().iter().map(|t| t.to_vec()).collect(),
+        Body::Shell { mesh, .. } => mesh.triangles().iter().map(|t| t.to_vec()).collect(),
+        _ => Vec::new(),
+    };
+    let mut edges: Vec<[usize; 2]> = cells
+        .iter()
+        .flat_map(|c| {
+            (0..c.len())
+                .flat_map(move |i| (i + 1..c.len()).map(move |j| [c[i].min(c[j]), c[i].max(c[j])]))
+        })
+        .collect();
+    edges.sort_unstable();
+    edges.dedup();
+    (cells, edges)
+}
+
+/// A tetrahedron's signed volume or a triangle's area.
+fn size(c: &[usize], p: &[Vec3]) -> f64 {
+    if c.len() == 4 {
+        (p[c[1]] - p[c[0]]).dot(&(p[c[2]] - p[c[0]]).cross(&(p[c[3]] - p[c[0]]))) / 6.0
+    } else {
+        0.5 * (p[c[1]] - p[c[0]]).cross(&(p[c[2]] - p[c[0]])).norm()
+    }
+}
+
+/// The artifact measures of one state against the rest state: the relative change of the
+/// total size of `region` (volume or area), and the largest relative edge-length change.
+struct Distortion {
+    size_change: f64,
+    edge_strain: f64,
+}
+
+fn distortion(
+    p: &[Vec3],
+    rest: &[Vec3],
+    region: &[Vec<usize>],
+    edges: &[[usize; 2]],
+) -> Distortion {
+    let total = |q: &[Vec3]| region.iter().map(|c| size(c, q)).sum::<f64>();
+    let edge_strain = edges
+        .iter()
+        .map(|&[a, b]| ((p[a] - p[b]).norm() / (rest[a] - rest[b]).norm() - 1.0).abs())
+        .fold(0.0, f64::max);
+    Distortion { size_change: total(p) / total(rest) - 1.0, edge_strain }
+}
+
+/// `[min, max]` of a sequence.
+fn range(v: impl Iterator<Item = f64>) -> [f64; 2] {
+    v.fold([f64::INFINITY, f64::NEG_INFINITY], |r, x| [r[0].min(x), r[1].max(x)])
+}
+
+/// The largest jump of `x`, `ẋ`, `ẍ` (over all coordinates) between the one-sided limits at
+/// `times`, and the largest `|ẍ|` there (the scale the jumps compare with).
+fn jumps(motion: &Motion, times: &[f64]) -> Result<[f64; 4], Error> {
+    let mut out = [0.0f64; 4];
+    for &t in times {
+        let (l, r) = (motion.jet(t, Side::Left)?, motion.jet(t, Side::Right)?);
+        let d =
+            |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+        out[0] = out[0].max(d(&l.x, &r.x));
+        out[1] = out[1].max(d(&l.v, &r.v));
+        out[2] = out[2].max(d(&l.a, &r.a));
+        out[3] = out[3].max(l.a.iter().fold(0.0f64, |m, a| m.max(a.abs())));
+    }
+    Ok(out)
+}
+
+/// Animate every multi-point scene of `dir` and print the figures of `docs/spacetime.md` §9
+/// (a Markdown table); with `pictures`, write each scene's contact sheet there.
+pub fn figures(dir: &Path, pictures: Option<&Path>) -> Result<(), Error> {
+    println!("| scene | figure | value |\n|---|---|---|");
+    for name in SCENES {
+        let scene = Scene::load(&dir.join(name))?;
+        let prepared = scene.preprocess(&PreprocessOptions::default(), &eigen::NoProgress)?;
+        let anim = &prepared.animation;
+        // The update: the median of 5 solves (the first projects the keyframes).
+        let mut seconds = Vec::new();
+        let mut motion = anim.solve()?;
+        for _ in 0..5 {
+            let start = Instant::now();
+            motion = anim.solve()?;
+            seconds.push(start.elapsed().as_secs_f64());
+        }
+        seconds.sort_by(f64::total_cmp);
+        println!(
+            "| {name} | method; preprocess; update (median of 5) | {}; {:.2} s; {:.2} ms |",
+            anim.method.name(),
+            prepared.seconds,
+            1e3 * seconds[2]
+        );
+        for (p, piece) in anim.pieces.iter().enumerate() {
+            let models =
+                if piece.models.is_empty() { vec![piece.model] } else { piece.models.clone() };
+            let rows: Vec<String> = models
+                .iter()
+                .map(|&m| {
+                    let model = &anim.models[m];
+                    let values = model.eigenvalues();
+                    // Below −10⁻⁹ of the largest |λ| (the rounding noise of a dense solve is
+                    // ~ε·λ_max ≈ 2·10⁻¹⁶ λ_max), so the noise of rigid modes is not counted.
+                    let scale = values.iter().fold(0.0f64, |m, l| m.max(l.abs()));
+                    let low = values.iter().copied().fold(f64::INFINITY, f64::min);
+                    let negative = values.iter().filter(|&&l| l < -1e-9 * scale).count();
+                    format!("{}: {low:.4e} ({negative} < 0)", prepared.model_states[m])
+                })
+                .collect();
+            println!(
+                "| {name} | piece {p}: dimension; smallest λ per model (count of λ < 0) | {}; {} |",
+                anim.models[models[0]].dim(),
+                rows.join("; ")
+            );
+        }
+        let report = motion.report(anim)?;
+        println!("| {name} | keyframe error (hard keyframes) | {:.1e} |", report.keyframe_error);
+        // C² at the fade boundaries (blend) or switches (couple) inside the pieces, and C¹ at
+        // the joints between pieces.
+        // The knots of every piece (a later piece's joint first), from the scene's pieces.
+        let mut knots: Vec<Vec<f64>> = Vec::new();
+        for piece in &anim.pieces {
+            let mut k: Vec<f64> = piece.keyframes.iter().map(|k| k.time).collect();
+            if let Some(prev) = knots.last() {
+                k.push(prev[prev.len() - 1]);
+            }
+            k.sort_by(f64::total_cmp);
+            knots.push(k);
+        }
+        let inside: Vec<f64> = knots
+            .iter()
+            .flat_map(|k| match anim.method {
+                Method::Blend => fade_boundaries(k),
+                Method::Couple => switch_times(k),
+                _ => Vec::new(),
+            })
+            .collect();
+        if !inside.is_empty() {
+            let [x, v, a, scale] = jumps(&motion, &inside)?;
+            println!(
+                "| {name} | largest jump of x, ẋ, ẍ at the {} {} (largest abs ẍ there) | {x:.1e}, {v:.1e}, {a:.1e} ({scale:.2}) |",
+                inside.len(),
+                if anim.method == Method::Blend { "fade boundaries" } else { "switches" }
+            );
+        }
+        let joints: Vec<f64> = knots[1..].iter().map(|k| k[0]).collect();
+        if !joints.is_empty() {
+            let [x, v, a, scale] = jumps(&motion, &joints)?;
+            println!(
+                "| {name} | largest jump of x, ẋ, ẍ at the {} joints (largest abs ẍ there) | {x:.1e}, {v:.1e}, {a:.1e} ({scale:.2}) |",
+                joints.len()
+            );
+        }
+        // The artifact of linearisation: sizes and edge lengths of 600 frames against the
+        // range of the keyframes'.
+        let rest = scene.body.points(&scene.body.rest_state())?;
+        let (cells, edges) = cells_and_edges(&scene.body);
+        let kicked: Vec<Vec<usize>> = cells
+            .iter()
+            .filter(|c| c.iter().all(|&v| rest[v].z < 0.25 && rest[v].y < 0.6))
+            .cloned()
+            .collect();
+        let regions: Vec<(&str, &[Vec<usize>])> = if matches!(scene.body, Body::Stvk { .. }) {
+            vec![("volume of the body", &cells), ("volume of leg A", &kicked)]
+        } else {
+            vec![("area of the sheet", &cells)]
+        };
+        let (a, b) = (motion.start(), motion.end());
+        let times: Vec<f64> = (0..=600).map(|k| (a + (b - a) * k as f64 / 600.0).min(b)).collect();
+        let frames = motion.frames(&times)?;
+        let n = motion.n();
+        let frame_points: Vec<Vec<Vec3>> =
+            frames.chunks_exact(n).map(|x| scene.body.points(x)).collect::<Result<_, _>>()?;
+        let key_points: Vec<Vec<Vec3>> = scene
+            .keyframe_times()
+            .iter()
+            .map(|&t| scene.body.points(&motion.frame(t)?))
+            .collect::<Result<_, _>>()?;
+        for (label, region) in regions {
+            let of = |ps: &[Vec<Vec3>]| {
+                let d: Vec<Distortion> =
+                    ps.iter().map(|p| distortion(p, &rest, region, &edges)).collect();
+                (range(d.iter().map(|d| d.size_change)), range(d.iter().map(|d| d.edge_strain)))
+            };
+            let ((fk, ek), (ff, ef)) = (of(&key_points), of(&frame_points));
+            let outside = (ff[1] - fk[1]).max(fk[0] - ff[0]).max(0.0);
+            println!(
+                "| {name} | {label} vs rest: keyframes' range; frames' range; frames outside the keyframes' range by | {:+.1} … {:+.1} %; {:+.1} … {:+.1} %; {:.1} % |",
+                100.0 * fk[0],
+                100.0 * fk[1],
+                100.0 * ff[0],
+                100.0 * ff[1],
+                100.0 * outside
+            );
+            if label != "volume of leg A" {
+                println!(
+                    "| {name} | largest edge-length change vs rest: keyframes; frames | {:.1} %; {:.1} % |",
+                    100.0 * ek[1],
+                    100.0 * ef[1]
+                );
+            }
+        }
+        if let Some(out) = pictures {
+            std::fs::create_dir_all(out)?;
+            let png = contact_sheet(&scene.body, &motion, &scene.keyframe_times(), 8, 240)?;
+            let file = out.join(name.replace(".json", ".png"));
+            mesh_core::io::write_atomic(&file, &png)?;
+            println!("wrote {}", file.display());
+        }
+    }
+    Ok(())
 }
