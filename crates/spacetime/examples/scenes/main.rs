@@ -1,4 +1,5 @@
-//! The example scenes of thesis chapter 2 (Figs. 2.10–2.13, 2.16), generated from code:
+//! The example scenes of thesis chapter 2 (Figs. 2.10–2.13, 2.16; the multi-point ones of
+//! Figs. 2.17, 2.19, 2.20 in `multipoint.rs`), generated from code:
 //!
 //! ```sh
 //! cargo run --release -p modal-spacetime --example scenes -- examples/scenes
@@ -8,7 +9,8 @@
 //! The first writes the scene files, meshes and poses into the folder (what is committed under
 //! `examples/scenes/`); `--figures` then animates every scene and prints the figures quoted in
 //! `docs/spacetime.md` (swings, jump heights, the wave's lag, sliding), and `--pictures DIR`
-//! writes each scene's contact sheet (the same picture as `modal animate --preview`).
+//! writes each scene's contact sheet (the same picture as `modal animate --preview`);
+//! `--multipoint` limits `--figures` to the multi-point scenes.
 //!
 //! `scenes --real MESH OUT_DIR` writes the real-mesh scene of issue 17 (a closed scan as a free
 //! shell, rest → smooth bend → rest) for `modal animate OUT_DIR/real_bend.json`.

@@ -49,7 +49,7 @@ pub fn smoothstep(s: f64) -> f64 {
 /// grid vertices numbered x fastest, then y, then z.
 pub fn walker_mesh() -> Result<TetMesh, Error> {
     let [nx, ny, nz] = GRID;
-    let keep = |j: usize, k: usize| j >= HIP_LAYER || k < LEG_A_CELLS || k >= LEG_B_FROM;
+    let keep = |j: usize, k: usize| j >= HIP_LAYER || !(LEG_A_CELLS..LEG_B_FROM).contains(&k);
     let m = [nx + 1, ny + 1, nz + 1];
     let node = |i: usize, j: usize, k: usize| i + m[0] * (j + m[1] * k);
     let mut used = vec![false; m[0] * m[1] * m[2]];
@@ -492,7 +492,7 @@ pub fn generate(dir: &Path) -> Result<(), Error> {
     cloth(dir)
 }
 
-/// The multi-point scenes, in the order of `docs/spacetime.md` §9.
+/// The multi-point scenes, in the order of `docs/spacetime.md`, "Multi-point scenes".
 pub const SCENES: [&str; 5] = [
     "walk_step.json",
     "walk_step_couple.json",
@@ -572,7 +572,7 @@ fn jumps(motion: &Motion, times: &[f64]) -> Result<[f64; 4], Error> {
     Ok(out)
 }
 
-/// Animate every multi-point scene of `dir` and print the figures of `docs/spacetime.md` §9
+/// Animate every multi-point scene of `dir` and print the figures of `docs/spacetime.md`, "Multi-point scenes"
 /// (a Markdown table); with `pictures`, write each scene's contact sheet there.
 pub fn figures(dir: &Path, pictures: Option<&Path>) -> Result<(), Error> {
     println!("| scene | figure | value |\n|---|---|---|");
