@@ -1,6 +1,6 @@
-//! The scenes under `examples/scenes/` (thesis Figs. 2.10–2.13, 2.16, 2.17, 2.19, 2.20): they are
-//! exactly what the generator (`examples/scenes/` of this crate) writes, they load, and the small ones
-//! show the figures' behaviour (stiffer swings more often; a heavier soft keyframe jumps
+//! The scenes under `examples/scenes/` (thesis Figs. 2.10–2.13, 2.16, 2.17, 2.19, 2.20): they
+//! are exactly what the generator (`examples/scenes/` of this crate) writes, they load, and the
+//! small ones show the figures' behaviour (stiffer swings more often; a heavier soft keyframe jumps
 //! higher; a sliding base stays on the floor).
 
 #[allow(dead_code)] // the example's `main` and figure code are not used here
