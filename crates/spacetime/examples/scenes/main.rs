@@ -1,4 +1,5 @@
-//! The example scenes of thesis chapter 2 (Figs. 2.10–2.13, 2.16), generated from code:
+//! The example scenes of thesis chapter 2 (Figs. 2.10–2.13, 2.16; the multi-point ones of
+//! Figs. 2.17, 2.19, 2.20 in `multipoint.rs`), generated from code:
 //!
 //! ```sh
 //! cargo run --release -p modal-spacetime --example scenes -- examples/scenes
@@ -8,7 +9,8 @@
 //! The first writes the scene files, meshes and poses into the folder (what is committed under
 //! `examples/scenes/`); `--figures` then animates every scene and prints the figures quoted in
 //! `docs/spacetime.md` (swings, jump heights, the wave's lag, sliding), and `--pictures DIR`
-//! writes each scene's contact sheet (the same picture as `modal animate --preview`).
+//! writes each scene's contact sheet (the same picture as `modal animate --preview`);
+//! `--multipoint` limits `--figures` to the multi-point scenes.
 //!
 //! `scenes --real MESH OUT_DIR` writes the real-mesh scene of issue 17 (a closed scan as a free
 //! shell, rest → smooth bend → rest) for `modal animate OUT_DIR/real_bend.json`.
@@ -21,6 +23,9 @@ use spacetime::export::contact_sheet;
 use spacetime::{PreprocessOptions, Scene};
 use std::f64::consts::FRAC_PI_2;
 use std::path::Path;
+
+#[path = "multipoint.rs"]
+mod multipoint;
 
 type Error = Box<dyn std::error::Error>;
 
@@ -272,7 +277,8 @@ pub fn generate(dir: &Path) -> Result<(), Error> {
     rod_scenes(dir)?;
     luxo_scenes(dir)?;
     block_scenes(dir)?;
-    solid_scene(dir)
+    solid_scene(dir)?;
+    multipoint::generate(dir)
 }
 
 /// The real-mesh check of issue 17: a closed scan `mesh` as a free shell (bending 1, stretch
@@ -322,7 +328,10 @@ fn main() -> Result<(), Error> {
     generate(dir)?;
     if args.iter().any(|a| a == "--figures") {
         let pictures = args.iter().position(|a| a == "--pictures").and_then(|i| args.get(i + 1));
-        figures(dir, pictures.map(Path::new))?;
+        if !args.iter().any(|a| a == "--multipoint") {
+            figures(dir, pictures.map(Path::new))?;
+        }
+        multipoint::figures(dir, pictures.map(Path::new))?;
     }
     Ok(())
 }
