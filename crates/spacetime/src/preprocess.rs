@@ -60,6 +60,11 @@ pub struct ReducedSpec {
     pub base: Option<Vec<f64>>,
     /// `k`: vibration modes per pose (thesis: 5 to 30).
     pub modes_per_keyframe: usize,
+    /// Further directions for `V` without modes of their own: the prescribed velocities and
+    /// accelerations of the keyframes, so that `Φᵀ M v` loses nothing of them and a joint
+    /// between two pieces keeps its velocity exactly (C¹) in both spaces. Projected onto the
+    /// constraint subspace first.
+    pub directions: Vec<Vec<f64>>,
     /// Relative singular-value threshold of the orthonormalisation (default `10⁻⁸`, see
     /// `dynamics::reduction`).
     pub rank_tol: f64,
@@ -71,6 +76,7 @@ impl ReducedSpec {
         ReducedSpec {
             poses,
             base: None,
+            directions: Vec::new(),
             modes_per_keyframe,
             rank_tol: ReductionOptions::default().rank_tol,
         }
@@ -786,15 +792,37 @@ fn reduced_basis(
     }
     let m = spec.poses.len();
     let kk = spec.modes_per_keyframe;
+    // The extra directions as poses `x_b + v` without modes, each projected onto range P and
+    // scaled to the largest pose difference (the rank decision is relative).
+    let spread = spec
+        .poses
+        .iter()
+        .map(|x| x.iter().zip(base).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt())
+        .fold(0.0f64, f64::max);
+    let mut all = spec.poses.clone();
+    for (i, v) in spec.directions.iter().enumerate() {
+        check_len(|| format!("reduced space direction {i}"), n, v.len())?;
+        check_finite(|| format!("reduced space direction {i}"), v)?;
+        let v = subspace.expand(&subspace.restrict(v)?)?;
+        let norm = v.iter().map(|a| a * a).sum::<f64>().sqrt();
+        if norm > 0.0 && spread > 0.0 {
+            all.push(base.iter().zip(&v).map(|(b, a)| b + a * (spread / norm)).collect());
+        }
+    }
     progress.report("pose modes", 0, m as u64);
     let mut failure: Option<Error> = None;
     let rs = reduced_space_with_metric(
-        &spec.poses,
+        &all,
         base,
         metric,
-        |i, x| match pm.modes(i, x, subspace, kk, progress) {
+        |i, x| match (i < m)
+            .then(|| pm.modes(i, x, subspace, kk, progress))
+            .unwrap_or(Ok(Vec::new()))
+        {
             Ok(v) => {
-                progress.report("pose modes", i as u64 + 1, m as u64);
+                if i < m {
+                    progress.report("pose modes", i as u64 + 1, m as u64);
+                }
                 Ok(v)
             }
             Err(e) => {

@@ -8,7 +8,8 @@
 //! bit-identical frames. `key` is a 64-bit FNV-1a digest of everything the preprocess reads:
 //! the body (kind, parameters, rest positions and elements), gravity, the linearisation state,
 //! and per piece its constraints, its space and — for a reduced space — the poses Algorithm 2
-//! is built from. A file whose key differs is recomputed and replaced.
+//! is built from and the velocity fields it adds (`ReducedSpec::directions`); multi-point
+//! scenes add every keyframe's linearisation state. A file whose key differs is recomputed and replaced.
 
 use super::{ConstraintSet, Prepared, Scene, SceneSpace};
 use crate::animation::{Animation, Piece, Pose};
@@ -140,6 +141,10 @@ impl Scene {
                         if let Pose::Full(x) = &kf.pose {
                             d.f64s(x);
                         }
+                    }
+                    // …and the velocity fields it adds to the space.
+                    for v in self.boundary_fields(p) {
+                        d.f64s(&v);
                     }
                     if p > 0
                         && let Some(k) = self.pieces[p - 1]

@@ -267,6 +267,7 @@ impl Scene {
                 if let Some(t) = rank_tol {
                     spec.rank_tol = t;
                 }
+                spec.directions = self.boundary_fields(p);
                 Space::Reduced(spec)
             }
         })
@@ -366,6 +367,50 @@ impl Scene {
             method: self.method,
         };
         Ok(Prepared { animation, seconds: start.elapsed().as_secs_f64(), model_states })
+    }
+
+    /// The velocity and acceleration fields piece `p` prescribes (its keyframes', and its
+    /// joint's: a jump, or the previous piece's last keyframe velocity), as full fields: the
+    /// extra directions of its reduced space (`ReducedSpec::directions`).
+    pub fn boundary_fields(&self, p: usize) -> Vec<Vec<f64>> {
+        let n = self.body.rest_state().len();
+        let pd = self.body.point_dim();
+        let field = |v: &Velocity| -> Vec<f64> {
+            match v {
+                Velocity::Field(f) => f.clone(),
+                Velocity::Uniform { vector, vertices } => {
+                    let mut f = vec![0.0; n];
+                    for &i in vertices {
+                        if pd * (i + 1) <= n && vector.len() == pd {
+                            f[pd * i..pd * (i + 1)].copy_from_slice(vector);
+                        }
+                    }
+                    f
+                }
+            }
+        };
+        let piece = &self.pieces[p];
+        let mut out: Vec<Vec<f64>> = piece
+            .keyframes
+            .iter()
+            .flat_map(|k| k.velocity.iter().chain(&k.acceleration))
+            .map(field)
+            .collect();
+        if p > 0 {
+            match &piece.joint {
+                Joint::Jump(v) => out.push(field(v)),
+                Joint::Smooth => {
+                    let prev = &self.pieces[p - 1].keyframes;
+                    if let Some(k) = prev.iter().max_by(|a, b| a.time.total_cmp(&b.time))
+                        && let Some(v) = &k.velocity
+                    {
+                        out.push(field(v));
+                    }
+                }
+            }
+        }
+        out.retain(|f| f.len() == n && f.iter().any(|x| *x != 0.0));
+        out
     }
 
     /// The pose the piece `p > 0` starts from: the previous piece's last keyframe (by time).
