@@ -815,10 +815,7 @@ fn reduced_basis(
         &all,
         base,
         metric,
-        |i, x| match (i < m)
-            .then(|| pm.modes(i, x, subspace, kk, progress))
-            .unwrap_or(Ok(Vec::new()))
-        {
+        |i, x| match if i < m { pm.modes(i, x, subspace, kk, progress) } else { Ok(Vec::new()) } {
             Ok(v) => {
                 if i < m {
                     progress.report("pose modes", i as u64 + 1, m as u64);
