@@ -13,6 +13,12 @@
 //!   5 `spacetime::preprocess` calls with `ShellPoseModes`; goal ≤ 30 s), the update
 //!   (`Animation::solve`, goal ≤ 1 ms) and 60 frames of positions (`Motion::frames_into` into a
 //!   preallocated buffer, goal ≤ 50 ms).
+//! * **Dinosaur-size, multi-point** (thesis §2.8, linearised at every keyframe; the thesis' tp
+//!   505 s "with blending" and tu 0.6 s as the peers): the same shell, poses and pieces; the
+//!   shell's gradient and Hessian at each of the 11 poses, then per piece one
+//!   `spacetime::preprocess_many` of its 3 linearisations in one Algorithm 2 space (goal
+//!   ≤ 40 s); the update `Animation::solve_cached` with method Blend (goal ≤ 2 ms) and Couple
+//!   (goal ≤ 5 ms), with the smallest λ of every piece's models in the notes.
 //! * **Block, full space** (thesis: 450 vertices, tp 83 s, tu 0.54 s): the closed shell of a
 //!   1 × 1 × 1.25 box (8 × 8 × 10 cells, 450 vertices, 1350 coordinates), the jumping block's
 //!   3 pieces and 6 keyframes (base fixed in the first and last piece, free in between).
@@ -31,7 +37,7 @@ use mesh_core::generate::{self, BlockParams, RoundedBoxParams};
 use mesh_core::{TriMesh, Vec3};
 use spacetime::{
     Animation, Damping, Joint, Keyframe, LinearisedModel, Piece, PoseModes, PreprocessOptions,
-    ReducedSpec, ShellPoseModes, Space, Velocity, preprocess,
+    ReducedSpec, ShellPoseModes, Space, Velocity, preprocess, preprocess_many,
 };
 use std::cell::{Cell, RefCell};
 use std::collections::HashMap;
@@ -575,6 +581,249 @@ fn dino(rows: &mut Vec<BenchRow>) -> Result<(), BoxError> {
     Ok(())
 }
 
+/// The outputs of [`dino_multipoint_preprocess`].
+struct DinoMultiPre {
+    /// 3 models per piece (knot order), 15 in all.
+    models: Vec<Arc<spacetime::DecoupledModel>>,
+    /// Seconds of the 11 pose Hessians (`LinearisedModel::from_mesh_model` at each pose).
+    t_hessians: f64,
+    /// Pose eigensolves done, and their seconds (inside `preprocess_many`).
+    solves: usize,
+    solve_seconds: f64,
+    /// Seconds of each piece's `preprocess_many` (its Algorithm 2 space and 3 decouplings).
+    per_piece: Vec<f64>,
+}
+
+/// Multi-point preprocess of the dinosaur (thesis §2.8, linearised at every keyframe): the
+/// shell's gradient and Hessian at each of the 11 poses (`LinearisedModel::from_mesh_model`
+/// with `Some(pose)`; a joint pose's once), then per piece one `preprocess_many` of its 3
+/// linearisations in one Algorithm 2 space of its 3 poses (base the first, k = 5, joint poses'
+/// modes shared between pieces). A Hessian is dropped once no later piece needs it.
+fn dino_multipoint_preprocess(
+    mesh: &TriMesh,
+    params: &ShellParams,
+    poses: &[Vec<f64>],
+    sub: &Subspace,
+) -> Result<DinoMultiPre, BoxError> {
+    let model = MeshModel::shell_with_gravity(mesh, params, [0.0, -9.81, 0.0])?;
+    let shared = SharedModes {
+        inner: ShellPoseModes { mesh, params: *params, options: spacetime::pose_mode_options() },
+        cache: RefCell::new(HashMap::new()),
+        solves: Cell::new(0),
+        seconds: Cell::new(0.0),
+    };
+    let mut lin: HashMap<usize, LinearisedModel> = HashMap::new();
+    let mut t_hessians = 0.0;
+    let mut models = Vec::with_capacity(3 * DINO_PIECES);
+    let mut per_piece = Vec::with_capacity(DINO_PIECES);
+    for p in 0..DINO_PIECES {
+        let ks: Vec<usize> = (2 * p..=2 * p + 2).collect();
+        lin.retain(|&k, _| k >= 2 * p);
+        for &k in &ks {
+            if let std::collections::hash_map::Entry::Vacant(e) = lin.entry(k) {
+                let t0 = Instant::now();
+                e.insert(LinearisedModel::from_mesh_model(&model, Some(&poses[k]))?);
+                t_hessians += t0.elapsed().as_secs_f64();
+            }
+        }
+        let refs: Vec<&LinearisedModel> = ks.iter().map(|k| &lin[k]).collect();
+        let spec = ReducedSpec::new(ks.iter().map(|&k| poses[k].clone()).collect(), DINO_K);
+        let pm = PieceModes { shared: &shared, keyframes: ks.clone() };
+        let t0 = Instant::now();
+        let decs = preprocess_many(
+            &refs,
+            sub,
+            &Space::Reduced(spec),
+            Some(&pm),
+            &PreprocessOptions::default(),
+            &NoProgress,
+        )?;
+        per_piece.push(t0.elapsed().as_secs_f64());
+        models.extend(decs.into_iter().map(Arc::new));
+    }
+    Ok(DinoMultiPre {
+        models,
+        t_hessians,
+        solves: shared.solves.get(),
+        solve_seconds: shared.seconds.get(),
+        per_piece,
+    })
+}
+
+/// Seconds of the coupled solves alone that `Animation::solve` does for a `Method::Couple`
+/// animation with velocity-0 ends and joints (per piece: `wiggly::CoupledProblem::solve` with
+/// the models' mode parameters, the knot poses' coordinates and the changes of basis
+/// precomputed), for the breakdown of the couple update.
+fn coupled_solve_seconds(anim: &Animation, motion: &spacetime::Motion) -> Result<f64, BoxError> {
+    use wiggly::{CoupledProblem, EndCondition, Transition};
+    let mut problems = Vec::with_capacity(anim.pieces.len());
+    let mut joint: Option<&Vec<f64>> = None;
+    for (p, piece) in anim.pieces.iter().enumerate() {
+        let members = motion.members(p).ok_or("couple: a piece has no members")?;
+        // The knot poses: the joint pose of a later piece, then the keyframes by time.
+        let mut kfs: Vec<&Keyframe> = piece.keyframes.iter().collect();
+        kfs.sort_by(|a, b| a.time.total_cmp(&b.time));
+        let mut knots: Vec<(f64, &Vec<f64>)> = joint.map(|x| (f64::NAN, x)).into_iter().collect();
+        for kf in kfs {
+            let spacetime::Pose::Full(x) = &kf.pose else {
+                return Err("couple: full keyframes expected".into());
+            };
+            knots.push((kf.time, x));
+        }
+        joint = knots.last().map(|k| k.1);
+        let (mut times, mut params, mut values) = (Vec::new(), Vec::new(), Vec::new());
+        let last = members.len() - 1;
+        for (j, sp) in members.map(|q| &motion.pieces()[q]).enumerate() {
+            // Member j's knots: [t_0, s_0], [s_{j−1}, t_j, s_j], [s_{n−2}, t_{n−1}].
+            let kn = sp.knots();
+            times.push(if j == 0 {
+                kn[0]
+            } else if j == last {
+                kn[kn.len() - 1]
+            } else {
+                kn[1]
+            });
+            params.push(sp.params().to_vec());
+            values.push(sp.model().coordinates(knots[j].1)?);
+        }
+        let mut transitions = Vec::new();
+        for w in piece.models.windows(2) {
+            let (matrix, offset) = anim.models[w[1]].change_of_basis(&anim.models[w[0]])?;
+            transitions.push(Transition { matrix, offset });
+        }
+        let zero = vec![EndCondition::Velocity(0.0); params[0].len()];
+        problems.push(CoupledProblem::new(
+            &times,
+            params,
+            values,
+            transitions,
+            zero.clone(),
+            zero,
+        )?);
+    }
+    let t0 = Instant::now();
+    for q in &problems {
+        std::hint::black_box(q.solve()?);
+    }
+    Ok(t0.elapsed().as_secs_f64())
+}
+
+fn dino_multipoint(rows: &mut Vec<BenchRow>) -> Result<(), BoxError> {
+    eprintln!("bench spacetime: dinosaur multi-point (mesh and 11 poses)");
+    let (mesh, fixed) = dino_mesh()?;
+    let nv = mesh.n_vertices();
+    let params = ShellParams::default();
+    let poses: Vec<Vec<f64>> =
+        (0..DINO_KEYFRAMES).map(|k| dino_pose(mesh.positions(), k)).collect();
+    let times: Vec<f64> = (0..DINO_KEYFRAMES).map(|k| DINO_DT * k as f64).collect();
+    let sub = fixed_subspace(&fixed)?;
+    let reset = reset_peak_rss();
+    eprintln!(
+        "bench spacetime: dinosaur multi-point preprocess ({nv} vertices, 11 Hessians, {DINO_PIECES} × preprocess_many, one thread)"
+    );
+    let c0 = process_cpu_seconds();
+    let t0 = Instant::now();
+    let pre = dino_multipoint_preprocess(&mesh, &params, &poses, &sub)?;
+    let t_pre = t0.elapsed().as_secs_f64();
+    let cpu = cpu_note(c0, t_pre);
+    let peak = peak_rss_mib().filter(|_| reset);
+    let DinoMultiPre { models, t_hessians, solves, solve_seconds, per_piece } = pre;
+    let dims: Vec<usize> = models.chunks(3).map(|m| m[0].dim()).collect();
+    // Smallest λ of each piece's three models (knot order).
+    let smallest: Vec<String> = models
+        .chunks(3)
+        .map(|m| {
+            let l: Vec<String> = m
+                .iter()
+                .map(|x| {
+                    format!("{:.3e}", x.eigenvalues().iter().copied().fold(f64::INFINITY, f64::min))
+                })
+                .collect();
+            format!("[{}]", l.join(", "))
+        })
+        .collect();
+    let negative = models.iter().filter(|m| m.eigenvalues().iter().any(|&l| l < 0.0)).count();
+    let pieces: Vec<Piece> = (0..DINO_PIECES)
+        .map(|p| {
+            let ks = if p == 0 { vec![0, 1, 2] } else { vec![2 * p + 1, 2 * p + 2] };
+            Piece {
+                model: 3 * p,
+                models: vec![3 * p, 3 * p + 1, 3 * p + 2],
+                keyframes: ks.iter().map(|&k| Keyframe::hard(times[k], poses[k].clone())).collect(),
+                joint: Joint::Smooth,
+            }
+        })
+        .collect();
+    let mut anim = Animation {
+        models,
+        pieces,
+        damping: Damping { alpha: 0.1, beta: 0.001 },
+        stiffness_scale: 1.0,
+        method: spacetime::Method::Blend,
+    };
+    let t_decouple = per_piece.iter().sum::<f64>() - solve_seconds;
+    let pieces_s: Vec<String> = per_piece.iter().map(|s| format!("{s:.2}")).collect();
+    let mem = peak.map_or("peak memory not readable".into(), |p| {
+        format!("peak memory (VmHWM, reset before the preprocess) {p:.0} MiB")
+    });
+    rows.push(thesis_row(
+        "spacetime_dino_multipoint_preprocess",
+        t_pre,
+        "s",
+        505.0,
+        format!(
+            "the dinosaur of spacetime_dino_preprocess ({nv} vertices, {DINO_KEYFRAMES} keyframes, {DINO_PIECES} pieces of 3) linearised at every keyframe; the thesis' tp (505 s, with blending) as the peer: {DINO_KEYFRAMES} shell gradients + Hessians at the deformed poses (LinearisedModel::from_mesh_model, one per distinct pose) {t_hessians:.2} s, then {DINO_PIECES} × spacetime::preprocess_many (3 linearisations each in one Algorithm 2 space, k = {DINO_K}, base the piece's first pose) {} s each; inside them {solves} pose eigensolves (ShellPoseModes, pose_mode_options, joint poses shared) {solve_seconds:.2} s ({:.2} s each), the rest (space: SVD of 18 columns; per model V^T K(z_j) V, the decoupling, Ritz residuals) {t_decouple:.2} s; dims {dims:?}; smallest λ per piece (its 3 models) {}; {negative} of {} models have λ < 0; {mem}; one thread, one run, {cpu}; {}",
+            pieces_s.join(", "),
+            solve_seconds / solves.max(1) as f64,
+            smallest.join(", "),
+            3 * DINO_PIECES,
+            goal(t_pre, 40.0, "s")
+        ),
+    ));
+
+    for (method, name, goal_ms) in [
+        (spacetime::Method::Blend, "spacetime_dino_blend_update", 2.0),
+        (spacetime::Method::Couple, "spacetime_dino_couple_update", 5.0),
+    ] {
+        anim.method = method;
+        eprintln!("bench spacetime: dinosaur multi-point update ({})", method.name());
+        let (first, r) = best_of(1, || anim.solve());
+        r?;
+        let mut cache = spacetime::Projection::new();
+        anim.solve_cached(&mut cache)?;
+        let (update, motion) = best_of(REPEAT, || anim.solve_cached(&mut cache));
+        let motion = motion?;
+        let report = motion.report(&anim)?;
+        let part = match method {
+            spacetime::Method::Couple => format!(
+                "the 5 coupled KKT solves alone (wiggly::CoupledProblem::solve, changes of basis precomputed, best of {REPEAT}) {:.3} ms",
+                min_seconds(|| coupled_solve_seconds(&anim, &motion))? * 1e3
+            ),
+            _ => format!(
+                "the 15 member wiggly solves alone (BatchSolver::new + solve_bc per run, best of {REPEAT}) {:.3} ms",
+                min_seconds(|| wiggly_seconds(&motion))? * 1e3
+            ),
+        };
+        let tu_ms = update.wall * 1e3;
+        rows.push(thesis_row(
+            name,
+            tu_ms,
+            "ms",
+            600.0,
+            format!(
+                "Animation::solve_cached, method {}, with the projections (and the changes of basis) cached: 5 pieces × 3 models of d = 18 (one per knot, linearised there), 11 hard keyframes, rest at the ends and joints, α = 0.1, β = 0.001; {} solved pieces; the thesis' tu (0.6 s) as the peer; the first solve, projecting every pose in every model, {:.2} ms; {part}; keyframe error {:.1e}, E_f2 {:.3e}; one thread, best of {REPEAT}; {}",
+                method.name(),
+                motion.pieces().len(),
+                first.wall * 1e3,
+                report.keyframe_error,
+                report.energy_f2,
+                goal(tu_ms, goal_ms, "ms")
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// The jumping block's poses: squat (`z` scaled by `1 − s`, the sides bulging by `b` at mid
 /// height) keeps the base `z = 0` in place bit for bit; `lift` translates up.
 fn block_pose(rest: &[f64], height: f64, s: f64, b: f64, lift: f64) -> Vec<f64> {
@@ -718,6 +967,7 @@ pub fn run(_dir: &Path, _peer: bool) -> Result<Vec<BenchRow>, BoxError> {
     let out = pool.install(|| -> Result<Vec<BenchRow>, BoxError> {
         let mut rows = Vec::new();
         dino(&mut rows)?;
+        dino_multipoint(&mut rows)?;
         block(&mut rows)?;
         Ok(rows)
     });
