@@ -58,7 +58,9 @@ use crate::solve_energy::validate_end;
 use serde::{Deserialize, Serialize};
 
 /// Largest relative residual of the coupled KKT system that [`CoupledProblem::solve`] accepts
-/// (componentwise backward error `max_i |r_i| / (|A||x| + |b|)_i`, Oettli–Prager). LU with
+/// (componentwise backward error `max_i |r_i| / (|A||x| + |b|)_i`, Oettli–Prager, with the
+/// normwise row measure `‖A_i‖₁ ‖x‖_∞ + |b_i|` in rows whose componentwise denominator is at
+/// rounding level, as Arioli, Demmel and Duff 1989 do for sparse systems). LU with
 /// partial pivoting followed by one step of iterative refinement reaches `O(ε)` unless the
 /// system is numerically singular (Skeel 1980); `1e-8` leaves seven orders of magnitude of
 /// margin for rounding and still rejects a singular system that slipped past the pivot test.
@@ -675,7 +677,7 @@ impl CoupledSolution {
         self.switches.partition_point(|&s| s <= t)
     }
 
-    /// The relative residual (componentwise backward error) of the solved KKT system, at most
+    /// The relative residual (backward error, [`KKT_TOLERANCE`] says which) of the solved KKT system, at most
     /// [`KKT_TOLERANCE`].
     pub fn residual(&self) -> f64 {
         self.residual
@@ -857,12 +859,28 @@ impl System {
         r
     }
 
-    /// Componentwise backward error `max_i |b − Ax|_i / (|A||x| + |b|)_i`.
+    /// Backward error of `x` (Arioli, Demmel and Duff 1989): componentwise,
+    /// `|b − Ax|_i / (|A||x| + |b|)_i`, in every row whose denominator is not negligible, and
+    /// normwise, `|b − Ax|_i / (‖A_i‖₁ ‖x‖_∞ + |b_i|)`, in the rows where it is (below
+    /// `1000 · size · ε` times the normwise one). The split matters for modes with zero keyframe
+    /// values that are heavily overdamped: their rows hold only rounding noise at `1e-50` and
+    /// below, where a componentwise ratio is `O(1)` although the system is solved to full
+    /// accuracy; the normwise measure of those rows still rejects a wrong solution.
     fn backward_error(trip: &[(usize, usize, f64)], rhs: &[f64], x: &[f64]) -> f64 {
         let r = System::residual_vec(trip, rhs, x);
+        let xmax = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let mut den: Vec<f64> = rhs.iter().map(|b| b.abs()).collect();
+        let mut row_norm = vec![0.0f64; rhs.len()];
         for &(i, j, a) in trip {
             den[i] += (a * x[j]).abs();
+            row_norm[i] += a.abs();
+        }
+        let floor = 1000.0 * rhs.len() as f64 * f64::EPSILON;
+        for ((di, ni), bi) in den.iter_mut().zip(&row_norm).zip(rhs) {
+            let normwise = ni * xmax + bi.abs();
+            if *di <= floor * normwise {
+                *di = normwise;
+            }
         }
         r.iter().zip(&den).fold(0.0f64, |m, (ri, di)| {
             if *di > 0.0 {
