@@ -30,8 +30,10 @@
 //! `energy::energy_form`), the remaining conditions (C² or prescribed velocity at each keyframe,
 //! end conditions, acceleration coupling at each switch) are linear, `C x = c`, with one
 //! Lagrange multiplier each. The KKT system `[A Cᵀ; C 0] (x, μ) = (−p, c)` (`E = xᵀAx + 2pᵀx +
-//! const`), ordered by time as `(v_j, μ_j, y_j, w_j, ν_j)` blocks of `d`, is banded with half
-//! bandwidth below `5d`; it is solved by the banded LU with partial pivoting in
+//! const`) is not solved in that form: each keyframe slope is eliminated with its own
+//! condition, mode by mode (static condensation, `crate::coupled_kkt`), leaving the switch data
+//! and the acceleration multipliers in blocks `(y_j, w_j, ν_j)` of `3d`, a block-tridiagonal
+//! system of size `3d(n − 1)`; it is solved by the banded LU with partial pivoting in
 //! `O(n d³)` time and `O(n d²)` memory, never as a dense matrix, followed by one step of
 //! iterative refinement. It is non-singular when every mode has a velocity condition at `t_0`
 //! (a null direction would be a free vibration with zero value and slope there, hence zero, and
@@ -46,13 +48,10 @@
 //! ends (or prescribed keyframe velocities) the one-point spline is the minimiser of `E_f2` over
 //! all C² interpolants and is reproduced.
 
-use crate::banded::Banded;
 use crate::batch::SplineBatch;
-use crate::energy::{Form, energy_form, maps};
+use crate::coupled_kkt::{Condensed, Unknowns};
 use crate::error::{Error, Result, check_finite, check_knots, check_len};
-use crate::gram::gram;
 use crate::params::ModeParams;
-use crate::segment::Setup;
 use crate::solve_bc::EndCondition;
 use crate::solve_energy::validate_end;
 use serde::{Deserialize, Serialize};
@@ -97,7 +96,7 @@ impl Transition {
     }
 
     /// `T x (+ b)` into `out`.
-    fn map_into(&self, x: &[f64], with_offset: bool, out: &mut [f64]) {
+    pub(crate) fn map_into(&self, x: &[f64], with_offset: bool, out: &mut [f64]) {
         let d = out.len();
         for (i, o) in out.iter_mut().enumerate() {
             let row = &self.matrix[i * d..(i + 1) * d];
@@ -321,8 +320,8 @@ impl CoupledProblem {
         &self.velocities
     }
 
-    /// Solves the coupled problem (docs/wiggly.md §12): assembles the banded KKT system, factors
-    /// it by banded LU with partial pivoting, refines once, checks the relative residual against
+    /// Solves the coupled problem (docs/wiggly.md §12): eliminates the keyframe slopes,
+    /// assembles the condensed banded KKT system, factors it by banded LU with partial pivoting, refines once, checks the relative residual against
     /// [`KKT_TOLERANCE`] and builds one [`SplineBatch`] per model. `O(n d³)` time, `O(n d²)`
     /// memory.
     ///
@@ -368,135 +367,10 @@ impl CoupledProblem {
         Ok(())
     }
 
-    /// Adds the KKT system of this problem to `sys` (matrix entries only if `sys.record`).
-    fn assemble(&self, segs: &Segments, lay: &Layout, sys: &mut System) {
-        let n = self.knots.len();
-        let d = lay.d;
-        let lay = *lay;
-        // Energy: every segment of every mode of every model.
-        for j in 0..n {
-            for i in 0..d {
-                if j > 0 {
-                    sys.add_energy(&self.hermite(&lay, j, i, Side::Left), &segs.left(j, i).form);
-                }
-                if j + 1 < n {
-                    sys.add_energy(&self.hermite(&lay, j, i, Side::Right), &segs.right(j, i).form);
-                }
-            }
-        }
-        // Keyframe rows: end conditions, prescribed velocities or C².
-        for j in 0..n {
-            for i in 0..d {
-                let q = lay.mu(j, i);
-                let cond = if j == 0 {
-                    Some(self.start[i])
-                } else if j == n - 1 {
-                    Some(self.end[i])
-                } else {
-                    self.velocities[j].as_ref().map(|v| EndCondition::Velocity(v[i]))
-                };
-                let after =
-                    || acc_start(&segs.right(j, i).setup, &self.hermite(&lay, j, i, Side::Right));
-                let before =
-                    || acc_end(&segs.left(j, i).setup, &self.hermite(&lay, j, i, Side::Left));
-                match cond {
-                    Some(EndCondition::Velocity(v)) => {
-                        sys.add_constraint(q, Lin::var(lay.v(j, i)), v);
-                    }
-                    Some(EndCondition::Acceleration(a)) => {
-                        sys.add_constraint(q, if j == 0 { after() } else { before() }, a);
-                    }
-                    None => {
-                        let mut lin = after();
-                        lin.add(&before(), -1.0);
-                        sys.add_constraint(q, lin, 0.0);
-                    }
-                }
-            }
-        }
-        // Switch rows: ω̈_{j+1}(s_j) = T_j ω̈_j(s_j).
-        for j in 0..n - 1 {
-            let before: Vec<Lin> = (0..d)
-                .map(|k| acc_end(&segs.right(j, k).setup, &self.hermite(&lay, j, k, Side::Right)))
-                .collect();
-            let t = &self.transitions[j].matrix;
-            for i in 0..d {
-                let mut lin = acc_start(
-                    &segs.left(j + 1, i).setup,
-                    &self.hermite(&lay, j + 1, i, Side::Left),
-                );
-                for (k, b) in before.iter().enumerate() {
-                    let tik = t[i * d + k];
-                    if tik != 0.0 {
-                        lin.add(b, -tik);
-                    }
-                }
-                sys.add_constraint(lay.nu(j, i), lin, 0.0);
-            }
-        }
-    }
-
-    /// The prepared segments of every mode of every model.
-    fn segments(&self) -> Result<Segments> {
+    /// Builds the per-model spline batches from the solved unknowns.
+    fn finish(&self, u: &Unknowns) -> Result<CoupledSolution> {
         let n = self.knots.len();
         let d = self.dim();
-        let mut out = Segments {
-            d,
-            left: Vec::with_capacity((n - 1) * d),
-            right: Vec::with_capacity((n - 1) * d),
-        };
-        for j in 0..n {
-            for (i, p) in self.params[j].iter().enumerate() {
-                let prep = |h: f64, local: usize| -> Result<Seg> {
-                    let setup = Setup::new(p.lambda, p.delta, p.g, h).ok_or_else(|| {
-                        Error::NonFiniteResult { segment: local }.in_spline(i).in_model(j)
-                    })?;
-                    let mp = maps(&setup);
-                    let g = gram(&setup.basis);
-                    let form =
-                        energy_form(&setup.basis, &g, &mp, p.delta, p.lambda, p.g, 0.0, 0.0, 0.0);
-                    Ok(Seg { setup, form })
-                };
-                if j > 0 {
-                    out.left.push(prep(self.knots[j] - self.switches[j - 1], 0)?);
-                }
-                if j + 1 < n {
-                    out.right.push(prep(self.switches[j] - self.knots[j], usize::from(j > 0))?);
-                }
-            }
-        }
-        Ok(out)
-    }
-
-    /// The Hermite data `(y_a, v_a, y_b, v_b)` of one segment as affine functions of the
-    /// unknowns.
-    fn hermite(&self, lay: &Layout, j: usize, i: usize, side: Side) -> [Lin; 4] {
-        let kappa = Lin::constant(self.values[j][i]);
-        match side {
-            Side::Right => {
-                [kappa, Lin::var(lay.v(j, i)), Lin::var(lay.y(j, i)), Lin::var(lay.w(j, i))]
-            }
-            Side::Left => {
-                let d = lay.d;
-                let tr = &self.transitions[j - 1];
-                let row = &tr.matrix[i * d..(i + 1) * d];
-                let mut ya = Lin::constant(tr.offset[i]);
-                let mut va = Lin::constant(0.0);
-                for (k, &t) in row.iter().enumerate() {
-                    if t != 0.0 {
-                        ya.terms.push((lay.y(j - 1, k), t));
-                        va.terms.push((lay.w(j - 1, k), t));
-                    }
-                }
-                [ya, va, kappa, Lin::var(lay.v(j, i))]
-            }
-        }
-    }
-
-    /// Builds the per-model spline batches from the solved unknowns.
-    fn finish(&self, lay: &Layout, x: &[f64], residual: f64) -> Result<CoupledSolution> {
-        let n = self.knots.len();
-        let d = lay.d;
         let mut models = Vec::with_capacity(n);
         let (mut ya, mut va) = (vec![0.0; d], vec![0.0; d]);
         for j in 0..n {
@@ -504,8 +378,8 @@ impl CoupledProblem {
             if j > 0 {
                 knots.push(self.switches[j - 1]);
                 let tr = &self.transitions[j - 1];
-                tr.map_into(&x[lay.y(j - 1, 0)..lay.y(j - 1, 0) + d], true, &mut ya);
-                tr.map_into(&x[lay.w(j - 1, 0)..lay.w(j - 1, 0) + d], false, &mut va);
+                tr.map_into(&u.y[(j - 1) * d..j * d], true, &mut ya);
+                tr.map_into(&u.w[(j - 1) * d..j * d], false, &mut va);
             }
             knots.push(self.knots[j]);
             if j + 1 < n {
@@ -519,10 +393,10 @@ impl CoupledProblem {
                     slopes.push(va[i]);
                 }
                 values.push(self.values[j][i]);
-                slopes.push(x[lay.v(j, i)]);
+                slopes.push(u.v[j * d + i]);
                 if j + 1 < n {
-                    values.push(x[lay.y(j, i)]);
-                    slopes.push(x[lay.w(j, i)]);
+                    values.push(u.y[j * d + i]);
+                    slopes.push(u.w[j * d + i]);
                 }
             }
             let batch = SplineBatch::from_hermite(&knots, &self.params[j], &values, &slopes)
@@ -553,7 +427,7 @@ impl CoupledProblem {
             knots: self.knots.clone(),
             switches: self.switches.clone(),
             models,
-            residual,
+            residual: u.residual,
             switch_jumps,
         })
     }
@@ -567,34 +441,16 @@ impl CoupledProblem {
 #[derive(Debug, Clone)]
 pub struct CoupledSolver {
     problem: CoupledProblem,
-    segs: Segments,
-    lay: Layout,
-    trip: Vec<(usize, usize, f64)>,
-    band: Banded,
+    system: Condensed,
 }
 
 impl CoupledSolver {
-    /// Assembles and factors the KKT system of `problem` (banded LU with partial pivoting).
+    /// Eliminates the keyframe slopes and factors the condensed KKT system of `problem`
+    /// (banded LU with partial pivoting; docs/wiggly.md §12).
     /// Errors: [`Error::Singular`] (context `"coupled KKT"`), [`Error::NonFiniteResult`] (wrapped
     /// in [`Error::InModel`] and [`Error::Batch`]) for a segment that overflows.
     pub fn new(problem: &CoupledProblem) -> Result<CoupledSolver> {
-        let lay = Layout { d: problem.dim() };
-        let size = lay.size(problem.knots.len());
-        let segs = problem.segments()?;
-        let mut sys = System { record: true, trip: Vec::new(), rhs: vec![0.0; size] };
-        problem.assemble(&segs, &lay, &mut sys);
-        let (mut kl, mut ku) = (0, 0);
-        for &(i, j, _) in &sys.trip {
-            kl = kl.max(i.saturating_sub(j));
-            ku = ku.max(j.saturating_sub(i));
-        }
-        let mut band = Banded::new();
-        band.reset(size, kl, ku);
-        for &(i, j, a) in &sys.trip {
-            band.add(i, j, a);
-        }
-        band.factor("coupled KKT")?;
-        Ok(CoupledSolver { problem: problem.clone(), segs, lay, trip: sys.trip, band })
+        Ok(CoupledSolver { problem: problem.clone(), system: Condensed::new(problem)? })
     }
 
     /// The problem the matrix was built from.
@@ -609,25 +465,15 @@ impl CoupledSolver {
     /// ([`Error::ResidualTooLarge`]), and one [`SplineBatch`] per model.
     pub fn solve(&self, problem: &CoupledProblem) -> Result<CoupledSolution> {
         self.problem.same_matrix(problem)?;
-        let size = self.lay.size(problem.knots.len());
-        let mut sys = System { record: false, trip: Vec::new(), rhs: vec![0.0; size] };
-        problem.assemble(&self.segs, &self.lay, &mut sys);
-        let mut x = sys.rhs.clone();
-        self.band.solve(&mut x);
-        let mut r = System::residual_vec(&self.trip, &sys.rhs, &x);
-        self.band.solve(&mut r);
-        for (xi, ri) in x.iter_mut().zip(&r) {
-            *xi += ri;
-        }
-        let residual = System::backward_error(&self.trip, &sys.rhs, &x);
-        if residual.is_nan() || residual > KKT_TOLERANCE {
+        let u = self.system.solve(problem);
+        if u.residual.is_nan() || u.residual > KKT_TOLERANCE {
             return Err(Error::ResidualTooLarge {
                 context: "coupled KKT",
-                residual,
+                residual: u.residual,
                 tolerance: KKT_TOLERANCE,
             });
         }
-        problem.finish(&self.lay, &x, residual)
+        problem.finish(&u)
     }
 }
 
@@ -708,188 +554,4 @@ fn knot_data(s: &SplineBatch, i: usize, order: usize) -> &[f64] {
         _ => s.knot_accelerations(i),
     }
     .unwrap_or(&[])
-}
-
-/// Which segment of a model: before its keyframe (`[s_{j−1}, t_j]`) or after (`[t_j, s_j]`).
-#[derive(Debug, Clone, Copy)]
-enum Side {
-    Left,
-    Right,
-}
-
-/// The prepared segments: `left` of keyframes `1..n`, `right` of keyframes `0..n−1`, `d` each.
-#[derive(Debug, Clone)]
-struct Segments {
-    d: usize,
-    left: Vec<Seg>,
-    right: Vec<Seg>,
-}
-
-impl Segments {
-    /// `[s_{j−1}, t_j]` of mode `i` (`j ≥ 1`).
-    fn left(&self, j: usize, i: usize) -> &Seg {
-        &self.left[(j - 1) * self.d + i]
-    }
-    /// `[t_j, s_j]` of mode `i` (`j ≤ n − 2`).
-    fn right(&self, j: usize, i: usize) -> &Seg {
-        &self.right[j * self.d + i]
-    }
-}
-
-/// A prepared segment and its `E_f2` form in `(y_a, v_a, y_b, v_b, 1)`.
-#[derive(Debug, Clone, Copy)]
-struct Seg {
-    setup: Setup,
-    form: Form,
-}
-
-/// Unknown indices, time-ordered blocks `(v_j, μ_j, y_j, w_j, ν_j)` of `d` each.
-#[derive(Debug, Clone, Copy)]
-struct Layout {
-    d: usize,
-}
-
-impl Layout {
-    fn size(&self, n: usize) -> usize {
-        5 * self.d * (n - 1) + 2 * self.d
-    }
-    fn v(&self, j: usize, i: usize) -> usize {
-        5 * self.d * j + i
-    }
-    fn mu(&self, j: usize, i: usize) -> usize {
-        5 * self.d * j + self.d + i
-    }
-    fn y(&self, j: usize, i: usize) -> usize {
-        5 * self.d * j + 2 * self.d + i
-    }
-    fn w(&self, j: usize, i: usize) -> usize {
-        5 * self.d * j + 3 * self.d + i
-    }
-    fn nu(&self, j: usize, i: usize) -> usize {
-        5 * self.d * j + 4 * self.d + i
-    }
-}
-
-/// An affine function `Σ a_k x_k + c` of the unknowns.
-#[derive(Debug, Clone, Default)]
-struct Lin {
-    terms: Vec<(usize, f64)>,
-    c: f64,
-}
-
-impl Lin {
-    fn var(k: usize) -> Lin {
-        Lin { terms: vec![(k, 1.0)], c: 0.0 }
-    }
-    fn constant(c: f64) -> Lin {
-        Lin { terms: Vec::new(), c }
-    }
-    /// `self += s · other`.
-    fn add(&mut self, other: &Lin, s: f64) {
-        self.terms.extend(other.terms.iter().map(|&(k, a)| (k, s * a)));
-        self.c += s * other.c;
-    }
-}
-
-/// `ω''` at the start of a segment: `rm · ξ + pm`.
-fn acc_start(s: &Setup, e: &[Lin; 4]) -> Lin {
-    let mut l = Lin::constant(s.pm);
-    for a in 0..4 {
-        l.add(&e[a], s.rm[a]);
-    }
-    l
-}
-
-/// `ω''` at the end of a segment: `rp · ξ + pp`.
-fn acc_end(s: &Setup, e: &[Lin; 4]) -> Lin {
-    let mut l = Lin::constant(s.pp);
-    for a in 0..4 {
-        l.add(&e[a], s.rp[a]);
-    }
-    l
-}
-
-/// The KKT system as triplets (duplicates add up) and its right-hand side.
-struct System {
-    /// Whether matrix entries are recorded (only the right-hand side is needed for a new solve
-    /// with a factored matrix).
-    record: bool,
-    trip: Vec<(usize, usize, f64)>,
-    rhs: Vec<f64>,
-}
-
-impl System {
-    /// Adds the stationarity terms of `E = ξ̂ᵀ Q ξ̂` with `ξ̂ = (e_0, …, e_3, 1)`: `½ ∂E/∂x_r =
-    /// Σ_ab Q_ab α_ar e_b + Σ_a α_ar Q_a4` (matrix part `A`, constant part `p` moved to the
-    /// right-hand side).
-    fn add_energy(&mut self, e: &[Lin; 4], q: &Form) {
-        for a in 0..4 {
-            for &(r, al) in &e[a].terms {
-                let mut p = q[a][4];
-                for b in 0..4 {
-                    p += q[a][b] * e[b].c;
-                    if self.record {
-                        for &(c, be) in &e[b].terms {
-                            self.trip.push((r, c, q[a][b] * al * be));
-                        }
-                    }
-                }
-                self.rhs[r] -= al * p;
-            }
-        }
-    }
-
-    /// Adds the constraint `lin = target` with multiplier row/column `q` (both triangles).
-    fn add_constraint(&mut self, q: usize, lin: Lin, target: f64) {
-        if self.record {
-            for &(k, a) in &lin.terms {
-                self.trip.push((q, k, a));
-                self.trip.push((k, q, a));
-            }
-        }
-        self.rhs[q] += target - lin.c;
-    }
-
-    /// `b − A x` for the recorded matrix `trip`.
-    fn residual_vec(trip: &[(usize, usize, f64)], rhs: &[f64], x: &[f64]) -> Vec<f64> {
-        let mut r = rhs.to_vec();
-        for &(i, j, a) in trip {
-            r[i] -= a * x[j];
-        }
-        r
-    }
-
-    /// Backward error of `x` (Arioli, Demmel and Duff 1989): componentwise,
-    /// `|b − Ax|_i / (|A||x| + |b|)_i`, in every row whose denominator is not negligible, and
-    /// normwise, `|b − Ax|_i / (‖A_i‖₁ ‖x‖_∞ + |b_i|)`, in the rows where it is (below
-    /// `1000 · size · ε` times the normwise one). The split matters for modes with zero keyframe
-    /// values that are heavily overdamped: their rows hold only rounding noise at `1e-50` and
-    /// below, where a componentwise ratio is `O(1)` although the system is solved to full
-    /// accuracy; the normwise measure of those rows still rejects a wrong solution.
-    fn backward_error(trip: &[(usize, usize, f64)], rhs: &[f64], x: &[f64]) -> f64 {
-        let r = System::residual_vec(trip, rhs, x);
-        let xmax = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let mut den: Vec<f64> = rhs.iter().map(|b| b.abs()).collect();
-        let mut row_norm = vec![0.0f64; rhs.len()];
-        for &(i, j, a) in trip {
-            den[i] += (a * x[j]).abs();
-            row_norm[i] += a.abs();
-        }
-        let floor = 1000.0 * rhs.len() as f64 * f64::EPSILON;
-        for ((di, ni), bi) in den.iter_mut().zip(&row_norm).zip(rhs) {
-            let normwise = ni * xmax + bi.abs();
-            if *di <= floor * normwise {
-                *di = normwise;
-            }
-        }
-        r.iter().zip(&den).fold(0.0f64, |m, (ri, di)| {
-            if *di > 0.0 {
-                m.max(ri.abs() / di)
-            } else if *ri != 0.0 {
-                f64::INFINITY
-            } else {
-                m
-            }
-        })
-    }
 }

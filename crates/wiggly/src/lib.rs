@@ -94,6 +94,7 @@ mod banded;
 mod basis;
 mod batch;
 mod coupled;
+mod coupled_kkt;
 mod energy;
 mod error;
 mod gram;

@@ -339,6 +339,53 @@ fn random_transitions_meet_every_condition() {
     }
 }
 
+/// A stiff reduced solid (the StVK bar of `cargo xtask validate`'s multipoint fixtures): λ from
+/// −4e3 to 5e6 with Rayleigh damping `δ = (α + βλ)/2`, α = 0.5, β = 0.001 (δ to 2500: overdamped
+/// far beyond `δh ≈ 500`), keyframe values only in the four lowest modes, orthogonal `T` mixing
+/// every mode. The high modes' data are rounding noise near 1e-50 (the uncondensed system failed
+/// its backward-error check on their C² rows); the solve must succeed with a small backward error
+/// and meet every condition.
+#[test]
+fn overdamped_modes_with_zero_values_solve_to_rounding() {
+    let (n, d) = (4usize, 22usize);
+    let mut r = Rng(41);
+    let knots = [0.0, 0.4, 0.9, 1.3];
+    let params: Vec<Vec<ModeParams>> = (0..n)
+        .map(|_| {
+            (0..d)
+                .map(|i| {
+                    let lambda = if i == 0 {
+                        -4000.0 * r.next()
+                    } else {
+                        1000.0
+                            * 10f64.powf(3.7 * i as f64 / (d - 1) as f64)
+                            * (1.0 + 0.1 * r.next())
+                    };
+                    ModeParams::new(lambda, 0.5 * (0.5 + 0.001 * lambda), -1.0).unwrap()
+                })
+                .collect()
+        })
+        .collect();
+    let values =
+        (0..n).map(|_| (0..d).map(|i| if i < 4 { r.sym() } else { 0.0 }).collect()).collect();
+    let transitions = (0..n - 1)
+        .map(|_| Transition {
+            matrix: orthogonal(d, &mut r),
+            offset: (0..d).map(|i| if i < 4 { 0.1 * r.sym() } else { 0.0 }).collect(),
+        })
+        .collect();
+    let ends = vec![EndCondition::Velocity(0.0); d];
+    let prob =
+        CoupledProblem::new(&knots, params, values, transitions, ends.clone(), ends).unwrap();
+    let sol = prob.solve().unwrap();
+    // LU with partial pivoting and one refinement step: O(ε) backward error (Skeel 1980);
+    // observed 2e-16, KKT_TOLERANCE is the solver's own acceptance bound.
+    assert!(sol.residual() <= KKT_TOLERANCE, "{}", sol.residual());
+    // Same bound and reason as random_transitions_meet_every_condition.
+    let v = violations(&prob, &sol);
+    assert!(v <= 1e-11, "{v}");
+}
+
 /// The test's own parametrisation of the family (independent of the solver's assembly): the
 /// unknowns `x = (v_0, …, v_{n−1}, y_0, w_0, …, y_{n−2}, w_{n−2})` (keyframe slopes, then left
 /// value and slope at each switch), turned into per-model splines with
