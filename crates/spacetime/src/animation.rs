@@ -161,6 +161,15 @@ pub enum Joint {
     Smooth,
     /// A different start velocity: the motion is only C⁰ at the joint (a collision).
     Jump(Velocity),
+    /// The velocity of [`Joint::Smooth`], and the two pieces' motions cross-faded across the
+    /// joint (thesis §2.8.3, the cloth of Fig. 2.19 "assembled from three wiggly splines by
+    /// blending"; docs/spacetime.md §8): over the last quarter of the previous piece's last gap
+    /// and the first quarter of this piece's first gap (`multipoint::join_window`),
+    /// `x = (1 − H) x_a + H x_b` with the quintic smoothstep `H`, each piece continued past its
+    /// own end by its second-order Taylor polynomial at the joint. The joint keyframe is still
+    /// interpolated with its velocity, and the motion is C² across the joint (a smooth joint is
+    /// only C¹: the two pieces' accelerations differ there).
+    CrossFade,
 }
 
 /// One piece of a compound motion: keyframes interpolated with one decoupled model.
@@ -359,7 +368,8 @@ impl Animation {
                 }
             }
             let knots: Vec<f64> = member_knots[0].2.iter().map(|k| k.time).collect();
-            groups.push(Group { method, members: first..solved.len(), knots });
+            let fade_in = p > 0 && piece.joint == Joint::CrossFade;
+            groups.push(Group { method, members: first..solved.len(), knots, fade_in });
             if let Some((src, t, x)) = joint_pose {
                 let kf = &piece.keyframes[last];
                 let v = match kf.acceleration {
@@ -411,11 +421,13 @@ fn piece_knots(
             (Joint::Jump(v), _) => {
                 cache.get(lane, slot, || project_velocity(model, Some(v), "velocity", ctx))?
             }
-            (Joint::Smooth, JointVelocity::Given(v)) => {
+            (Joint::Smooth | Joint::CrossFade, JointVelocity::Given(v)) => {
                 cache.get(lane, slot, || project_velocity(model, *v, "velocity", ctx))?
             }
             // Depends on the previous piece's solve: never cached.
-            (Joint::Smooth, JointVelocity::Reached(field)) => model.velocity_coordinates(field)?,
+            (Joint::Smooth | Joint::CrossFade, JointVelocity::Reached(field)) => {
+                model.velocity_coordinates(field)?
+            }
         };
         let coordinates =
             cache.get(lane, Slot::JointPose(src), || project_pose(model, pose, ctx))?;

@@ -4,7 +4,9 @@
 
 use crate::animation::{Animation, KnotKind, Pose};
 use crate::error::{Error, Result};
-use crate::multipoint::{Jet, Method, Side, blend_weights, fade_boundaries};
+use crate::multipoint::{
+    Jet, Method, Side, blend_weights, fade_boundaries, join_weight, join_window,
+};
 use crate::preprocess::DecoupledModel;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, MatMut, MatRef, Par};
@@ -151,6 +153,8 @@ pub(crate) struct Group {
     pub(crate) method: Method,
     pub(crate) members: Range<usize>,
     pub(crate) knots: Vec<f64>,
+    /// The piece's joint is cross-faded with the previous piece (`Joint::CrossFade`).
+    pub(crate) fade_in: bool,
 }
 
 /// The result of [`Animation::solve`]: evaluate frames at any time in
@@ -187,8 +191,25 @@ pub struct Report {
 /// A solved piece and one of its runs.
 type RunKey = (usize, usize);
 
-/// One solved piece's share of the motion at a time: (piece, run, `[h, ḣ, ḧ]`).
-type Share = (usize, usize, [f64; 3]);
+/// One solved piece's share of the motion at a time.
+#[derive(Debug, Clone, Copy)]
+struct Share {
+    piece: usize,
+    run: usize,
+    /// `[h, ḣ, ḧ]`.
+    h: [f64; 3],
+    /// Inside a cross-fade window past the piece's own end (or before its start): the piece's
+    /// splines are evaluated at this time (the joint) and continued by their second-order
+    /// Taylor polynomial — not by the segment's own closed form, whose stiff modes grow like
+    /// `e^{δ τ}` outside it.
+    anchor: Option<f64>,
+}
+
+impl Share {
+    fn new(piece: usize, run: usize, h: [f64; 3]) -> Share {
+        Share { piece, run, h, anchor: None }
+    }
+}
 
 impl Motion {
     /// One-point pieces, one each.
@@ -199,6 +220,7 @@ impl Motion {
                 method: Method::OnePoint,
                 members: p..p + 1,
                 knots: pieces[p].knots.clone(),
+                fade_in: false,
             })
             .collect();
         Motion { pieces, groups }
@@ -269,7 +291,7 @@ impl Motion {
         match group.method {
             Method::OnePoint => {
                 let p = group.members.start;
-                vec![(p, run(p), [1.0, 0.0, 0.0])]
+                vec![Share::new(p, run(p), [1.0, 0.0, 0.0])]
             }
             Method::Couple => {
                 let last = group.members.end - 1;
@@ -281,21 +303,80 @@ impl Motion {
                         Side::Right => p == last || t < self.pieces[p].end(),
                     })
                     .unwrap_or(last);
-                vec![(p, run(p), [1.0, 0.0, 0.0])]
+                vec![Share::new(p, run(p), [1.0, 0.0, 0.0])]
             }
             Method::Blend => blend_weights(&group.knots, t, side)
                 .into_iter()
                 .map(|(j, h)| {
                     let p = group.members.start + j;
-                    (p, run(p), h)
+                    Share::new(p, run(p), h)
                 })
                 .collect(),
         }
     }
 
+    /// The cross-fade window `(lo, hi)` of the joint at the start of group `g`, if it is
+    /// cross-faded ([`join_window`]).
+    fn join_window_of(&self, g: usize) -> Option<(f64, f64)> {
+        let b = self.groups.get(g).filter(|b| b.fade_in && g > 0)?;
+        let a = &self.groups[g - 1].knots;
+        Some(join_window(a[a.len() - 2], b.knots[0], b.knots[1]))
+    }
+
+    /// Every solved piece with weight at `t` (from `side`): the shares of the group at `t`, or
+    /// inside a cross-fade window the two groups' shares weighted by `1 − H` and `H`, the one
+    /// past its own end continued from the joint ([`Share::anchor`]).
+    fn shares_at(&self, t: f64, side: Side) -> Result<Vec<Share>> {
+        let g = self.group_at(t, side)?;
+        let window = [g, g + 1].into_iter().find_map(|b| {
+            let w = self.join_window_of(b)?;
+            join_weight(w, t).map(|h| (b, h))
+        });
+        let Some((b, fade)) = window else {
+            return Ok(self.shares(g, t, side));
+        };
+        let a = b - 1;
+        let tj = self.groups[b].knots[0];
+        // Product rule for a share's own weight `w` times the fade weight `f`.
+        let times = |w: [f64; 3], f: [f64; 3]| {
+            [w[0] * f[0], w[1] * f[0] + w[0] * f[1], w[2] * f[0] + 2.0 * w[1] * f[1] + w[0] * f[2]]
+        };
+        let part = |g: usize, own: Side, f: [f64; 3], inside: bool| {
+            let (at, anchor) = if inside { (t, None) } else { (tj, Some(tj)) };
+            self.shares(g, at, own).into_iter().map(move |s| {
+                // Continued shares: the weight at the joint, frozen.
+                let w = if inside { s.h } else { [s.h[0], 0.0, 0.0] };
+                Share { h: times(w, f), anchor, ..s }
+            })
+        };
+        let before = part(a, Side::Left, [1.0 - fade[0], -fade[1], -fade[2]], t <= tj);
+        let after = part(b, Side::Right, fade, t >= tj);
+        Ok(before.chain(after).collect())
+    }
+
     fn locate(&self, t: f64) -> Result<Vec<Share>> {
-        let g = self.group_at(t, Side::Left)?;
-        Ok(self.shares(g, t, Side::Left))
+        self.shares_at(t, Side::Left)
+    }
+
+    /// The samples of share `s`'s splines at `t` (its run; from the joint by Taylor
+    /// continuation when anchored).
+    fn samples(&self, s: &Share, t: f64) -> Result<Vec<Sample>> {
+        let p = s.piece;
+        let b = &self.pieces[p].runs[s.run].batch;
+        let at = s.anchor.unwrap_or(t);
+        let plan = b.plan(&[at]).map_err(|source| Error::Spline { piece: p, source })?;
+        let mut out = vec![Sample::default_at(at); b.len()];
+        b.samples_into(&plan, &mut out, Parallelism::Sequential)
+            .map_err(|source| Error::Spline { piece: p, source })?;
+        if s.anchor.is_some() {
+            let tau = t - at;
+            for q in &mut out {
+                q.value += tau * (q.velocity + 0.5 * tau * q.acceleration);
+                q.velocity += tau * q.acceleration;
+                q.t = t;
+            }
+        }
+        Ok(out)
     }
 
     /// The solved piece with the largest weight at `t` and the mode coordinates `ω(t)` of its
@@ -304,20 +385,24 @@ impl Motion {
         let shares = self.locate(t)?;
         let best = shares
             .iter()
-            .max_by(|a, b| a.2[0].total_cmp(&b.2[0]))
+            .max_by(|a, b| a.h[0].total_cmp(&b.h[0]))
             .copied()
             .ok_or(Error::TimeOutOfRange { time: t, start: self.start(), end: self.end() })?;
-        Ok((best.0, self.omega(best.0, best.1, t)?))
+        Ok((best.piece, self.omega(&best, t)?))
     }
 
     /// Every solved piece with weight at `t`: `(piece, h(t), ω(t))`, so that
     /// `x(t) = Σ h (x_b + Φ ω)` over them (the morph-target export writes these weights).
     pub fn weighted_coordinates(&self, t: f64) -> Result<Vec<(usize, f64, Vec<f64>)>> {
-        self.locate(t)?.into_iter().map(|(p, r, h)| Ok((p, h[0], self.omega(p, r, t)?))).collect()
+        self.locate(t)?.into_iter().map(|s| Ok((s.piece, s.h[0], self.omega(&s, t)?))).collect()
     }
 
-    fn omega(&self, p: usize, r: usize, t: f64) -> Result<Vec<f64>> {
-        let b = &self.pieces[p].runs[r].batch;
+    fn omega(&self, s: &Share, t: f64) -> Result<Vec<f64>> {
+        if s.anchor.is_some() {
+            return Ok(self.samples(s, t)?.iter().map(|q| q.value).collect());
+        }
+        let p = s.piece;
+        let b = &self.pieces[p].runs[s.run].batch;
         let plan = b.plan(&[t]).map_err(|source| Error::Spline { piece: p, source })?;
         let mut w = vec![0.0; b.len()];
         b.values_into(&plan, &mut w, Parallelism::Sequential)
@@ -340,25 +425,20 @@ impl Motion {
     /// switch of coupling or a fade boundary of blending the formula changes; elsewhere both
     /// sides agree). Blending: `ẋ = Σ ḣ_j x_j + h_j ẋ_j`, `ẍ = Σ ḧ_j x_j + 2ḣ_j ẋ_j + h_j ẍ_j`.
     pub fn jet(&self, t: f64, side: Side) -> Result<Jet> {
-        let g = self.group_at(t, side)?;
         let n = self.n();
         let mut jet = Jet { x: vec![0.0; n], v: vec![0.0; n], a: vec![0.0; n] };
-        for (p, r, h) in self.shares(g, t, side) {
-            let piece = &self.pieces[p];
+        for mut share in self.shares_at(t, side)? {
+            let piece = &self.pieces[share.piece];
+            let h = share.h;
             // The run from the chosen side at an interior prescribed velocity (C¹ there).
-            let r = match side {
-                Side::Right => piece
+            if side == Side::Right && share.anchor.is_none() {
+                share.run = piece
                     .runs
                     .iter()
                     .position(|q| t < piece.knots[q.last])
-                    .unwrap_or(piece.runs.len() - 1),
-                Side::Left => r,
-            };
-            let b = &piece.runs[r].batch;
-            let plan = b.plan(&[t]).map_err(|source| Error::Spline { piece: p, source })?;
-            let mut s = vec![Sample::default_at(t); b.len()];
-            b.samples_into(&plan, &mut s, Parallelism::Sequential)
-                .map_err(|source| Error::Spline { piece: p, source })?;
+                    .unwrap_or(piece.runs.len() - 1);
+            }
+            let s = self.samples(&share, t)?;
             let mut x = piece.model.base().to_vec();
             let mut v = vec![0.0; n];
             let mut a = vec![0.0; n];
@@ -393,30 +473,41 @@ impl Motion {
     pub fn frames_into(&self, times: &[f64], out: &mut [f64]) -> Result<()> {
         let n = self.n();
         crate::error::check_len(|| "frame buffer".into(), n * times.len(), out.len())?;
-        // (solved piece, run) → the frames it adds to, with their weights.
-        let mut groups: Vec<(RunKey, Vec<(usize, f64)>)> = Vec::new();
+        // (solved piece, run, anchor) → the frames it adds to, with their weights.
+        let mut groups: Vec<(RunKey, Option<f64>, Vec<(usize, f64)>)> = Vec::new();
         for (j, &t) in times.iter().enumerate() {
-            for (p, r, h) in self.locate(t)? {
-                match groups.iter_mut().find(|g| g.0 == (p, r)) {
-                    Some(g) => g.1.push((j, h[0])),
-                    None => groups.push(((p, r), vec![(j, h[0])])),
+            for s in self.locate(t)? {
+                let key = (s.piece, s.run);
+                match groups.iter_mut().find(|g| g.0 == key && g.1 == s.anchor) {
+                    Some(g) => g.2.push((j, s.h[0])),
+                    None => groups.push((key, s.anchor, vec![(j, s.h[0])])),
                 }
             }
         }
         out.fill(0.0);
         let mut omega = Vec::new();
         let mut block = Vec::new();
-        for ((p, r), idx) in groups {
+        for ((p, r), anchor, idx) in groups {
             let piece = &self.pieces[p];
             let b = &piece.runs[r].batch;
             let d = b.len();
             let ts: Vec<f64> = idx.iter().map(|&(j, _)| times[j]).collect();
-            let plan = b.plan(&ts).map_err(|source| Error::Spline { piece: p, source })?;
             let ng = ts.len();
             omega.clear();
             omega.resize(d * ng, 0.0);
-            b.values_into(&plan, &mut omega, Parallelism::Rayon)
-                .map_err(|source| Error::Spline { piece: p, source })?;
+            if anchor.is_some() {
+                // A cross-fade continuation: the Taylor polynomial from the joint.
+                let share = Share { piece: p, run: r, h: [1.0, 0.0, 0.0], anchor };
+                for (q, &t) in ts.iter().enumerate() {
+                    for (i, smp) in self.samples(&share, t)?.iter().enumerate() {
+                        omega[i * ng + q] = smp.value;
+                    }
+                }
+            } else {
+                let plan = b.plan(&ts).map_err(|source| Error::Spline { piece: p, source })?;
+                b.values_into(&plan, &mut omega, Parallelism::Rayon)
+                    .map_err(|source| Error::Spline { piece: p, source })?;
+            }
             block.clear();
             block.resize(n * ng, 0.0);
             let base = piece.model.base();
@@ -541,10 +632,10 @@ impl Motion {
                 // Evaluate in this piece's own splines (at a joint time the earlier piece of
                 // `frame` would be used; both interpolate the joint).
                 let mut x = vec![0.0; first.model.n()];
-                for (p, r, h) in self.shares(g, kf.time, Side::Left) {
-                    let sp = &self.pieces[p];
-                    let xp = sp.model.state(&self.omega(p, r, kf.time)?)?;
-                    x.iter_mut().zip(&xp).for_each(|(a, b)| *a += h[0] * b);
+                for s in self.shares(g, kf.time, Side::Left) {
+                    let sp = &self.pieces[s.piece];
+                    let xp = sp.model.state(&self.omega(&s, kf.time)?)?;
+                    x.iter_mut().zip(&xp).for_each(|(a, b)| *a += s.h[0] * b);
                 }
                 let dist = |a: &[f64], b: &[f64]| {
                     a.iter().zip(b).map(|(u, v)| (u - v) * (u - v)).sum::<f64>().sqrt()

@@ -122,6 +122,28 @@ pub fn blend_weights(knots: &[f64], t: f64, side: Side) -> Vec<(usize, [f64; 3])
     vec![(k, [1.0 - s, -ds * c1, -dds * c2]), (k + 1, [s, ds * c1, dds * c2])]
 }
 
+/// The window of a cross-faded joint (`crate::Joint::CrossFade`) at `t_joint` between the
+/// previous piece's last gap `[t_prev, t_joint]` and the next piece's first gap
+/// `[t_joint, t_next]`: the last quarter of the one and the first quarter of the other,
+/// `[t_joint − (t_joint − t_prev)/4, t_joint + (t_next − t_joint)/4]` — where blending gives the
+/// joint's own model full weight and coupling has the joint's model alone, so the window meets no
+/// other fade and no switch.
+pub fn join_window(t_prev: f64, t_joint: f64, t_next: f64) -> (f64, f64) {
+    (t_joint - 0.25 * (t_joint - t_prev), t_joint + 0.25 * (t_next - t_joint))
+}
+
+/// The weight `[H, Ḣ, Ḧ]` of the later piece inside a cross-fade window `(lo, hi)`
+/// ([`join_window`]): `H = S((t − lo)/(hi − lo))` with the quintic smoothstep `S`; the earlier
+/// piece has `1 − H`. `None` outside the open window (weight 0 before, 1 after).
+pub fn join_weight((lo, hi): (f64, f64), t: f64) -> Option<[f64; 3]> {
+    if !(t > lo && t < hi) {
+        return None;
+    }
+    let w = hi - lo;
+    let [s, ds, dds] = smoothstep5((t - lo) / w);
+    Some([s, ds / w, dds / (w * w)])
+}
+
 /// The switch times of coupling: the midpoints `(τ_j + τ_{j+1})/2` of consecutive knots.
 pub fn switch_times(knots: &[f64]) -> Vec<f64> {
     knots.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect()

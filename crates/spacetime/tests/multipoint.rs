@@ -256,6 +256,79 @@ fn compound_pieces_join_at_their_shared_keyframe() {
     }
 }
 
+/// A cross-faded joint (`"joint": "cross-fade"`): for every method the motion still
+/// interpolates every keyframe and the joint velocity, and is C² across the joint and at both
+/// ends of its window, where a smooth joint has an acceleration jump; frames (the batch path)
+/// agree with the jet, and the glTF-style weights sum to one.
+#[test]
+fn a_cross_faded_joint_is_c2() {
+    let pose = |b: f64| -> Vec<f64> { (0..4).map(|i| -FRAC_PI_2 + b * (i + 1) as f64).collect() };
+    for method in ["one-point", "blend", "couple"] {
+        let text = |joint: &str| {
+            let lin = if method == "one-point" { "rest" } else { "keyframes" };
+            format!(
+                r#"{{"version": 1,
+ "model": {{"kind": "rod", "links": 4, "length": 4.0, "mass": 1.0, "bending": 1.0, "fix_root": true}},
+ "gravity": [0, -9.81, 0], "method": "{method}", "linearise_at": "{lin}",
+ "pieces": [
+  {{"keyframes": [{{"time": 0.0, "pose": {:?}}}, {{"time": 1.0, "pose": {:?}}},
+                 {{"time": 2.0, "pose": {:?}, "velocity": [0.3, 0.1, -0.2, 0.4]}}]}},
+  {{"joint": {joint}, "keyframes": [{{"time": 2.8, "pose": {:?}}}, {{"time": 3.5, "pose": {:?}}}]}}]}}"#,
+                pose(0.0),
+                pose(0.4),
+                pose(0.7),
+                pose(0.2),
+                pose(-0.3),
+            )
+        };
+        let jump_at = |motion: &spacetime::Motion, t: f64| {
+            let (l, r) = (motion.jet(t, Side::Left).unwrap(), motion.jet(t, Side::Right).unwrap());
+            [max_diff(&l.x, &r.x), max_diff(&l.v, &r.v), max_diff(&l.a, &r.a)]
+        };
+        let smooth = Scene::from_json(&text(r#""smooth""#), Path::new("two.json")).unwrap();
+        let (_, smooth) = solve(&smooth);
+        let a_jump = jump_at(&smooth, 2.0)[2];
+        // The two pieces' accelerations at the joint differ by O(1) (observed 0.4–3).
+        assert!(a_jump > 1e-2, "{method}: smooth joint acceleration jump {a_jump}");
+
+        let scene = Scene::from_json(&text(r#""cross-fade""#), Path::new("two.json")).unwrap();
+        let (prepared, motion) = solve(&scene);
+        let report = motion.report(&prepared.animation).unwrap();
+        assert!(report.keyframe_error < 1e-10, "{method}: {}", report.keyframe_error);
+        // The window: the last quarter of [1, 2] and the first quarter of [2, 2.8].
+        let (lo, hi) = spacetime::multipoint::join_window(1.0, 2.0, 2.8);
+        assert_eq!((lo, hi), (1.75, 2.2));
+        for t in [lo, 2.0, hi] {
+            let j = jump_at(&motion, t);
+            // Both one-sided formulas agree to second order at each point (H, Ḣ, Ḧ vanish or
+            // are continuous, the Taylor continuation matches the piece to second order at the
+            // joint): rounding of |x| ≈ 2, |ẍ| ≲ 20, with margin.
+            assert!(j[0] < 1e-12 && j[1] < 1e-10 && j[2] < 1e-8, "{method} t = {t}: {j:?}");
+        }
+        let at = motion.jet(2.0, Side::Left).unwrap();
+        assert!(max_diff(&at.v, &[0.3, 0.1, -0.2, 0.4]) < 1e-10, "{method}: joint velocity");
+        // Outside the window the motion is the smooth-joint motion itself.
+        for t in [0.5, 1.7, 2.3, 3.2] {
+            let d = max_diff(&motion.frame(t).unwrap(), &smooth.frame(t).unwrap());
+            assert!(d < 1e-12, "{method} t = {t}: {d}");
+        }
+        // Inside it, frames (batched, Taylor for the continued piece) equal the jet, and the
+        // weights of the morph-target export sum to one.
+        let ts = times(lo, hi, 9);
+        let frames = motion.frames(&ts).unwrap();
+        for (q, &t) in ts.iter().enumerate() {
+            let jet = motion.jet(t, Side::Left).unwrap();
+            let d = max_diff(&frames[q * 4..(q + 1) * 4], &jet.x);
+            assert!(d < 1e-12, "{method} t = {t}: frames vs jet {d}");
+            let w: f64 = motion.weighted_coordinates(t).unwrap().iter().map(|s| s.1).sum();
+            assert!((w - 1.0).abs() < 1e-15, "{method} t = {t}: weights {w}");
+        }
+        // And the cross-fade changes the motion inside it (it is not a no-op).
+        let d = max_diff(&motion.frame(2.1).unwrap(), &smooth.frame(2.1).unwrap());
+        assert!(d > 1e-6, "{method}: {d}");
+    }
+}
+
 /// A multi-point piece keeps its fixed coordinates where its keyframes have them, not at rest:
 /// refused for one-point (linearised at rest), accepted and held for multi-point.
 #[test]

@@ -811,7 +811,7 @@ fn dino_multipoint(rows: &mut Vec<BenchRow>) -> Result<(), BoxError> {
             "ms",
             600.0,
             format!(
-                "Animation::solve_cached, method {}, with the projections (and the changes of basis) cached: 5 pieces × 3 models of d = 18 (one per knot, linearised there), 11 hard keyframes, rest at the ends and joints, α = 0.1, β = 0.001; {} solved pieces; the thesis' tu (0.6 s) as the peer; the first solve, projecting every pose in every model, {:.2} ms; {part}; keyframe error {:.1e}, E_f2 {:.3e}; one thread, best of {REPEAT}; {}",
+                "Animation::solve_cached, method {}, with the projections (and the changes of basis) cached: 5 pieces × 3 models of d = {dims:?} (one per knot, linearised there), 11 hard keyframes, rest at the ends and joints, α = 0.1, β = 0.001; {} solved pieces; the thesis' tu (0.6 s) as the peer; the first solve, projecting every pose in every model, {:.2} ms; {part}; keyframe error {:.1e}, E_f2 {:.3e}; one thread, best of {REPEAT}; {}",
                 method.name(),
                 motion.pieces().len(),
                 first.wall * 1e3,

@@ -399,7 +399,7 @@ impl Scene {
         if p > 0 {
             match &piece.joint {
                 Joint::Jump(v) => out.push(field(v)),
-                Joint::Smooth => {
+                Joint::Smooth | Joint::CrossFade => {
                     let prev = &self.pieces[p - 1].keyframes;
                     if let Some(k) = prev.iter().max_by(|a, b| a.time.total_cmp(&b.time))
                         && let Some(v) = &k.velocity
@@ -573,11 +573,17 @@ impl Loader<'_> {
             };
             let joint = match spec.and_then(|s| s.joint.as_ref()) {
                 None | Some(JointSpec::Smooth) => Joint::Smooth,
+                Some(JointSpec::CrossFade) => Joint::CrossFade,
                 Some(JointSpec::Jump(v)) => {
                     Joint::Jump(self.field(&body, v, &format!("{prefix}.joint.jump"))?)
                 }
             };
-            if p == 0 && matches!(spec.and_then(|s| s.joint.as_ref()), Some(JointSpec::Jump(_))) {
+            if p == 0
+                && matches!(
+                    spec.and_then(|s| s.joint.as_ref()),
+                    Some(JointSpec::Jump(_) | JointSpec::CrossFade)
+                )
+            {
                 return Err(self.err(format!("{prefix}.joint"), "the first piece has no joint"));
             }
             let needed = if p == 0 { 2 } else { 1 };

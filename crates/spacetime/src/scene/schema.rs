@@ -157,6 +157,8 @@ pub(crate) struct KeyframeSpec {
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub(crate) enum JointSpec {
     Smooth,
+    #[serde(rename = "cross-fade")]
+    CrossFade,
     Jump(FieldSpec),
 }
 
