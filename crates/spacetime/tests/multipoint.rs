@@ -327,6 +327,15 @@ fn a_cross_faded_joint_is_c2() {
         let d = max_diff(&motion.frame(2.1).unwrap(), &smooth.frame(2.1).unwrap());
         assert!(d > 1e-6, "{method}: {d}");
     }
+    // The first piece has no joint to cross-fade.
+    let text = format!(
+        r#"{{"version": 1, "model": {{"kind": "rod", "fix_root": true}},
+ "pieces": [{{"joint": "cross-fade", "keyframes": [{{"time": 0.0, "pose": {:?}}}, {{"time": 1.0, "pose": {:?}}}]}}]}}"#,
+        pose(0.0),
+        pose(0.3)
+    );
+    let e = Scene::from_json(&text, Path::new("s.json")).unwrap_err().to_string();
+    assert!(e.contains("pieces[0].joint") && e.contains("no joint"), "{e}");
 }
 
 /// A multi-point piece keeps its fixed coordinates where its keyframes have them, not at rest:

@@ -15,7 +15,7 @@ use mesh_core::generate::{PlateParams, plate};
 use mesh_core::io::{AnyMesh, WriteOptions};
 use mesh_core::{TetMesh, VertexAttributes};
 use spacetime::export::contact_sheet;
-use spacetime::multipoint::{Method, Side, fade_boundaries, switch_times};
+use spacetime::multipoint::{Method, Side, fade_boundaries, join_window, switch_times};
 use spacetime::{Body, Motion, PreprocessOptions, Scene};
 use std::path::Path;
 use std::time::Instant;
@@ -400,7 +400,7 @@ fn draped(v: f64, curl_left: f64, curl_right: f64) -> [f64; 2] {
 /// blown up to horizontal; piece 2 (free): flying up and forward as an arch, then caught over a
 /// cylinder; piece 3 (the vertices on the cylinder fixed): the hanging sides swing and settle.
 /// `blend`, linearised at the keyframes, gravity on, full space; velocities at the two joints
-/// by central differences (zero on the vertices fixed on either side).
+/// by central differences (zero on the vertices fixed on either side); both joints cross-faded.
 fn cloth(dir: &Path) -> Result<(), Error> {
     let sheet = plate(&PlateParams { n: 16, size: 1.0, jitter: 0.0, seed: 0 })?.mesh;
     mesh_core::io::write_tri(&dir.join("cloth.obj"), &sheet, &VertexAttributes::default())?;
@@ -462,11 +462,11 @@ fn cloth(dir: &Path) -> Result<(), Error> {
 {},
 {},
 {}]}},
-  {{"fixed": [],
+  {{"fixed": [], "joint": "cross-fade",
    "keyframes": [
 {},
 {}]}},
-  {{"fixed": {{"vertices": {on:?}}},
+  {{"fixed": {{"vertices": {on:?}}}, "joint": "cross-fade",
    "keyframes": [
 {},
 {}]}}]}}
@@ -647,7 +647,26 @@ pub fn figures(dir: &Path, pictures: Option<&Path>) -> Result<(), Error> {
                 if anim.method == Method::Blend { "fade boundaries" } else { "switches" }
             );
         }
-        let joints: Vec<f64> = knots[1..].iter().map(|k| k[0]).collect();
+        // Cross-faded joints: C² at the joint and both ends of its window.
+        let faded: Vec<f64> = (1..knots.len())
+            .filter(|&p| anim.pieces[p].joint == spacetime::Joint::CrossFade)
+            .flat_map(|p| {
+                let (a, b) = (&knots[p - 1], &knots[p]);
+                let (lo, hi) = join_window(a[a.len() - 2], b[0], b[1]);
+                [lo, b[0], hi]
+            })
+            .collect();
+        if !faded.is_empty() {
+            let [x, v, a, scale] = jumps(&motion, &faded)?;
+            println!(
+                "| {name} | largest jump of x, ẋ, ẍ at the {} cross-faded joints and their window ends (largest abs ẍ there) | {x:.1e}, {v:.1e}, {a:.1e} ({scale:.2}) |",
+                faded.len() / 3
+            );
+        }
+        let joints: Vec<f64> = (1..knots.len())
+            .filter(|&p| anim.pieces[p].joint != spacetime::Joint::CrossFade)
+            .map(|p| knots[p][0])
+            .collect();
         if !joints.is_empty() {
             let [x, v, a, scale] = jumps(&motion, &joints)?;
             println!(
