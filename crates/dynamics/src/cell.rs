@@ -140,16 +140,7 @@ impl<F: CellFunctions<N, R>, const N: usize, const R: usize> CellEnergy<F, N, R>
 
     /// [`CellEnergy::hessian`] by second-order duals of the cell energy.
     pub fn hessian_dual2(&self, x: &[f64]) -> LocalHessians<N> {
-        LocalHessians::build(self.n_cells(), |c| {
-            let (_, _, h) = num_dual::hessian(
-                |v: SVector<Dual2SVec64<N>, N>| {
-                    let a: [Dual2SVec64<N>; N] = std::array::from_fn(|i| v[i]);
-                    self.cell_energy(c, &a)
-                },
-                &self.local(c, x),
-            );
-            (self.functions.coords(c), h)
-        })
+        LocalHessians::build(self.n_cells(), |c| self.hessian_dual2_cell(c, x))
     }
 
     /// [`CellEnergy::hessian`] from the closed-form gradients (their Jacobian by first-order

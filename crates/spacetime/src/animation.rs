@@ -161,14 +161,14 @@ pub enum Joint {
     Smooth,
     /// A different start velocity: the motion is only C⁰ at the joint (a collision).
     Jump(Velocity),
-    /// The velocity of [`Joint::Smooth`], and the two pieces' motions cross-faded across the
+    /// The velocity of [`Joint::Smooth`], and the two pieces' motions cross-faded after the
     /// joint (thesis §2.8.3, the cloth of Fig. 2.19 "assembled from three wiggly splines by
-    /// blending"; docs/spacetime.md §8): over the last quarter of the previous piece's last gap
-    /// and the first quarter of this piece's first gap (`multipoint::join_window`),
-    /// `x = (1 − H) x_a + H x_b` with the quintic smoothstep `H`, each piece continued past its
-    /// own end by its second-order Taylor polynomial at the joint. The joint keyframe is still
-    /// interpolated with its velocity, and the motion is C² across the joint (a smooth joint is
-    /// only C¹: the two pieces' accelerations differ there).
+    /// blending"; docs/spacetime.md §8): over the first quarter of this piece's first gap
+    /// (`multipoint::join_window`), `x = (1 − H) x̃_a + H x_b` with the quintic smoothstep `H`,
+    /// the previous piece running on under the force it ends with
+    /// (`multipoint::free_continuation`). The joint keyframe is still interpolated with its
+    /// velocity, and the motion is C² across the joint (a smooth joint is only C¹: the two
+    /// pieces' accelerations differ there).
     CrossFade,
 }
 
@@ -674,17 +674,7 @@ fn solve_piece(
     let d = model.dim();
     let m = knots.len();
     let werr = spline_err(p);
-    let params: Vec<ModeParams> = model
-        .eigenvalues()
-        .iter()
-        .zip(model.modal_gradient())
-        .enumerate()
-        .map(|(i, (&l, &g))| {
-            ModeParams::from_rayleigh(s * l, damping.alpha, damping.beta, s * g)
-                .map_err(|e| wiggly::Error::Batch { spline: i, source: Box::new(e) })
-        })
-        .collect::<Result<_, _>>()
-        .map_err(&werr)?;
+    let params: Vec<ModeParams> = crate::coupling::mode_params(p, model, damping, s)?;
     let times: Vec<f64> = knots.iter().map(|k| k.time).collect();
     // Knot values, mode-major: values[i·m + k].
     let mut values = vec![0.0; d * m];

@@ -5,7 +5,7 @@
 use crate::animation::{Animation, KnotKind, Pose};
 use crate::error::{Error, Result};
 use crate::multipoint::{
-    Jet, Method, Side, blend_weights, fade_boundaries, join_weight, join_window,
+    Jet, Method, Side, blend_weights, fade_boundaries, free_continuation, join_weight, join_window,
 };
 use crate::preprocess::DecoupledModel;
 use faer::linalg::matmul::matmul;
@@ -188,8 +188,8 @@ pub struct Report {
     pub soft_residuals: Vec<f64>,
 }
 
-/// A solved piece and one of its runs.
-type RunKey = (usize, usize);
+/// A solved piece and one of its runs, and the anchor of a cross-fade continuation.
+type RunKey = (usize, usize, Option<f64>);
 
 /// One solved piece's share of the motion at a time.
 #[derive(Debug, Clone, Copy)]
@@ -198,10 +198,10 @@ struct Share {
     run: usize,
     /// `[h, ḣ, ḧ]`.
     h: [f64; 3],
-    /// Inside a cross-fade window past the piece's own end (or before its start): the piece's
-    /// splines are evaluated at this time (the joint) and continued by their second-order
-    /// Taylor polynomial — not by the segment's own closed form, whose stiff modes grow like
-    /// `e^{δ τ}` outside it.
+    /// Inside a cross-fade window past the piece's own end: the piece's splines are evaluated
+    /// at this time (the joint) and each mode runs on under the force it ends with
+    /// ([`free_continuation`]) — not by the segment's own closed form, whose stiff modes grow
+    /// like `e^{2δτ}` outside it.
     anchor: Option<f64>,
 }
 
@@ -315,42 +315,35 @@ impl Motion {
         }
     }
 
-    /// The cross-fade window `(lo, hi)` of the joint at the start of group `g`, if it is
-    /// cross-faded ([`join_window`]).
-    fn join_window_of(&self, g: usize) -> Option<(f64, f64)> {
-        let b = self.groups.get(g).filter(|b| b.fade_in && g > 0)?;
-        let a = &self.groups[g - 1].knots;
-        Some(join_window(a[a.len() - 2], b.knots[0], b.knots[1]))
-    }
-
     /// Every solved piece with weight at `t` (from `side`): the shares of the group at `t`, or
-    /// inside a cross-fade window the two groups' shares weighted by `1 − H` and `H`, the one
-    /// past its own end continued from the joint ([`Share::anchor`]).
+    /// inside the cross-fade window of the joint at the start of that group
+    /// ([`crate::Joint::CrossFade`], [`join_window`]) its shares weighted by `H` and the previous
+    /// group's shares at the joint, continued ([`Share::anchor`]), weighted by `1 − H`.
     fn shares_at(&self, t: f64, side: Side) -> Result<Vec<Share>> {
         let g = self.group_at(t, side)?;
-        let window = [g, g + 1].into_iter().find_map(|b| {
-            let w = self.join_window_of(b)?;
-            join_weight(w, t).map(|h| (b, h))
+        let fade = self.groups.get(g).filter(|b| b.fade_in && g > 0).and_then(|b| {
+            join_weight(join_window(b.knots[0], b.knots[1]), t, side).map(|h| (b.knots[0], h))
         });
-        let Some((b, fade)) = window else {
+        let Some((tj, fade)) = fade else {
             return Ok(self.shares(g, t, side));
         };
-        let a = b - 1;
-        let tj = self.groups[b].knots[0];
-        // Product rule for a share's own weight `w` times the fade weight `f`.
-        let times = |w: [f64; 3], f: [f64; 3]| {
-            [w[0] * f[0], w[1] * f[0] + w[0] * f[1], w[2] * f[0] + 2.0 * w[1] * f[1] + w[0] * f[2]]
-        };
-        let part = |g: usize, own: Side, f: [f64; 3], inside: bool| {
-            let (at, anchor) = if inside { (t, None) } else { (tj, Some(tj)) };
-            self.shares(g, at, own).into_iter().map(move |s| {
-                // Continued shares: the weight at the joint, frozen.
-                let w = if inside { s.h } else { [s.h[0], 0.0, 0.0] };
-                Share { h: times(w, f), anchor, ..s }
-            })
-        };
-        let before = part(a, Side::Left, [1.0 - fade[0], -fade[1], -fade[2]], t <= tj);
-        let after = part(b, Side::Right, fade, t >= tj);
+        // The previous group at the joint: the weights there, frozen (constant 1 on the last
+        // quarter of its last gap), times 1 − H.
+        let before = self.shares(g - 1, tj, Side::Left).into_iter().map(|s| Share {
+            h: [s.h[0] * (1.0 - fade[0]), -s.h[0] * fade[1], -s.h[0] * fade[2]],
+            anchor: Some(tj),
+            ..s
+        });
+        // This group, times H (product rule with its own weights).
+        let after = self.shares(g, t, side).into_iter().map(|s| {
+            let (w, f) = (s.h, fade);
+            let h = [
+                w[0] * f[0],
+                w[1] * f[0] + w[0] * f[1],
+                w[2] * f[0] + 2.0 * w[1] * f[1] + w[0] * f[2],
+            ];
+            Share { h, ..s }
+        });
         Ok(before.chain(after).collect())
     }
 
@@ -358,11 +351,12 @@ impl Motion {
         self.shares_at(t, Side::Left)
     }
 
-    /// The samples of share `s`'s splines at `t` (its run; from the joint by Taylor
-    /// continuation when anchored).
+    /// The samples of share `s`'s splines at `t` (its run; when anchored, every mode continued
+    /// from the joint under its last force, [`free_continuation`]).
     fn samples(&self, s: &Share, t: f64) -> Result<Vec<Sample>> {
         let p = s.piece;
-        let b = &self.pieces[p].runs[s.run].batch;
+        let piece = &self.pieces[p];
+        let b = &piece.runs[s.run].batch;
         let at = s.anchor.unwrap_or(t);
         let plan = b.plan(&[at]).map_err(|source| Error::Spline { piece: p, source })?;
         let mut out = vec![Sample::default_at(at); b.len()];
@@ -370,10 +364,16 @@ impl Motion {
             .map_err(|source| Error::Spline { piece: p, source })?;
         if s.anchor.is_some() {
             let tau = t - at;
-            for q in &mut out {
-                q.value += tau * (q.velocity + 0.5 * tau * q.acceleration);
-                q.velocity += tau * q.acceleration;
-                q.t = t;
+            for (q, mp) in out.iter_mut().zip(&piece.params) {
+                let [value, velocity, acceleration] = free_continuation(
+                    mp.lambda,
+                    mp.delta,
+                    mp.g,
+                    [q.value, q.velocity],
+                    q.force,
+                    tau,
+                );
+                *q = Sample { t, value, velocity, acceleration, force: q.force };
             }
         }
         Ok(out)
@@ -474,20 +474,20 @@ impl Motion {
         let n = self.n();
         crate::error::check_len(|| "frame buffer".into(), n * times.len(), out.len())?;
         // (solved piece, run, anchor) → the frames it adds to, with their weights.
-        let mut groups: Vec<(RunKey, Option<f64>, Vec<(usize, f64)>)> = Vec::new();
+        let mut groups: Vec<(RunKey, Vec<(usize, f64)>)> = Vec::new();
         for (j, &t) in times.iter().enumerate() {
             for s in self.locate(t)? {
-                let key = (s.piece, s.run);
-                match groups.iter_mut().find(|g| g.0 == key && g.1 == s.anchor) {
-                    Some(g) => g.2.push((j, s.h[0])),
-                    None => groups.push((key, s.anchor, vec![(j, s.h[0])])),
+                let key = (s.piece, s.run, s.anchor);
+                match groups.iter_mut().find(|g| g.0 == key) {
+                    Some(g) => g.1.push((j, s.h[0])),
+                    None => groups.push((key, vec![(j, s.h[0])])),
                 }
             }
         }
         out.fill(0.0);
         let mut omega = Vec::new();
         let mut block = Vec::new();
-        for ((p, r), anchor, idx) in groups {
+        for ((p, r, anchor), idx) in groups {
             let piece = &self.pieces[p];
             let b = &piece.runs[r].batch;
             let d = b.len();
@@ -496,7 +496,7 @@ impl Motion {
             omega.clear();
             omega.resize(d * ng, 0.0);
             if anchor.is_some() {
-                // A cross-fade continuation: the Taylor polynomial from the joint.
+                // A cross-fade continuation: every mode running on from the joint.
                 let share = Share { piece: p, run: r, h: [1.0, 0.0, 0.0], anchor };
                 for (q, &t) in ts.iter().enumerate() {
                     for (i, smp) in self.samples(&share, t)?.iter().enumerate() {

@@ -16,6 +16,10 @@
 //! * **Coupling.** Model `j` alone on `[s_{j−1}, s_j]`, the switches `s_j = (τ_j + τ_{j+1})/2`
 //!   at the midpoints; the curves are coupled by C² conditions through the change of basis at
 //!   each switch (`wiggly::coupled`).
+//! * **Cross-faded joints** between pieces ([`crate::Joint::CrossFade`]): over
+//!   [`join_window`], the first quarter of the later piece's first gap, the earlier piece runs
+//!   on under its last force ([`free_continuation`]) with weight `1 − S`, the later one has `S`
+//!   ([`join_weight`]).
 
 use crate::error::{Error, Result};
 use serde::Serialize;
@@ -122,26 +126,91 @@ pub fn blend_weights(knots: &[f64], t: f64, side: Side) -> Vec<(usize, [f64; 3])
     vec![(k, [1.0 - s, -ds * c1, -dds * c2]), (k + 1, [s, ds * c1, dds * c2])]
 }
 
-/// The window of a cross-faded joint (`crate::Joint::CrossFade`) at `t_joint` between the
-/// previous piece's last gap `[t_prev, t_joint]` and the next piece's first gap
-/// `[t_joint, t_next]`: the last quarter of the one and the first quarter of the other,
-/// `[t_joint − (t_joint − t_prev)/4, t_joint + (t_next − t_joint)/4]` — where blending gives the
-/// joint's own model full weight and coupling has the joint's model alone, so the window meets no
-/// other fade and no switch.
-pub fn join_window(t_prev: f64, t_joint: f64, t_next: f64) -> (f64, f64) {
-    (t_joint - 0.25 * (t_joint - t_prev), t_joint + 0.25 * (t_next - t_joint))
+/// The window of a cross-faded joint (`crate::Joint::CrossFade`) at `t_joint`, whose next
+/// piece's first gap is `[t_joint, t_next]`: its first quarter, `[t_joint, t_joint + (t_next −
+/// t_joint)/4]` — where blending gives the joint's own model full weight and coupling has the
+/// joint's model alone, so the window meets no other fade and no switch.
+pub fn join_window(t_joint: f64, t_next: f64) -> (f64, f64) {
+    (t_joint, t_joint + 0.25 * (t_next - t_joint))
 }
 
 /// The weight `[H, Ḣ, Ḧ]` of the later piece inside a cross-fade window `(lo, hi)`
 /// ([`join_window`]): `H = S((t − lo)/(hi − lo))` with the quintic smoothstep `S`; the earlier
-/// piece has `1 − H`. `None` outside the open window (weight 0 before, 1 after).
-pub fn join_weight((lo, hi): (f64, f64), t: f64) -> Option<[f64; 3]> {
-    if !(t > lo && t < hi) {
+/// piece (continued past its end, [`free_continuation`]) has `1 − H`. `None` outside the window:
+/// `(lo, hi]` from the left, `[lo, hi)` from the right (at `lo` from the right `H = 0`: the
+/// earlier piece alone, continued).
+pub fn join_weight((lo, hi): (f64, f64), t: f64, side: Side) -> Option<[f64; 3]> {
+    let inside = match side {
+        Side::Left => t > lo && t <= hi,
+        Side::Right => t >= lo && t < hi,
+    };
+    if !inside {
         return None;
     }
     let w = hi - lo;
     let [s, ds, dds] = smoothstep5((t - lo) / w);
     Some([s, ds / w, dds / (w * w)])
+}
+
+/// A mode running on past the end of its piece under the force it ends with: the exact solution
+/// of `ω̈ + 2δω̇ + λω + g = f_J` (eq. 2.20 with the artificial force frozen at its last value)
+/// from `(ω, ω̇)` at the joint, `τ ≥ 0` later; returns `[ω, ω̇, ω̈]`. At `τ = 0` it is the piece's
+/// own value, velocity and acceleration (`ω̈ = f − 2δω̇ − λω − g`), so the continuation joins it
+/// C². For a stable mode it stays bounded (a damped vibration about the shifted rest
+/// `(f_J − g)/λ`), where a Taylor polynomial grows like `½ ω̈ τ²` (a stiff mode's large
+/// acceleration) and the segment's own closed form like `e^{2δτ}`; a mode with `λ < 0` grows
+/// like `e^{√−λ τ}`, as its physics does. Computed as `exp(Aτ)` of the 3 × 3 system
+/// `(ω, ω̇, 1)' = A (ω, ω̇, 1)` by scaling and squaring a degree-16 Taylor polynomial (every
+/// regime — under-, over-, critically damped, `λ ≤ 0` — without case analysis; truncation below
+/// `1e-19` relative after scaling to norm ½).
+pub fn free_continuation(
+    lambda: f64,
+    delta: f64,
+    g: f64,
+    start: [f64; 2],
+    force: f64,
+    tau: f64,
+) -> [f64; 3] {
+    let c = force - g;
+    let a = [[0.0, tau, 0.0], [-lambda * tau, -2.0 * delta * tau, c * tau], [0.0, 0.0, 0.0]];
+    let e = expm3(a);
+    let x = [start[0], start[1], 1.0];
+    let value = e[0][0] * x[0] + e[0][1] * x[1] + e[0][2];
+    let velocity = e[1][0] * x[0] + e[1][1] * x[1] + e[1][2];
+    [value, velocity, c - 2.0 * delta * velocity - lambda * value]
+}
+
+/// `exp(A)` of a 3 × 3 matrix: scaling by `2^{−s}` to infinity norm ≤ ½, a degree-16 Taylor
+/// polynomial (Horner), `s` squarings.
+fn expm3(a: [[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    let norm = a.iter().map(|r| r.iter().map(|x| x.abs()).sum::<f64>()).fold(0.0, f64::max);
+    let squarings = if norm > 0.5 { (norm / 0.5).log2().ceil() as i32 } else { 0 };
+    let scale = 0.5f64.powi(squarings);
+    let b = a.map(|r| r.map(|x| x * scale));
+    let mul = |p: &[[f64; 3]; 3], q: &[[f64; 3]; 3]| {
+        let mut r = [[0.0; 3]; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                r[i][j] = (0..3).map(|k| p[i][k] * q[k][j]).sum();
+            }
+        }
+        r
+    };
+    // I + B(I + B/2(I + B/3(…))).
+    let mut e = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    for k in (1..=16).rev() {
+        let mut t = mul(&b, &e);
+        for (i, row) in t.iter_mut().enumerate() {
+            for (j, x) in row.iter_mut().enumerate() {
+                *x = *x / k as f64 + f64::from(i == j);
+            }
+        }
+        e = t;
+    }
+    for _ in 0..squarings {
+        e = mul(&e, &e);
+    }
+    e
 }
 
 /// The switch times of coupling: the midpoints `(τ_j + τ_{j+1})/2` of consecutive knots.
@@ -210,6 +279,38 @@ mod tests {
             // Central differences: O(e²) error with derivatives of size ≤ 60.
             assert!((d - fd).abs() < 1e-8 && (dd - fdd).abs() < 1e-7, "{u}");
         }
+    }
+
+    #[test]
+    fn free_continuation_is_the_damped_oscillator() {
+        // Underdamped: ω̈ + 2δω̇ + λω = c with λ = 25, δ = 0.5, c = f − g = 3 − 1: the rest
+        // shifts to c/λ and ω − c/λ = e^{−δτ}(A cos ω_d τ + B sin ω_d τ).
+        let (l, d, g, f) = (25.0f64, 0.5f64, 1.0, 3.0);
+        let (y0, v0) = (0.3, -1.2);
+        let wd = (l - d * d).sqrt();
+        let rest = (f - g) / l;
+        let (a, b) = (y0 - rest, (v0 + d * (y0 - rest)) / wd);
+        for tau in [0.0, 0.01, 0.37, 1.5, 4.0] {
+            let e = (-d * tau).exp();
+            let (c, s) = ((wd * tau).cos(), (wd * tau).sin());
+            let want = rest + e * (a * c + b * s);
+            let wv = e * ((b * wd - d * a) * c - (a * wd + d * b) * s);
+            let got = free_continuation(l, d, g, [y0, v0], f, tau);
+            // Truncation ≤ 1e-19 after scaling, rounding of ≤ 4 squarings: observed 1e-16.
+            assert!((got[0] - want).abs() < 1e-13 && (got[1] - wv).abs() < 1e-12, "{tau}: {got:?}");
+            assert!((got[2] - (f - g - 2.0 * d * got[1] - l * got[0])).abs() < 1e-12);
+        }
+        // At τ = 0 the piece's own acceleration: f − g − 2δv − λy.
+        let at0 = free_continuation(l, d, g, [y0, v0], f, 0.0);
+        assert_eq!(at0[0], y0);
+        assert_eq!(at0[1], v0);
+        // A stiff overdamped mode (λ = 5e6, δ = 2500) stays bounded near its shifted rest
+        // where the Taylor polynomial would reach ½ ω̈ τ² ≈ 1e4.
+        let stiff = free_continuation(5e6, 2500.0, 0.0, [1e-3, 0.0], 0.0, 0.15);
+        assert!(stiff[0].abs() < 1e-3 && stiff[0].is_finite(), "{stiff:?}");
+        // λ = 0, δ = 0: a constant acceleration c, exactly polynomial.
+        let free = free_continuation(0.0, 0.0, 0.0, [1.0, 2.0], 4.0, 0.5);
+        assert!((free[0] - (1.0 + 1.0 + 0.5)).abs() < 1e-14 && (free[1] - 4.0).abs() < 1e-14);
     }
 
     #[test]

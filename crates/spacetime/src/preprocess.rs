@@ -1040,18 +1040,7 @@ impl DecoupledModel {
                 }
             }
         }
-        let mut out = vec![0.0; self.dim * poses.len()];
-        let phi = faer::MatRef::from_column_major_slice(&self.modes, n, self.dim);
-        let y = faer::MatRef::from_column_major_slice(&my, n, poses.len());
-        let dst = faer::MatMut::from_column_major_slice_mut(&mut out, self.dim, poses.len());
-        faer::linalg::matmul::matmul(
-            dst,
-            faer::Accum::Replace,
-            phi.transpose(),
-            y,
-            1.0,
-            faer::Par::Seq,
-        );
+        let out = self.project_columns(&my, poses.len());
         Ok(out.chunks_exact(self.dim.max(1)).take(poses.len()).map(<[f64]>::to_vec).collect())
     }
 
@@ -1066,21 +1055,12 @@ impl DecoupledModel {
         for (c, col) in from.modes.chunks_exact(n).enumerate() {
             mphi[c * n..(c + 1) * n].copy_from_slice(&self.mass.apply(col));
         }
-        let mut t = vec![0.0; self.dim * from.dim];
-        if self.dim > 0 && from.dim > 0 {
-            let phi = faer::MatRef::from_column_major_slice(&self.modes, n, self.dim);
-            let y = faer::MatRef::from_column_major_slice(&mphi, n, from.dim);
-            // Column-major d × d_from = row-major d_from × d: transpose when reading.
-            let dst = faer::MatMut::from_column_major_slice_mut(&mut t, self.dim, from.dim);
-            faer::linalg::matmul::matmul(
-                dst,
-                faer::Accum::Replace,
-                phi.transpose(),
-                y,
-                1.0,
-                faer::Par::Seq,
-            );
-        }
+        // Column-major d × d_from = row-major d_from × d: transposed when read below.
+        let t = if self.dim > 0 && from.dim > 0 {
+            self.project_columns(&mphi, from.dim)
+        } else {
+            vec![0.0; self.dim * from.dim]
+        };
         let matrix = (0..self.dim)
             .flat_map(|i| (0..from.dim).map(move |k| (i, k)))
             .map(|(i, k)| t[k * self.dim + i])
@@ -1097,10 +1077,16 @@ impl DecoupledModel {
     /// `Φᵀ y` for `y = M(…)`: one sequential faer product (vectorised; the same bits whatever
     /// the thread count).
     pub(crate) fn project(&self, my: &[f64]) -> Vec<f64> {
-        let mut out = vec![0.0; self.dim];
+        self.project_columns(my, 1)
+    }
+
+    /// `Φᵀ Y` for `k` columns `Y` (column-major `n × k`), column-major `d × k`: one sequential
+    /// faer product.
+    fn project_columns(&self, y: &[f64], k: usize) -> Vec<f64> {
+        let mut out = vec![0.0; self.dim * k];
         let phi = faer::MatRef::from_column_major_slice(&self.modes, self.n, self.dim);
-        let y = faer::MatRef::from_column_major_slice(my, self.n, 1);
-        let dst = faer::MatMut::from_column_major_slice_mut(&mut out, self.dim, 1);
+        let y = faer::MatRef::from_column_major_slice(y, self.n, k);
+        let dst = faer::MatMut::from_column_major_slice_mut(&mut out, self.dim, k);
         faer::linalg::matmul::matmul(
             dst,
             faer::Accum::Replace,

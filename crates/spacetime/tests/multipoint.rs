@@ -257,9 +257,10 @@ fn compound_pieces_join_at_their_shared_keyframe() {
 }
 
 /// A cross-faded joint (`"joint": "cross-fade"`): for every method the motion still
-/// interpolates every keyframe and the joint velocity, and is C² across the joint and at both
-/// ends of its window, where a smooth joint has an acceleration jump; frames (the batch path)
-/// agree with the jet, and the glTF-style weights sum to one.
+/// interpolates every keyframe and the joint velocity, and is C² across the joint and the end of
+/// its window (the change of ẍ over [t − ε, t + ε] shrinks like ε), where a smooth joint's ẍ
+/// jumps; the jet is the derivative of the frames; frames (the batch path) agree with the jet,
+/// and the glTF-style weights sum to one.
 #[test]
 fn a_cross_faded_joint_is_c2() {
     let pose = |b: f64| -> Vec<f64> { (0..4).map(|i| -FRAC_PI_2 + b * (i + 1) as f64).collect() };
@@ -281,13 +282,15 @@ fn a_cross_faded_joint_is_c2() {
                 pose(-0.3),
             )
         };
-        let jump_at = |motion: &spacetime::Motion, t: f64| {
-            let (l, r) = (motion.jet(t, Side::Left).unwrap(), motion.jet(t, Side::Right).unwrap());
+        // max |ẍ(t + ε) − ẍ(t − ε)| and the same for x and ẋ.
+        let change = |motion: &spacetime::Motion, t: f64, e: f64| {
+            let (l, r) =
+                (motion.jet(t - e, Side::Left).unwrap(), motion.jet(t + e, Side::Right).unwrap());
             [max_diff(&l.x, &r.x), max_diff(&l.v, &r.v), max_diff(&l.a, &r.a)]
         };
         let smooth = Scene::from_json(&text(r#""smooth""#), Path::new("two.json")).unwrap();
         let (_, smooth) = solve(&smooth);
-        let a_jump = jump_at(&smooth, 2.0)[2];
+        let a_jump = change(&smooth, 2.0, 1e-6)[2];
         // The two pieces' accelerations at the joint differ by O(1) (observed 0.4–3).
         assert!(a_jump > 1e-2, "{method}: smooth joint acceleration jump {a_jump}");
 
@@ -295,25 +298,42 @@ fn a_cross_faded_joint_is_c2() {
         let (prepared, motion) = solve(&scene);
         let report = motion.report(&prepared.animation).unwrap();
         assert!(report.keyframe_error < 1e-10, "{method}: {}", report.keyframe_error);
-        // The window: the last quarter of [1, 2] and the first quarter of [2, 2.8].
-        let (lo, hi) = spacetime::multipoint::join_window(1.0, 2.0, 2.8);
-        assert_eq!((lo, hi), (1.75, 2.2));
-        for t in [lo, 2.0, hi] {
-            let j = jump_at(&motion, t);
-            // Both one-sided formulas agree to second order at each point (H, Ḣ, Ḧ vanish or
-            // are continuous, the Taylor continuation matches the piece to second order at the
-            // joint): rounding of |x| ≈ 2, |ẍ| ≲ 20, with margin.
-            assert!(j[0] < 1e-12 && j[1] < 1e-10 && j[2] < 1e-8, "{method} t = {t}: {j:?}");
+        // The window: the first quarter of [2, 2.8].
+        let (lo, hi) = spacetime::multipoint::join_window(2.0, 2.8);
+        assert_eq!((lo, hi), (2.0, 2.2));
+        for t in [lo, hi] {
+            let (big, small) = (change(&motion, t, 1e-4), change(&motion, t, 1e-5));
+            // C²: each change is O(ε) (the next derivative times 2ε): a tenth of the change at
+            // ten times ε, 0.2 with margin for the O(ε²) terms; 1e-9 for rounding of values ≲ 20.
+            for q in 0..3 {
+                assert!(
+                    small[q] <= 0.2 * big[q] + 1e-9,
+                    "{method} t = {t} order {q}: {small:?} {big:?}"
+                );
+            }
+            assert!(small[2] < 1e-2 * a_jump, "{method} t = {t}: {small:?}");
         }
-        let at = motion.jet(2.0, Side::Left).unwrap();
+        let at = motion.jet(2.0, Side::Right).unwrap();
         assert!(max_diff(&at.v, &[0.3, 0.1, -0.2, 0.4]) < 1e-10, "{method}: joint velocity");
+        // The jet is the derivative of the frames inside the window: central differences with
+        // h = 1e-5 (truncation h²/6 · |x‴| ≲ 1e-9, rounding 1e-16/h ≈ 1e-11).
+        for t in [2.03, 2.1, 2.17] {
+            let h = 1e-5;
+            let jet = motion.jet(t, Side::Left).unwrap();
+            let (xp, xm) = (motion.frame(t + h).unwrap(), motion.frame(t - h).unwrap());
+            let fd: Vec<f64> = xp.iter().zip(&xm).map(|(p, m)| (p - m) / (2.0 * h)).collect();
+            assert!(max_diff(&fd, &jet.v) < 1e-7, "{method} t = {t}: v {}", max_diff(&fd, &jet.v));
+            let (vp, vm) = (motion.velocity(t + h).unwrap(), motion.velocity(t - h).unwrap());
+            let fa: Vec<f64> = vp.iter().zip(&vm).map(|(p, m)| (p - m) / (2.0 * h)).collect();
+            assert!(max_diff(&fa, &jet.a) < 1e-6, "{method} t = {t}: a {}", max_diff(&fa, &jet.a));
+        }
         // Outside the window the motion is the smooth-joint motion itself.
-        for t in [0.5, 1.7, 2.3, 3.2] {
+        for t in [0.5, 1.7, 1.99, 2.25, 3.2] {
             let d = max_diff(&motion.frame(t).unwrap(), &smooth.frame(t).unwrap());
             assert!(d < 1e-12, "{method} t = {t}: {d}");
         }
-        // Inside it, frames (batched, Taylor for the continued piece) equal the jet, and the
-        // weights of the morph-target export sum to one.
+        // Inside it, frames (batched) equal the jet, and the weights of the morph-target export
+        // sum to one.
         let ts = times(lo, hi, 9);
         let frames = motion.frames(&ts).unwrap();
         for (q, &t) in ts.iter().enumerate() {

@@ -180,7 +180,7 @@ impl Condensed {
             }
         };
         let scale = cz.iter().fold(cv.abs(), |m, x| m.max(x.abs()));
-        if !(cv.abs() > SLOPE_TOL * scale) || !cv.is_finite() {
+        if !cv.is_finite() || !scale.is_finite() || cv.abs() <= SLOPE_TOL * scale {
             return Err(Error::Singular {
                 context: "coupled KKT (keyframe slope)",
                 row: j * self.d + i,

@@ -559,9 +559,15 @@ fn range(v: impl Iterator<Item = f64>) -> [f64; 2] {
 /// The largest jump of `x`, `ẋ`, `ẍ` (over all coordinates) between the one-sided limits at
 /// `times`, and the largest `|ẍ|` there (the scale the jumps compare with).
 fn jumps(motion: &Motion, times: &[f64]) -> Result<[f64; 4], Error> {
+    changes(motion, times, 0.0)
+}
+
+/// [`jumps`] between `t − ε` (from the left) and `t + ε` (from the right): for a C² motion
+/// the ẍ change shrinks like `ε`, at a jump it does not.
+fn changes(motion: &Motion, times: &[f64], eps: f64) -> Result<[f64; 4], Error> {
     let mut out = [0.0f64; 4];
     for &t in times {
-        let (l, r) = (motion.jet(t, Side::Left)?, motion.jet(t, Side::Right)?);
+        let (l, r) = (motion.jet(t - eps, Side::Left)?, motion.jet(t + eps, Side::Right)?);
         let d =
             |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
         out[0] = out[0].max(d(&l.x, &r.x));
@@ -647,20 +653,21 @@ pub fn figures(dir: &Path, pictures: Option<&Path>) -> Result<(), Error> {
                 if anim.method == Method::Blend { "fade boundaries" } else { "switches" }
             );
         }
-        // Cross-faded joints: C² at the joint and both ends of its window.
+        // Cross-faded joints: C² at the joint and the end of its window (the ẍ change over
+        // t ± ε shrinks like ε).
         let faded: Vec<f64> = (1..knots.len())
             .filter(|&p| anim.pieces[p].joint == spacetime::Joint::CrossFade)
             .flat_map(|p| {
-                let (a, b) = (&knots[p - 1], &knots[p]);
-                let (lo, hi) = join_window(a[a.len() - 2], b[0], b[1]);
-                [lo, b[0], hi]
+                let (lo, hi) = join_window(knots[p][0], knots[p][1]);
+                [lo, hi]
             })
             .collect();
         if !faded.is_empty() {
-            let [x, v, a, scale] = jumps(&motion, &faded)?;
+            let (a5, a6) = (changes(&motion, &faded, 1e-5)?[2], changes(&motion, &faded, 1e-6)?[2]);
             println!(
-                "| {name} | largest jump of x, ẋ, ẍ at the {} cross-faded joints and their window ends (largest abs ẍ there) | {x:.1e}, {v:.1e}, {a:.1e} ({scale:.2}) |",
-                faded.len() / 3
+                "| {name} | largest ẍ change over t ± 1e-5 s; over t ± 1e-6 s, at the {} cross-faded joints and their window ends (largest abs ẍ there) | {a5:.1e}; {a6:.1e} ({:.2}) |",
+                faded.len() / 2,
+                jumps(&motion, &faded)?[3]
             );
         }
         let joints: Vec<f64> = (1..knots.len())
