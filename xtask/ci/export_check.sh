@@ -27,15 +27,21 @@ fi
 "$modal" convert examples/scenes/solid.msh "$out/solid.obj" >/dev/null
 "$modal" animate examples/scenes/rod_swing.json -o "$out/rod.glb" --json >"$out/rod.json"
 "$modal" animate examples/scenes/luxo_jump_heavy.json -o "$out/luxo.glb" --json >"$out/luxo.json"
+# Multi-point (issue 18): blending (two pieces' targets weighted at once) and coupling.
+"$modal" animate examples/scenes/walker_blend.json -o "$out/walker_blend.glb" --json >"$out/walker_blend.json"
+"$modal" animate examples/scenes/walker_couple.json -o "$out/walker_couple.glb" --json >"$out/walker_couple.json"
 
 targets() { python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["morph_targets"])' "$1"; }
 frames() { python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["frames"])' "$1"; }
 points=$(python3 -c 'import sys; print(sum(1 for l in open(sys.argv[1]) if l.startswith("v ")))' "$out/solid.obj")
 
-(cd target/ci/node && node ../../../xtask/ci/gltf_validate.mjs ../export/solid.glb ../export/rod.glb ../export/luxo.glb)
+(cd target/ci/node && node ../../../xtask/ci/gltf_validate.mjs ../export/solid.glb ../export/rod.glb ../export/luxo.glb \
+    ../export/walker_blend.glb ../export/walker_couple.glb)
 blender -b --factory-startup --python-exit-code 1 -P xtask/ci/blender_check.py -- \
     "$out/solid.glb:$(targets "$out/solid.json")" \
     "$out/rod.glb:$(targets "$out/rod.json")" \
     "$out/luxo.glb:$(targets "$out/luxo.json")" \
+    "$out/walker_blend.glb:$(targets "$out/walker_blend.json")" \
+    "$out/walker_couple.glb:$(targets "$out/walker_couple.json")" \
     "$out/solid.pc2:$out/solid.obj:$points:$(frames "$out/solid.json")" 2>&1 | grep '^blender_check'
 test "${PIPESTATUS[0]}" -eq 0

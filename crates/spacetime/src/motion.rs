@@ -328,8 +328,10 @@ impl Motion {
             return Ok(self.shares(g, t, side));
         };
         // The previous group at the joint: the weights there, frozen (constant 1 on the last
-        // quarter of its last gap), times 1 − H.
-        let before = self.shares(g - 1, tj, Side::Left).into_iter().map(|s| Share {
+        // quarter of its last gap), times 1 − H; left out where H = 1 (the window's end from the
+        // left), so a continuation that has grown is not evaluated at weight 0.
+        let before = if fade[0] < 1.0 { self.shares(g - 1, tj, Side::Left) } else { Vec::new() };
+        let before = before.into_iter().map(|s| Share {
             h: [s.h[0] * (1.0 - fade[0]), -s.h[0] * fade[1], -s.h[0] * fade[2]],
             anchor: Some(tj),
             ..s
@@ -364,15 +366,24 @@ impl Motion {
             .map_err(|source| Error::Spline { piece: p, source })?;
         if s.anchor.is_some() {
             let tau = t - at;
-            for (q, mp) in out.iter_mut().zip(&piece.params) {
+            for (i, (q, mp)) in out.iter_mut().zip(&piece.params).enumerate() {
                 let [value, velocity, acceleration] = free_continuation(
                     mp.lambda,
                     mp.delta,
                     mp.g,
-                    [q.value, q.velocity],
+                    [q.value, q.velocity, q.acceleration],
                     q.force,
                     tau,
                 );
+                if !(value.is_finite() && velocity.is_finite() && acceleration.is_finite()) {
+                    // An unstable mode (λ < 0) grown past f64 over the window.
+                    return Err(Error::NonFinite {
+                        what: format!(
+                            "piece {p} mode {i} continued {tau} s past the cross-faded joint at {at}"
+                        ),
+                        index: i,
+                    });
+                }
                 *q = Sample { t, value, velocity, acceleration, force: q.force };
             }
         }

@@ -154,37 +154,61 @@ pub fn join_weight((lo, hi): (f64, f64), t: f64, side: Side) -> Option<[f64; 3]>
 
 /// A mode running on past the end of its piece under the force it ends with: the exact solution
 /// of `ω̈ + 2δω̇ + λω + g = f_J` (eq. 2.20 with the artificial force frozen at its last value)
-/// from `(ω, ω̇)` at the joint, `τ ≥ 0` later; returns `[ω, ω̇, ω̈]`. At `τ = 0` it is the piece's
-/// own value, velocity and acceleration (`ω̈ = f − 2δω̇ − λω − g`), so the continuation joins it
-/// C². For a stable mode it stays bounded (a damped vibration about the shifted rest
-/// `(f_J − g)/λ`), where a Taylor polynomial grows like `½ ω̈ τ²` (a stiff mode's large
-/// acceleration) and the segment's own closed form like `e^{2δτ}`; a mode with `λ < 0` grows
-/// like `e^{√−λ τ}`, as its physics does. Computed as `exp(Aτ)` of the 3 × 3 system
-/// `(ω, ω̇, 1)' = A (ω, ω̇, 1)` by scaling and squaring a degree-16 Taylor polynomial (every
-/// regime — under-, over-, critically damped, `λ ≤ 0` — without case analysis; truncation below
-/// `1e-19` relative after scaling to norm ½).
+/// from `start = [ω, ω̇, ω̈]` at the joint, `τ ≥ 0` later; returns `[ω, ω̇, ω̈]`. At `τ = 0` it is
+/// `start` itself (the piece's own value, velocity and acceleration), and for `τ > 0`
+/// `ω̈ = f_J − g − 2δω̇ − λω`, which tends to `start[2]` (equal to it up to the rounding of
+/// `f`), so the continuation joins the piece C². For a stable mode it stays bounded (a damped
+/// vibration about the shifted rest `(f_J − g)/λ`), where a Taylor polynomial grows like
+/// `½ ω̈ τ²` (a stiff mode's large acceleration) and the segment's own closed form like
+/// `e^{2δτ}`; a mode with `λ < 0` grows like `e^{√−λ τ}`, as its physics does (non-finite once
+/// that passes `f64`: the caller checks). Computed as `exp(Aτ)` of the 3 × 3 system
+/// `(ω, ω̇/k, 1)' = A (ω, ω̇/k, 1)`, balanced by `k = max(√|λ|, 1)` so that its dynamic 2 × 2 block
+/// has norm `≈ (√|λ| + 2δ)τ`, by scaling and squaring a degree-16 Taylor polynomial ([`expm3`]):
+/// every regime — under-, over-, critically damped, `λ ≤ 0` — without case analysis.
 pub fn free_continuation(
     lambda: f64,
     delta: f64,
     g: f64,
-    start: [f64; 2],
+    start: [f64; 3],
     force: f64,
     tau: f64,
 ) -> [f64; 3] {
+    if tau == 0.0 {
+        return start;
+    }
     let c = force - g;
-    let a = [[0.0, tau, 0.0], [-lambda * tau, -2.0 * delta * tau, c * tau], [0.0, 0.0, 0.0]];
+    let k = lambda.abs().sqrt().max(1.0);
+    let a = [
+        [0.0, k * tau, 0.0],
+        [-lambda * tau / k, -2.0 * delta * tau, c * tau / k],
+        [0.0, 0.0, 0.0],
+    ];
     let e = expm3(a);
-    let x = [start[0], start[1], 1.0];
+    let x = [start[0], start[1] / k, 1.0];
     let value = e[0][0] * x[0] + e[0][1] * x[1] + e[0][2];
-    let velocity = e[1][0] * x[0] + e[1][1] * x[1] + e[1][2];
+    let velocity = k * (e[1][0] * x[0] + e[1][1] * x[1] + e[1][2]);
     [value, velocity, c - 2.0 * delta * velocity - lambda * value]
 }
 
-/// `exp(A)` of a 3 × 3 matrix: scaling by `2^{−s}` to infinity norm ≤ ½, a degree-16 Taylor
-/// polynomial (Horner), `s` squarings.
+/// Most squarings [`expm3`] does: `2^60 ≈ 1e18` times the norm ½ of the scaled matrix, far past
+/// any window (the dynamic norm `(√|λ| + 2δ)τ` of a mode is below `1e5` for `λ ≤ 1e9`,
+/// `δ ≤ 1e4`, `τ ≤ 1`); a larger or non-finite norm gives NaN, which the caller reports.
+const MAX_SQUARINGS: i32 = 60;
+
+/// `exp(A)` of a 3 × 3 matrix whose last row is zero (an affine 2 × 2 system): scaling by `2^{−s}`
+/// until the dynamic 2 × 2 block has infinity norm ≤ ½ (the affine column does not affect the
+/// convergence: the powers of `[[B, u], [0, 0]]` are `[[Bᵏ, Bᵏ⁻¹u], [0, 0]]`), a degree-16
+/// Taylor polynomial (Horner; truncation `≤ 2⁻¹⁷/17! ≈ 2e-20` relative), `s` squarings (each
+/// roughly doubles the rounding: `2^s ε` relative at worst).
 fn expm3(a: [[f64; 3]; 3]) -> [[f64; 3]; 3] {
-    let norm = a.iter().map(|r| r.iter().map(|x| x.abs()).sum::<f64>()).fold(0.0, f64::max);
+    let norm = (0..2).map(|i| a[i][0].abs() + a[i][1].abs()).fold(0.0, f64::max);
+    if !norm.is_finite() {
+        return [[f64::NAN; 3]; 3];
+    }
     let squarings = if norm > 0.5 { (norm / 0.5).log2().ceil() as i32 } else { 0 };
+    if squarings > MAX_SQUARINGS {
+        return [[f64::NAN; 3]; 3];
+    }
     let scale = 0.5f64.powi(squarings);
     let b = a.map(|r| r.map(|x| x * scale));
     let mul = |p: &[[f64; 3]; 3], q: &[[f64; 3]; 3]| {
@@ -295,22 +319,28 @@ mod tests {
             let (c, s) = ((wd * tau).cos(), (wd * tau).sin());
             let want = rest + e * (a * c + b * s);
             let wv = e * ((b * wd - d * a) * c - (a * wd + d * b) * s);
-            let got = free_continuation(l, d, g, [y0, v0], f, tau);
+            let got = free_continuation(l, d, g, [y0, v0, f - g - 2.0 * d * v0 - l * y0], f, tau);
             // Truncation ≤ 1e-19 after scaling, rounding of ≤ 4 squarings: observed 1e-16.
             assert!((got[0] - want).abs() < 1e-13 && (got[1] - wv).abs() < 1e-12, "{tau}: {got:?}");
             assert!((got[2] - (f - g - 2.0 * d * got[1] - l * got[0])).abs() < 1e-12);
         }
-        // At τ = 0 the piece's own acceleration: f − g − 2δv − λy.
-        let at0 = free_continuation(l, d, g, [y0, v0], f, 0.0);
-        assert_eq!(at0[0], y0);
-        assert_eq!(at0[1], v0);
+        // At τ = 0 the start itself.
+        let at0 = free_continuation(l, d, g, [y0, v0, 0.7], f, 0.0);
+        assert_eq!(at0, [y0, v0, 0.7]);
         // A stiff overdamped mode (λ = 5e6, δ = 2500) stays bounded near its shifted rest
         // where the Taylor polynomial would reach ½ ω̈ τ² ≈ 1e4.
-        let stiff = free_continuation(5e6, 2500.0, 0.0, [1e-3, 0.0], 0.0, 0.15);
+        let stiff = free_continuation(5e6, 2500.0, 0.0, [1e-3, 0.0, -5e3], 0.0, 0.15);
         assert!(stiff[0].abs() < 1e-3 && stiff[0].is_finite(), "{stiff:?}");
         // λ = 0, δ = 0: a constant acceleration c, exactly polynomial.
-        let free = free_continuation(0.0, 0.0, 0.0, [1.0, 2.0], 4.0, 0.5);
+        let free = free_continuation(0.0, 0.0, 0.0, [1.0, 2.0, 4.0], 4.0, 0.5);
         assert!((free[0] - (1.0 + 1.0 + 0.5)).abs() < 1e-14 && (free[1] - 4.0).abs() < 1e-14);
+        // Very stiff (λ = 1e8, Rayleigh δ = 5e4) over a whole second: balanced, 18 squarings,
+        // finite and at its shifted rest c/λ to rounding.
+        let hard = free_continuation(1e8, 5e4, 0.0, [0.3, 10.0, 0.0], 2e8, 1.0);
+        assert!((hard[0] - 2.0).abs() < 1e-9 && hard[1].abs() < 1e-6, "{hard:?}");
+        // Unstable past f64 (λ = −1e6 over 1 s: e^1000): not finite, for the caller to report.
+        let wild = free_continuation(-1e6, 0.0, 0.0, [1.0, 0.0, 1e6], 0.0, 1.0);
+        assert!(!wild[0].is_finite(), "{wild:?}");
     }
 
     #[test]

@@ -326,7 +326,8 @@ impl CoupledProblem {
     /// memory.
     ///
     /// Errors: [`Error::Singular`] (context `"coupled KKT"`: e.g. an undamped mode with
-    /// acceleration conditions at both ends at a resonance), [`Error::ResidualTooLarge`],
+    /// acceleration conditions at both ends at a resonance, or a keyframe slope whose own
+    /// condition does not fix it — `row` is then its index `j·d + i`), [`Error::ResidualTooLarge`],
     /// [`Error::NonFiniteResult`] wrapped in [`Error::InModel`] and [`Error::Batch`] for a
     /// segment whose evaluator overflows.
     pub fn solve(&self) -> Result<CoupledSolution> {

@@ -23,10 +23,15 @@ use crate::segment::Setup;
 use crate::solve_bc::EndCondition;
 
 /// Relative size below which the coefficient of a keyframe slope in its own condition counts as
-/// zero: the condition then cannot fix the slope ([`Error::Singular`]). The coefficient is a
-/// sum of two one-sided "acceleration per slope" terms of the same sign (`−4/h` each for a cubic),
-/// so in every regime we met it is of the order of the row itself; `1e-14` is the pivot test of
-/// the banded LU ([`crate::banded`]).
+/// zero: the condition then cannot fix the slope ([`Error::Singular`]); `1e-14` is the pivot
+/// test of the banded LU ([`crate::banded`]). For C² the coefficient cannot vanish: both
+/// segments at `t_j` belong to model `j`, and integrating `δE_f2 = 2∫ f L δω` by parts on them
+/// (with `L* f = 0` on each, value and slope continuous at `t_j`) leaves
+/// `∂E_f2/∂v = 2(f(t_j⁻) − f(t_j⁺)) = −2 (ω̈(t_j⁺) − ω̈(t_j⁻))`, so the coefficient is
+/// `−½ ∂²E_f2/∂v² < 0` (strictly: a slope change with the other Hermite data fixed has
+/// `L δω ≠ 0`, else `δω` would vanish from the segments' outer ends); it is `−4/h_l − 4/h_r` for
+/// cubics. For an acceleration end condition it is one segment's `∂ω̈/∂v` at that end (`−4/h`
+/// for a cubic), non-zero in every regime of the tests.
 const SLOPE_TOL: f64 = 1e-14;
 
 /// A prepared segment and its `E_f2` form in `(y_a, v_a, y_b, v_b, 1)`.
@@ -181,11 +186,8 @@ impl Condensed {
         };
         let scale = cz.iter().fold(cv.abs(), |m, x| m.max(x.abs()));
         if !cv.is_finite() || !scale.is_finite() || cv.abs() <= SLOPE_TOL * scale {
-            return Err(Error::Singular {
-                context: "coupled KKT (keyframe slope)",
-                row: j * self.d + i,
-                pivot: cv,
-            });
+            // `row`: the slope's index j·d + i (it has no row of its own after condensation).
+            return Err(Error::Singular { context: "coupled KKT", row: j * self.d + i, pivot: cv });
         }
         Ok(SlopeRule::Solved { c: cz.map(|x| -x / cv), den: cv })
     }

@@ -339,6 +339,69 @@ fn random_transitions_meet_every_condition() {
     }
 }
 
+/// Acceleration conditions at the last keyframe and prescribed inner velocities, with random
+/// orthogonal transitions: every condition holds, and a factored solver re-solves new velocity
+/// values (they change the eliminated slopes' constants only) bit for bit.
+#[test]
+fn acceleration_ends_and_inner_velocities_with_random_transitions() {
+    let base = random_problem(5, 4, 31);
+    let d = base.dim();
+    let mut r = Rng(77);
+    // A velocity at t_0 for every mode (well-posed: docs/wiggly.md §12), accelerations at t_4
+    // for the odd modes.
+    let start = vec![EndCondition::Velocity(0.2); d];
+    let end: Vec<EndCondition> = (0..d)
+        .map(|i| {
+            if i % 2 == 1 {
+                EndCondition::Acceleration(r.sym())
+            } else {
+                EndCondition::Velocity(r.sym())
+            }
+        })
+        .collect();
+    let prob = CoupledProblem::new(
+        base.knots(),
+        base.params().to_vec(),
+        base.values().to_vec(),
+        base.transitions().to_vec(),
+        start,
+        end,
+    )
+    .unwrap();
+    let sol = prob.solve().unwrap();
+    assert!(sol.residual() <= KKT_TOLERANCE, "{}", sol.residual());
+    // As in random_transitions_meet_every_condition.
+    let v = violations(&prob, &sol);
+    assert!(v <= 1e-11, "{v}");
+    let with = |seed: u64| {
+        let mut r = Rng(seed);
+        let mut vel = vec![None; 5];
+        vel[2] = Some((0..d).map(|_| r.sym()).collect::<Vec<f64>>());
+        prob.clone().with_velocities(vel).unwrap()
+    };
+    let solver = CoupledSolver::new(&with(5)).unwrap();
+    for seed in [5u64, 6, 7] {
+        let q = with(seed);
+        let (reused, fresh) = (solver.solve(&q).unwrap(), q.solve().unwrap());
+        for (a, b) in reused.models().iter().zip(fresh.models()) {
+            for i in 0..a.len() {
+                assert_eq!(a.knot_velocities(i), b.knot_velocities(i));
+                assert_eq!(a.knot_values(i), b.knot_values(i));
+            }
+        }
+        // The prescribed velocity at t_2 (model 2's middle knot) and the switch conditions
+        // hold (rounding of the closed forms, as above).
+        let want = q.velocities()[2].as_ref().unwrap();
+        for i in 0..d {
+            let got = at_knot(&reused, 2, i, 1)[1];
+            assert!((got - want[i]).abs() <= 1e-11 * want[i].abs().max(1.0), "{got} {}", want[i]);
+        }
+        for jumps in reused.switch_jumps() {
+            assert!(jumps.iter().all(|j| *j <= 1e-11), "{jumps:?}");
+        }
+    }
+}
+
 /// A stiff reduced solid (the StVK bar of `cargo xtask validate`'s multipoint fixtures): λ from
 /// −4e3 to 5e6 with Rayleigh damping `δ = (α + βλ)/2`, α = 0.5, β = 0.001 (δ to 2500: overdamped
 /// far beyond `δh ≈ 500`), keyframe values only in the four lowest modes, orthogonal `T` mixing
