@@ -163,7 +163,7 @@ pub fn join_weight((lo, hi): (f64, f64), t: f64, side: Side) -> Option<[f64; 3]>
 /// `e^{2δτ}`; a mode with `λ < 0` grows like `e^{√−λ τ}`, as its physics does (non-finite once
 /// that passes `f64`: the caller checks). Computed as `exp(Aτ)` of the 3 × 3 system
 /// `(ω, ω̇/k, 1)' = A (ω, ω̇/k, 1)`, balanced by `k = max(√|λ|, 1)` so that its dynamic 2 × 2 block
-/// has norm `≈ (√|λ| + 2δ)τ`, by scaling and squaring a degree-16 Taylor polynomial ([`expm3`]):
+/// has norm `≈ (√|λ| + 2δ)τ`, by scaling and squaring a degree-16 Taylor polynomial (`expm3`):
 /// every regime — under-, over-, critically damped, `λ ≤ 0` — without case analysis.
 pub fn free_continuation(
     lambda: f64,

@@ -6,6 +6,12 @@
 //!
 //! Values are milliseconds, best of 5. The single-thread goals: solve ≤ 5 ms, energy
 //! form ≤ 20 ms, evaluation ≤ 10 ms (each row's notes say whether it is met).
+//!
+//! The coupled multi-point solve (`CoupledProblem`, thesis §2.8.2) on the shapes of the
+//! dinosaur's pieces (`n = 3` keyframes, `d = 18` modes, dense orthogonal changes of basis) and
+//! of a long piece (`n = 11`): the whole solve, the factorisation (`CoupledSolver::new`) and a
+//! re-solve with the factor kept; goal `n = 3`: ≤ 0.5 ms (an update of 5 pieces within 5 ms with
+//! room for the projections).
 
 use super::BenchRow;
 use super::cpu::best_of;
@@ -14,8 +20,9 @@ use crate::fixtures::BoxError;
 use std::ffi::OsStr;
 use std::path::Path;
 use wiggly::{
-    BatchEnergy, BatchSolver, EndCondition, Ends, EvalPlan, ModeParams, Order, Parallelism,
-    Regularization, Sample, SoftConstraint, SplineBatch, WigglyProblem,
+    BatchEnergy, BatchSolver, CoupledProblem, CoupledSolver, EndCondition, Ends, EvalPlan,
+    ModeParams, Order, Parallelism, Regularization, Sample, SoftConstraint, SplineBatch,
+    Transition, WigglyProblem,
 };
 
 /// Splines per batch.
@@ -194,6 +201,100 @@ fn wiggly_rows(knots: &[f64], suffix: &str, label: &str) -> Result<Vec<BenchRow>
     Ok(rows)
 }
 
+/// A random orthogonal `d × d` matrix, row-major (Gram–Schmidt of uniform vectors).
+fn orthogonal(d: usize, r: &mut impl FnMut() -> f64) -> Vec<f64> {
+    let mut q: Vec<Vec<f64>> = Vec::with_capacity(d);
+    while q.len() < d {
+        let mut v: Vec<f64> = (0..d).map(|_| 2.0 * r() - 1.0).collect();
+        for u in &q {
+            let dot: f64 = u.iter().zip(&v).map(|(a, b)| a * b).sum();
+            v.iter_mut().zip(u).for_each(|(x, y)| *x -= dot * y);
+        }
+        let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if norm > 1e-3 {
+            q.push(v.iter().map(|x| x / norm).collect());
+        }
+    }
+    q.concat()
+}
+
+/// A coupled problem like a reduced shell piece's: keyframes every 0.5 s, per model `d` modes
+/// with λ from 4 to 404 and Rayleigh damping (δ = ½(0.1 + 0.01λ)), gravity shares in ±0.3, random
+/// keyframe values and offsets, dense orthogonal transitions, rest at both ends.
+fn coupled_problem(n: usize, d: usize) -> Result<CoupledProblem, BoxError> {
+    let mut r = rng(0x5eed_0000 + n as u64);
+    let knots: Vec<f64> = (0..n).map(|j| 0.5 * j as f64).collect();
+    let mut params = Vec::with_capacity(n);
+    for _ in 0..n {
+        let p = (0..d)
+            .map(|i| {
+                let l = 4.0 + 400.0 * i as f64 / d as f64 + r();
+                ModeParams::new(l, 0.5 * (0.1 + 0.01 * l), 0.3 * (2.0 * r() - 1.0))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        params.push(p);
+    }
+    let values = (0..n).map(|_| (0..d).map(|_| 2.0 * r() - 1.0).collect()).collect();
+    let transitions = (0..n - 1)
+        .map(|_| Transition {
+            matrix: orthogonal(d, &mut r),
+            offset: (0..d).map(|_| 0.1 * (2.0 * r() - 1.0)).collect(),
+        })
+        .collect();
+    let ends = vec![EndCondition::Velocity(0.0); d];
+    Ok(CoupledProblem::new(&knots, params, values, transitions, ends.clone(), ends)?)
+}
+
+/// The coupled-solve rows (module docs), one thread, best of 5 runs of 20 calls.
+fn coupled_rows() -> Result<Vec<BenchRow>, BoxError> {
+    const CALLS: usize = 20;
+    let per_call = |f: &mut dyn FnMut() -> Result<(), BoxError>| -> Result<f64, BoxError> {
+        let (t, r) = best_of(REPEAT, || -> Result<(), BoxError> {
+            for _ in 0..CALLS {
+                f()?;
+            }
+            Ok(())
+        });
+        r?;
+        Ok(t.wall * 1e3 / CALLS as f64)
+    };
+    let mut rows = Vec::new();
+    for n in [3usize, 11] {
+        let d = 18;
+        let prob = coupled_problem(n, d)?;
+        let solve = per_call(&mut || {
+            std::hint::black_box(prob.solve()?);
+            Ok(())
+        })?;
+        let factor = per_call(&mut || {
+            std::hint::black_box(CoupledSolver::new(&prob)?);
+            Ok(())
+        })?;
+        let solver = CoupledSolver::new(&prob)?;
+        let resolve = per_call(&mut || {
+            std::hint::black_box(solver.solve(&prob)?);
+            Ok(())
+        })?;
+        let sol = prob.solve()?;
+        let jump = sol.switch_jumps().iter().flatten().fold(0.0f64, |m, j| m.max(*j));
+        let goal = if n == 3 {
+            if solve <= 0.5 { "goal ≤ 0.5 ms: met" } else { "goal ≤ 0.5 ms: missed" }
+        } else {
+            "no goal"
+        };
+        rows.push(row(
+            format!("wiggly_coupled_n{n}_d{d}"),
+            solve,
+            format!(
+                "CoupledProblem::solve (thesis §2.8.2; docs/wiggly.md §12: keyframe slopes eliminated per mode, the block-tridiagonal switch system of size {} by banded LU), {n} keyframes, {d} modes per model, dense orthogonal T_j, λ in [4, 404], Rayleigh α = 0.1, β = 0.01, rest at both ends; factorisation alone (CoupledSolver::new) {factor:.3} ms, re-solve with it {resolve:.3} ms; backward error {:.1e}, largest switch jump {jump:.1e}; one thread, best of {REPEAT} runs of {CALLS} calls; {goal}",
+                3 * d * (n - 1),
+                sol.residual()
+            ),
+        ));
+    }
+    Ok(rows)
+}
+
 /// What the peer reported.
 struct PeerResult {
     solve_ms: f64,
@@ -334,5 +435,7 @@ pub fn run(dir: &Path, peer: bool) -> Result<Vec<BenchRow>, BoxError> {
     rows.extend(wiggly_rows(&NON_UNIFORM, "_nonuniform", "non-uniform")?);
     eprintln!("bench wiggly: λ = δ = g = 0 against scipy CubicSpline");
     rows.extend(cubic_rows(env.as_ref(), dir)?);
+    eprintln!("bench wiggly: coupled multi-point solves");
+    rows.extend(coupled_rows()?);
     Ok(rows)
 }
