@@ -249,6 +249,12 @@ impl Motion {
         self.groups.get(piece).map(|g| g.members.clone())
     }
 
+    /// The knot times of animation piece `piece`: for a later piece its joint (the previous
+    /// piece's last keyframe) first, then its keyframes by time (`None` if out of range).
+    pub fn knots(&self, piece: usize) -> Option<&[f64]> {
+        self.groups.get(piece).map(|g| g.knots.as_slice())
+    }
+
     /// First keyframe time.
     pub fn start(&self) -> f64 {
         self.pieces[0].start()
@@ -356,17 +362,32 @@ impl Motion {
     /// The samples of share `s`'s splines at `t` (its run; when anchored, every mode continued
     /// from the joint under its last force, [`free_continuation`]).
     fn samples(&self, s: &Share, t: f64) -> Result<Vec<Sample>> {
-        let p = s.piece;
-        let piece = &self.pieces[p];
-        let b = &piece.runs[s.run].batch;
         let at = s.anchor.unwrap_or(t);
-        let plan = b.plan(&[at]).map_err(|source| Error::Spline { piece: p, source })?;
-        let mut out = vec![Sample::default_at(at); b.len()];
+        let out = self.samples_at(s.piece, s.run, at)?;
+        if s.anchor.is_none() {
+            return Ok(out);
+        }
+        self.continued(s.piece, &out, t)
+    }
+
+    /// The samples of solved piece `p`'s run `r` at `t`.
+    fn samples_at(&self, p: usize, r: usize, t: f64) -> Result<Vec<Sample>> {
+        let b = &self.pieces[p].runs[r].batch;
+        let plan = b.plan(&[t]).map_err(|source| Error::Spline { piece: p, source })?;
+        let mut out = vec![Sample::default_at(t); b.len()];
         b.samples_into(&plan, &mut out, Parallelism::Sequential)
             .map_err(|source| Error::Spline { piece: p, source })?;
-        if s.anchor.is_some() {
-            let tau = t - at;
-            for (i, (q, mp)) in out.iter_mut().zip(&piece.params).enumerate() {
+        Ok(out)
+    }
+
+    /// Solved piece `p`'s samples `at` its joint (`at[i].t` the same for all) continued to `t`,
+    /// every mode under its last force ([`free_continuation`]).
+    fn continued(&self, p: usize, at: &[Sample], t: f64) -> Result<Vec<Sample>> {
+        at.iter()
+            .zip(&self.pieces[p].params)
+            .enumerate()
+            .map(|(i, (q, mp))| {
+                let tau = t - q.t;
                 let [value, velocity, acceleration] = free_continuation(
                     mp.lambda,
                     mp.delta,
@@ -379,15 +400,15 @@ impl Motion {
                     // An unstable mode (λ < 0) grown past f64 over the window.
                     return Err(Error::NonFinite {
                         what: format!(
-                            "piece {p} mode {i} continued {tau} s past the cross-faded joint at {at}"
+                            "piece {p} mode {i} continued {tau} s past the cross-faded joint at {}",
+                            q.t
                         ),
                         index: i,
                     });
                 }
-                *q = Sample { t, value, velocity, acceleration, force: q.force };
-            }
-        }
-        Ok(out)
+                Ok(Sample { t, value, velocity, acceleration, force: q.force })
+            })
+            .collect()
     }
 
     /// The solved piece with the largest weight at `t` and the mode coordinates `ω(t)` of its
@@ -506,11 +527,12 @@ impl Motion {
             let ng = ts.len();
             omega.clear();
             omega.resize(d * ng, 0.0);
-            if anchor.is_some() {
-                // A cross-fade continuation: every mode running on from the joint.
-                let share = Share { piece: p, run: r, h: [1.0, 0.0, 0.0], anchor };
+            if let Some(tj) = anchor {
+                // A cross-fade continuation: every mode running on from the joint, whose
+                // samples are evaluated once for all the window's times.
+                let at = self.samples_at(p, r, tj)?;
                 for (q, &t) in ts.iter().enumerate() {
-                    for (i, smp) in self.samples(&share, t)?.iter().enumerate() {
+                    for (i, smp) in self.continued(p, &at, t)?.iter().enumerate() {
                         omega[i * ng + q] = smp.value;
                     }
                 }
@@ -589,13 +611,7 @@ impl Motion {
                         if h == 0.0 {
                             continue;
                         }
-                        let r = piece.run_of(t);
-                        let bt = &piece.runs[r].batch;
-                        let plan =
-                            bt.plan(&[t]).map_err(|source| Error::Spline { piece: p, source })?;
-                        let mut s = vec![Sample::default_at(t); bt.len()];
-                        bt.samples_into(&plan, &mut s, Parallelism::Sequential)
-                            .map_err(|source| Error::Spline { piece: p, source })?;
+                        let s = self.samples_at(p, piece.run_of(t), t)?;
                         for (i, smp) in s.iter().enumerate() {
                             e[i] += 0.5 * len * wq * h * smp.force * smp.force;
                         }

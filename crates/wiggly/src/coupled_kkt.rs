@@ -261,20 +261,21 @@ impl Condensed {
             2 => y(j, k),
             _ => w(j, k),
         };
-        let groups = |j: usize| -> Vec<usize> {
-            let mut g = Vec::with_capacity(4);
-            if j > 0 {
-                g.extend([0, 1]);
+        // The z-groups model `j` has: the previous switch's (0, 1) unless it is the first, its
+        // own switch's (2, 3) unless it is the last.
+        let groups = |j: usize| -> &'static [usize] {
+            match (j > 0, j + 1 < n) {
+                (true, true) => &[0, 1, 2, 3],
+                (true, false) => &[0, 1],
+                (false, true) => &[2, 3],
+                (false, false) => &[],
             }
-            if j + 1 < n {
-                g.extend([2, 3]);
-            }
-            g
         };
         let mut local_acc: Vec<([f64; 5], [f64; 5])> = vec![([0.0; 5], [0.0; 5]); n * d];
         // Energy, model by model: a dense matrix over its groups.
         let mut blk = vec![0.0; 16 * d * d];
         for j in 0..n {
+            let gs = groups(j);
             let tr = (j > 0).then(|| &p.transitions()[j - 1]);
             let record = trip.is_some();
             if record {
@@ -333,7 +334,7 @@ impl Condensed {
                 // w_{j−1}, e_i on y_j, e_i on w_j.
                 let trow = tr.map(|t| &t.matrix[i * d..(i + 1) * d]);
                 let b = tr.map_or(0.0, |t| t.offset[i]);
-                for &a in &groups(j) {
+                for &a in gs {
                     let s = qz[a][0] * b + qz[a][4];
                     match (a, trow) {
                         (0 | 1, Some(t)) => {
@@ -347,8 +348,8 @@ impl Condensed {
                 if !record {
                     continue;
                 }
-                for &a in &groups(j) {
-                    for &bb in &groups(j) {
+                for &a in gs {
+                    for &bb in gs {
                         let q = qz[a][bb];
                         if q == 0.0 {
                             continue;
@@ -379,9 +380,9 @@ impl Condensed {
                 }
             }
             if let Some(trip) = trip.as_deref_mut() {
-                for &a in &groups(j) {
+                for &a in gs {
                     for k in 0..d {
-                        for &bb in &groups(j) {
+                        for &bb in gs {
                             for l in 0..d {
                                 let v = blk[bi(a, k, bb, l)];
                                 if v != 0.0 {

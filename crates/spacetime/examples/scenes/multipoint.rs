@@ -627,16 +627,8 @@ pub fn figures(dir: &Path, pictures: Option<&Path>) -> Result<(), Error> {
         println!("| {name} | keyframe error (hard keyframes) | {:.1e} |", report.keyframe_error);
         // C² at the fade boundaries (blend) or switches (couple) inside the pieces, and C¹ at
         // the joints between pieces.
-        // The knots of every piece (a later piece's joint first), from the scene's pieces.
-        let mut knots: Vec<Vec<f64>> = Vec::new();
-        for piece in &anim.pieces {
-            let mut k: Vec<f64> = piece.keyframes.iter().map(|k| k.time).collect();
-            if let Some(prev) = knots.last() {
-                k.push(prev[prev.len() - 1]);
-            }
-            k.sort_by(f64::total_cmp);
-            knots.push(k);
-        }
+        // The knots of every piece (a later piece's joint first), as the motion has them.
+        let knots: Vec<&[f64]> = (0..anim.pieces.len()).filter_map(|p| motion.knots(p)).collect();
         let inside: Vec<f64> = knots
             .iter()
             .flat_map(|k| match anim.method {

@@ -12,7 +12,7 @@
 //! scenes add every keyframe's linearisation state. A file whose key differs is recomputed and replaced.
 
 use super::{ConstraintSet, Prepared, Scene, SceneSpace};
-use crate::animation::{Animation, Piece, Pose};
+use crate::animation::Pose;
 use crate::body::Body;
 use crate::error::{Error, Result};
 use crate::preprocess::{DecoupledModel, PreprocessOptions};
@@ -192,24 +192,8 @@ impl Scene {
             {
                 let models: Vec<Arc<DecoupledModel>> =
                     file.models.into_iter().map(Arc::new).collect();
-                let pieces = self
-                    .pieces
-                    .iter()
-                    .zip(file.piece_models.iter().zip(&file.knot_models))
-                    .map(|(p, (&m, knots))| Piece {
-                        model: m,
-                        models: knots.clone(),
-                        keyframes: p.keyframes.clone(),
-                        joint: p.joint.clone(),
-                    })
-                    .collect();
-                let animation = Animation {
-                    models,
-                    pieces,
-                    damping: self.damping,
-                    stiffness_scale: self.stiffness_scale,
-                    method: self.method,
-                };
+                let pieces = file.piece_models.into_iter().zip(file.knot_models).collect();
+                let animation = self.animation(models, pieces, self.method);
                 let prepared = Prepared {
                     animation,
                     seconds: start.elapsed().as_secs_f64(),

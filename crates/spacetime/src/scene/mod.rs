@@ -217,22 +217,11 @@ impl Scene {
                     models.len() - 1
                 }
             };
-            pieces.push(Piece {
-                model: index,
-                models: Vec::new(),
-                keyframes: piece.keyframes.clone(),
-                joint: piece.joint.clone(),
-            });
+            pieces.push((index, Vec::new()));
         }
         let label = if self.linearise_at.is_some() { "linearise_at" } else { "rest" };
         let model_states = vec![label.to_string(); models.len()];
-        let animation = Animation {
-            models,
-            pieces,
-            damping: self.damping,
-            stiffness_scale: self.stiffness_scale,
-            method: Method::OnePoint,
-        };
+        let animation = self.animation(models, pieces, Method::OnePoint);
         Ok(Prepared { animation, seconds: start.elapsed().as_secs_f64(), model_states })
     }
 
@@ -352,21 +341,39 @@ impl Scene {
                 .iter()
                 .map(|z| first + own.iter().position(|&i| i == which(z)).unwrap_or(0))
                 .collect();
-            pieces.push(Piece {
-                model: per_knot[0],
-                models: per_knot,
-                keyframes: piece.keyframes.clone(),
-                joint: piece.joint.clone(),
-            });
+            pieces.push((per_knot[0], per_knot));
         }
-        let animation = Animation {
+        let animation = self.animation(models, pieces, self.method);
+        Ok(Prepared { animation, seconds: start.elapsed().as_secs_f64(), model_states })
+    }
+
+    /// The animation of this scene with `models`: per scene piece, its one-point model and its
+    /// per-knot models (empty for one-point), the keyframes and joint as parsed, the scene's
+    /// damping and stiffness scale, and `method`.
+    fn animation(
+        &self,
+        models: Vec<Arc<DecoupledModel>>,
+        pieces: Vec<(usize, Vec<usize>)>,
+        method: Method,
+    ) -> Animation {
+        let pieces = self
+            .pieces
+            .iter()
+            .zip(pieces)
+            .map(|(p, (model, knot_models))| Piece {
+                model,
+                models: knot_models,
+                keyframes: p.keyframes.clone(),
+                joint: p.joint.clone(),
+            })
+            .collect();
+        Animation {
             models,
             pieces,
             damping: self.damping,
             stiffness_scale: self.stiffness_scale,
-            method: self.method,
-        };
-        Ok(Prepared { animation, seconds: start.elapsed().as_secs_f64(), model_states })
+            method,
+        }
     }
 
     /// The velocity and acceleration fields piece `p` prescribes (its keyframes', and its
