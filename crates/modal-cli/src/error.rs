@@ -30,6 +30,9 @@ pub enum CliError {
     /// An error of the spacetime crate (scenes, animation, export).
     #[error(transparent)]
     Spacetime(#[from] spacetime::Error),
+    /// From `editor` (`modal serve`).
+    #[error(transparent)]
+    Editor(#[from] editor::Error),
     /// Arguments that parse but do not fit together (exit code 2, like clap's usage errors).
     #[error("{0}")]
     Usage(String),

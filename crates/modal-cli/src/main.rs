@@ -19,6 +19,7 @@ mod modes;
 mod operator;
 mod output;
 mod plot;
+mod serve;
 mod signature;
 mod spectral_common;
 mod vib;
@@ -62,6 +63,8 @@ enum Command {
     /// Keyframe animation of a deformable scene (spacetime constraints), written as glTF, PC2
     /// or frames.
     Animate(animate::AnimateArgs),
+    /// Edit a scene interactively in the browser: preprocess once, re-solve at every edit.
+    Serve(serve::ServeArgs),
     /// Principal curvatures (Hildebrandt–Polthier shape operator), per vertex or per face.
     Curvature(curvature::CurvatureArgs),
     /// Feature graph and face/fillet/node patch layout of a CAD mesh.
@@ -87,6 +90,7 @@ fn main() -> ExitCode {
         Command::Index(args) => index::run(&args),
         Command::Vib(args) => vib::run(&args),
         Command::Animate(args) => animate::run(&args),
+        Command::Serve(args) => serve::run(&args),
         Command::Curvature(args) => curvature::run(&args),
         Command::Layout(args) => layout::run(&args),
     };

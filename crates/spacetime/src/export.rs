@@ -1,12 +1,13 @@
 //! Writing a [`Motion`] for other programs (formats in `docs/spacetime.md`, "Export"):
 //!
 //! * **glTF binary** (`.glb`): the body's surface with morph targets and one animation of their
-//!   weights (`mesh_core::io::gltf_morph`). When every model is reduced and the bases have at
-//!   most [`MAX_MODE_TARGETS`] columns in all, the targets are the modes themselves (the
-//!   columns of `Φ = V C`, which span the same space as Algorithm 2's `V`; one block per
-//!   decoupled model, plus a base-offset target for a model whose `x_b` differs from the
-//!   first's) and the weights are `ω(t)`, so `x(t) = x_b + Φ ω(t)` exactly at the samples and
-//!   linearly interpolated between them. Otherwise (a full space, a rod or lamp, or
+//!   weights (`mesh_core::io::gltf_morph`). When every model is reduced and the
+//!   [`MorphBasis`] has at most [`MAX_MODE_TARGETS`] targets, the targets are the modes
+//!   themselves (the columns of `Φ = V C`, which span the same space as Algorithm 2's `V`; one
+//!   block per space — the models of a multi-point piece share their piece's — plus a
+//!   base-offset target for a base that differs from the first's) and the weights are the mode
+//!   coordinates, so `x(t) = x_b + Φ ω(t)` exactly at the samples and linearly interpolated
+//!   between them. Otherwise (a full space, a rod or lamp, or
 //!   [`ExportOptions::bake`]) the frames are **baked**: one target per sample, holding that
 //!   frame's displacement, with one-hot weights (linear interpolation between consecutive
 //!   frames).
@@ -25,7 +26,7 @@
 use crate::body::{Body, Elements};
 use crate::error::{Error, Result};
 use crate::motion::Motion;
-use crate::preprocess::SpaceInfo;
+use crate::preprocess::{DecoupledModel, SpaceInfo};
 use mesh_core::Vec3;
 use mesh_core::io::gltf_morph::{MorphAnimation, MorphInterpolation, MorphPrimitive};
 use mesh_core::io::{AnyMesh, Format, WriteOptions};
@@ -341,7 +342,7 @@ fn frame_bytes(body: &Body, p: &[Vec3], format: Format, k: usize, t: f64) -> Res
 
 /// The vertices a glTF draws (those its elements reference), in order, and the elements
 /// renumbered over them.
-fn drawn(body: &Body) -> (Vec<usize>, Elements) {
+pub fn drawn(body: &Body) -> (Vec<usize>, Elements) {
     let elements = body.elements();
     let n = body.n_points();
     let mut index = vec![usize::MAX; n];
@@ -372,89 +373,292 @@ fn drawn(body: &Body) -> (Vec<usize>, Elements) {
     (kept, renumbered)
 }
 
-fn glb_bytes(
+/// The morph-target form of a motion: `x_i(t) = base_i + Σ_k w_k(t) targets[k]_i` over the
+/// drawn vertices, exact at every time (not only at samples). Models that share a space (the
+/// models of a multi-point piece, §2.8: `Φ_j = V C_j`) share one block of targets, the modes
+/// `Φ_R` of the piece's first model `R`; another model's coordinates are mapped into it by the
+/// change of basis `Φ_R (T ω + b) = Φ_j ω + x_b,j − x_b,R` (`DecoupledModel::change_of_basis`,
+/// checked column by column, else the model gets a block of its own). A base that differs
+/// from the first model's (or lies outside the block's span) adds one offset target. The
+/// weights at `t` are `Σ h (T ω(t) + b)` over the pieces with weight `h` there
+/// (`Motion::weighted_coordinates`; blending: two at once). Only bodies whose coordinates are
+/// positions (shells and solids) have it. The editor sends it once and the weights per edit
+/// (docs/editor.md); the glTF export writes it when every space is reduced.
+#[derive(Debug, Clone)]
+pub struct MorphBasis {
+    /// The drawn vertices, in model order (`vertices[i]` is drawn vertex `i`).
+    pub vertices: Vec<usize>,
+    /// The elements over the drawn vertices.
+    pub elements: Elements,
+    /// `x_b` of the first model, drawn vertices.
+    pub base: Vec<Vec3>,
+    /// The targets, drawn vertices each.
+    pub targets: Vec<Vec<Vec3>>,
+    /// A name per target (`block0 mode3`, `model1 base`).
+    pub names: Vec<String>,
+    /// How each model's coordinates become weights.
+    maps: Vec<ModelMap>,
+}
+
+/// Model `model`'s coordinates as weights: `w[start..start + dim] += h (T ω + b)` (`T = I`,
+/// `b = 0` for a block's own model), `w[o] += h` for each offset target `o`.
+#[derive(Debug, Clone)]
+struct ModelMap {
+    model: usize,
+    start: usize,
+    dim: usize,
+    /// Row-major `dim × d_model`, or `None` for the identity.
+    t: Option<Vec<f64>>,
+    b: Vec<f64>,
+    offsets: Vec<usize>,
+}
+
+/// Columns and bases agree to this relative size (max norm) when a model is mapped into
+/// another's block: the change of basis of two equal spaces is exact to rounding of an
+/// `n`-term product, far below it.
+const SAME_SPACE_TOL: f64 = 1e-9;
+
+fn max_abs(x: &[f64]) -> f64 {
+    x.iter().fold(0.0, |m, v| m.max(v.abs()))
+}
+
+/// The targets of a [`MorphBasis`] as they are built.
+struct Targets<'a> {
+    vertices: &'a [usize],
+    base0: &'a [f64],
+    targets: Vec<Vec<Vec3>>,
+    names: Vec<String>,
+    blocks: usize,
+}
+
+impl Targets<'_> {
+    fn pick(&self, x: &[f64]) -> Vec<Vec3> {
+        self.vertices.iter().map(|&v| Vec3::new(x[3 * v], x[3 * v + 1], x[3 * v + 2])).collect()
+    }
+
+    /// An offset target `d`, unless it is zero on the drawn vertices.
+    fn offset(&mut self, d: &[f64], name: String) -> Option<usize> {
+        let p = self.pick(d);
+        p.iter().any(|v| v.norm() > 0.0).then(|| {
+            self.targets.push(p);
+            self.names.push(name);
+            self.targets.len() - 1
+        })
+    }
+
+    /// A block of model `model`'s own modes (and its base offset).
+    fn own(&mut self, model: usize, m: &DecoupledModel) -> ModelMap {
+        let start = self.targets.len();
+        for j in 0..m.dim() {
+            let col = self.pick(m.mode(j).unwrap_or(&[]));
+            self.targets.push(col);
+            self.names.push(format!("block{} mode{j}", self.blocks));
+        }
+        self.blocks += 1;
+        let d: Vec<f64> = m.base().iter().zip(self.base0).map(|(a, c)| a - c).collect();
+        let offsets = self.offset(&d, format!("model{model} base")).into_iter().collect();
+        ModelMap { model, start, dim: m.dim(), t: None, b: vec![0.0; m.dim()], offsets }
+    }
+
+    /// Model `m` (index `mi`) mapped into the block `rm` of model `r`, when `Φ_r T`
+    /// reproduces every column of `Φ_m` to [`SAME_SPACE_TOL`]; the part of its base outside
+    /// the block's affine span becomes an offset target.
+    fn same_space(
+        &mut self,
+        r: &DecoupledModel,
+        rm: &ModelMap,
+        m: &DecoupledModel,
+        mi: usize,
+    ) -> Result<Option<ModelMap>> {
+        let (t, b) = r.change_of_basis(m)?;
+        let (dr, dm) = (r.dim(), m.dim());
+        let combine = |coef: &dyn Fn(usize) -> f64| -> Vec<f64> {
+            let mut x = vec![0.0; m.n()];
+            for i in 0..dr {
+                let c = coef(i);
+                let col = r.mode(i).unwrap_or(&[]);
+                x.iter_mut().zip(col).for_each(|(a, v)| *a += c * v);
+            }
+            x
+        };
+        for j in 0..dm {
+            let col = m.mode(j).unwrap_or(&[]);
+            let fit = combine(&|i| t[i * dm + j]);
+            let err = fit.iter().zip(col).fold(0.0_f64, |e, (a, c)| e.max((a - c).abs()));
+            if err > SAME_SPACE_TOL * max_abs(col).max(f64::MIN_POSITIVE) {
+                return Ok(None);
+            }
+        }
+        let fit = combine(&|i| b[i]);
+        let rest: Vec<f64> =
+            m.base().iter().zip(r.base()).zip(&fit).map(|((a, c), f)| a - c - f).collect();
+        let scale = max_abs(m.base()).max(max_abs(r.base())).max(f64::MIN_POSITIVE);
+        let mut offsets = rm.offsets.clone();
+        if max_abs(&rest) > SAME_SPACE_TOL * scale {
+            offsets.extend(self.offset(&rest, format!("model{mi} base")));
+        }
+        Ok(Some(ModelMap { model: mi, start: rm.start, dim: dr, t: Some(t), b, offsets }))
+    }
+}
+
+impl MorphBasis {
+    /// The basis of `motion`, or `None` when `body` is a rod or the lamp (angles, not
+    /// positions) or the basis would have more than `max_targets` targets.
+    pub fn new(body: &Body, motion: &Motion, max_targets: usize) -> Result<Option<MorphBasis>> {
+        let solved = motion.pieces();
+        if !body.is_linear() || solved.is_empty() {
+            return Ok(None);
+        }
+        let (vertices, elements) = drawn(body);
+        let base0 = solved[0].model().base();
+        let mut out = Targets {
+            vertices: &vertices,
+            base0,
+            targets: Vec::new(),
+            names: Vec::new(),
+            blocks: 0,
+        };
+        let mut maps: Vec<ModelMap> = Vec::new();
+        for (s, piece) in solved.iter().enumerate() {
+            let (mi, m) = (piece.model_index(), piece.model());
+            if maps.iter().any(|x| x.model == mi) {
+                continue;
+            }
+            // The animation piece's first model: its block spans the others' modes (§2.8, one
+            // space per piece).
+            let first = motion.piece_of(s).and_then(|(g, _)| motion.members(g)).map(|r| r.start);
+            let mut map = None;
+            if let Some(f) = first.filter(|&f| solved[f].model_index() != mi) {
+                let (ri, r) = (solved[f].model_index(), solved[f].model());
+                if !maps.iter().any(|x| x.model == ri) {
+                    maps.push(out.own(ri, r));
+                }
+                if let Some(rm) = maps.iter().find(|x| x.model == ri && x.t.is_none()).cloned() {
+                    map = out.same_space(r, &rm, m, mi)?;
+                }
+            }
+            let map = match map {
+                Some(map) => map,
+                None => out.own(mi, m),
+            };
+            maps.push(map);
+            if out.targets.len() > max_targets {
+                return Ok(None);
+            }
+        }
+        let base = out.pick(base0);
+        Ok(Some(MorphBasis {
+            base,
+            targets: out.targets,
+            names: out.names,
+            maps,
+            vertices,
+            elements,
+        }))
+    }
+
+    /// The weights at every time of `times`, `times.len() × targets.len()` row by row.
+    pub fn weights(&self, motion: &Motion, times: &[f64]) -> Result<Vec<f64>> {
+        let k = self.targets.len();
+        let mut weights = vec![0.0; times.len() * k];
+        for (row, &t) in weights.chunks_exact_mut(k.max(1)).zip(times) {
+            // x(t) = Σ h (x_b + Φ ω) − base over the models with weight (blending: two).
+            for (p, h, w) in motion.weighted_coordinates(t)? {
+                let mi = motion.pieces()[p].model_index();
+                let Some(map) = self.maps.iter().find(|m| m.model == mi) else { continue };
+                let slot = &mut row[map.start..map.start + map.dim];
+                match &map.t {
+                    None => slot.iter_mut().zip(&w).for_each(|(r, x)| *r += h * x),
+                    Some(t) => {
+                        for (i, r) in slot.iter_mut().enumerate() {
+                            let c: f64 = t[i * w.len()..(i + 1) * w.len()]
+                                .iter()
+                                .zip(&w)
+                                .map(|(a, b)| a * b)
+                                .sum();
+                            *r += h * (c + map.b[i]);
+                        }
+                    }
+                }
+                for &o in &map.offsets {
+                    row[o] += h;
+                }
+            }
+        }
+        Ok(weights)
+    }
+}
+
+/// The models a motion's pieces use, in index order.
+fn used_models(motion: &Motion) -> Vec<usize> {
+    let mut used: Vec<usize> = motion.pieces().iter().map(|p| p.model_index()).collect();
+    used.sort_unstable();
+    used.dedup();
+    used
+}
+
+/// The drawn vertices' positions at every time, `times.len() × vertices × 3` (the drawn
+/// vertices of [`drawn`]; a rod's or lamp's points by forward kinematics).
+pub fn drawn_frames(body: &Body, motion: &Motion, times: &[f64]) -> Result<Vec<Vec3>> {
+    let (kept, _) = drawn(body);
+    Ok(frame_points(body, motion, times)?
+        .iter()
+        .flat_map(|p| kept.iter().map(|&v| p[v]).collect::<Vec<_>>())
+        .collect())
+}
+
+/// The glTF binary of `motion` sampled at `times` (what [`write()`] writes for `Output::Glb`):
+/// the bytes, the number of morph targets and whether the frames were baked.
+pub fn glb_bytes(
     body: &Body,
     motion: &Motion,
     times: &[f64],
     bake: bool,
 ) -> Result<(Vec<u8>, usize, bool)> {
-    let (kept, elements) = drawn(body);
+    if times.is_empty() {
+        return Err(Error::InvalidParameter {
+            name: "times".into(),
+            value: 0.0,
+            reason: "no sample time",
+        });
+    }
+    let used = used_models(motion);
+    let reduced = used.iter().all(|&i| {
+        motion
+            .pieces()
+            .iter()
+            .find(|p| p.model_index() == i)
+            .map(|p| p.model().space())
+            .is_some_and(|s| matches!(s, SpaceInfo::Reduced { .. }))
+    });
+    let basis =
+        if reduced && !bake { MorphBasis::new(body, motion, MAX_MODE_TARGETS)? } else { None };
+    let (elements, base, targets, names, weights, baked) = match basis {
+        Some(b) => {
+            let weights = b.weights(motion, times)?;
+            (b.elements, b.base, b.targets, b.names, weights, false)
+        }
+        None => {
+            let (kept, elements) = drawn(body);
+            let points = frame_points(body, motion, times)?;
+            let pick = |p: &[Vec3]| -> Vec<Vec3> { kept.iter().map(|&v| p[v]).collect() };
+            let base0 = pick(&points[0]);
+            let targets: Vec<Vec<Vec3>> = points
+                .iter()
+                .map(|p| pick(p).iter().zip(&base0).map(|(a, b)| a - b).collect())
+                .collect();
+            let names = (0..targets.len()).map(|k| format!("frame{k}")).collect();
+            let m = targets.len();
+            let mut weights = vec![0.0; times.len() * m];
+            for k in 0..times.len() {
+                weights[k * m + k] = 1.0;
+            }
+            (elements, base0, targets, names, weights, true)
+        }
+    };
     let primitive = match &elements {
         Elements::Triangles(t) => MorphPrimitive::Triangles(t),
         Elements::Segments(s) => MorphPrimitive::Lines(s),
-    };
-    let pick = |p: &[Vec3]| -> Vec<Vec3> { kept.iter().map(|&v| p[v]).collect() };
-    // The models in use, in index order.
-    let mut used: Vec<usize> = motion.pieces().iter().map(|p| p.model_index()).collect();
-    used.sort_unstable();
-    used.dedup();
-    let model_of =
-        |i: usize| motion.pieces().iter().find(|p| p.model_index() == i).map(|p| p.model());
-    let reduced = used
-        .iter()
-        .all(|&i| matches!(model_of(i).map(|m| m.space()), Some(SpaceInfo::Reduced { .. })));
-    let columns: usize = used.iter().filter_map(|&i| model_of(i)).map(|m| m.dim()).sum();
-    let modes = body.is_linear() && reduced && !bake && columns + used.len() <= MAX_MODE_TARGETS;
-    let to_points = |x: &[f64]| -> Vec<Vec3> {
-        x.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect()
-    };
-    let (base, targets, names, weights) = if modes {
-        let first =
-            model_of(used[0]).ok_or(Error::ModelIndex { piece: 0, model: used[0], count: 0 })?;
-        let base0 = pick(&to_points(first.base()));
-        let mut targets = Vec::new();
-        let mut names = Vec::new();
-        // (model, first target, dim, base-offset target)
-        let mut blocks: Vec<(usize, usize, usize, Option<usize>)> = Vec::new();
-        for (b, &i) in used.iter().enumerate() {
-            let Some(m) = model_of(i) else { continue };
-            let start = targets.len();
-            for j in 0..m.dim() {
-                let col = m.mode(j).unwrap_or(&[]);
-                targets.push(pick(&to_points(col)));
-                names.push(format!("model{b} mode{j}"));
-            }
-            let offset: Vec<Vec3> =
-                pick(&to_points(m.base())).iter().zip(&base0).map(|(a, c)| a - c).collect();
-            let off = if offset.iter().any(|d| d.norm() > 0.0) {
-                targets.push(offset);
-                names.push(format!("model{b} base"));
-                Some(targets.len() - 1)
-            } else {
-                None
-            };
-            blocks.push((i, start, m.dim(), off));
-        }
-        let mut weights = vec![0.0; times.len() * targets.len()];
-        for (k, &t) in times.iter().enumerate() {
-            // x(t) = Σ h (x_b + Φ ω) − base0 over the models with weight (blending: two).
-            let row = &mut weights[k * targets.len()..(k + 1) * targets.len()];
-            for (p, h, w) in motion.weighted_coordinates(t)? {
-                let mi = motion.pieces()[p].model_index();
-                let Some(&(_, start, dim, off)) = blocks.iter().find(|b| b.0 == mi) else {
-                    continue;
-                };
-                row[start..start + dim].iter_mut().zip(&w[..dim]).for_each(|(r, x)| *r += h * x);
-                if let Some(o) = off {
-                    row[o] += h;
-                }
-            }
-        }
-        (base0, targets, names, weights)
-    } else {
-        let points = frame_points(body, motion, times)?;
-        let base0 = pick(&points[0]);
-        let targets: Vec<Vec<Vec3>> = points
-            .iter()
-            .map(|p| pick(p).iter().zip(&base0).map(|(a, b)| a - b).collect())
-            .collect();
-        let names = (0..targets.len()).map(|k| format!("frame{k}")).collect();
-        let m = targets.len();
-        let mut weights = vec![0.0; times.len() * m];
-        for k in 0..times.len() {
-            weights[k * m + k] = 1.0;
-        }
-        (base0, targets, names, weights)
     };
     let count = targets.len();
     // glTF key times start at ≥ 0 (glTF 2.0 §3.11): a scene starting earlier is shifted.
@@ -470,7 +674,7 @@ fn glb_bytes(
         interpolation: MorphInterpolation::Linear,
         name: "modal animate",
     })?;
-    Ok((bytes, count, !modes))
+    Ok((bytes, count, baked))
 }
 
 /// A contact sheet of `motion` (crate `render`): `panels` shaded snapshots at evenly spaced
