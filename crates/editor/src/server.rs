@@ -81,6 +81,8 @@ struct Shared {
     seconds: Mutex<Option<f64>>,
     updates: AtomicU64,
     rejected: AtomicU64,
+    /// Seconds of the last accepted update (re-solve and sampling).
+    last_update: Mutex<Option<f64>>,
     /// The scene's folder, canonical.
     folder: PathBuf,
     /// Accepted `Host` headers.
@@ -152,6 +154,7 @@ impl Server {
             seconds: Mutex::new(None),
             updates: AtomicU64::new(0),
             rejected: AtomicU64::new(0),
+            last_update: Mutex::new(None),
             folder,
             hosts,
             any_ip: opts.host.is_unspecified(),
@@ -381,6 +384,7 @@ async fn status(State(shared): State<Arc<Shared>>) -> Response {
         "error": message,
         "updates": shared.updates.load(Ordering::SeqCst),
         "rejected": shared.rejected.load(Ordering::SeqCst),
+        "last_update_seconds": *lock(&shared.last_update),
     }))
 }
 
@@ -427,11 +431,21 @@ async fn update(State(shared): State<Arc<Shared>>, req: Request) -> Response {
         Ok(e) => e,
         Err(e) => return reject(error(StatusCode::UNPROCESSABLE_ENTITY, e)),
     };
-    let r = with_session(&shared, |s| match s.apply(&edit) {
-        Ok(()) => reply(StatusCode::OK, "application/octet-stream", s.frames_bytes()),
-        Err(e) => error(StatusCode::UNPROCESSABLE_ENTITY, e),
+    let r = with_session(&shared, |s| match timed(|| s.apply(&edit)) {
+        (Ok(()), seconds) => {
+            *lock(&shared.last_update) = Some(seconds);
+            reply(StatusCode::OK, "application/octet-stream", s.frames_bytes())
+        }
+        (Err(e), _) => error(StatusCode::UNPROCESSABLE_ENTITY, e),
     });
     if r.status().is_success() { r } else { reject(r) }
+}
+
+/// `f()` and its wall time in seconds.
+fn timed<T>(f: impl FnOnce() -> T) -> (T, f64) {
+    let t = Instant::now();
+    let out = f();
+    (out, t.elapsed().as_secs_f64())
 }
 
 /// An attachment download named `name`.

@@ -463,7 +463,12 @@ class View {
     const halfFov = THREE.MathUtils.degToRad(this.camera.fov / 2);
     const fit = Math.min(halfFov, Math.atan(Math.tan(halfFov) * this.camera.aspect));
     const distance = (this.radius / Math.sin(fit)) * 1.02;
-    const direction = new THREE.Vector3(0.45, 0.35, 1).normalize();
+    // From the front (+z), a little above and to the right; from the side (+x) when the
+    // motion runs along z (a walk towards the camera would show little).
+    const size = max.clone().sub(min);
+    const direction = (size.z > 1.2 * size.x
+      ? new THREE.Vector3(1, 0.35, 0.45)
+      : new THREE.Vector3(0.7, 0.45, 1)).normalize();
     this.camera.position.copy(center).addScaledVector(direction, distance);
     this.camera.near = distance / 100;
     this.camera.far = distance * 10;
@@ -484,6 +489,29 @@ class View {
     if (!this.scratch || this.scratch.length !== frames.width) {
       this.scratch = new Float32Array(frames.width);
     }
+  }
+
+  /**
+   * The box holding the drawn shape at rest (`bounds`) and at up to `samples` frames spread
+   * over the animation (the scene's `bounds` are the rest shape's; a walker walks out of
+   * them).
+   */
+  motionBounds(bounds, samples = 9) {
+    const min = [...bounds.min];
+    const max = [...bounds.max];
+    const { frameCount, width, values } = this.frames;
+    const count = Math.min(samples, frameCount);
+    for (let s = 0; s < count; s++) {
+      const f = count === 1 ? 0 : Math.round((s * (frameCount - 1)) / (count - 1));
+      const frame = values.subarray(f * width, (f + 1) * width);
+      const x = this.usesTargets ? this.formPositions(frame) : frame;
+      for (let j = 0; j < x.length; j++) {
+        const c = j % 3;
+        if (x[j] < min[c]) min[c] = x[j];
+        if (x[j] > max[c]) max[c] = x[j];
+      }
+    }
+    return { min, max };
   }
 
   /** Poses the drawn object at time `t` of the current frames. */
@@ -741,6 +769,7 @@ async function loadScene() {
   app.view.setMesh(app.mesh, scene);
   app.view.onCameraChange = requestDraw;
   useFrames(parseFrames(framesBuffer));
+  app.view.frameCamera(app.view.motionBounds(scene.bounds));
   app.time = app.frames.start;
 
   describeScene(scene);

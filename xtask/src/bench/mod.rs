@@ -8,6 +8,7 @@
 mod cmc;
 mod cpu;
 mod dynamics;
+mod editor;
 mod io;
 mod ordering;
 mod patchlayout;
@@ -25,7 +26,7 @@ use std::process::Command;
 /// Arguments of `cargo xtask bench`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct BenchArgs {
-    /// The benchmark to run (all when omitted). Known: `io`, `spectral`, `ordering`, `wiggly`, `cmc`, `dynamics`, `patchlayout`, `spacetime`.
+    /// The benchmark to run (all when omitted). Known: `io`, `spectral`, `ordering`, `wiggly`, `cmc`, `dynamics`, `patchlayout`, `spacetime`, `editor`.
     pub name: Option<String>,
     /// Also run the peer scripts, creating their Python environment under target/peer-venv
     /// if needed (needs PyPI access the first time).
@@ -53,8 +54,17 @@ pub struct BenchRow {
 }
 
 /// Names of the benchmarks, in the order `bench` without NAME runs them.
-const BENCHES: &[&str] =
-    &["io", "spectral", "ordering", "wiggly", "cmc", "dynamics", "patchlayout", "spacetime"];
+const BENCHES: &[&str] = &[
+    "io",
+    "spectral",
+    "ordering",
+    "wiggly",
+    "cmc",
+    "dynamics",
+    "patchlayout",
+    "spacetime",
+    "editor",
+];
 
 /// `cargo xtask bench`: run in release mode (re-invoking cargo when this is a debug build).
 pub fn run(args: &BenchArgs) -> Result<bool, BoxError> {
@@ -101,6 +111,7 @@ pub fn run_inner(args: &BenchArgs) -> Result<bool, BoxError> {
             "dynamics" => dynamics::run(&dir, args.peer)?,
             "patchlayout" => patchlayout::run(&dir, args.peer)?,
             "spacetime" => spacetime::run(&dir, args.peer)?,
+            "editor" => editor::run(&dir)?,
             _ => unreachable!("checked against BENCHES"),
         };
         let path = write_rows(&dir, name, &rows)?;

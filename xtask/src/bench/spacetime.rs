@@ -49,17 +49,17 @@ use wiggly::{BatchSolver, EndCondition, Ends, SplineBatch};
 /// Timed repetitions of the update and frame rows (best is reported).
 const REPEAT: usize = 20;
 /// Dinosaur: keyframes, pieces, modes per keyframe, frames.
-const DINO_KEYFRAMES: usize = 11;
-const DINO_PIECES: usize = 5;
-const DINO_K: usize = 5;
+pub(super) const DINO_KEYFRAMES: usize = 11;
+pub(super) const DINO_PIECES: usize = 5;
+pub(super) const DINO_K: usize = 5;
 const FRAMES: usize = 60;
 /// Keyframe spacing of the dinosaur (s).
-const DINO_DT: f64 = 0.4;
+pub(super) const DINO_DT: f64 = 0.4;
 /// The fixed slab of the dinosaur: poses leave every point with `X0 ≤ x ≤ X1` in place.
 const X0: f64 = 1.4;
 const X1: f64 = 2.2;
 /// The thesis' machine, as the peers are named.
-const THESIS: &str = "thesis Table 2.1 (Xeon 3.33 GHz, one thread)";
+pub(super) const THESIS: &str = "thesis Table 2.1 (Xeon 3.33 GHz, one thread)";
 
 /// Reset the peak to the current resident size (Linux ≥ 4.0: `5` to `/proc/self/clear_refs`);
 /// whether it worked.
@@ -107,7 +107,7 @@ fn thesis_row(name: &str, value: f64, unit: &str, thesis: f64, notes: String) ->
 /// cross-sections scaled about the body axis by `r(x)` (tail 0.3, belly 1.3, neck 0.4, head
 /// 0.75) and the tail raised. Returns the mesh and its fixed vertices (the belly patch
 /// `y < 0.05`, `1.5 ≤ x ≤ 2.1` of the box, inside the fixed slab).
-fn dino_mesh() -> Result<(TriMesh, Vec<bool>), BoxError> {
+pub(super) fn dino_mesh() -> Result<(TriMesh, Vec<bool>), BoxError> {
     let g = generate::rounded_box(&RoundedBoxParams {
         size: [4.0, 1.0, 1.0],
         radius: 0.2,
@@ -142,7 +142,7 @@ fn rotate(a: f64, b: f64, ca: f64, cb: f64, angle: f64) -> (f64, f64) {
 /// (about the body axis), each by an angle growing as the square of the distance into the
 /// head or tail (C¹ at the slab); the amplitudes grow with `k`. Points in the slab keep their
 /// coordinates bit for bit.
-fn dino_pose(rest: &[Vec3], k: usize) -> Vec<f64> {
+pub(super) fn dino_pose(rest: &[Vec3], k: usize) -> Vec<f64> {
     let grow = (k + 1) as f64 / DINO_KEYFRAMES as f64;
     let kf = k as f64;
     let head_bend = 0.6 * grow * (0.9 * kf).cos();
