@@ -16,6 +16,10 @@ use spacetime::{Animation, Motion, Pose, Prepared, Projection, Scene, SceneSpace
 /// frame (a full space of a big mesh; the vertex shader's loop is per target).
 pub const MAX_TARGETS: usize = 128;
 
+/// Most values (frames × values per frame) one frames message carries: 128 MiB of f32. A time
+/// range stretched by an edit past it is refused rather than sent.
+pub const MAX_FRAME_VALUES: usize = 1 << 25;
+
 /// How frames are sent (docs/editor.md).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -384,6 +388,22 @@ impl Session {
     fn sample(&self) -> Result<Frames> {
         let (start, end) = self.time_range();
         let times = uniform_times(start, end, self.fps)?;
+        let width = match &self.basis {
+            Some(b) => b.targets.len(),
+            None => 3 * drawn(&self.scene.body).0.len(),
+        };
+        if times.len().saturating_mul(width) > MAX_FRAME_VALUES {
+            return Err(edit_error(
+                "keyframes",
+                format!(
+                    "{} s at {} fps is {} frames of {width} values, more than the editor sends \
+                     ({MAX_FRAME_VALUES} values): shorten the time range or serve with a lower --fps",
+                    end - start,
+                    self.fps,
+                    times.len()
+                ),
+            ));
+        }
         let (values, width): (Vec<f64>, usize) = match &self.basis {
             Some(b) => (b.weights(&self.motion, &times)?, b.targets.len()),
             None => {

@@ -155,3 +155,13 @@ fn rods_are_sent_as_positions() {
     s.apply(&edit(r#"{"stiffness_scale": 4}"#)).unwrap();
     assert_ne!(s.frames().values, before);
 }
+
+#[test]
+fn a_time_range_too_long_to_send_is_refused() {
+    let mut s = session("solid_slide.json");
+    let frames = s.frames_bytes();
+    // 10⁵ s at 30 fps: 3·10⁶ frames of 15 weights, 4.5·10⁷ values: over MAX_FRAME_VALUES.
+    let e = s.apply(&edit(r#"{"keyframes": [{"id": 1, "time": 1e5}]}"#)).unwrap_err();
+    assert!(e.to_string().contains("more than the editor sends"), "{e}");
+    assert_eq!(s.frames_bytes(), frames);
+}
