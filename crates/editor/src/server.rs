@@ -30,6 +30,9 @@ use std::time::Instant;
 /// The largest request body any route accepts (an edit is a few hundred bytes).
 pub const BODY_LIMIT: usize = 1 << 20;
 
+/// The largest scene-folder file `/files/…` serves (a mesh or pose of a big scene fits).
+pub const FILE_LIMIT: u64 = 256 << 20;
+
 /// Options of [`Server::start`].
 #[derive(Debug, Clone)]
 pub struct ServeOptions {
@@ -76,6 +79,8 @@ struct Stage {
 
 struct Shared {
     phase: Mutex<Phase>,
+    /// What the status route reports, apart from `phase` (which a long export holds).
+    outcome: Mutex<Option<std::result::Result<(), String>>>,
     stage: Mutex<Stage>,
     started: Instant,
     seconds: Mutex<Option<f64>>,
@@ -149,6 +154,7 @@ impl Server {
         }
         let shared = Arc::new(Shared {
             phase: Mutex::new(Phase::Preprocessing),
+            outcome: Mutex::new(None),
             stage: Mutex::new(Stage::default()),
             started: Instant::now(),
             seconds: Mutex::new(None),
@@ -169,7 +175,18 @@ impl Server {
         let (fps, cache) = (opts.fps, opts.preprocessed.clone());
         std::thread::Builder::new()
             .name("modal-preprocess".into())
-            .spawn(move || preprocess(&pre, scene, &text, fps, cache.as_deref()))
+            .spawn(move || {
+                let run = std::panic::AssertUnwindSafe(|| {
+                    preprocess(&pre, scene, &text, fps, cache.as_deref())
+                });
+                // A bug must not leave the page waiting for a preprocess that died.
+                if std::panic::catch_unwind(run).is_err() {
+                    publish(
+                        &pre,
+                        Phase::Failed("the preprocess panicked (a bug: please report it)".into()),
+                    );
+                }
+            })
             .map_err(Error::Server)?;
         let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
         let app = router(Arc::clone(&shared));
@@ -240,7 +257,16 @@ fn preprocess(shared: &Shared, scene: Scene, text: &str, fps: f64, cache: Option
         .map_err(Error::from)
         .and_then(|p| Session::new(scene, text, p, fps))
         .map_or_else(|e| Phase::Failed(e.to_string()), |s| Phase::Ready(Box::new(s)));
+    publish(shared, phase);
+}
+
+/// Put the preprocess's outcome where the routes see it.
+fn publish(shared: &Shared, phase: Phase) {
     *lock(&shared.seconds) = Some(shared.started.elapsed().as_secs_f64());
+    *lock(&shared.outcome) = Some(match &phase {
+        Phase::Failed(e) => Err(e.clone()),
+        _ => Ok(()),
+    });
     *lock(&shared.phase) = phase;
 }
 
@@ -291,8 +317,11 @@ fn percent_decode(s: &str) -> Option<Vec<u8>> {
     let mut i = 0;
     while i < b.len() {
         if b[i] == b'%' {
-            let hex = std::str::from_utf8(b.get(i + 1..i + 3)?).ok()?;
-            out.push(u8::from_str_radix(hex, 16).ok()?);
+            let hex = b.get(i + 1..i + 3)?;
+            if !hex.iter().all(u8::is_ascii_hexdigit) {
+                return None;
+            }
+            out.push(u8::from_str_radix(std::str::from_utf8(hex).ok()?, 16).ok()?);
             i += 3;
         } else {
             out.push(b[i]);
@@ -338,6 +367,27 @@ async fn guard(State(shared): State<Arc<Shared>>, req: Request, next: Next) -> R
             format!("Host {:?} is not this server's address", host.unwrap_or("")),
         );
     }
+    // An absolute-form target (`GET http://other/ HTTP/1.1`) names its own authority.
+    if let Some(a) = req.uri().authority()
+        && !host_allowed(&shared, a.as_str())
+    {
+        return error(StatusCode::FORBIDDEN, format!("request target {a} is not this server"));
+    }
+    // Another site's page (a cross-origin fetch or form, which the browser sends with its
+    // Origin) may not drive the editor, even with a Host that passes.
+    if let Some(origin) = req.headers().get(header::ORIGIN) {
+        let same = origin
+            .to_str()
+            .ok()
+            .and_then(|o| o.strip_prefix("http://"))
+            .is_some_and(|h| host_allowed(&shared, h));
+        if !same {
+            return error(
+                StatusCode::FORBIDDEN,
+                format!("Origin {origin:?} is not this server's page"),
+            );
+        }
+    }
     let declared = req
         .headers()
         .get(header::CONTENT_LENGTH)
@@ -352,7 +402,16 @@ async fn guard(State(shared): State<Arc<Shared>>, req: Request, next: Next) -> R
     if let Some(why) = bad_path(req.uri().path()) {
         return error(StatusCode::BAD_REQUEST, why);
     }
-    next.run(req).await
+    // Every body is read here, up to the limit, whatever the route: a chunked body has no
+    // declared length to refuse it by.
+    let (parts, body) = req.into_parts();
+    let Ok(bytes) = to_bytes(body, BODY_LIMIT).await else {
+        return error(
+            StatusCode::PAYLOAD_TOO_LARGE,
+            format!("request body over {BODY_LIMIT} bytes"),
+        );
+    };
+    next.run(Request::from_parts(parts, Body::from(bytes))).await
 }
 
 async fn not_found() -> Response {
@@ -368,10 +427,10 @@ async fn page(State(shared): State<Arc<Shared>>, req: Request) -> Response {
 }
 
 async fn status(State(shared): State<Arc<Shared>>) -> Response {
-    let (state, message) = match &*lock(&shared.phase) {
-        Phase::Preprocessing => ("preprocessing", None),
-        Phase::Ready(_) => ("ready", None),
-        Phase::Failed(e) => ("failed", Some(e.clone())),
+    let (state, message) = match &*lock(&shared.outcome) {
+        None => ("preprocessing", None),
+        Some(Ok(())) => ("ready", None),
+        Some(Err(e)) => ("failed", Some(e.clone())),
     };
     let stage = lock(&shared.stage);
     let seconds = lock(&shared.seconds).unwrap_or_else(|| shared.started.elapsed().as_secs_f64());
@@ -398,18 +457,26 @@ fn with_session(shared: &Shared, f: impl FnOnce(&mut Session) -> Response) -> Re
 }
 
 async fn scene_info(State(shared): State<Arc<Shared>>) -> Response {
-    with_session(&shared, |s| json(&s.info()))
+    blocking(move || with_session(&shared, |s| json(&s.info()))).await
 }
 
 async fn mesh(State(shared): State<Arc<Shared>>) -> Response {
-    with_session(&shared, |s| match s.mesh_bytes() {
-        Ok(b) => reply(StatusCode::OK, "application/octet-stream", b),
-        Err(e) => error(StatusCode::INTERNAL_SERVER_ERROR, e),
+    blocking(move || {
+        with_session(&shared, |s| match s.mesh_bytes() {
+            Ok(b) => reply(StatusCode::OK, "application/octet-stream", b),
+            Err(e) => error(StatusCode::INTERNAL_SERVER_ERROR, e),
+        })
     })
+    .await
 }
 
 async fn frames(State(shared): State<Arc<Shared>>) -> Response {
-    with_session(&shared, |s| reply(StatusCode::OK, "application/octet-stream", s.frames_bytes()))
+    blocking(move || {
+        with_session(&shared, |s| {
+            reply(StatusCode::OK, "application/octet-stream", s.frames_bytes())
+        })
+    })
+    .await
 }
 
 async fn update(State(shared): State<Arc<Shared>>, req: Request) -> Response {
@@ -418,6 +485,19 @@ async fn update(State(shared): State<Arc<Shared>>, req: Request) -> Response {
         shared.rejected.fetch_add(1, Ordering::SeqCst);
         r
     };
+    // JSON only: a cross-site form or a "simple" fetch cannot send this type without a CORS
+    // preflight, which this server never grants.
+    let json_type = req
+        .headers()
+        .get(header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok())
+        .is_some_and(|v| v.split(';').next().is_some_and(|t| t.trim() == "application/json"));
+    if !json_type {
+        return reject(error(
+            StatusCode::UNSUPPORTED_MEDIA_TYPE,
+            "an update is a JSON body with Content-Type: application/json",
+        ));
+    }
     let bytes = match to_bytes(req.into_body(), BODY_LIMIT).await {
         Ok(b) => b,
         Err(_) => {
@@ -431,14 +511,26 @@ async fn update(State(shared): State<Arc<Shared>>, req: Request) -> Response {
         Ok(e) => e,
         Err(e) => return reject(error(StatusCode::UNPROCESSABLE_ENTITY, e)),
     };
-    let r = with_session(&shared, |s| match timed(|| s.apply(&edit)) {
-        (Ok(()), seconds) => {
-            *lock(&shared.last_update) = Some(seconds);
-            reply(StatusCode::OK, "application/octet-stream", s.frames_bytes())
-        }
-        (Err(e), _) => error(StatusCode::UNPROCESSABLE_ENTITY, e),
-    });
+    let job = Arc::clone(&shared);
+    let r = blocking(move || {
+        with_session(&job, |s| match timed(|| s.apply(&edit)) {
+            (Ok(()), seconds) => {
+                *lock(&job.last_update) = Some(seconds);
+                reply(StatusCode::OK, "application/octet-stream", s.frames_bytes())
+            }
+            (Err(e), _) => error(StatusCode::UNPROCESSABLE_ENTITY, e),
+        })
+    })
+    .await;
     if r.status().is_success() { r } else { reject(r) }
+}
+
+/// `f()` on tokio's blocking pool, so a long solve or export never stalls the workers that
+/// answer other requests (the status poll among them).
+async fn blocking(f: impl FnOnce() -> Response + Send + 'static) -> Response {
+    tokio::task::spawn_blocking(f).await.unwrap_or_else(|e| {
+        error(StatusCode::INTERNAL_SERVER_ERROR, format!("the request's task failed: {e}"))
+    })
 }
 
 /// `f()` and its wall time in seconds.
@@ -460,18 +552,24 @@ fn download(kind: &'static str, name: String, bytes: impl Into<Body>) -> Respons
 
 async fn glb(State(shared): State<Arc<Shared>>) -> Response {
     let stem = shared.stem.clone();
-    with_session(&shared, |s| match s.glb() {
-        Ok(b) => download("model/gltf-binary", format!("{stem}.glb"), b),
-        Err(e) => error(StatusCode::INTERNAL_SERVER_ERROR, e),
+    blocking(move || {
+        with_session(&shared, |s| match s.glb() {
+            Ok(b) => download("model/gltf-binary", format!("{stem}.glb"), b),
+            Err(e) => error(StatusCode::UNPROCESSABLE_ENTITY, e),
+        })
     })
+    .await
 }
 
 async fn scene_json(State(shared): State<Arc<Shared>>) -> Response {
     let stem = shared.stem.clone();
-    with_session(&shared, |s| match s.scene_json() {
-        Ok(text) => download("application/json", format!("{stem}-edited.json"), text),
-        Err(e) => error(StatusCode::INTERNAL_SERVER_ERROR, e),
+    blocking(move || {
+        with_session(&shared, |s| match s.scene_json() {
+            Ok(text) => download("application/json", format!("{stem}-edited.json"), text),
+            Err(e) => error(StatusCode::INTERNAL_SERVER_ERROR, e),
+        })
     })
+    .await
 }
 
 /// The content type of a scene-folder file, by extension.
@@ -488,7 +586,9 @@ fn file_kind(path: &Path) -> &'static str {
 /// `/files/PATH`: a regular file inside the scene's folder (hidden names refused, symlinks
 /// followed only when they stay inside).
 async fn file(State(shared): State<Arc<Shared>>, req: Request) -> Response {
-    let raw = req.uri().path().trim_start_matches("/files/");
+    let Some(raw) = req.uri().path().strip_prefix("/files/") else {
+        return not_found().await;
+    };
     let mut rel = PathBuf::new();
     for segment in raw.split('/').filter(|s| !s.is_empty()) {
         let Some(Ok(name)) = percent_decode(segment).map(String::from_utf8) else {
@@ -505,10 +605,17 @@ async fn file(State(shared): State<Arc<Shared>>, req: Request) -> Response {
     if !path.starts_with(&shared.folder) {
         return error(StatusCode::FORBIDDEN, "outside the scene's folder");
     }
-    if !path.is_file() {
-        return error(StatusCode::NOT_FOUND, "no such file");
+    match tokio::fs::metadata(&path).await {
+        Ok(m) if m.is_file() && m.len() <= FILE_LIMIT => {}
+        Ok(m) if m.is_file() => {
+            return error(
+                StatusCode::PAYLOAD_TOO_LARGE,
+                format!("{} bytes: the editor serves files up to {FILE_LIMIT} bytes", m.len()),
+            );
+        }
+        _ => return error(StatusCode::NOT_FOUND, "no such file"),
     }
-    match std::fs::read(&path) {
+    match tokio::fs::read(&path).await {
         Ok(b) => reply(StatusCode::OK, file_kind(&path), b),
         Err(e) => error(StatusCode::INTERNAL_SERVER_ERROR, e),
     }

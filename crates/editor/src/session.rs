@@ -137,7 +137,8 @@ pub struct Frames {
 struct Saved {
     damping: spacetime::Damping,
     stiffness_scale: f64,
-    keyframes: Vec<(usize, f64, Option<f64>, Option<Velocity>)>,
+    /// (id, time, weight, the velocity when the edit changes it).
+    keyframes: Vec<(usize, f64, Option<f64>, Option<Option<Velocity>>)>,
 }
 
 /// An editing session (see the module docs).
@@ -267,9 +268,13 @@ impl Session {
         // The last keyframe of a piece is the next piece's joint: its space holds the field too.
         let last = self.animation.pieces[p].keyframes.iter().all(|other| other.time <= k.time);
         let reduced = self.reduced(p) || (last && self.reduced(p + 1));
+        let scalable = matches!(
+            self.file_velocity(id),
+            Some(Velocity::Uniform { vector, .. }) if vector.iter().any(|&x| x != 0.0)
+        );
         if !reduced {
             Some(VelocityEdit::Any)
-        } else if self.file_velocity(id).is_some() {
+        } else if scalable {
             Some(VelocityEdit::Scale)
         } else {
             None
@@ -472,12 +477,19 @@ impl Session {
         let mut times: Vec<f64> = (0..self.order.len()).map(|id| self.keyframe(id).time).collect();
         let mut keyframes = Vec::new();
         let point_dim = self.scene.body.point_dim();
+        let mut seen = vec![false; self.order.len()];
         for (j, k) in edit.keyframes.iter().enumerate() {
             let field = |name: &str| format!("keyframes[{j}].{name}");
             if k.id >= self.order.len() {
                 return Err(edit_error(
                     format!("keyframes[{j}].id"),
                     format!("no keyframe {} (the scene has {})", k.id, self.order.len()),
+                ));
+            }
+            if std::mem::replace(&mut seen[k.id], true) {
+                return Err(edit_error(
+                    format!("keyframes[{j}].id"),
+                    format!("keyframe {} appears twice in one edit", k.id),
                 ));
             }
             let kf = self.keyframe(k.id);
@@ -499,7 +511,8 @@ impl Session {
             if let Some(v) = &k.velocity {
                 self.check_velocity(k.id, v.as_deref(), point_dim, &field("velocity"))?;
             }
-            keyframes.push((k.id, kf.time, kf.weight, kf.velocity.clone()));
+            let velocity = k.velocity.as_ref().map(|_| kf.velocity.clone());
+            keyframes.push((k.id, kf.time, kf.weight, velocity));
         }
         for id in 1..times.len() {
             if times[id] <= times[id - 1] {
@@ -529,10 +542,17 @@ impl Session {
         field: &str,
     ) -> Result<()> {
         let Some(v) = v else {
-            return if self.keyframe(id).acceleration.is_some() {
-                Err(edit_error(field, format!("keyframe {id} has an acceleration end condition")))
-            } else {
-                Ok(())
+            return match self.velocity_edit(id) {
+                Some(VelocityEdit::Any) => Ok(()),
+                Some(VelocityEdit::Scale) => Err(edit_error(
+                    field,
+                    format!(
+                        "piece {}'s reduced space was built with keyframe {id}'s velocity: \
+                         scale it (a non-zero multiple), or change the scene and restart",
+                        self.order[id].0
+                    ),
+                )),
+                None => Err(edit_error(field, format!("keyframe {id}'s velocity is not editable"))),
             };
         };
         if v.len() != point_dim {
@@ -563,7 +583,7 @@ impl Session {
                 let dot: f64 = v.iter().zip(v0).map(|(a, b)| a * b).sum();
                 let (nv, n0) =
                     (v.iter().map(|a| a * a).sum::<f64>(), v0.iter().map(|a| a * a).sum::<f64>());
-                if nv * n0 - dot * dot > 1e-24 * nv * n0 {
+                if nv == 0.0 || nv * n0 - dot * dot > 1e-24 * nv * n0 {
                     return Err(edit_error(
                         field,
                         format!(
@@ -593,10 +613,10 @@ impl Session {
         let n_points = self.scene.body.n_points();
         for k in &edit.keyframes {
             let (p, i) = self.order[k.id];
-            let vertices = match self.file_velocity(k.id) {
+            let vertices = k.velocity.as_ref().map(|_| match self.file_velocity(k.id) {
                 Some(Velocity::Uniform { vertices, .. }) => vertices.clone(),
                 _ => (0..n_points).collect(),
-            };
+            });
             let kf = &mut self.animation.pieces[p].keyframes[i];
             if let Some(Some(t)) = k.time {
                 kf.time = t;
@@ -604,7 +624,7 @@ impl Session {
             if let Some(Some(w)) = k.weight {
                 kf.weight = Some(w);
             }
-            if let Some(v) = &k.velocity {
+            if let (Some(v), Some(vertices)) = (&k.velocity, vertices) {
                 kf.velocity =
                     v.as_ref().map(|vector| Velocity::Uniform { vector: vector.clone(), vertices });
                 self.projection.forget(p, i);
@@ -620,7 +640,7 @@ impl Session {
             let kf = &mut self.animation.pieces[p].keyframes[i];
             kf.time = time;
             kf.weight = weight;
-            if kf.velocity != velocity {
+            if let Some(velocity) = velocity {
                 kf.velocity = velocity;
                 self.projection.forget(p, i);
             }
@@ -640,7 +660,7 @@ impl Session {
         let n_points = self.scene.body.n_points();
         for (p, i) in self.order.iter().copied() {
             let kf = &self.animation.pieces[p].keyframes[i];
-            let slot = if file.get("pieces").is_some() {
+            let slot = if file.get("pieces").is_some_and(|p| !p.is_null()) {
                 file.get_mut("pieces")
                     .and_then(|v| v.get_mut(p))
                     .and_then(|v| v.get_mut("keyframes"))

@@ -115,6 +115,16 @@ fn the_server_refuses_what_it_must_and_keeps_answering() {
         &chunked,
     );
     assert_eq!(r.status, 413);
+    // A chunked body on a route that reads none is refused too.
+    let r = send(
+        a,
+        &format!(
+            "GET /api/status HTTP/1.1\r\nHost: 127.0.0.1:{}\r\nTransfer-Encoding: chunked",
+            a.port()
+        ),
+        &chunked,
+    );
+    assert_eq!(r.status, 413, "chunked body on GET");
 
     // `..` and its encodings, encoded slashes and backslashes: ≥ 400, never a file.
     for p in [
@@ -136,6 +146,7 @@ fn the_server_refuses_what_it_must_and_keeps_answering() {
     assert_eq!(get(a, "/files/solid_slide.json").status, 200);
     assert_eq!(get(a, "/files/sub/note.txt").body, b"inside");
     assert_eq!(get(a, "/files/.secret").status, 404);
+    assert_eq!(get(a, "/files//files/solid_slide.json").status, 404, "the prefix once");
     let link = get(a, "/files/link.txt");
     assert!(link.status >= 400 && link.body != b"outside", "symlink out: {}", link.status);
 
@@ -148,6 +159,42 @@ fn the_server_refuses_what_it_must_and_keeps_answering() {
     }
     let r = send(a, "GET / HTTP/1.0", b"");
     assert_eq!(r.status, 403, "no Host at all");
+    // An absolute-form target naming another authority.
+    let r =
+        send(a, &format!("GET http://evil.example/ HTTP/1.1\r\nHost: 127.0.0.1:{}", a.port()), b"");
+    assert_eq!(r.status, 403, "absolute-form target");
+    // Another site's page driving the editor (its Host passes, its Origin does not), and an
+    // update that is not JSON (what a cross-site form or a no-cors fetch can send).
+    let edit = br#"{"stiffness_scale": 0.1}"#;
+    for origin in ["http://evil.example", "null", "https://127.0.0.1:1"] {
+        let r = send(
+            a,
+            &format!(
+                "POST /api/update HTTP/1.1\r\nHost: 127.0.0.1:{}\r\nOrigin: {origin}\r\nContent-Type: application/json\r\nContent-Length: {}",
+                a.port(),
+                edit.len()
+            ),
+            edit,
+        );
+        assert_eq!(r.status, 403, "Origin {origin}");
+    }
+    let r = send(
+        a,
+        &format!(
+            "POST /api/update HTTP/1.1\r\nHost: 127.0.0.1:{}\r\nContent-Type: text/plain\r\nContent-Length: {}",
+            a.port(),
+            edit.len()
+        ),
+        edit,
+    );
+    assert_eq!(r.status, 415, "text/plain update");
+    let same = format!("http://127.0.0.1:{}", a.port());
+    let r = send(
+        a,
+        &format!("GET /api/status HTTP/1.1\r\nHost: 127.0.0.1:{}\r\nOrigin: {same}", a.port()),
+        b"",
+    );
+    assert_eq!(r.status, 200, "the page's own origin");
     let r = send(a, &format!("GET /api/status HTTP/1.1\r\nHost: localhost:{}", a.port()), b"");
     assert_eq!(r.status, 200);
 
@@ -174,6 +221,7 @@ fn the_server_refuses_what_it_must_and_keeps_answering() {
     let after = status_json(a);
     assert_eq!(after["updates"].as_u64().unwrap(), before["updates"].as_u64().unwrap() + 9);
     assert_eq!(after["rejected"].as_u64().unwrap(), before["rejected"].as_u64().unwrap() + 9);
+    assert_eq!(get(a, "/api/frames").body, frames, "the refused Origin and type changed nothing");
 
     // Still answering: a good edit gives new frames with serial 1, downloads work.
     let r = post(a, "/api/update", br#"{"stiffness_scale": 3.0}"#);

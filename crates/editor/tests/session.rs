@@ -67,6 +67,12 @@ fn a_bad_edit_changes_nothing() {
         (r#"{"keyframes": [{"id": 1, "weight": 2}]}"#.to_string(), "hard"),
         (r#"{"keyframes": [{"id": 0, "velocity": [1, 0]}]}"#.to_string(), "components"),
         (r#"{"keyframes": [{"id": 0, "velocity": [0, 0, 1]}]}"#.to_string(), "reduced space"),
+        // Removing or zeroing the velocity a reduced space was built with: the downloaded
+        // scene would build another space.
+        (r#"{"keyframes": [{"id": 0, "velocity": null}]}"#.to_string(), "scale it"),
+        (r#"{"keyframes": [{"id": 0, "velocity": [0, 0, 0]}]}"#.to_string(), "reduced space"),
+        (r#"{"keyframes": [{"id": 1, "velocity": [1, 0, 0]}]}"#.to_string(), "not be edited"),
+        (r#"{"keyframes": [{"id": 1, "time": 2.5}, {"id": 1, "time": 2.6}]}"#.to_string(), "twice"),
         // A good change before a bad one in the same edit is not applied either.
         (r#"{"beta": 0.2, "keyframes": [{"id": 1, "time": -1}]}"#.to_string(), "increase"),
     ] {
@@ -114,7 +120,7 @@ fn the_downloaded_scene_reproduces_the_frames_bit_for_bit() {
 
 #[test]
 fn the_morph_targets_are_the_motion() {
-    for name in ["walker_blend.json", "solid_slide.json"] {
+    for name in ["walker_blend.json", "walker_couple.json", "solid_slide.json"] {
         let s = session(name);
         assert_eq!(s.representation(), Representation::Targets, "{name}");
         let body = &s.scene().body;
@@ -164,4 +170,19 @@ fn a_time_range_too_long_to_send_is_refused() {
     let e = s.apply(&edit(r#"{"keyframes": [{"id": 1, "time": 1e5}]}"#)).unwrap_err();
     assert!(e.to_string().contains("more than the editor sends"), "{e}");
     assert_eq!(s.frames_bytes(), frames);
+}
+
+#[test]
+fn a_baked_gltf_too_long_to_write_is_refused() {
+    let path = scene_path("rod_swing.json");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let scene = Scene::from_json(&text, &path).unwrap();
+    let prepared = scene.preprocess(&PreprocessOptions::default(), &eigen::NoProgress).unwrap();
+    // A rod is baked (one target per frame): at 1000 fps, 5 s are 5001 frames, over 4096.
+    let mut s = Session::new(scene, &text, prepared, 1000.0).unwrap();
+    let last = s.info().keyframes.len() - 1;
+    s.apply(&edit(&format!(r#"{{"keyframes": [{{"id": {last}, "time": 5.0}}]}}"#))).unwrap();
+    assert_eq!(s.frames().times.len(), 5001);
+    let e = s.glb().unwrap_err().to_string();
+    assert!(e.contains("too many to bake"), "{e}");
 }

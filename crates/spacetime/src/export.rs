@@ -36,6 +36,12 @@ use std::path::{Path, PathBuf};
 /// targets, and a baked file of a few dozen frames is smaller).
 pub const MAX_MODE_TARGETS: usize = 128;
 
+/// Most frames a baked glTF holds (its weights are a frames × frames matrix).
+pub const MAX_BAKED_FRAMES: usize = 4096;
+
+/// Most frame points (frames × drawn vertices) a baked glTF holds: 384 MiB of f32 targets.
+pub const MAX_BAKED_POINTS: usize = 1 << 25;
+
 /// Where and how to write.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Output {
@@ -531,6 +537,9 @@ impl MorphBasis {
             if let Some(f) = first.filter(|&f| solved[f].model_index() != mi) {
                 let (ri, r) = (solved[f].model_index(), solved[f].model());
                 if !maps.iter().any(|x| x.model == ri) {
+                    if out.targets.len() + r.dim() + 1 > max_targets {
+                        return Ok(None);
+                    }
                     maps.push(out.own(ri, r));
                 }
                 if let Some(rm) = maps.iter().find(|x| x.model == ri && x.t.is_none()).cloned() {
@@ -539,6 +548,8 @@ impl MorphBasis {
             }
             let map = match map {
                 Some(map) => map,
+                // A block and its offset: refused before it is built.
+                None if out.targets.len() + m.dim() + 1 > max_targets => return Ok(None),
                 None => out.own(mi, m),
             };
             maps.push(map);
@@ -640,6 +651,17 @@ pub fn glb_bytes(
         }
         None => {
             let (kept, elements) = drawn(body);
+            // One target per frame and a frames × frames weight matrix: bounded.
+            if times.len() > MAX_BAKED_FRAMES
+                || times.len().saturating_mul(kept.len()) > MAX_BAKED_POINTS
+            {
+                return Err(Error::InvalidParameter {
+                    name: "glTF frames".into(),
+                    value: times.len() as f64,
+                    reason: "too many to bake (at most 4096 frames and 2^25 frame points): \
+                             lower the frame rate or use PC2",
+                });
+            }
             let points = frame_points(body, motion, times)?;
             let pick = |p: &[Vec3]| -> Vec<Vec3> { kept.iter().map(|&v| p[v]).collect() };
             let base0 = pick(&points[0]);
