@@ -11,9 +11,12 @@
 // the slider's input event to the first frame drawn with the new frames, the GPU finished.
 // Prints one JSON line on stdout:
 //   {"latency_ms": [20 numbers], "median_ms": x, "playback_fps": y, "vertices": N,
-//    "targets": K, "request_median_ms": r}
-// (`request_median_ms`: the median time of the POST /api/update requests alone, from the
-// browser's resource timing, so the server's share is visible beside the whole latency.)
+//    "targets": K, "request_median_ms": r, "answer_median_ms": a, "draw_median_ms": d,
+//    "morph": "cpu" | "gpu" | "none", "renderer": "..."}
+// The parts, medians over the 20 edits: `request_median_ms`, the POST /api/update requests
+// alone (the browser's resource timing: the server's share); `answer_median_ms`, from the
+// input event to the new frames in the page's hands; `draw_median_ms`, from there to the
+// frame drawn and the GPU done. `morph`: where the page forms x = base + Σ w_k T_k.
 // Needs what check.sh installs; see harness.mjs.
 
 import * as h from './harness.mjs';
@@ -61,6 +64,9 @@ try {
   }
   const state = await page.evaluate(() => ({
     latencies: window.modalEditor.latencies,
+    parts: window.modalEditor.latencyParts,
+    morph: window.modalEditor.morph,
+    renderer: window.modalEditor.renderer,
     error: window.modalEditor.error,
     requests: performance
       .getEntriesByType('resource')
@@ -71,6 +77,7 @@ try {
   const realProblems = problems.filter((p) => !p.includes('Failed to load resource'));
   if (realProblems.length) throw new Error(`the page had errors: ${realProblems.join('; ')}`);
   const latencies = state.latencies.slice(before, before + EDITS).map(round);
+  const parts = state.parts.slice(before, before + EDITS);
   const scene = await h.getJson(url, '/api/scene');
   console.log(JSON.stringify({
     latency_ms: latencies,
@@ -79,6 +86,10 @@ try {
     vertices: scene.vertices,
     targets: scene.targets,
     request_median_ms: state.requests.length ? round(median(state.requests)) : null,
+    answer_median_ms: round(median(parts.map((p) => p.answered))),
+    draw_median_ms: round(median(parts.map((p) => p.finished - p.answered))),
+    morph: state.morph,
+    renderer: state.renderer,
   }));
 } finally {
   await browser.close();

@@ -4,6 +4,7 @@
 //
 // Each scene gets its own server (`modal serve SCENE --port 0`) and page; the tests of a scene
 // run in order on the same page, since edits change the server's state:
+// - the preprocess progress: a page opened as the server starts shows the stage and count;
 // - block_jump.json (a shell in a full space, three pieces): drawing, silhouettes at two
 //   times, the stiffness slider (exactly one update), a dragged keyframe round-tripping into
 //   the downloaded scene JSON, bad values, a velocity edit, the downloads, a vanished server;
@@ -75,6 +76,7 @@ async function checkDrawnAlone(it, minCoverage = MIN_COVERAGE) {
   assert.ok(coverage >= minCoverage,
     `only ${(coverage * 100).toFixed(2)} % of the canvas is not background`);
   assert.deepEqual(realProblems(it.tab), []);
+  console.log(`# drawn after ${seconds.toFixed(1)} s; ${(coverage * 100).toFixed(1)} % of the canvas not background`);
   return coverage;
 }
 
@@ -91,6 +93,7 @@ async function checkSilhouettesDiffer(page, a, b) {
     masks.push(h.maskNotColour(await h.canvasShot(page), background));
   }
   const change = h.fractionDiffering(masks[0], masks[1]);
+  console.log(`# silhouettes at ${a} s and ${b} s: ${(change * 100).toFixed(2)} % of the pixels differ`);
   assert.ok(change >= MIN_SILHOUETTE_CHANGE,
     `the silhouettes at ${a} s and ${b} s differ in ${(change * 100).toFixed(2)} % of the pixels`);
 }
@@ -166,7 +169,7 @@ async function checkRejected(it, edit) {
   assert.equal(afterEdit.serial, before.serial, 'the serial changed');
   assert.equal(afterEdit.framesChecksum, before.framesChecksum, 'the frames changed');
   assert.equal(afterEdit.error, shown);
-  return serverText;
+  return { serverText, shown };
 }
 
 /** The time of keyframe `info` ({piece, index}) in a scene file. */
@@ -176,6 +179,36 @@ function timeInSceneFile(file, keyframe) {
 }
 
 // ---------------------------------------------------------------------------------------------
+
+describe('the preprocess progress', () => {
+  test('the page opened at once shows the stage and count, then draws', async (t) => {
+    const server = await h.startServer(h.scenePath('block_jump.json'));
+    const tab = await h.openEditor(browser, server.url);
+    try {
+      const seen = new Set();
+      for (;;) {
+        const [state, text, ready] = await tab.page.evaluate(() => [
+          window.modalEditor.state,
+          document.querySelector('#progress').textContent.trim(),
+          window.modalEditor.ready,
+        ]);
+        if (state === 'preprocessing' && text.startsWith('Preprocessing')) seen.add(text);
+        if (ready) break;
+        await tab.page.waitForTimeout(100);
+      }
+      if (seen.size === 0) {
+        t.skip('the preprocess was over before the page asked');
+        return;
+      }
+      for (const text of seen) assert.match(text, /^Preprocessing: \S.* \d+\/\d+ — \d+\.\d s/);
+      assert.equal(await tab.page.locator('#progress').isVisible(), false, 'hidden once drawn');
+      assert.deepEqual(realProblems(tab), []);
+    } finally {
+      await tab.context.close();
+      await server.stop();
+    }
+  });
+});
 
 describe('block_jump.json: a shell in a full space, three pieces', () => {
   const it = editorOn('block_jump.json');
@@ -270,10 +303,13 @@ describe('block_jump.json: a shell in a full space, three pieces', () => {
   test('a bad value shows the server\'s message; the next good edit clears it', async () => {
     const { page } = it;
     // A negative stiffness typed into the box next to the slider.
-    const text = await checkRejected(it, () => typeValue(page, '#stiffness-value', '-1'));
-    assert.match(text, /stiffness_scale/);
-    // A velocity component that is not a number (JSON null: the server names the field).
-    await checkRejected(it, () => typeValue(page, 'input.velocity[data-id="2"][data-axis="1"]', 'abc'));
+    const negative = await checkRejected(it, () => typeValue(page, '#stiffness-value', '-1'));
+    assert.match(negative.serverText, /stiffness_scale/);
+    assert.equal(await page.locator('#stiffness-value').inputValue(), '-1', 'the box keeps what was typed');
+    // A velocity component that is not a number (JSON null: the server names the field; the
+    // page adds which box).
+    const text = await checkRejected(it, () => typeValue(page, 'input.velocity[data-id="2"][data-axis="1"]', 'abc'));
+    assert.match(text.shown, /velocity y of keyframe 2: "abc" is not a finite number/);
     // A value out of range: 1e999 is Infinity.
     await checkRejected(it, () => typeValue(page, 'input.velocity[data-id="2"][data-axis="1"]', '1e999'));
     const status = await h.getJson(it.server.url, '/api/status');
@@ -356,6 +392,31 @@ describe('walker_blend.json: reduced spaces blended, morph targets', () => {
     await checkSilhouettesDiffer(it.page, k[1].time, k[Math.min(4, k.length - 1)].time);
   });
 
+  test('morph targets on the GPU draw what the CPU forms', async () => {
+    // Under SwiftShader the page forms x = base + Σ w_k T_k in JavaScript (morph "auto");
+    // `?morph=gpu` uses three.js morph targets. Same time, same framing: same silhouette.
+    assert.equal((await hooks(it.page)).morph, 'cpu');
+    const gpu = await h.openEditor(browser, `${it.server.url}?morph=gpu`);
+    try {
+      await h.waitDrawn(gpu.page);
+      assert.equal((await hooks(gpu.page)).morph, 'gpu');
+      const t = it.info.keyframes[2].time + 0.13;
+      const masks = [];
+      for (const page of [it.page, gpu.page]) {
+        await page.evaluate((time) => window.modalEditor.setTime(time), t);
+        await h.settle(page);
+        masks.push(h.maskNotColour(await h.canvasShot(page), h.BACKGROUND));
+      }
+      const change = h.fractionDiffering(masks[0], masks[1]);
+      console.log(`# CPU and GPU morphs: ${(change * 100).toFixed(3)} % of the pixels differ`);
+      assert.ok(change < 0.002, `CPU and GPU silhouettes differ in ${(change * 100).toFixed(3)} %`);
+      assert.ok(h.fractionSet(masks[1]) >= MIN_COVERAGE);
+      assert.deepEqual(realProblems(gpu), []);
+    } finally {
+      await gpu.context.close();
+    }
+  });
+
   test('velocities from files are shown, not editable', async () => {
     const fields = it.info.keyframes.filter((k) => k.velocity === 'field');
     assert.ok(fields.length > 0);
@@ -376,7 +437,7 @@ describe('rod_swing.json: segments, positions per frame', () => {
   test('the page draws the rod within 20 s, with no user action', async () => {
     assert.equal(it.info.drawing, 'segments');
     assert.equal(it.info.representation, 'positions');
-    await checkDrawnAlone(it, 0.01);
+    await checkDrawnAlone(it, 0.005);
   });
 
   test('the silhouettes at two times differ', async () => {

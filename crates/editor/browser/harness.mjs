@@ -126,6 +126,9 @@ export async function waitServerReady(url, timeoutMs = 300_000) {
 // The browser
 // ---------------------------------------------------------------------------------------------
 
+/** The page's view background (sRGB bytes; the page tells it as window.modalEditor.background). */
+export const BACKGROUND = [0xdf, 0xe4, 0xea];
+
 /** Chromium's flags: headless, no sandbox (root in CI), software WebGL, no network chatter. */
 export const CHROMIUM_ARGS = [
   '--headless',

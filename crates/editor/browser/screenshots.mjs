@@ -47,7 +47,7 @@ try {
     await page.locator('#error').waitFor({ state: 'visible' });
     await box.blur();
   });
-  await shoot(browser, 'walker_blend.json', 1.3, 'editor_walker_blend.png');
+  await shoot(browser, 'walker_blend.json', 2.2, 'editor_walker_blend.png');
 } finally {
   await browser.close();
 }

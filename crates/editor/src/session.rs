@@ -137,8 +137,16 @@ pub struct Frames {
 struct Saved {
     damping: spacetime::Damping,
     stiffness_scale: f64,
-    /// (id, time, weight, the velocity when the edit changes it).
-    keyframes: Vec<(usize, f64, Option<f64>, Option<Option<Velocity>>)>,
+    keyframes: Vec<SavedKeyframe>,
+}
+
+/// A keyframe's values before an edit.
+struct SavedKeyframe {
+    id: usize,
+    time: f64,
+    weight: Option<f64>,
+    /// The velocity, when the edit changes it.
+    velocity: Option<Option<Velocity>>,
 }
 
 /// An editing session (see the module docs).
@@ -512,7 +520,7 @@ impl Session {
                 self.check_velocity(k.id, v.as_deref(), point_dim, &field("velocity"))?;
             }
             let velocity = k.velocity.as_ref().map(|_| kf.velocity.clone());
-            keyframes.push((k.id, kf.time, kf.weight, velocity));
+            keyframes.push(SavedKeyframe { id: k.id, time: kf.time, weight: kf.weight, velocity });
         }
         for id in 1..times.len() {
             if times[id] <= times[id - 1] {
@@ -635,7 +643,7 @@ impl Session {
     fn restore(&mut self, saved: Saved) {
         self.animation.damping = saved.damping;
         self.animation.stiffness_scale = saved.stiffness_scale;
-        for (id, time, weight, velocity) in saved.keyframes.into_iter().rev() {
+        for SavedKeyframe { id, time, weight, velocity } in saved.keyframes.into_iter().rev() {
             let (p, i) = self.order[id];
             let kf = &mut self.animation.pieces[p].keyframes[i];
             kf.time = time;

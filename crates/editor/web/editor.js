@@ -3,10 +3,11 @@
 // 1. the wire protocol: the binary mesh (`MODALMS1`) and frames (`MODALFR1`), fetches with
 //    readable errors, and the update queue (at most one `POST /api/update` in flight, the edits
 //    made meanwhile merged into one pending edit);
-// 2. the three.js view: the surface shaded, the camera framed on the scene's bounds with
-//    OrbitControls, x(t) = base + Σ_k w_k(t) T_k as morph targets (representation "targets")
-//    or the positions per frame ("positions": rods, the lamp), interpolated linearly between
-//    samples;
+// 2. the three.js view: the surface shaded, the camera framed on the scene's bounds (and the
+//    motion's) with OrbitControls, x(t) = base + Σ_k w_k(t) T_k for representation "targets"
+//    (three.js morph targets on a GPU; formed in JavaScript on a software renderer, where that
+//    is several times faster, see `View`), or the positions per frame ("positions": rods, the
+//    lamp, full spaces), interpolated linearly between samples;
 // 3. the page: preprocess progress, playback (play/pause, scrubber), the timeline whose keyframe
 //    markers are dragged to new times, the sliders (stiffness on a log scale, damping α and β,
 //    soft weights), the velocity editors, the error message, and the test/bench hooks on
@@ -36,6 +37,7 @@ class WireError extends Error {
     this.status = info.status;
     this.serverText = info.serverText;
     this.network = Boolean(info.network);
+    this.detail = info.detail ?? message; // for a network failure: the request and the cause
   }
 }
 
@@ -48,9 +50,8 @@ async function fetchOrExplain(url, init) {
   try {
     return await fetch(url, { cache: 'no-store', ...init });
   } catch (e) {
-    throw new WireError(`server not reachable (${init?.method ?? 'GET'} ${url}: ${e.message})`, {
-      network: true,
-    });
+    const detail = `${init?.method ?? 'GET'} ${url}: ${e.message}`;
+    throw new WireError(`server not reachable (${detail})`, { network: true, detail });
   }
 }
 
@@ -205,10 +206,12 @@ function mergeEdits(a, b) {
  * request, a fast drag a few.
  *
  * Callbacks:
- * - `onFrames(buffer, t0)`: the accepted edit's new frames (ArrayBuffer) and the earliest
- *   `event.timeStamp` among the input events that the request carried (for the latency);
- * - `onRejected(error)`: a WireError (422 with the server's text, another status, or a
- *   network failure); the server kept its previous state (or cannot be reached);
+ * - `onFrames(buffer, t0, sentAt)`: the accepted edit's new frames (ArrayBuffer), the earliest
+ *   `event.timeStamp` among the input events that the request carried (for the latency) and
+ *   when the request went out (`performance.now()`);
+ * - `onRejected(error, notes)`: a WireError (422 with the server's text, another status, or
+ *   a network failure) and the notes submitted with the edits the request carried; the
+ *   server kept its previous state (or cannot be reached);
  * - `onIdle()`: nothing in flight and nothing pending any more.
  */
 class UpdateQueue {
@@ -219,8 +222,10 @@ class UpdateQueue {
     this.onIdle = onIdle ?? (() => {});
     this.pending = null; // the merged edit waiting for the request in flight
     this.pendingT0 = null; // earliest input-event time among the pending edits
+    this.pendingNotes = []; // what the page noticed about the pending edits (for messages)
     this.inFlight = false;
     this.sent = 0; // requests sent
+    this.sentAt = 0; // performance.now() when the last request went out
   }
 
   /** Whether a request is in flight or an edit is pending. */
@@ -228,10 +233,14 @@ class UpdateQueue {
     return this.inFlight || this.pending !== null;
   }
 
-  /** Queues one edit; `t0` is the triggering input event's `timeStamp`. */
-  submit(edit, t0 = performance.now()) {
+  /**
+   * Queues one edit; `t0` is the triggering input event's `timeStamp`; `note`, if any, is
+   * handed back with a rejection (e.g. which box held text that is not a number).
+   */
+  submit(edit, t0 = performance.now(), note = null) {
     this.pending = this.pending ? mergeEdits(this.pending, edit) : mergeEdits({}, edit);
     this.pendingT0 = this.pendingT0 === null ? t0 : Math.min(this.pendingT0, t0);
+    if (note) this.pendingNotes.push(note);
     if (!this.inFlight) this.sendPending();
   }
 
@@ -240,10 +249,14 @@ class UpdateQueue {
     while (this.pending !== null) {
       const edit = this.pending;
       const t0 = this.pendingT0;
+      const notes = this.pendingNotes;
       this.pending = null;
       this.pendingT0 = null;
+      this.pendingNotes = [];
       this.inFlight = true;
       this.sent += 1;
+      const sentAt = performance.now();
+      this.sentAt = sentAt;
       try {
         const response = await fetchOrExplain(this.url, {
           method: 'POST',
@@ -253,10 +266,10 @@ class UpdateQueue {
         if (!response.ok) throw await explainBadAnswer(this.url, response);
         const buffer = await response.arrayBuffer();
         this.inFlight = false;
-        this.onFrames(buffer, t0);
+        this.onFrames(buffer, t0, sentAt);
       } catch (error) {
         this.inFlight = false;
-        this.onRejected(error instanceof WireError ? error : new WireError(String(error)));
+        this.onRejected(error instanceof WireError ? error : new WireError(String(error)), notes);
       }
     }
     this.onIdle();
@@ -308,16 +321,33 @@ function interpolateFrame(frames, t, out) {
   return out;
 }
 
-/** The three.js view in `container` (a canvas is appended to it). */
+/** The WebGL renderer's name (the unmasked one where the browser tells it). */
+function rendererName(gl) {
+  const info = gl.getExtension('WEBGL_debug_renderer_info');
+  return String(gl.getParameter(info ? info.UNMASKED_RENDERER_WEBGL : gl.RENDERER));
+}
+
+/**
+ * The three.js view in `container` (a canvas is appended to it).
+ *
+ * Where x = base + Σ_k w_k T_k is formed (`morph`): `"gpu"` — three.js morph targets, the
+ * targets in a texture read by the vertex shader; `"cpu"` — in JavaScript, the positions
+ * uploaded per frame; `"auto"` (the default) — the GPU, except on a software renderer
+ * (SwiftShader, llvmpipe), where the vertex shader's K texture reads per vertex cost far more
+ * than the CPU's K multiply-adds (28k vertices × 90 targets: ~150 ms a frame against ~15).
+ */
 class View {
-  constructor(container) {
+  constructor(container, { morph = 'auto' } = {}) {
     this.container = container;
-    this.renderer = new THREE.WebGLRenderer({ antialias: true, powerPreference: 'high-performance' });
+    this.morphMode = morph;
+    this.renderer = new THREE.WebGLRenderer({ antialias: false, powerPreference: 'high-performance' });
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
     this.renderer.outputColorSpace = THREE.SRGBColorSpace;
     container.appendChild(this.renderer.domElement);
     this.gl = this.renderer.getContext();
     this.pixel = new Uint8Array(4);
+    this.rendererName = rendererName(this.gl);
+    this.software = /swiftshader|llvmpipe|softpipe|software/i.test(this.rendererName);
 
     this.scene = new THREE.Scene();
     this.scene.background = new THREE.Color(BACKGROUND_HEX);
@@ -359,21 +389,23 @@ class View {
     this.info = info;
     this.segments = info.drawing === 'segments';
     this.usesTargets = info.representation === 'targets' && mesh.targetCount > 0;
+    const gpu = this.morphMode === 'gpu' || (this.morphMode !== 'cpu' && !this.software);
+    this.morphOnGpu = this.usesTargets && !this.segments && gpu;
     this.frameCamera(info.bounds);
     if (this.object) this.scene.remove(this.object);
     this.object = this.segments ? this.buildRods() : this.buildSurface();
     this.scene.add(this.object);
   }
 
-  /** The surface as a Mesh; with morph targets for representation "targets". */
+  /** The surface as a Mesh: with morph targets when they are formed on the GPU. */
   buildSurface() {
     const { base, index, targets, targetCount, vertexCount } = this.mesh;
     const geometry = new THREE.BufferGeometry();
     const position = new THREE.BufferAttribute(new Float32Array(base), 3);
-    if (!this.usesTargets) position.setUsage(THREE.DynamicDrawUsage);
+    if (!this.morphOnGpu) position.setUsage(THREE.DynamicDrawUsage);
     geometry.setAttribute('position', position);
     geometry.setIndex(new THREE.BufferAttribute(index, 1));
-    if (this.usesTargets) {
+    if (this.morphOnGpu) {
       const morphs = [];
       for (let k = 0; k < targetCount; k++) {
         const slice = targets.subarray(k * vertexCount * 3, (k + 1) * vertexCount * 3);
@@ -384,16 +416,14 @@ class View {
     }
     // flatShading derives the normal per pixel from the deformed positions, so the shading
     // follows the animation without morph normals.
-    const material = new THREE.MeshStandardMaterial({
+    const material = new THREE.MeshLambertMaterial({
       color: SURFACE_HEX,
-      roughness: 0.55,
-      metalness: 0.0,
       flatShading: true,
       side: THREE.DoubleSide,
     });
     const surface = new THREE.Mesh(geometry, material);
     surface.frustumCulled = false; // the bounding sphere is the rest pose's, not the motion's
-    this.positions = position; // updated per frame for "positions"
+    this.positions = position; // updated per frame unless morphed on the GPU
     return surface;
   }
 
@@ -401,7 +431,7 @@ class View {
   buildRods() {
     const { vertexCount, elementCount, index } = this.mesh;
     const group = new THREE.Group();
-    const radius = this.radius * 0.03;
+    const radius = this.radius * 0.045;
     const material = new THREE.MeshStandardMaterial({ color: ROD_HEX, roughness: 0.5 });
     const tube = new THREE.CylinderGeometry(radius, radius, 1, 16, 1, true);
     tube.translate(0, 0.5, 0); // from y = 0 to y = 1: stretched and turned onto each segment
@@ -518,26 +548,41 @@ class View {
   showTime(t) {
     if (!this.frames || !this.object) return;
     const values = interpolateFrame(this.frames, t, this.scratch);
-    if (this.usesTargets && !this.segments) {
+    if (this.morphOnGpu) {
       const influences = this.object.morphTargetInfluences;
       for (let k = 0; k < values.length; k++) influences[k] = values[k];
+    } else if (this.segments) {
+      this.placeRods(this.usesTargets ? this.formPositions(values) : values);
     } else {
-      const x = this.usesTargets ? this.formPositions(values) : values;
-      if (this.segments) this.placeRods(x);
-      else {
-        this.positions.array.set(x);
-        this.positions.needsUpdate = true;
-      }
+      if (this.usesTargets) this.formPositions(values, this.positions.array);
+      else this.positions.array.set(values);
+      this.positions.needsUpdate = true;
     }
   }
 
-  /** x = base + Σ_k w_k T_k on the CPU (segments drawn from morph targets). */
-  formPositions(weights) {
+  /**
+   * x = base + Σ_k w_k T_k on the CPU, into `out` (a scratch array when not given). Four
+   * targets per pass over x: the targets (K·N·3 floats) are streamed once, x a quarter as often.
+   */
+  formPositions(weights, out) {
     const { base, targets, vertexCount } = this.mesh;
     const n = vertexCount * 3;
-    const x = (this.formed ??= new Float32Array(n));
+    const x = out ?? (this.formed ??= new Float32Array(n));
     x.set(base);
-    for (let k = 0; k < weights.length; k++) {
+    const K = weights.length;
+    let k = 0;
+    for (; k + 4 <= K; k += 4) {
+      const [w0, w1, w2, w3] = [weights[k], weights[k + 1], weights[k + 2], weights[k + 3]];
+      if (w0 === 0 && w1 === 0 && w2 === 0 && w3 === 0) continue;
+      const o0 = k * n;
+      const o1 = o0 + n;
+      const o2 = o1 + n;
+      const o3 = o2 + n;
+      for (let j = 0; j < n; j++) {
+        x[j] += w0 * targets[o0 + j] + w1 * targets[o1 + j] + w2 * targets[o2 + j] + w3 * targets[o3 + j];
+      }
+    }
+    for (; k < K; k++) {
       const w = weights[k];
       if (w === 0) continue;
       const offset = k * n;
@@ -570,6 +615,8 @@ const IDLE_POLL_MS = 2000;
 /** Keyframe times are kept on a millisecond grid, at least this far from their neighbours. */
 const TIME_GRID = 1e-3;
 const MIN_KEYFRAME_GAP = 0.01;
+/** Playback holds its frame at most this long for the answer of an edit (ms). */
+const HOLD_FOR_ANSWER_MS = 150;
 
 /** Everything the page knows. */
 const app = {
@@ -602,6 +649,7 @@ const hooks = {
   updatesSent: 0, // POST /api/update requests sent
   lastLatencyMs: null, // input event → first frame drawn with the new frames
   latencies: [],
+  latencyParts: [], // per edit, ms from the input event: {sent, answered, rendered, finished}
   fps: 0, // frames drawn per second over the last second of playback
   framesRendered: 0, // frames drawn since load
   framesChecksum: null, // checksumOf(the frames' values): changes when the frames change
@@ -613,6 +661,8 @@ const hooks = {
     return app.time; // the time shown (s)
   },
   background: BACKGROUND, // the view's background colour, sRGB bytes
+  morph: null, // where x = base + Σ w_k T_k is formed: 'gpu', 'cpu', or 'none' (positions)
+  renderer: null, // the WebGL renderer's name
   setTime(t) {
     pausePlayback();
     seekTo(Number(t));
@@ -649,11 +699,11 @@ function clearError(kinds) {
 /** The message for an edit the server did not apply. */
 function explainRejectedEdit(error) {
   if (error.status === 422) {
-    return `The server rejected the edit: ${error.serverText || error.message}. ` +
-      'It kept the previous animation.';
+    const text = (error.serverText || error.message).replace(/\.$/, '');
+    return `The server rejected the edit: ${text}. It kept the previous animation.`;
   }
   if (error.network) {
-    return `Server not reachable: the edit was not applied (${error.message}). ` +
+    return `Server not reachable: the edit was not applied (${error.detail}). ` +
       'The page keeps showing the previous animation.';
   }
   return `The edit failed: ${error.message}. The server kept the previous animation.`;
@@ -765,8 +815,11 @@ async function loadScene() {
   app.keyframes = scene.keyframes.map((k) => ({ ...k }));
   app.axis = { start: scene.start, end: scene.end > scene.start ? scene.end : scene.start + 1 };
 
-  app.view = new View($('#view'));
+  const morph = new URLSearchParams(location.search).get('morph') ?? 'auto';
+  app.view = new View($('#view'), { morph });
   app.view.setMesh(app.mesh, scene);
+  hooks.morph = app.view.usesTargets ? (app.view.morphOnGpu ? 'gpu' : 'cpu') : 'none';
+  hooks.renderer = app.view.rendererName;
   app.view.onCameraChange = requestDraw;
   useFrames(parseFrames(framesBuffer));
   app.view.frameCamera(app.view.motionBounds(scene.bounds));
@@ -827,7 +880,16 @@ function tick(now) {
     app.renderRequested = true;
   }
   app.lastTick = now;
-  if (app.renderRequested) drawFrame();
+  if (app.renderRequested && !holdingForAnswer(now)) drawFrame();
+}
+
+/**
+ * Whether playback holds its frame for the answer of an edit: while a request is in flight,
+ * for at most HOLD_FOR_ANSWER_MS. The frames it would draw are about to be replaced, and on a
+ * software GPU each one queued delays the first frame of the new animation by a frame's time.
+ */
+function holdingForAnswer(now) {
+  return app.queue.inFlight && now - app.queue.sentAt < HOLD_FOR_ANSWER_MS;
 }
 
 /** Moves the time on by `dt` seconds, looping over the animation. */
@@ -857,11 +919,19 @@ function drawFrame() {
   hooks.framesRendered += 1;
   hooks.ready = true;
   if (app.pendingLatency && app.frames.serial >= app.pendingLatency.serial) {
+    const pending = app.pendingLatency;
     app.view.finish(); // the frame is really drawn (SwiftShader works asynchronously)
-    const latency = performance.now() - app.pendingLatency.t0;
+    const finished = performance.now();
+    const latency = finished - pending.t0;
     app.pendingLatency = null;
     hooks.lastLatencyMs = latency;
     hooks.latencies.push(latency);
+    hooks.latencyParts.push({
+      sent: pending.sentAt - pending.t0, // input event → request out (waits for one in flight)
+      answered: pending.answeredAt - pending.t0, // → the new frames in the page
+      rendered: now - pending.t0, // → render() returned
+      finished: latency, // → the GPU done (readPixels)
+    });
     showStatusLine();
   }
   if (app.playing) countPlaybackFrame(now);
@@ -923,14 +993,18 @@ function bindTransport() {
 // Edits
 // ---------------------------------------------------------------------------------------------
 
-/** Sends one edit (only the changed parameters); `t0` = the input event's timeStamp. */
-function sendEdit(edit, t0) {
-  app.queue.submit(edit, t0);
+/**
+ * Sends one edit (only the changed parameters); `t0` = the input event's timeStamp; `note`
+ * is added to the message if the server rejects it.
+ */
+function sendEdit(edit, t0, note = null) {
+  app.queue.submit(edit, t0, note);
   hooks.updatesSent = app.queue.sent;
 }
 
 /** The new frames of an accepted edit: used at once, and drawn at once. */
-function acceptFrames(buffer, t0) {
+function acceptFrames(buffer, t0, sentAt) {
+  const answeredAt = performance.now();
   hooks.updatesSent = app.queue.sent;
   let frames;
   try {
@@ -941,14 +1015,15 @@ function acceptFrames(buffer, t0) {
     return;
   }
   clearError();
-  app.pendingLatency = { serial: frames.serial, t0 };
+  app.pendingLatency = { serial: frames.serial, t0, sentAt, answeredAt };
   drawFrame();
 }
 
 /** An edit the server did not apply: the controls stay where the user put them. */
-function rejectEdit(error) {
+function rejectEdit(error, notes = []) {
   hooks.updatesSent = app.queue.sent;
-  showError(explainRejectedEdit(error), error.network ? 'network' : 'edit');
+  const noticed = notes.length && !error.network ? ` (${notes.join('; ')})` : '';
+  showError(explainRejectedEdit(error) + noticed, error.network ? 'network' : 'edit');
 }
 
 /**
@@ -966,7 +1041,7 @@ function formatValue(value, { log, digits }) {
  * slider's value is log10 of the parameter. The box sends what was typed, even a value the
  * server will reject (it says why; the page does not guess the rules).
  */
-function bindValueControl(slider, box, { initial, log = false, digits = 3, send }) {
+function bindValueControl(slider, box, { initial, log = false, digits = 3, send, name }) {
   const options = { log, digits };
   let current = initial;
   const placeSlider = (value) => {
@@ -989,9 +1064,9 @@ function bindValueControl(slider, box, { initial, log = false, digits = 3, send 
       box.value = formatValue(current, options);
       return;
     }
-    current = Number(text); // NaN for "abc": the server names the field in its answer
+    current = Number(text); // NaN for "abc": sent as null, the server names the field
     if (Number.isFinite(current)) placeSlider(current);
-    send(current, event.timeStamp);
+    send(current, event.timeStamp, notANumber(name, box.value, current));
   });
 }
 
@@ -1000,17 +1075,20 @@ function bindDynamics(params) {
   bindValueControl($('#stiffness'), $('#stiffness-value'), {
     initial: params.stiffness_scale,
     log: true,
-    send: (value, t0) => sendEdit({ stiffness_scale: value }, t0),
+    name: 'the stiffness scale',
+    send: (value, t0, note) => sendEdit({ stiffness_scale: value }, t0, note),
   });
   bindValueControl($('#alpha'), $('#alpha-value'), {
     initial: params.alpha,
     digits: 2,
-    send: (value, t0) => sendEdit({ alpha: value }, t0),
+    name: 'α',
+    send: (value, t0, note) => sendEdit({ alpha: value }, t0, note),
   });
   bindValueControl($('#beta'), $('#beta-value'), {
     initial: params.beta,
     digits: 4,
-    send: (value, t0) => sendEdit({ beta: value }, t0),
+    name: 'β',
+    send: (value, t0, note) => sendEdit({ beta: value }, t0, note),
   });
 }
 
@@ -1063,12 +1141,22 @@ function buildWeightRow(keyframe) {
   bindValueControl(slider, box, {
     initial: weight,
     log: true,
-    send: (value, t0) => {
+    name: `the weight of keyframe ${keyframe.id}`,
+    send: (value, t0, note) => {
       keyframe.weight = value;
-      sendEdit({ keyframes: [{ id: keyframe.id, weight: value }] }, t0);
+      sendEdit({ keyframes: [{ id: keyframe.id, weight: value }] }, t0, note);
     },
   });
   return row;
+}
+
+/**
+ * A note for the error message when `text`, typed as `what`, gives a value JSON cannot carry
+ * (`abc` → NaN, `1e999` → Infinity: both go out as null); null otherwise.
+ */
+function notANumber(what, text, value) {
+  if (value === null || Number.isFinite(value)) return null;
+  return `${what}: "${text.trim()}" is not a finite number`;
 }
 
 /** Parses a velocity component: null for an empty box, NaN for text that is not a number. */
@@ -1093,8 +1181,9 @@ function describeVelocity(velocity) {
  * A keyframe's boundary velocity: one box per coordinate of a point (`point_dim`, 3 for
  * meshes; empty boxes = no velocity) and a clear button. `velocity_editable` says how:
  * `"any"` (full spaces; `true` in the first protocol draft), `"scale"` (a reduced space holds
- * only the scene's direction: the server rejects another one, and says so), or null (a field
- * from a file, an acceleration end condition: shown, not editable).
+ * only the scene's direction: multiples of it, not another direction, zero or none — the
+ * server rejects those and says why; no clear button), or null (a field from a file, an
+ * acceleration end condition: shown, not editable).
  */
 function buildVelocityRow(keyframe) {
   const row = element('div', 'velocity-row');
@@ -1123,7 +1212,7 @@ function buildVelocityRow(keyframe) {
       : `on ${velocity.vertices} vertices`)
     : 'none: empty boxes = no velocity';
   const hint = element('span', 'hint velocity-hint',
-    mode === 'scale' ? `${where}; only along this direction (reduced space)` : where);
+    mode === 'scale' ? `${where}; only multiples of this direction (reduced space)` : where);
   const clear = element('button', 'clear-velocity small', 'clear');
   clear.type = 'button';
   clear.dataset.id = String(keyframe.id);
@@ -1132,7 +1221,11 @@ function buildVelocityRow(keyframe) {
     let value;
     if (parts.every((p) => p === null)) value = null;
     else value = parts.map((p) => (p === null ? 0 : p)); // NaN, ±Infinity: the server says why
-    sendEdit({ keyframes: [{ id: keyframe.id, velocity: value }] }, event.timeStamp);
+    const notes = boxes
+      .map((box, axis) => notANumber(`velocity ${axisName(axis)} of keyframe ${keyframe.id}`, box.value, parts[axis]))
+      .filter(Boolean);
+    sendEdit({ keyframes: [{ id: keyframe.id, velocity: value }] }, event.timeStamp,
+      notes.length ? notes.join('; ') : null);
   };
   for (const box of boxes) box.addEventListener('change', sendVelocity);
   clear.addEventListener('click', (event) => {
@@ -1141,7 +1234,8 @@ function buildVelocityRow(keyframe) {
   });
   const inputs = element('div', 'velocity-inputs');
   inputs.style.gridTemplateColumns = `repeat(${dim}, 1fr) auto`;
-  inputs.append(...boxes, clear);
+  inputs.append(...boxes);
+  if (mode !== 'scale') inputs.append(clear);
   row.append(element('span', 'name', 'velocity'), inputs, hint);
   return row;
 }
