@@ -159,7 +159,8 @@ async function checkRejected(it, edit) {
   assert.ok(typeof serverText === 'string' && serverText.length > 0);
   await page.locator('#error').waitFor({ state: 'visible', timeout: 10_000 });
   const shown = await page.locator('#error').textContent();
-  assert.ok(shown.includes(serverText), `#error says ${JSON.stringify(shown)}, the server ${JSON.stringify(serverText)}`);
+  // The server's text, verbatim (less a closing full stop: the page's sentence goes on).
+  assert.ok(shown.includes(serverText.replace(/\.$/, '')), `#error says ${JSON.stringify(shown)}, the server ${JSON.stringify(serverText)}`);
   assert.match(shown, /kept the previous animation/);
   const color = await page.locator('#error').evaluate((e) => getComputedStyle(e).color);
   const [r, g, b] = color.match(/\d+/g).map(Number);

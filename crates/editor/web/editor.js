@@ -750,7 +750,8 @@ async function waitForPreprocess() {
       status = await fetchJson('/api/status');
     } catch (error) {
       hooks.state = 'unreachable';
-      showError(`Server not reachable (${error.message}). Is modal serve still running?`, 'network');
+      showError(`Server not reachable (${error.detail ?? error.message}). ` +
+        'Is modal serve still running?', 'network');
       await sleep(1000);
       continue;
     }
@@ -778,8 +779,8 @@ async function pollStatusWhenIdle() {
       showStatusLine(status);
     } catch (error) {
       hooks.state = 'unreachable';
-      showError(`Server not reachable (${error.message}). Is modal serve still running? ` +
-        'Edits cannot be applied until it answers again.', 'network');
+      showError(`Server not reachable (${error.detail ?? error.message}). ` +
+        'Is modal serve still running? Edits cannot be applied until it answers again.', 'network');
     }
   }
 }
@@ -795,7 +796,7 @@ function showStatusLine(status) {
       (s.rejected ? ` (${s.rejected} rejected)` : ''));
   }
   if (hooks.lastLatencyMs !== null) parts.push(`last edit ${hooks.lastLatencyMs.toFixed(0)} ms`);
-  if (hooks.fps > 0) parts.push(`${hooks.fps} fps`);
+  if (app.playing && hooks.fps > 0) parts.push(`${hooks.fps} fps`);
   $('#status').textContent = parts.join(' · ');
 }
 
@@ -969,6 +970,7 @@ function pausePlayback() {
   const button = $('#play');
   button.textContent = 'Play';
   button.setAttribute('aria-pressed', 'false');
+  if (app.view) showStatusLine();
 }
 
 /** The play/pause button and the time scrubber. */
