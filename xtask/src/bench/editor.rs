@@ -88,6 +88,16 @@ struct BrowserRun {
     playback_fps: f64,
     vertices: usize,
     targets: usize,
+    /// The POST /api/update requests alone (resource timing), median ms.
+    request_median_ms: Option<f64>,
+    /// Input event → frames in the page's hands, median ms.
+    answer_median_ms: Option<f64>,
+    /// Frames in hand → frame drawn, median ms.
+    draw_median_ms: Option<f64>,
+    /// Where x = x_b + Σ w T is formed (`cpu` under a software renderer, `gpu` morph targets).
+    morph: Option<String>,
+    /// WebGL's renderer string.
+    renderer: Option<String>,
 }
 
 /// The benchmark.
@@ -144,12 +154,20 @@ pub fn run(dir: &Path) -> Result<Vec<BenchRow>, BoxError> {
             s["seconds"].as_f64().unwrap_or(f64::NAN)
         )
     });
+    let ms = |v: Option<f64>| v.map_or_else(|| "?".to_string(), |v| format!("{v:.1}"));
     let notes = format!(
         "{} stiffness-slider edits in headless Chromium (SwiftShader WebGL, playwright-core), \
          median of input event → first frame drawn with the new q(t) (render + 1-pixel \
-         read-back); min {lo:.1} ms, max {hi:.1} ms; {} drawn vertices, {} morph targets; \
-         playback {:.1} fps{server_note}; goal ≤ {GOAL_MS} ms: {verdict}; whole run {:.0} s",
+         read-back); min {lo:.1} ms, max {hi:.1} ms; split (medians): request {} ms, event → \
+         frames in hand {} ms, drawing {} ms; x formed on the {} ({}); {} drawn vertices, {} \
+         morph targets; playback {:.1} fps{server_note}; goal ≤ {GOAL_MS} ms: {verdict}; whole \
+         run {:.0} s",
         run.latency_ms.len(),
+        ms(run.request_median_ms),
+        ms(run.answer_median_ms),
+        ms(run.draw_median_ms),
+        run.morph.as_deref().unwrap_or("?"),
+        run.renderer.as_deref().unwrap_or("renderer not reported"),
         run.vertices,
         run.targets,
         run.playback_fps,
