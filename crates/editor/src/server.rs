@@ -3,11 +3,13 @@
 //! [`Server::start`] reads and validates the scene (an error before anything listens), binds
 //! the address (127.0.0.1 by default), starts the preprocess on its own thread — its stages
 //! reported at `GET /api/status`, which the page shows — and serves. Every request first
-//! passes [`guard`]: a `Host` that is not the bound address, `localhost` or `127.0.0.1` gets
-//! 403 (DNS rebinding), a declared body over the limit 413, a path with a `.` or `..`
-//! segment, an encoded `/` or `\`, or a NUL (raw or percent-encoded) 400. The update route
-//! also stops reading at the limit (413), so a body without a declared length cannot grow
-//! past it. Nothing but the embedded page and the scene's own folder is served.
+//! passes one guard (`guard` below): a `Host` that is not the bound address, `localhost` or
+//! `127.0.0.1`, an absolute-form target naming another authority, or an `Origin` other than
+//! the page's own gets 403 (DNS rebinding, other sites' pages); a body over [`BODY_LIMIT`],
+//! declared or chunked, 413; a path with a `.` or `..` segment, an encoded `/` or `\`, or a
+//! NUL (raw or percent-encoded) 400. Updates take JSON only (415). The session's routes run
+//! on tokio's blocking pool. Nothing but the embedded page and the scene's own folder is
+//! served.
 
 use crate::assets;
 use crate::edit::Edit;
