@@ -12,13 +12,15 @@ use super::cpu::best_of;
 use super::peer::{PeerEnv, run_json, run_json_threads};
 use crate::fixtures::BoxError;
 use eigen::{EigenInfo, EigenOptions, Mass, lowest_eigenpairs, relative_residuals};
-use mesh_core::generate::{IcosphereParams, TorusParams, icosphere, torus};
+use mesh_core::generate::{
+    IcosphereParams, ImplicitParams, TorusParams, icosphere, implicit_surface, torus,
+};
 use mesh_core::io::{self, AnyMesh};
 use mesh_core::mass::lumped_mass;
 use mesh_core::mtx::write_mtx;
 use mesh_core::sparse::diagonal;
 use mesh_core::stiffness::cotan_stiffness;
-use mesh_core::{TriMesh, VertexAttributes};
+use mesh_core::{TriMesh, Vec3, VertexAttributes};
 use std::path::Path;
 use std::time::Instant;
 
@@ -96,25 +98,114 @@ fn lower_bound(
     Ok(t.elapsed().as_secs_f64())
 }
 
+/// Three meshes like users' data (issue 20): no symmetry, so no exact multiplicities in the
+/// spectrum; valences from 3 to over 10 (marching tetrahedra, relaxed); sampling density varying
+/// 6× across the shape (a warped lattice).
+///
+/// - `blob`: a sphere displaced by eight seeded plane waves (amplitude 0.08 each), lattice
+///   100³ warped along x and y; genus 0, ≈ 39k vertices.
+/// - `pretzel`: three tori in a row joined by a smooth minimum; genus 3, ≈ 37k vertices.
+/// - `cap`: the blob cut open by the lattice's floor `z = −0.4` (one boundary loop, natural
+///   boundary conditions), ≈ 44k vertices.
+fn irregular_meshes() -> Result<Vec<(&'static str, TriMesh)>, BoxError> {
+    use std::f64::consts::PI;
+    let warp = |q: Vec3| {
+        Vec3::new(q.x + 0.35 * (PI * q.x / 1.5).sin(), q.y + 0.2 * (PI * q.y / 1.5).sin(), q.z)
+    };
+    let waves: Vec<(Vec3, f64)> = (0..8)
+        .map(|m| {
+            let a = m as f64;
+            let w = 3.0 * Vec3::new((1.3 * a).sin(), (2.1 * a + 1.0).cos(), (0.7 * a + 2.0).sin());
+            (w, a)
+        })
+        .collect();
+    let blob = |p: Vec3| {
+        p.norm() - 1.0 - 0.08 * waves.iter().map(|(w, ph)| (w.dot(&p) + ph).sin()).sum::<f64>()
+    };
+    let smin = |a: f64, b: f64, k: f64| {
+        let h = (0.5 + 0.5 * (b - a) / k).clamp(0.0, 1.0);
+        b + (a - b) * h - k * h * (1.0 - h)
+    };
+    let torus = |p: Vec3, cx: f64| {
+        let (x, y) = (p.x - cx, p.y);
+        ((x * x + y * y).sqrt() - 0.62).hypot(p.z) - 0.24
+    };
+    let pretzel = |p: Vec3| smin(smin(torus(p, -1.1), torus(p, 0.0), 0.1), torus(p, 1.1), 0.1);
+    let cube = |lo_z: f64| ImplicitParams {
+        cells: [100, 100, 100],
+        lo: [-1.6, -1.6, lo_z],
+        hi: [1.6; 3],
+        relax: 3,
+    };
+    Ok(vec![
+        ("blob", implicit_surface(&cube(-1.6), blob, warp)?.mesh),
+        (
+            "pretzel",
+            implicit_surface(
+                &ImplicitParams {
+                    cells: [120, 40, 20],
+                    lo: [-2.1, -1.0, -0.4],
+                    hi: [2.1, 1.0, 0.4],
+                    relax: 3,
+                },
+                pretzel,
+                |q| q,
+            )?
+            .mesh,
+        ),
+        ("cap", implicit_surface(&cube(-0.4), blob, warp)?.mesh),
+    ])
+}
+
+/// The smallest relative gap `(λ_{i+1} − λ_i) / λ_{i+1}` between consecutive eigenvalues above
+/// the kernel (`λ > 10⁻⁸ λ_max`): near 0 for a (near-)multiple eigenvalue.
+fn smallest_relative_gap(values: &[f64]) -> f64 {
+    let top = values.last().copied().unwrap_or(0.0).abs();
+    values
+        .windows(2)
+        .filter(|w| w[0] > 1e-8 * top)
+        .map(|w| (w[1] - w[0]) / w[1])
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// One M-orthonormalisation of `k` vectors of length `n` (a Householder QR of an `n × k`
+/// block, one thread): the third term of the floor.
+fn orthogonalisation_seconds(n: usize, k: usize) -> f64 {
+    faer::set_global_parallelism(faer::Par::Seq);
+    let x = faer::Mat::<f64>::from_fn(n, k, |i, j| {
+        ((i * 31 + j * 17) % 97) as f64 + (i == j) as u8 as f64
+    });
+    let t = Instant::now();
+    let qr = x.qr();
+    std::hint::black_box(qr.compute_thin_Q());
+    faer::set_global_parallelism(faer::Par::rayon(0));
+    t.elapsed().as_secs_f64()
+}
+
 /// Run the benchmark.
 pub fn run(dir: &Path, peer: bool) -> Result<Vec<BenchRow>, BoxError> {
     let env = PeerEnv::get(peer)?;
     let mut rows = Vec::new();
-    let cases: [(&str, TriMesh, &[usize], bool); 2] = [
+    let mut cases: Vec<(String, TriMesh, &[usize], bool)> = vec![
         (
-            "icosphere6",
+            "icosphere6".into(),
             icosphere(&IcosphereParams { subdivisions: 6, radius: 1.0 })?.mesh,
             &[100, 300],
             true,
         ),
         (
-            "torus252k",
+            "torus252k".into(),
             torus(&TorusParams { nu: 720, nv: 350, ..Default::default() })?.mesh,
             &[300],
             false,
         ),
     ];
+    for (name, mesh) in irregular_meshes()? {
+        let label = format!("{name}{}k", mesh.n_vertices().div_ceil(1000));
+        cases.push((label, mesh, &[100, 300], true));
+    }
     for (label, mesh, ks, with_peer) in cases {
+        let label = label.as_str();
         let n = mesh.n_vertices();
         eprintln!("bench spectral: {label} ({n} vertices)");
         let (ta, s) = best_of(3, || cotan_stiffness(&mesh));
@@ -166,6 +257,11 @@ pub fn run(dir: &Path, peer: bool) -> Result<Vec<BenchRow>, BoxError> {
             eprintln!("bench spectral: {label} k={k}, two threads");
             let mt = solve(&s, &m, k, faer::Par::rayon(2), repeat)?;
             let floor = lower_bound(&s, &m, k)?;
+            let ortho = orthogonalisation_seconds(n, k);
+            let gap = smallest_relative_gap(&seq.info.values);
+            let st = &seq.info.stats;
+            let per_pair = st.solves as f64 / seq.info.values.len().max(1) as f64;
+            let steps = st.solves / st.block.max(1);
             let mut peer_s = None;
             let mut peer_res = None;
             let mut peer_mt = None;
@@ -205,13 +301,14 @@ pub fn run(dir: &Path, peer: bool) -> Result<Vec<BenchRow>, BoxError> {
                 peer_value: peer_s,
                 ratio: peer_s.map(|p| p / seq.seconds),
                 notes: format!(
-                    "ours one thread, best of {repeat}, {} pairs, our max_relres {:.1e}, max backward error {:.1e}, orthogonality {:.1e}; {peer_note}; {}; floor (1 factorisation + {k} solves) {:.3} s; peak RSS {} MiB",
+                    "{n} vertices, smallest relative eigenvalue gap {gap:.1e}; ours one thread, best of {repeat}, {} pairs, our max_relres {:.1e}, max backward error {:.1e}, orthogonality {:.1e}; {peer_note}; {per_pair:.2} solves per converged pair, {steps} block Lanczos steps; {}; floor (1 factorisation + {k} solves {:.3} s + one orthogonalisation of {k} vectors {ortho:.3} s) {:.3} s; peak RSS {} MiB",
                     seq.info.values.len(),
                     seq.relres,
                     seq.info.residuals.iter().copied().fold(0.0, f64::max),
                     seq.info.orthogonality_error,
                     breakdown(&seq.info),
                     floor,
+                    floor + ortho,
                     peak.map_or("?".into(), |p| format!("{p:.0}")),
                 ),
             });

@@ -17,7 +17,8 @@
 //!
 //! Surfaces: [`plate`], [`bent_plate`], [`icosphere`], [`uv_sphere`], [`spherical_cap`], [`torus`],
 //! [`catenoid`], [`discrete_catenoid`], [`enneper`], [`trinoid`], [`rounded_box`] (with ground-truth
-//! patch labels from [`rounded_box_labels`]), [`block`].
+//! patch labels from [`rounded_box_labels`]), [`block`], and any implicit surface `f = 0` by
+//! marching tetrahedra ([`implicit_surface`]: irregular valences and sampling, like real data).
 //! Solids: [`tet_box`], [`tet_bar`], [`tet_dumbbell`].
 //!
 //! ```
@@ -40,6 +41,7 @@ mod block;
 mod catenoid;
 mod discrete_catenoid;
 mod enneper;
+mod implicit;
 mod jitter;
 mod plate;
 
@@ -56,6 +58,7 @@ pub use block::{BlockParams, block};
 pub use catenoid::{CatenoidParams, catenoid};
 pub use discrete_catenoid::{DiscreteCatenoidParams, discrete_catenoid};
 pub use enneper::{EnneperParams, enneper};
+pub use implicit::{ImplicitParams, implicit_surface};
 pub use jitter::jittered;
 pub use plate::{PlateParams, plate};
 pub use rounded_box::{RoundedBoxParams, rounded_box};
