@@ -50,3 +50,24 @@ pub fn process_cpu_seconds() -> Option<f64> {
     let stime: f64 = fields.get(12)?.parse().ok()?;
     Some((utime + stime) * CPU_RESOLUTION_SECONDS)
 }
+
+/// The widest x86 SIMD level this CPU offers, which faer's and `eigen`'s pulp kernels dispatch
+/// to at run time (issue 20: the goals must hold on AVX2-only hosts too).
+pub fn simd_level() -> &'static str {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            "AVX-512 (x86-v4)"
+        } else if std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("fma")
+        {
+            "AVX2 + FMA (x86-v3), no AVX-512"
+        } else {
+            "SSE only (below x86-v3)"
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        "not x86-64"
+    }
+}

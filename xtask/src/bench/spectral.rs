@@ -8,7 +8,7 @@
 //! measure, `max ‖Kφ − λMφ‖ / ‖Kφ‖` over non-zero λ (both rows' notes give it).
 
 use super::BenchRow;
-use super::cpu::best_of;
+use super::cpu::{best_of, simd_level};
 use super::peer::{PeerEnv, run_json, run_json_threads};
 use crate::fixtures::BoxError;
 use eigen::{EigenInfo, EigenOptions, Mass, lowest_eigenpairs, relative_residuals};
@@ -301,7 +301,8 @@ pub fn run(dir: &Path, peer: bool) -> Result<Vec<BenchRow>, BoxError> {
                 peer_value: peer_s,
                 ratio: peer_s.map(|p| p / seq.seconds),
                 notes: format!(
-                    "{n} vertices, smallest relative eigenvalue gap {gap:.1e}; ours one thread, best of {repeat}, {} pairs, our max_relres {:.1e}, max backward error {:.1e}, orthogonality {:.1e}; {peer_note}; {per_pair:.2} solves per converged pair, {steps} block Lanczos steps; {}; floor (1 factorisation + {k} solves {:.3} s + one orthogonalisation of {k} vectors {ortho:.3} s) {:.3} s; peak RSS {} MiB",
+                    "{n} vertices, smallest relative eigenvalue gap {gap:.1e}; SIMD {}; ours one thread, best of {repeat}, {} pairs, our max_relres {:.1e}, max backward error {:.1e}, orthogonality {:.1e}; {peer_note}; {per_pair:.2} solves per converged pair, {steps} block Lanczos steps; {}; floor (1 factorisation + {k} solves {:.3} s + one orthogonalisation of {k} vectors {ortho:.3} s) {:.3} s; peak RSS {} MiB",
+                    simd_level(),
                     seq.info.values.len(),
                     seq.relres,
                     seq.info.residuals.iter().copied().fold(0.0, f64::max),
