@@ -159,6 +159,8 @@ pub struct Session {
     /// (piece, index) of each id.
     order: Vec<(usize, usize)>,
     basis: Option<MorphBasis>,
+    /// Values per frame: the targets, or 3 per drawn vertex (fixed by the body and basis).
+    width: usize,
     fps: f64,
     serial: u32,
     frames: Frames,
@@ -203,6 +205,10 @@ impl Session {
         let mut projection = Projection::new();
         let motion = animation.solve_cached(&mut projection)?;
         let basis = MorphBasis::new(&scene.body, &motion, MAX_TARGETS)?;
+        let width = match &basis {
+            Some(b) => b.targets.len(),
+            None => 3 * drawn(&scene.body).0.len(),
+        };
         let mut session = Session {
             scene,
             file,
@@ -211,6 +217,7 @@ impl Session {
             motion,
             order,
             basis,
+            width,
             fps,
             serial: 0,
             frames: Frames { times: Vec::new(), values: Vec::new(), width: 0 },
@@ -381,12 +388,11 @@ impl Session {
     /// `GET /api/mesh`: the drawn surface and the morph targets (docs/editor.md).
     pub fn mesh_bytes(&self) -> Result<Vec<u8>> {
         let body = &self.scene.body;
-        let (_, elements) = drawn(body);
         match &self.basis {
-            Some(b) => Ok(wire::mesh(&b.base, &elements, &b.targets)),
+            Some(b) => Ok(wire::mesh(&b.base, &b.elements, &b.targets)),
             None => {
                 let rest = drawn_frames(body, &self.motion, &[self.time_range().0])?;
-                Ok(wire::mesh(&rest, &elements, &[]))
+                Ok(wire::mesh(&rest, &drawn(body).1, &[]))
             }
         }
     }
@@ -401,10 +407,7 @@ impl Session {
     fn sample(&self) -> Result<Frames> {
         let (start, end) = self.time_range();
         let times = uniform_times(start, end, self.fps)?;
-        let width = match &self.basis {
-            Some(b) => b.targets.len(),
-            None => 3 * drawn(&self.scene.body).0.len(),
-        };
+        let width = self.width;
         if times.len().saturating_mul(width) > MAX_FRAME_VALUES {
             return Err(edit_error(
                 "keyframes",
@@ -417,13 +420,12 @@ impl Session {
                 ),
             ));
         }
-        let (values, width): (Vec<f64>, usize) = match &self.basis {
-            Some(b) => (b.weights(&self.motion, &times)?, b.targets.len()),
-            None => {
-                let p = drawn_frames(&self.scene.body, &self.motion, &times)?;
-                let width = 3 * p.len() / times.len().max(1);
-                (p.iter().flat_map(|v| [v.x, v.y, v.z]).collect(), width)
-            }
+        let values: Vec<f64> = match &self.basis {
+            Some(b) => b.weights(&self.motion, &times)?,
+            None => drawn_frames(&self.scene.body, &self.motion, &times)?
+                .iter()
+                .flat_map(|v| [v.x, v.y, v.z])
+                .collect(),
         };
         if let Some(i) = values.iter().position(|v| !(v.is_finite() && v.abs() < f32::MAX as f64)) {
             return Err(Error::Spacetime(spacetime::Error::NonFinite {
