@@ -23,7 +23,7 @@ pub struct ServeArgs {
     /// Keep the preprocess in this file (as `modal animate --preprocessed`).
     #[arg(long, value_name = "FILE.json")]
     pub preprocessed: Option<PathBuf>,
-    /// Open the page in the system's browser (xdg-open, open or start).
+    /// Open the page in the system's browser (xdg-open; open on macOS, explorer on Windows).
     #[arg(long)]
     pub open: bool,
 }
