@@ -26,7 +26,7 @@
 use crate::error::{Error, Result};
 use crate::jacobi::JacobiOperator;
 use eigen::{
-    Analysis, EigenOptions, Factor, Mass, Shift, count_below_on, full_spectrum, lowest_eigenpairs,
+    Analysis, EigenOptions, Mass, Shift, count_below_on, full_spectrum, lowest_eigenpairs,
     ordering::Ordering, shifted,
 };
 use faer::{Mat, Par};
@@ -46,7 +46,7 @@ pub const DEFAULT_ZERO_TOL: f64 = 0.05;
 pub const DENSE_LIMIT: usize = 8000;
 
 /// Largest accepted relative residual of the test solve of an LDLᵀ factor
-/// ([`Factor::test_solve_residual`], shared with `spectral`'s inertia certificate).
+/// ([`eigen::Factor::test_solve_residual`], shared with `spectral`'s inertia certificate).
 pub use eigen::FACTOR_CHECK;
 
 /// How the index is counted.
@@ -106,6 +106,9 @@ pub struct StabilityIndex {
     pub negative_eigenvalues: Option<Vec<f64>>,
     /// The eigenvalues in `[−ε, ε]` (eigen and dense).
     pub zero_eigenvalues: Option<Vec<f64>>,
+    /// The lowest eigenvalues, ascending: at least [`INDEX_EIGENVALUES`] (or all of them),
+    /// every one in `[−∞, ε]` and the first above (eigen and dense).
+    pub lowest_eigenvalues: Option<Vec<f64>>,
     /// The smallest eigenvalue above 0 (eigen and dense).
     pub smallest_positive: Option<f64>,
     /// The largest eigenvalue below 0 (eigen and dense).
@@ -211,6 +214,7 @@ fn by_inertia(op: &JacobiOperator, eps: f64) -> Result<StabilityIndex> {
         epsilon: eps,
         negative_eigenvalues: None,
         zero_eigenvalues: None,
+        lowest_eigenvalues: None,
         smallest_positive: None,
         largest_negative: None,
         vectors: None,
@@ -239,6 +243,9 @@ fn from_values(
         epsilon: eps,
         negative_eigenvalues: Some(values[..index].to_vec()),
         zero_eigenvalues: Some(values[index..index + nullity].to_vec()),
+        lowest_eigenvalues: Some(
+            values[..values.len().min(INDEX_EIGENVALUES.max(index + nullity + 1))].to_vec(),
+        ),
         smallest_positive: values.iter().copied().find(|&l| l > 0.0),
         largest_negative: values.iter().copied().rev().find(|&l| l < 0.0),
         vectors,
@@ -254,9 +261,14 @@ fn by_eigen(op: &JacobiOperator, eps: f64, opts: &IndexOptions) -> Result<Stabil
     }
     let mut eigen = opts.eigen.clone();
     if eigen.shift == Shift::Auto {
-        eigen.shift = Shift::Below(shift_below(op)?);
+        // A shift just below the spectrum, on the scale of the eigenvalues near zero (see
+        // `EIGEN_SHIFT_START`).
+        eigen.shift = Shift::Doubling(-EIGEN_SHIFT_START * 4.0 * std::f64::consts::PI / op.area);
     }
-    let mut k = 8.min(n - 1);
+    if eigen.block.is_none() {
+        eigen.block = Some(EIGEN_BLOCK);
+    }
+    let mut k = INDEX_EIGENVALUES.min(n - 1);
     loop {
         let info = lowest_eigenpairs(&op.b, Mass::Diagonal(&op.mass), k, &eigen)?;
         let done = info.values.last().is_some_and(|&l| l > eps);
@@ -269,24 +281,25 @@ fn by_eigen(op: &JacobiOperator, eps: f64, opts: &IndexOptions) -> Result<Stabil
     }
 }
 
-/// A shift just below the spectrum, on the scale of the eigenvalues near zero: the first
-/// `σ = −2ʲ · 4π/area` (j = 0, 1, …) at which `B − σM` is positive definite (one Cholesky
-/// attempt each). The solver's own search starts at `−10⁻⁴ tr B / tr M`, which is right for
-/// Laplacians but, for the index, lies far below the few negative eigenvalues; the wanted
-/// `θ = 1/(λ − σ)` are then nearly equal and Lanczos needs many restarts (measured on the
+/// The eigen method's shift search starts at `σ₀ = −4π/area` and doubles it until `B − σM` is
+/// positive definite (one symbolic analysis, one Cholesky attempt per σ, the successful factor
+/// kept: [`Shift::Doubling`]). The solver's own search starts at `−10⁻⁴ tr B / tr M`, which is
+/// right for Laplacians but, for the index, lies far below the few negative eigenvalues; the
+/// wanted `θ = 1/(λ − σ)` are then nearly equal and Lanczos needs many restarts (measured on the
 /// 250k-vertex catenoid: docs/cmc.md, Performance).
-fn shift_below(op: &JacobiOperator) -> Result<f64> {
-    let unit = 4.0 * std::f64::consts::PI / op.area;
-    let m = Mass::Diagonal(&op.mass);
-    let mut sigma = -unit;
-    for _ in 0..80 {
-        if Factor::cholesky(&shifted(&op.b, &m, sigma)?)?.is_some() {
-            return Ok(sigma);
-        }
-        sigma *= 2.0;
-    }
-    Err(eigen::Error::NoShift { sigma }.into())
-}
+const EIGEN_SHIFT_START: f64 = 1.0;
+
+/// Eigenvalues the eigen method computes at least (more when the negative and zero ones
+/// need more): the index, the nullity and the lowest ten eigenvalues, as a user studying
+/// stability wants them.
+pub const INDEX_EIGENVALUES: usize = 10;
+
+/// Block size of the eigen method's Lanczos when the options leave it open: for ten pairs,
+/// block 4 took 96 solves in 24 block steps on the 250k catenoid, block 8 144 solves in 18
+/// (each step a pass over the factor, each vector a pass over the basis), block 2 62 in 31 and
+/// about the same time as 4 (docs/cmc.md, Performance). Block 4 also finds a fourfold
+/// multiplicity directly.
+const EIGEN_BLOCK: usize = 4;
 
 fn by_dense(op: &JacobiOperator, eps: f64, opts: &IndexOptions) -> Result<StabilityIndex> {
     let n = op.n();

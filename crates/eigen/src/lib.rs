@@ -155,7 +155,17 @@ pub enum Shift {
     Auto,
     /// A given σ, which must lie below the spectrum (`K − σM` SPD), else [`Error::NoShift`].
     Below(f64),
+    /// The first of `σ₀, 2σ₀, 4σ₀, …` (σ₀ < 0, at most [`DOUBLINGS`] tries) below the spectrum,
+    /// each tried by a Cholesky attempt on one symbolic analysis; the successful factor is the
+    /// one Lanczos uses. For a caller who knows the scale of the lowest eigenvalues (the
+    /// stability index: `σ₀ = −4π/area`), where [`Shift::Auto`]'s search, made for
+    /// Laplacians, would start far above and bisect.
+    Doubling(f64),
 }
+
+/// Most tries of [`Shift::Doubling`] (2⁸⁰ σ₀ is beyond any spectrum of finite doubles that a
+/// Cholesky can factor).
+pub const DOUBLINGS: usize = 80;
 
 /// Solver options. `Default` gives what a user should want: backward errors near 1e-14 and a
 /// certified, complete set.
@@ -702,6 +712,24 @@ pub(crate) fn find_shift(
             Some(l) => Ok((sigma, l)),
             None => Err(Error::NoShift { sigma }),
         };
+    }
+    if let Shift::Doubling(start) = shift {
+        if !(start.is_finite() && start < 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "shift",
+                reason: format!(
+                    "the doubling search starts at σ₀ = {start}; it must be finite and < 0"
+                ),
+            });
+        }
+        let mut sigma = start;
+        for _ in 0..DOUBLINGS {
+            if let Some(l) = try_factor(sigma)? {
+                return Ok((sigma, l));
+            }
+            sigma *= 2.0;
+        }
+        return Err(Error::NoShift { sigma });
     }
     let mut sigma = -1e-4 * scale;
     let mut failed: Option<f64> = None;

@@ -192,6 +192,10 @@ pub fn run(args: &IndexArgs) -> Result<()> {
         if let Some(neg) = &report.negative_eigenvalues {
             writeln!(out, "negative eigenvalues: {neg:?}")?;
         }
+        if let Some(low) = &best.lowest_eigenvalues {
+            let low: Vec<String> = low.iter().map(|v| format!("{v:.6e}")).collect();
+            writeln!(out, "lowest eigenvalues: {}", low.join(", "))?;
+        }
         let show = |x: Option<f64>| x.map_or("—".to_string(), |v| format!("{v:.6e}"));
         writeln!(
             out,

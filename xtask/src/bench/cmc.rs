@@ -73,19 +73,19 @@ pub fn run(dir: &Path, peer: bool) -> Result<Vec<BenchRow>, BoxError> {
     ));
     let (te, ecount) = best_of(1, || stability_index(&op, Method::Eigen, &opts));
     let ecount = ecount?;
+    let lowest = ecount.lowest_eigenvalues.clone().unwrap_or_default();
     rows.push(row(
         format!("cmc/catenoid{}k/index-eigen", nverts / 1000),
         te.wall,
         None,
         format!(
-            "shift-and-invert Lanczos until λ > ε; index {}, λ₁ = {:.6}",
+            "shift-and-invert Lanczos (block 4, shift doubled from −4π/area), certified by an inertia count; index {} nullity {}, the lowest {} eigenvalues {:.4}…{:.4}; goal (issue 20) ≤ 1.5 s: {}",
             ecount.index,
-            ecount
-                .negative_eigenvalues
-                .as_ref()
-                .and_then(|v| v.first())
-                .copied()
-                .unwrap_or(f64::NAN)
+            ecount.nullity,
+            lowest.len(),
+            lowest.first().copied().unwrap_or(f64::NAN),
+            lowest.last().copied().unwrap_or(f64::NAN),
+            if te.wall <= 1.5 { "met" } else { "not met" }
         ),
     ));
 
