@@ -45,7 +45,8 @@
 //! - dense (`dense`): the full dense spectrum ([`full_spectrum`]) for small problems;
 //! - [`Mass`]: diagonal or sparse mass matrices; [`sparse`]: the CSC type and its helpers;
 //!   [`Progress`]: the progress callback the whole workspace shares; [`rng`]: the seeded
-//!   generator of start blocks.
+//!   generator of start blocks; [`simd_level`]: the SIMD level of the kernels and its cap
+//!   ([`SIMD_VARIABLE`]).
 //!
 //! Method (see [`lowest_eigenpairs`]):
 //! 1. **Shift.** σ below the whole spectrum, found by attempting a sparse Cholesky of `K − σM`
@@ -81,6 +82,7 @@ mod mass;
 pub mod ordering;
 pub mod progress;
 pub mod rng;
+mod simd;
 mod slicing;
 pub mod sparse;
 mod split_cholesky;
@@ -94,6 +96,7 @@ pub use factor::{
 };
 pub use mass::{Mass, diagonal_of, sparse_apply};
 pub use progress::{NoProgress, Progress};
+pub use simd::{SIMD_VARIABLE, SimdLevel, simd_level};
 
 /// Run two independent halves of a block operation: `second` on a scoped thread beside `first`
 /// when `threads`, otherwise `first` then `second`. Each half does the same arithmetic either

@@ -151,7 +151,7 @@ fn chunk<const R: usize>(
     }
     // The substitutions are plain loops over `[f64; R]` rows inlined into pulp's dispatch, so
     // they are compiled for AVX-512 or AVX2/FMA where the CPU has it.
-    pulp::Arch::new().dispatch(Substitute { sn, w: &mut *w });
+    crate::simd::arch().dispatch(Substitute { sn, w: &mut *w });
     scatter(rhs, w, src);
     R
 }
@@ -203,13 +203,13 @@ impl<const R: usize> pulp::WithSimd for Pass<'_, '_, R> {
 /// factor's own order; see [`Pass`]).
 pub(crate) fn forward_upto<const R: usize>(sn: &Supernodes<'_>, w: &mut [[f64; R]], limit: usize) {
     debug_assert!(!sn.unit);
-    pulp::Arch::new().dispatch(Pass { sn, w, limit, forward: true });
+    crate::simd::arch().dispatch(Pass { sn, w, limit, forward: true });
 }
 
 /// Back substitution with the first `limit` columns of an `LLᵀ` factor (see [`Pass`]).
 pub(crate) fn backward_upto<const R: usize>(sn: &Supernodes<'_>, w: &mut [[f64; R]], limit: usize) {
     debug_assert!(!sn.unit);
-    pulp::Arch::new().dispatch(Pass { sn, w, limit, forward: false });
+    crate::simd::arch().dispatch(Pass { sn, w, limit, forward: false });
 }
 
 /// `rhs[src(i), ·] = w[i]`, through column slices when the columns are contiguous.
@@ -409,7 +409,7 @@ fn backward_node<const R: usize>(
 pub(crate) fn dense_solve<const R: usize>(l: &[f64], n: usize, w: &mut [[f64; R]]) {
     debug_assert_eq!(l.len(), n * n);
     debug_assert_eq!(w.len(), n);
-    pulp::Arch::new().dispatch(Dense { l, n, w });
+    crate::simd::arch().dispatch(Dense { l, n, w });
 }
 
 /// [`dense_solve`] for [`pulp::Arch::dispatch`].

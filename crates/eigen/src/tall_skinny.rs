@@ -88,7 +88,7 @@ fn t_group<const RW: usize>(
             }
         }
         let op = Chunk { v: &vcols, r0, rows: &mut rows[..len], coef: &mut acc, sub: false };
-        pulp::Arch::new().dispatch(op);
+        crate::simd::arch().dispatch(op);
     }
     for (j, a) in acc.iter().enumerate() {
         for (l, &x) in a[..g].iter().enumerate() {
@@ -119,7 +119,7 @@ fn sub_group<const RW: usize>(w: MatMut<'_, f64>, v: MatRef<'_, f64>, c: MatRef<
             }
         }
         let op = Chunk { v: &vcols, r0, rows: &mut rows[..len], coef: &mut coef, sub: true };
-        pulp::Arch::new().dispatch(op);
+        crate::simd::arch().dispatch(op);
         for (i, row) in rows[..len].iter().enumerate() {
             for (&x, wc) in row.iter().zip(wcols.iter_mut()) {
                 wc[r0 + i] = x;
@@ -192,7 +192,7 @@ fn fused_group<const RW: usize>(
             acc: av,
             dcoef: &mut dcoef,
         };
-        pulp::Arch::new().dispatch(op);
+        crate::simd::arch().dispatch(op);
         for (i, row) in qrows[..len].iter().enumerate() {
             for (&x, qc) in row.iter().zip(qcols.iter_mut()) {
                 qc[r0 + i] = x;
@@ -201,7 +201,7 @@ fn fused_group<const RW: usize>(
         // The projection onto the corrected chunk of `Q`, as `t_product` does it.
         let qref: Vec<&[f64]> = qcols.iter().map(|c| &c[..]).collect();
         let op = Chunk { v: &qref, r0, rows: &mut wrows[..len], coef: aq, sub: false };
-        pulp::Arch::new().dispatch(op);
+        crate::simd::arch().dispatch(op);
     }
     for (j, a) in acc.iter().enumerate() {
         for (l, &x) in a[..g].iter().enumerate() {

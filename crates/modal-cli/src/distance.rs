@@ -7,9 +7,8 @@ use crate::output::{JsonStyle, print_report};
 use crate::spectral_common::{NormalsArg, load_surface, solve_with_bar, write_fields};
 use mesh_core::ScalarField;
 use spectral::Boundary;
-use spectral::distance::{feature_distance, similar_points};
+use spectral::distance::{DistanceDefaults, default_modes, feature_distance, similar_points};
 use spectral::operator::{OperatorKind, eigenproblem};
-use spectral::signature::default_time_range;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -24,19 +23,19 @@ pub struct DistanceArgs {
     /// The picked vertex (0-based index).
     #[arg(long)]
     pub from: usize,
-    /// Lower end of the time range (default 4 ln 10 / λ_max).
+    /// Lower end of the time range (default 0.4 ln 10 / λ_max: a tenth of the signature's).
     #[arg(long)]
     pub t1: Option<f64>,
-    /// Upper end of the time range (default 4 ln 10 / λ_min⁺).
+    /// Upper end of the time range (default max(0.04 ln 10 / λ_min⁺, 2 t1)).
     #[arg(long)]
     pub t2: Option<f64>,
-    /// Number of eigenpairs of A used.
-    #[arg(long, default_value_t = 100)]
-    pub k: usize,
+    /// Number of eigenpairs of A used (default ⌈vertices/50⌉, between 100 and 200).
+    #[arg(long)]
+    pub k: Option<usize>,
     /// Quadrature samples in log t.
     #[arg(long, default_value_t = 64)]
     pub samples: usize,
-    /// Similar points: distance at most this (default: 5 % of the largest distance).
+    /// Similar points: distance at most this (default: 15 % of the largest distance).
     #[arg(long)]
     pub threshold: Option<f64>,
     /// Vertex-normal weighting of A.
@@ -62,14 +61,14 @@ pub fn run(args: &DistanceArgs) -> Result<()> {
         )));
     }
     let p = eigenproblem(&mesh, OperatorKind::Modified(args.normals.into()), Boundary::Free)?;
-    let k = args.k.min(p.index.len().saturating_sub(1));
+    let k = args.k.unwrap_or(default_modes(mesh.n_vertices())).min(p.index.len().saturating_sub(1));
     let info = solve_with_bar(&p, k)?;
-    let (d1, d2) = default_time_range(&info.values)?;
-    let (t1, t2) = (args.t1.unwrap_or(d1), args.t2.unwrap_or(d2));
+    let defaults = DistanceDefaults::for_values(&info.values)?;
+    let (t1, t2) = (args.t1.unwrap_or(defaults.t1), args.t2.unwrap_or(defaults.t2));
     let distances =
         feature_distance(&info.values, info.vectors.as_ref(), args.from, t1, t2, args.samples)?;
     let dmax = distances.iter().copied().fold(0.0, f64::max);
-    let threshold = args.threshold.unwrap_or(0.05 * dmax);
+    let threshold = args.threshold.unwrap_or(defaults.threshold_fraction * dmax);
     let similar = similar_points(&distances, threshold);
     if let Some(out) = &args.output {
         let mut flag = vec![0.0; distances.len()];

@@ -59,6 +59,66 @@ pub fn feature_distance(
     Ok(d2.into_iter().map(f64::sqrt).collect())
 }
 
+/// The default parameters of the feature distance for a computed spectrum (what `modal
+/// distance` uses when no option is given), chosen on CAD parts with sharp edges (boxes and
+/// brackets without fillets meshed by gmsh, their B-rep edges as ground truth; `cargo xtask
+/// bench distance --peer`, figures in docs/spectral.md):
+///
+/// - `t1 = T1 / 10` and `t2 = max(T2 / 100, 2 t1)`, with `[T1, T2]` the signature's range
+///   ([`crate::signature::default_time_range`]: `T1 = 4 ln 10 / λ_max`, `T2 = 4 ln 10 /
+///   λ_min⁺`). Sharp features are local: at times this short the signature of a crease vertex
+///   is dominated by the normal jump across it, not by where on the part it lies. Both ends
+///   scale like 1/λ, so like the area (length²): the defaults do not change when a mesh is
+///   scaled, and `t1` shrinks as more modes are computed (λ_max grows with k).
+/// - Similar points: within [`DEFAULT_THRESHOLD_FRACTION`] of the largest distance from the
+///   picked vertex.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DistanceDefaults {
+    /// Lower end of the time range.
+    pub t1: f64,
+    /// Upper end of the time range.
+    pub t2: f64,
+    /// Similar points lie within this fraction of the largest distance from the picked vertex.
+    pub threshold_fraction: f64,
+}
+
+/// The default similar-point threshold, as a fraction of the largest distance (see
+/// [`DistanceDefaults`]). With the default times and k = 100, fractions 0.1–0.25 all gave recall ≥ 0.83 and
+/// no crease vertex similar to a face vertex on the four benchmark parts; 0.15 keeps the
+/// precision at its best (0.89–1.00) and the recall ≥ 0.98. The earlier default 0.05 with the
+/// full signature range gave precision 0.57–0.75.
+pub const DEFAULT_THRESHOLD_FRACTION: f64 = 0.15;
+
+/// The default number of modes for a mesh of `n_vertices`: `⌈n/50⌉`, at least 100 and at most
+/// 200. The shortest default time is about `1/λ_k` and the heat spreads over `√t` in that time;
+/// with `λ_k ≈ 4πk/area` (Weyl) and `area/n` per vertex, `k ∝ n` keeps that spread at a few
+/// rings of the mesh, which is what sharp features need: on the benchmark parts (5–10k vertices)
+/// 100 modes gave precision 0.89–0.90 on the brackets, `⌈n/50⌉` 0.99–1.00 (docs/spectral.md).
+/// The cap keeps large meshes affordable; there features are resolved to `√(area/200)`.
+pub fn default_modes(n_vertices: usize) -> usize {
+    n_vertices.div_ceil(MODES_DIVISOR).clamp(MIN_DEFAULT_MODES, MAX_DEFAULT_MODES)
+}
+
+/// Vertices per default mode ([`default_modes`]).
+pub const MODES_DIVISOR: usize = 50;
+/// Fewest default modes ([`default_modes`]).
+pub const MIN_DEFAULT_MODES: usize = 100;
+/// Most default modes ([`default_modes`]).
+pub const MAX_DEFAULT_MODES: usize = 200;
+
+impl DistanceDefaults {
+    /// The defaults for the eigenvalues `values` (ascending, at least one positive).
+    pub fn for_values(values: &[f64]) -> Result<DistanceDefaults> {
+        let (t1, t2) = crate::signature::default_time_range(values)?;
+        let t1 = 0.1 * t1;
+        Ok(DistanceDefaults {
+            t1,
+            t2: (0.01 * t2).max(2.0 * t1),
+            threshold_fraction: DEFAULT_THRESHOLD_FRACTION,
+        })
+    }
+}
+
 /// The vertices whose distance is at most `threshold`, in increasing index order (the picked
 /// vertex itself included, at distance 0).
 pub fn similar_points(distances: &[f64], threshold: f64) -> Vec<usize> {
@@ -69,6 +129,29 @@ pub fn similar_points(distances: &[f64], threshold: f64) -> Vec<usize> {
 mod tests {
     use super::*;
     use faer::Mat;
+
+    #[test]
+    fn defaults_follow_the_signature_range() {
+        // T1 = 4 ln 10 / 400, T2 = 4 ln 10 / 1 (the zero mode skipped).
+        let c = 4.0 * std::f64::consts::LN_10;
+        let d = DistanceDefaults::for_values(&[0.0, 1.0, 50.0, 400.0]).unwrap();
+        // Equal up to the rounding of the products (a few ulps).
+        assert!((d.t1 - 0.1 * c / 400.0).abs() < 1e-15 * d.t1);
+        assert!((d.t2 - 0.01 * c).abs() < 1e-15 * d.t2);
+        assert_eq!(d.threshold_fraction, DEFAULT_THRESHOLD_FRACTION);
+        // A narrow spectrum: t2 is kept at twice t1.
+        let d = DistanceDefaults::for_values(&[1.0, 2.0]).unwrap();
+        assert_eq!(d.t2, 2.0 * d.t1);
+        assert!(DistanceDefaults::for_values(&[0.0]).is_err());
+    }
+
+    #[test]
+    fn default_modes_grow_with_the_mesh_between_the_bounds() {
+        assert_eq!(default_modes(10), MIN_DEFAULT_MODES);
+        assert_eq!(default_modes(6995), 140);
+        assert_eq!(default_modes(8324), 167);
+        assert_eq!(default_modes(1_000_000), MAX_DEFAULT_MODES);
+    }
 
     #[test]
     fn distance_is_a_pseudometric_on_random_modes() {

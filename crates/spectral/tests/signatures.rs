@@ -84,3 +84,78 @@ fn feature_distance_finds_the_fold() {
     let sim = similar_points(&d, fold_d[fold_d.len() / 2]);
     assert!(sim.contains(&from));
 }
+
+#[test]
+fn default_feature_distance_separates_the_edges_of_a_box_from_its_faces() {
+    use mesh_core::generate::{BlockParams, block};
+    use spectral::distance::{DistanceDefaults, default_modes};
+    // A 1 × 0.62 × 0.41 box, 1266 vertices: the crease vertices are those with two coordinates
+    // on the box's bounds. The benchmark's gmsh parts (docs/spectral.md) are irregular; this
+    // regular one keeps the contract of the defaults in the test suite.
+    let size = [1.0, 0.62, 0.41];
+    let g = block(&BlockParams { size, n: [22, 14, 9] }).unwrap();
+    let mesh = &g.mesh;
+    let bounds = |v: usize| {
+        let x = mesh.positions()[v];
+        (0..3).filter(|&a| x[a].abs() < 1e-12 || (x[a] - size[a]).abs() < 1e-12).count()
+    };
+    let n = mesh.n_vertices();
+    let crease: Vec<bool> = (0..n).map(|v| bounds(v) >= 2).collect();
+    // Grid steps (rings of this grid mesh).
+    let h = [size[0] / 22.0, size[1] / 14.0, size[2] / 9.0];
+    let modes = mesh_modes(
+        mesh,
+        OperatorKind::Modified(mesh_core::curvature::NormalWeighting::Uniform),
+        Boundary::Free,
+        default_modes(n),
+        &EigenOptions::default(),
+    )
+    .unwrap();
+    let d = DistanceDefaults::for_values(&modes.values).unwrap();
+    let similar_from = |v: usize| {
+        let dist =
+            feature_distance(&modes.values, modes.vectors.as_ref(), v, d.t1, d.t2, 64).unwrap();
+        let dmax = dist.iter().copied().fold(0.0, f64::max);
+        similar_points(&dist, d.threshold_fraction * dmax)
+    };
+    // From the middle of the long edge y = z = 0.
+    let edge = (0..n)
+        .filter(|&v| crease[v] && bounds(v) == 2)
+        .min_by(|&a, &b| {
+            let (pa, pb) = (mesh.positions()[a], mesh.positions()[b]);
+            let da = (pa[0] - 0.5).abs() + pa[1].abs() + pa[2].abs();
+            let db = (pb[0] - 0.5).abs() + pb[1].abs() + pb[2].abs();
+            da.total_cmp(&db)
+        })
+        .unwrap();
+    let sim = similar_from(edge);
+    // A vertex lies on a face, where one of its three step counts to the bounds is 0; its ring
+    // distance to the nearest crease is the second smallest.
+    let near = |v: usize| {
+        let x = mesh.positions()[v];
+        let mut s: Vec<usize> =
+            (0..3).map(|a| ((x[a].min(size[a] - x[a])) / h[a]).round() as usize).collect();
+        s.sort();
+        s[1] <= 2
+    };
+    let precision = sim.iter().filter(|&&q| near(q)).count() as f64 / sim.len() as f64;
+    let ncrease = crease.iter().filter(|&&c| c).count() as f64;
+    let recall = sim.iter().filter(|&&q| crease[q]).count() as f64 / ncrease;
+    // The goals of issue 20 (item 5): precision ≥ 0.9 at recall ≥ 0.7.
+    assert!(precision >= 0.9 && recall >= 0.7, "precision {precision}, recall {recall}");
+    // From the middle of the largest face z = 0: no crease vertex is similar.
+    let face = (0..n)
+        .min_by(|&a, &b| {
+            let (pa, pb) = (mesh.positions()[a], mesh.positions()[b]);
+            let da = (pa[0] - 0.5).abs() + (pa[1] - 0.31).abs() + pa[2].abs();
+            let db = (pb[0] - 0.5).abs() + (pb[1] - 0.31).abs() + pb[2].abs();
+            da.total_cmp(&db)
+        })
+        .unwrap();
+    let from_face = similar_from(face);
+    assert!(
+        from_face.iter().all(|&q| !crease[q]),
+        "{} crease vertices",
+        from_face.iter().filter(|&&q| crease[q]).count()
+    );
+}

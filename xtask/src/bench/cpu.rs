@@ -51,9 +51,19 @@ pub fn process_cpu_seconds() -> Option<f64> {
     Some((utime + stime) * CPU_RESOLUTION_SECONDS)
 }
 
-/// The widest x86 SIMD level this CPU offers, which faer's and `eigen`'s pulp kernels dispatch
-/// to at run time (issue 20: the goals must hold on AVX2-only hosts too).
-pub fn simd_level() -> &'static str {
+/// The widest x86 SIMD level this CPU offers, which faer's pulp kernels dispatch to at run time,
+/// and the level `eigen`'s own kernels run at (capped by `MODAL_SIMD`, [`eigen::SIMD_VARIABLE`];
+/// issue 20: the goals must hold on AVX2-only hosts too).
+pub fn simd_level() -> String {
+    let cpu = cpu_simd();
+    let ours = eigen::simd_level().name();
+    match std::env::var(eigen::SIMD_VARIABLE) {
+        Ok(v) => format!("CPU {cpu}; eigen's kernels {ours} ({}={v})", eigen::SIMD_VARIABLE),
+        Err(_) => format!("CPU {cpu}; eigen's kernels {ours}"),
+    }
+}
+
+fn cpu_simd() -> &'static str {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx512f") {

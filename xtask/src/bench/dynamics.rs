@@ -87,8 +87,8 @@ fn case(
         peer_value: None,
         ratio: None,
         notes: format!(
-            "{n} dofs, {} modes, kernel {}; assembly (G + Lemma 1 rest Hessian) {:.3} s, eigensolve {:.3} s; our max_relres {rel:.1e}; rayon default threads",
-            vals.len(), lin.kernel_dim, lin.timing.assembly, lin.timing.eigensolve
+            "{n} dofs, {} modes, kernel {}; assembly (G + Lemma 1 rest Hessian) {:.3} s, eigensolve {:.3} s; our max_relres {rel:.1e}; rayon default threads; SIMD {}",
+            vals.len(), lin.kernel_dim, lin.timing.assembly, lin.timing.eigensolve, super::cpu::simd_level()
         ),
     });
     rows.push(BenchRow {

@@ -7,6 +7,7 @@
 
 mod cmc;
 mod cpu;
+mod distance;
 mod dynamics;
 mod editor;
 mod io;
@@ -26,7 +27,7 @@ use std::process::Command;
 /// Arguments of `cargo xtask bench`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct BenchArgs {
-    /// The benchmark to run (all when omitted). Known: `io`, `spectral`, `ordering`, `wiggly`, `cmc`, `dynamics`, `patchlayout`, `spacetime`, `editor`.
+    /// The benchmark to run (all when omitted). Known: `io`, `spectral`, `distance`, `ordering`, `wiggly`, `cmc`, `dynamics`, `patchlayout`, `spacetime`, `editor`.
     pub name: Option<String>,
     /// Also run the peer scripts, creating their Python environment under target/peer-venv
     /// if needed (needs PyPI access the first time).
@@ -57,6 +58,7 @@ pub struct BenchRow {
 const BENCHES: &[&str] = &[
     "io",
     "spectral",
+    "distance",
     "ordering",
     "wiggly",
     "cmc",
@@ -105,6 +107,7 @@ pub fn run_inner(args: &BenchArgs) -> Result<bool, BoxError> {
         let rows = match name {
             "io" => io::run(&dir, args.peer)?,
             "spectral" => spectral::run(&dir, args.peer)?,
+            "distance" => distance::run(&dir, args.peer)?,
             "ordering" => ordering::run(&dir, args.peer)?,
             "wiggly" => wiggly::run(&dir, args.peer)?,
             "cmc" => cmc::run(&dir, args.peer)?,
