@@ -7,8 +7,8 @@ across the part so the sampling is not uniform) and writes, for every part NAME:
 
 - OUT_DIR/NAME.obj: the surface triangle mesh (vertices welded, 0-based order kept);
 - OUT_DIR/NAME.json: {"vertices", "triangles", "crease": [vertex indices on B-rep edges whose two
-  faces meet at more than 40 degrees], "corners": [vertices on B-rep corners], "edges": number of
-  crease B-rep edges}.
+  faces' normals differ by more than 40 degrees at the edge's middle], "corners": [vertices on
+  B-rep corners], "edges": number of crease B-rep edges}.
 
 The B-rep edges are the ground truth: a mesh vertex is a crease vertex when gmsh placed it on a
 model curve (dimension 1) that separates two different faces (seams of periodic faces such as a
@@ -16,6 +16,7 @@ cylinder's are left out). Prints one JSON object: the parts written.
 """
 
 import json
+import math
 import os
 import sys
 
@@ -93,8 +94,11 @@ def mesh_part(name, build, h, out):
     edges = 0
     for dim, ctag in gmsh.model.getEntities(1):
         up, _ = gmsh.model.getAdjacencies(1, ctag)
-        if len(set(up)) < 2:
+        faces = sorted(set(up))
+        if len(faces) != 2:
             continue  # a seam of one periodic face, not a feature edge
+        if dihedral_degrees(ctag, faces) <= 40.0:
+            continue  # a split line between two faces that meet smoothly (none in these parts)
         edges += 1
         ntags, _, _ = gmsh.model.mesh.getNodes(1, ctag, includeBoundary=True)
         crease.update(index[int(t)] for t in ntags)
@@ -121,6 +125,19 @@ def mesh_part(name, build, h, out):
             fh,
         )
     return {"name": name, "vertices": len(xyz), "triangles": len(tris), "crease": len(crease), "edges": edges}
+
+
+def dihedral_degrees(curve, faces):
+    """The angle between the two faces' normals at the middle of the curve, 0 to 90 degrees
+    (OpenCASCADE orients faces by their own parametrisation, so the sign is not used)."""
+    lo, hi = gmsh.model.getParametrizationBounds(1, curve)
+    xyz = gmsh.model.getValue(1, curve, [0.5 * (lo[0] + hi[0])])
+    normals = []
+    for f in faces:
+        uv = gmsh.model.getParametrization(2, f, xyz)
+        normals.append(gmsh.model.getNormal(f, uv))
+    c = abs(sum(a * b for a, b in zip(normals[0], normals[1])))
+    return math.degrees(math.acos(min(1.0, c)))
 
 
 def orient(tris, xyz):

@@ -268,9 +268,17 @@ fn by_eigen(op: &JacobiOperator, eps: f64, opts: &IndexOptions) -> Result<Stabil
     if eigen.block.is_none() {
         eigen.block = Some(EIGEN_BLOCK);
     }
+    if eigen.analysis_cache.is_none() {
+        // One symbolic analysis for every run of the doubling loop below.
+        eigen.analysis_cache = Some(std::sync::Arc::new(eigen::AnalysisCache::new()));
+    }
     let mut k = INDEX_EIGENVALUES.min(n - 1);
     loop {
         let info = lowest_eigenpairs(&op.b, Mass::Diagonal(&op.mass), k, &eigen)?;
+        if info.shift.is_finite() {
+            // A further run (more pairs) keeps the shift the search found.
+            eigen.shift = Shift::Below(info.shift);
+        }
         let done = info.values.last().is_some_and(|&l| l > eps);
         if done || info.values.len() >= n - 1 {
             let worst = info.residuals.iter().copied().fold(0.0, f64::max);

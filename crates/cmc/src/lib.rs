@@ -31,7 +31,10 @@ pub mod mean_curvature;
 pub mod threshold;
 
 pub use error::{Error, Result};
-pub use index::{IndexOptions, Method, StabilityIndex, stability_index, stability_index_checked};
+pub use index::{
+    INDEX_EIGENVALUES, IndexOptions, Method, StabilityIndex, stability_index,
+    stability_index_checked,
+};
 pub use jacobi::{JACOBI_T, JacobiOperator, Normals, jacobi_operator};
 pub use mean_curvature::{MeanCurvatureSpread, mean_curvature_spread};
 pub use threshold::{Crossing, lowest_eigenvalue, zero_crossing};

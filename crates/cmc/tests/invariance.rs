@@ -80,6 +80,30 @@ fn eigen_method_values_match_the_dense_spectrum() {
 }
 
 #[test]
+fn the_lanczos_path_gives_the_lowest_ten_eigenvalues_of_the_dense_spectrum() {
+    // The eigen method on its Lanczos path (forced: this size would take the dense path), with
+    // its doubling shift search and block 4.
+    let g = generate::enneper(&EnneperParams { r: 1.5, n_power: 2, nr: 12, ntheta: 48 }).unwrap();
+    let op =
+        jacobi_operator(&g.mesh, &Normals::Weighted(NormalWeighting::Uniform), JACOBI_T).unwrap();
+    let opts = IndexOptions {
+        eigen: eigen::EigenOptions::default().with_method(eigen::Method::Lanczos),
+        ..Default::default()
+    };
+    let e = stability_index(&op, Method::Eigen, &opts).unwrap();
+    let d = stability_index(&op, Method::Dense, &opts).unwrap();
+    assert_eq!((e.index, e.nullity), (d.index, d.nullity));
+    let (le, ld) = (e.lowest_eigenvalues.unwrap(), d.lowest_eigenvalues.unwrap());
+    assert_eq!(le.len(), cmc::INDEX_EIGENVALUES);
+    assert_eq!(ld.len(), cmc::INDEX_EIGENVALUES);
+    assert!(le.windows(2).all(|w| w[0] <= w[1]), "{le:?}");
+    for (x, y) in le.iter().zip(&ld) {
+        // Two backward-stable solvers, as above.
+        assert!((x - y).abs() < 1e-9 * (1.0 + y.abs()), "{x} vs {y}");
+    }
+}
+
+#[test]
 fn disagreement_is_an_error_naming_every_method() {
     let e = cmc::Error::Disagree { counts: vec![(Method::Inertia, 1, 0), (Method::Eigen, 2, 0)] };
     let msg = e.to_string();

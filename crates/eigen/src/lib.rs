@@ -166,8 +166,8 @@ pub enum Shift {
     Doubling(f64),
 }
 
-/// Most tries of [`Shift::Doubling`] (2⁸⁰ σ₀ is beyond any spectrum of finite doubles that a
-/// Cholesky can factor).
+/// Most tries of [`Shift::Doubling`]: σ₀ down to 2⁷⁹ σ₀, some 24 decades below a start on the
+/// scale of the wanted eigenvalues.
 pub const DOUBLINGS: usize = 80;
 
 /// Solver options. `Default` gives what a user should want: backward errors near 1e-14 and a
@@ -726,13 +726,18 @@ pub(crate) fn find_shift(
             });
         }
         let mut sigma = start;
+        let mut tried = start;
         for _ in 0..DOUBLINGS {
+            if !sigma.is_finite() {
+                break;
+            }
             if let Some(l) = try_factor(sigma)? {
                 return Ok((sigma, l));
             }
+            tried = sigma;
             sigma *= 2.0;
         }
-        return Err(Error::NoShift { sigma });
+        return Err(Error::NoShift { sigma: tried });
     }
     let mut sigma = -1e-4 * scale;
     let mut failed: Option<f64> = None;

@@ -17,7 +17,8 @@ use std::sync::OnceLock;
 /// The environment variable that caps the SIMD level: `auto`, `v3` or `scalar`.
 pub const SIMD_VARIABLE: &str = "MODAL_SIMD";
 
-/// The level the kernels run at.
+/// The level the kernels run at (x86; on other targets the kernels run pulp's own levels and
+/// this reports [`SimdLevel::Scalar`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SimdLevel {
     /// No vector instructions.
@@ -92,7 +93,11 @@ mod tests {
         assert_eq!(level_of(capped(detected, Some(SimdLevel::Scalar))), SimdLevel::Scalar);
         let v3 = level_of(capped(detected, Some(SimdLevel::V3)));
         assert!(v3 != SimdLevel::V4);
-        assert!(v3 == SimdLevel::Scalar || v3 == SimdLevel::V3);
+        // A CPU with AVX2 + FMA keeps it under the v3 cap (also when it has AVX-512).
+        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+        if pulp::x86::V3::try_new().is_some() {
+            assert_eq!(v3, SimdLevel::V3);
+        }
         assert_eq!(level_of(capped(detected, None)), level_of(detected));
     }
 }

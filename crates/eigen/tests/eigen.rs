@@ -145,6 +145,49 @@ fn indefinite_matrix_gets_a_shift_below_the_spectrum() {
 }
 
 #[test]
+fn the_doubling_shift_search_stops_at_the_first_shift_below_the_spectrum() {
+    use eigen::{Error, Shift};
+    let (k, m) = grid(40);
+    // K − 60 M: λ_min = 2·(4/h²) sin²(π/80) − 60 ≈ −40.3, so −1, −2, …, −32 fail and −64 is
+    // the first shift below the spectrum.
+    let t: Vec<_> =
+        eigen::sparse::to_triplets(&k)
+            .into_iter()
+            .map(|x| {
+                if x.row == x.col { Triplet::new(x.row, x.col, x.val - 60.0 * m[x.row]) } else { x }
+            })
+            .collect();
+    let ks = from_triplets(k.nrows(), k.ncols(), &t).unwrap();
+    let opts = EigenOptions::default().with_method(Method::Lanczos);
+    let info = lowest_eigenpairs(
+        &ks,
+        Mass::Diagonal(&m),
+        6,
+        &opts.clone().with_shift(Shift::Doubling(-1.0)),
+    )
+    .unwrap();
+    assert_eq!(info.shift, -64.0);
+    assert_eq!(info.stats.factorizations, 7);
+    let exact = exact_grid(40, info.values.len());
+    for (a, b) in info.values.iter().zip(&exact) {
+        // The same accuracy as from the automatic shift (the test above).
+        assert!((a - (b - 60.0)).abs() < 1e-9 * b, "{a} vs {}", b - 60.0);
+    }
+    for bad in [0.0, 1.0, f64::NAN, f64::NEG_INFINITY] {
+        let r = lowest_eigenpairs(
+            &ks,
+            Mass::Diagonal(&m),
+            6,
+            &opts.clone().with_shift(Shift::Doubling(bad)),
+        );
+        assert!(
+            matches!(r, Err(Error::InvalidParameter { name: "shift", .. })),
+            "σ₀ = {bad}: {r:?}"
+        );
+    }
+}
+
+#[test]
 fn bad_requests_are_typed_errors() {
     let (k, m) = grid(10);
     let n = m.len();

@@ -64,7 +64,8 @@ pub fn run(args: &DistanceArgs) -> Result<()> {
     let k = args.k.unwrap_or(default_modes(mesh.n_vertices())).min(p.index.len().saturating_sub(1));
     let info = solve_with_bar(&p, k)?;
     let defaults = DistanceDefaults::for_values(&info.values)?;
-    let (t1, t2) = (args.t1.unwrap_or(defaults.t1), args.t2.unwrap_or(defaults.t2));
+    let t1 = args.t1.unwrap_or(defaults.t1);
+    let t2 = args.t2.unwrap_or(defaults.t2_for(t1));
     let distances =
         feature_distance(&info.values, info.vectors.as_ref(), args.from, t1, t2, args.samples)?;
     let dmax = distances.iter().copied().fold(0.0, f64::max);

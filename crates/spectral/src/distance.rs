@@ -76,17 +76,19 @@ pub fn feature_distance(
 pub struct DistanceDefaults {
     /// Lower end of the time range.
     pub t1: f64,
-    /// Upper end of the time range.
+    /// Upper end of the time range: [`DistanceDefaults::t2_for`] of `t1`.
     pub t2: f64,
+    /// `T2 / 100`, the upper end before the floor `2 t1`.
+    pub t2_base: f64,
     /// Similar points lie within this fraction of the largest distance from the picked vertex.
     pub threshold_fraction: f64,
 }
 
 /// The default similar-point threshold, as a fraction of the largest distance (see
-/// [`DistanceDefaults`]). With the default times and k = 100, fractions 0.1–0.25 all gave recall ≥ 0.83 and
-/// no crease vertex similar to a face vertex on the four benchmark parts; 0.15 keeps the
-/// precision at its best (0.89–1.00) and the recall ≥ 0.98. The earlier default 0.05 with the
-/// full signature range gave precision 0.57–0.75.
+/// [`DistanceDefaults`]). With the default times and k = 100, fractions 0.1–0.25 all gave
+/// recall ≥ 0.83 and no crease vertex similar to a face vertex on the four benchmark parts; 0.15
+/// keeps the precision at its best (0.89–1.00) and the recall ≥ 0.98. The earlier default 0.05
+/// with the full signature range gave precision 0.57–0.79.
 pub const DEFAULT_THRESHOLD_FRACTION: f64 = 0.15;
 
 /// The default number of modes for a mesh of `n_vertices`: `⌈n/50⌉`, at least 100 and at most
@@ -94,7 +96,8 @@ pub const DEFAULT_THRESHOLD_FRACTION: f64 = 0.15;
 /// with `λ_k ≈ 4πk/area` (Weyl) and `area/n` per vertex, `k ∝ n` keeps that spread at a few
 /// rings of the mesh, which is what sharp features need: on the benchmark parts (5–10k vertices)
 /// 100 modes gave precision 0.89–0.90 on the brackets, `⌈n/50⌉` 0.99–1.00 (docs/spectral.md).
-/// The cap keeps large meshes affordable; there features are resolved to `√(area/200)`.
+/// The cap keeps large meshes affordable; there features are resolved to about
+/// `√(area/(4π·200))`, the spread at `1/λ_200`.
 pub fn default_modes(n_vertices: usize) -> usize {
     n_vertices.div_ceil(MODES_DIVISOR).clamp(MIN_DEFAULT_MODES, MAX_DEFAULT_MODES)
 }
@@ -111,11 +114,19 @@ impl DistanceDefaults {
     pub fn for_values(values: &[f64]) -> Result<DistanceDefaults> {
         let (t1, t2) = crate::signature::default_time_range(values)?;
         let t1 = 0.1 * t1;
+        let t2_base = 0.01 * t2;
         Ok(DistanceDefaults {
             t1,
-            t2: (0.01 * t2).max(2.0 * t1),
+            t2: t2_base.max(2.0 * t1),
+            t2_base,
             threshold_fraction: DEFAULT_THRESHOLD_FRACTION,
         })
+    }
+
+    /// The default upper end for a lower end `t1` (the default one or a user's):
+    /// `max(T2 / 100, 2 t1)`.
+    pub fn t2_for(&self, t1: f64) -> f64 {
+        self.t2_base.max(2.0 * t1)
     }
 }
 
@@ -142,6 +153,8 @@ mod tests {
         // A narrow spectrum: t2 is kept at twice t1.
         let d = DistanceDefaults::for_values(&[1.0, 2.0]).unwrap();
         assert_eq!(d.t2, 2.0 * d.t1);
+        // A user's t1 moves the default t2 with it.
+        assert_eq!(d.t2_for(3.0 * d.t1), 6.0 * d.t1);
         assert!(DistanceDefaults::for_values(&[0.0]).is_err());
     }
 

@@ -12,11 +12,13 @@
 //!
 //! and from a vertex inside a face (at least six rings from any crease) by the share of crease
 //! vertices in its similar set, which should be near zero. Rows: one per part and distance, the
-//! value the mean precision at the command line's defaults, the notes the rest.
+//! value the mean precision at the command line's defaults (and `-old-defaults`: the whole
+//! signature range, 5 %, k = 100, as before issue 20), the notes the rest.
 //!
-//! With `MODAL_DISTANCE_SWEEP=1` the feature distance is instead scored on a grid of time ranges
-//! and thresholds around the defaults (printed, no rows): the sweep that chose them
-//! (docs/spectral.md, "The feature distance on CAD parts").
+//! With `MODAL_DISTANCE_SWEEP=1` the feature distance is instead scored at k = 100 on a grid of
+//! time ranges (fractions of the signature range `[T1, T2]`) and thresholds (printed, no rows):
+//! the sweep that chose the times and the threshold (docs/spectral.md, "The feature distance on
+//! CAD parts").
 
 use super::BenchRow;
 use super::peer::{PeerEnv, run_json};
@@ -26,10 +28,17 @@ use mesh_core::curvature::NormalWeighting;
 use mesh_core::io::{self, AnyMesh};
 use mesh_core::{Topology, TriMesh};
 use spectral::Boundary;
-use spectral::distance::{DistanceDefaults, default_modes, feature_distance, similar_points};
+use spectral::distance::{
+    DistanceDefaults, MIN_DEFAULT_MODES, default_modes, feature_distance, similar_points,
+};
 use spectral::operator::{OperatorKind, eigenproblem};
+use spectral::signature::default_time_range;
 use std::collections::VecDeque;
 use std::path::Path;
+
+/// The similar-point threshold of `modal distance` before issue 20 (5 % of the largest
+/// distance), for the old-defaults rows.
+const OLD_THRESHOLD_FRACTION: f64 = 0.05;
 
 /// Picked vertices per part and kind (crease, face).
 const PICKS: usize = 6;
@@ -70,6 +79,9 @@ fn load(dir: &Path, name: &str) -> Result<Part, BoxError> {
     let truth: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.join(format!("{name}.json")))?)?;
     let n = mesh.n_vertices();
+    if truth["vertices"].as_u64() != Some(n as u64) {
+        return Err(format!("{name}.json: {} vertices, the OBJ has {n}", truth["vertices"]).into());
+    }
     let mut crease = vec![false; n];
     let mut corner = vec![false; n];
     let ids = |key: &str| -> Result<Vec<usize>, BoxError> {
@@ -118,6 +130,11 @@ fn score(
     let ncrease = part.crease.iter().filter(|&&c| c).count() as f64;
     let on_edge = picks(n, |v| part.crease[v] && part.corner_rings[v] >= 8);
     let in_face = picks(n, |v| part.rings[v] >= 6);
+    if on_edge.is_empty() || in_face.is_empty() {
+        return Err(
+            "a part without edge vertices away from corners or without face vertices".into()
+        );
+    }
     let mut s = Score::default();
     for &v in &on_edge {
         let (d, thr) = dist(v)?;
@@ -155,31 +172,49 @@ pub fn run(dir: &Path, peer: bool) -> Result<Vec<BenchRow>, BoxError> {
             "bench distance: {name}, {} vertices, {ncrease} on B-rep edges",
             part.mesh.n_vertices()
         );
+        let sweep = std::env::var("MODAL_DISTANCE_SWEEP").is_ok_and(|v| v == "1");
         for (label, kind) in [
             ("feature", OperatorKind::Modified(NormalWeighting::Uniform)),
             ("hks", OperatorKind::Laplace),
         ] {
             let pr = eigenproblem(&part.mesh, kind, Boundary::Free)?;
-            let k = default_modes(part.mesh.n_vertices()).min(pr.index.len() - 1);
-            let info =
-                lowest_eigenpairs(&pr.k, Mass::Diagonal(&pr.mass), k, &EigenOptions::default())?;
-            let defaults = DistanceDefaults::for_values(&info.values)?;
-            let sweep = std::env::var("MODAL_DISTANCE_SWEEP").is_ok() && label == "feature";
-            let cases: Vec<(f64, f64, f64)> = if sweep {
-                let mut c = Vec::new();
-                for &a in &[0.02, 0.05, 0.1] {
-                    for &b in &[0.005, 0.01, 0.02] {
-                        for &f in &[0.1, 0.15, 0.2, 0.25] {
-                            c.push((a, b, f));
+            let kmax = pr.index.len() - 1;
+            let solve = |k: usize| {
+                lowest_eigenpairs(
+                    &pr.k,
+                    Mass::Diagonal(&pr.mass),
+                    k.min(kmax),
+                    &EigenOptions::default(),
+                )
+            };
+            // The command line's defaults, then the old ones (the whole signature range, 5 %,
+            // k = 100), or with the sweep the grid around the signature range at k = 100.
+            let new = solve(default_modes(part.mesh.n_vertices()))?;
+            let old = solve(MIN_DEFAULT_MODES)?;
+            let d = DistanceDefaults::for_values(&new.values)?;
+            let (big1, big2) = default_time_range(&old.values)?;
+            let mut cases: Vec<(String, &eigen::EigenInfo, f64, f64, f64)> = Vec::new();
+            if sweep {
+                if label == "feature" {
+                    for a in [0.02, 0.04, 0.1, 0.25, 0.5, 1.0] {
+                        for b in [1.0 / 300.0, 0.01, 0.03, 0.1, 1.0] {
+                            for f in [0.05, 0.1, 0.15, 0.2, 0.3] {
+                                cases.push((
+                                    format!("T1×{a} T2×{b:.4} {f}"),
+                                    &old,
+                                    a * big1,
+                                    b * big2,
+                                    f,
+                                ));
+                            }
                         }
                     }
                 }
-                c
             } else {
-                vec![(1.0, 1.0, defaults.threshold_fraction)]
-            };
-            for (a, b, f) in cases {
-                let (t1, t2) = (defaults.t1 * a, defaults.t2 * b);
+                cases.push(("defaults".into(), &new, d.t1, d.t2, d.threshold_fraction));
+                cases.push(("old-defaults".into(), &old, big1, big2, OLD_THRESHOLD_FRACTION));
+            }
+            for (case, info, t1, t2, f) in cases {
                 if t2 <= t1 {
                     continue;
                 }
@@ -190,19 +225,20 @@ pub fn run(dir: &Path, peer: bool) -> Result<Vec<BenchRow>, BoxError> {
                 };
                 let s = score(&part, &dist)?;
                 eprintln!(
-                    "  {label} t1×{a} t2×{b} f={f}: precision {:.3} recall {:.3} face→crease {:.3} face set {:.3}",
+                    "  {label} {case}: precision {:.3} recall {:.3} face→crease {:.3} face set {:.3}",
                     s.precision, s.recall, s.face_crease, s.face_size
                 );
                 if !sweep {
+                    let suffix = if case == "defaults" { "" } else { "-old-defaults" };
                     rows.push(BenchRow {
-                        name: format!("distance/{name}/{label}"),
+                        name: format!("distance/{name}/{label}{suffix}"),
                         value: s.precision,
                         unit: "precision".into(),
                         ratio: None,
                         peer_value: None,
                         peer: None,
                         notes: format!(
-                            "gmsh {gmsh} part, {} vertices, {ncrease} on B-rep edges; {} eigenpairs of {}; defaults t ∈ [{t1:.3e}, {t2:.3e}], threshold {f} of the largest distance; from {PICKS} crease vertices: precision {:.3} (within two rings of a crease), recall {:.3} (of crease vertices); from {PICKS} face vertices: {:.3} of crease vertices similar, similar set {:.3} of the mesh",
+                            "gmsh {gmsh} part, {} vertices, {ncrease} on B-rep edges; {} eigenpairs of {}; {case}: t ∈ [{t1:.3e}, {t2:.3e}], threshold {f} of the largest distance; from {PICKS} crease vertices: precision {:.3} (within two rings of a crease), recall {:.3} (of crease vertices); from {PICKS} face vertices: {:.3} of crease vertices similar, similar set {:.3} of the mesh",
                             part.mesh.n_vertices(),
                             info.values.len(),
                             if label == "feature" { "A (modified Dirichlet)" } else { "the cotan Laplacian" },
