@@ -271,14 +271,43 @@ impl Topology {
         self.n_referenced_vertices() as i64 - self.n_edges() as i64 + self.n_faces as i64
     }
 
-    /// Total genus `g = (2c − χ)/2` (c = number of components) for a closed, consistently
-    /// oriented manifold mesh; `None` otherwise.
+    /// Total genus, the sum of [`Topology::component_genera`]: `g = (2c − χ − b)/2` with c
+    /// components and b boundary loops, for a consistently oriented manifold mesh, closed or
+    /// with boundary; `None` otherwise.
     pub fn genus(&self) -> Option<i64> {
-        if !(self.is_closed() && self.is_oriented() && self.is_manifold()) {
+        self.component_genera().map(|g| g.iter().sum())
+    }
+
+    /// The genus of each connected component (indexed as [`Topology::vertex_components`]):
+    /// `g_c = (2 − χ_c − b_c)/2` with `χ_c = V_c − E_c + F_c` and `b_c` boundary loops (the
+    /// classification of compact orientable surfaces: a disk 0, an annulus 0, a torus with a
+    /// hole 1). `None` unless the mesh is manifold and consistently oriented (a non-orientable
+    /// surface, a Möbius strip, has no genus in this sense), or when some `2 − χ_c − b_c` is
+    /// odd or negative (which a manifold oriented mesh never gives).
+    pub fn component_genera(&self) -> Option<Vec<i64>> {
+        if !(self.is_oriented() && self.is_manifold()) {
             return None;
         }
-        let twice = 2 * self.n_components as i64 - self.euler_characteristic();
-        (twice % 2 == 0).then_some(twice / 2)
+        let c = self.n_components;
+        // 2 − χ − b per component: start at 2, subtract V, add E, subtract F, subtract b.
+        let mut twice = vec![2i64; c];
+        for v in 0..self.n_vertices {
+            if self.referenced[v] {
+                twice[self.component_of_vertex[v]] -= 1;
+            }
+        }
+        for e in &self.edges {
+            twice[self.component_of_vertex[e[0]]] += 1;
+        }
+        for fe in &self.face_edges {
+            twice[self.component_of_vertex[self.edges[fe[0]][0]]] -= 1;
+        }
+        for l in &self.boundary_loops {
+            if let Some(&v) = l.first() {
+                twice[self.component_of_vertex[v]] -= 1;
+            }
+        }
+        twice.iter().map(|&t| (t >= 0 && t % 2 == 0).then_some(t / 2)).collect()
     }
 
     fn compute_boundary_loops(&self, tris: &[[usize; 3]]) -> Vec<Vec<usize>> {
@@ -482,7 +511,8 @@ mod tests {
         let t = Topology::new(&m);
         assert_eq!(t.boundary_loops(), &[vec![0, 1, 2, 3]]);
         assert_eq!(t.euler_characteristic(), 1);
-        assert_eq!(t.genus(), None);
+        // A disk: χ = 1, one boundary loop.
+        assert_eq!(t.genus(), Some(0));
         assert_eq!(t.edge_faces(t.find_edge(0, 2).unwrap()), &[0, 1]);
     }
 
@@ -531,5 +561,33 @@ mod tests {
         assert_eq!(t.vertex_components()[4], 1);
         assert_eq!(t.euler_characteristic(), 2);
         assert_eq!(t.n_boundary_loops(), 2);
+        // Two disks.
+        assert_eq!(t.component_genera(), Some(vec![0, 0]));
+    }
+
+    #[test]
+    fn genus_with_boundary_per_component() {
+        use crate::generate::{TorusParams, torus};
+        let g = torus(&TorusParams { nu: 12, nv: 8, ..Default::default() }).unwrap();
+        let (p, tris) = (g.mesh.positions().to_vec(), g.mesh.triangles().to_vec());
+        // A torus with one triangle removed: χ = −1, one boundary loop, genus 1.
+        let holed = TriMesh::new(p.clone(), tris[1..].to_vec()).unwrap();
+        let t = Topology::new(&holed);
+        assert_eq!((t.euler_characteristic(), t.n_boundary_loops()), (-1, 1));
+        assert_eq!(t.component_genera(), Some(vec![1]));
+        // Beside it, a disk of one triangle (a second component): genera [1, 0], total 1.
+        let mut p2 = p.clone();
+        let base = p2.len();
+        p2.extend([Vec3::new(9.0, 0.0, 0.0), Vec3::new(10.0, 0.0, 0.0), Vec3::new(9.0, 1.0, 0.0)]);
+        let mut t2 = tris[1..].to_vec();
+        t2.push([base, base + 1, base + 2]);
+        let t = Topology::new(&TriMesh::new(p2, t2).unwrap());
+        assert_eq!(t.component_genera(), Some(vec![1, 0]));
+        assert_eq!(t.genus(), Some(1));
+        // An annulus (a catenoid piece): χ = 0, two boundary loops, genus 0.
+        let cat = crate::generate::catenoid(&Default::default()).unwrap();
+        let t = Topology::new(&cat.mesh);
+        assert_eq!((t.euler_characteristic(), t.n_boundary_loops()), (0, 2));
+        assert_eq!(t.component_genera(), Some(vec![0]));
     }
 }

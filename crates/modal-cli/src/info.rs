@@ -56,6 +56,7 @@ fn describe(kind: MeshKind, surface: &TriMesh, faces: usize, volume: Option<f64>
         components: topo.n_components(),
         euler_characteristic: topo.euler_characteristic(),
         genus: topo.genus(),
+        component_genera: topo.component_genera(),
         manifold: topo.is_manifold(),
         oriented: topo.is_oriented(),
         bbox: [xyz(&lo), xyz(&hi)],
@@ -92,7 +93,7 @@ fn table(info: &MeshInfo) -> String {
         ("euler characteristic", info.euler_characteristic.to_string()),
         (
             "genus",
-            info.genus.map_or_else(|| "n/a (not closed and oriented)".into(), |g| g.to_string()),
+            info.genus.map_or_else(|| "n/a (not oriented and manifold)".into(), |g| g.to_string()),
         ),
         ("manifold", yes_no(info.manifold)),
         ("oriented", yes_no(info.oriented)),

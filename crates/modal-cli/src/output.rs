@@ -35,8 +35,12 @@ pub struct MeshInfo {
     pub components: usize,
     /// Euler characteristic V − E + F of the surface.
     pub euler_characteristic: i64,
-    /// Genus, or `null` unless the surface is closed and oriented.
+    /// Genus summed over components, `(2 − χ_c − b_c)/2` each, or `null` unless the surface is
+    /// oriented and manifold.
     pub genus: Option<i64>,
+    /// The genus of each connected component (in the order of their lowest vertex), or `null`
+    /// as `genus`.
+    pub component_genera: Option<Vec<i64>>,
     /// Every edge has at most two triangles and every vertex a single fan.
     pub manifold: bool,
     /// Neighbouring triangles are consistently oriented.

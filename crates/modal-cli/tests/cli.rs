@@ -52,16 +52,16 @@ fn every_shape_generates_with_defaults() {
     let dir = common::scratch("cli", "defaults");
     let expect: &[(&str, i64, Option<i64>, u64, &str)] = &[
         // shape, χ, genus, boundary loops, kind
-        ("plate", 1, None, 1, "triangle"),
-        ("bent-plate", 1, None, 1, "triangle"),
+        ("plate", 1, Some(0), 1, "triangle"),
+        ("bent-plate", 1, Some(0), 1, "triangle"),
         ("icosphere", 2, Some(0), 0, "triangle"),
         ("uv-sphere", 2, Some(0), 0, "triangle"),
-        ("spherical-cap", 1, None, 1, "triangle"),
+        ("spherical-cap", 1, Some(0), 1, "triangle"),
         ("torus", 0, Some(1), 0, "triangle"),
-        ("catenoid", 0, None, 2, "triangle"),
-        ("discrete-catenoid", 0, None, 2, "triangle"),
-        ("enneper", 1, None, 1, "triangle"),
-        ("trinoid", -1, None, 3, "triangle"),
+        ("catenoid", 0, Some(0), 2, "triangle"),
+        ("discrete-catenoid", 0, Some(0), 2, "triangle"),
+        ("enneper", 1, Some(0), 1, "triangle"),
+        ("trinoid", -1, Some(0), 3, "triangle"),
         ("rounded-box", 2, Some(0), 0, "triangle"),
         ("block", 2, Some(0), 0, "triangle"),
         ("tet-box", 2, Some(0), 0, "tetrahedral"),
@@ -97,10 +97,10 @@ fn closed_form_counts() {
     check(&j, Some(96), Some(192), 0, Some(1));
     assert_eq!(j["edges"], 288);
     let j = gen_info(&dir, "plate.off", &["plate", "--n", "4"]);
-    check(&j, Some(25), Some(32), 1, None);
+    check(&j, Some(25), Some(32), 1, Some(0));
     assert_eq!(j["boundary_loops"], 1);
     let j = gen_info(&dir, "cat.glb", &["catenoid", "--a", "1.5", "--nu", "8", "--nv", "16"]);
-    check(&j, None, Some(2 * 8 * 16), 0, None);
+    check(&j, None, Some(2 * 8 * 16), 0, Some(0));
     assert_eq!(j["boundary_loops"], 2);
     let bbox = &j["bbox"];
     assert!((bbox[0][2].as_f64().unwrap() + 1.5).abs() < 1e-6, "{j}");
