@@ -122,10 +122,12 @@ fn rest_shape(mesh: &TetMesh, e: usize) -> (Matrix3<f64>, f64) {
     (dm, dm.determinant() / 6.0)
 }
 
-/// `D_m⁻¹` and rest volumes of every tetrahedron; a tetrahedron whose orientation differs from
-/// the first one's is inverted, one with `|V̄| ≤ 10⁻¹⁴ l³` (or a singular `D_m`) degenerate.
+/// `D_m⁻¹` and rest volumes `|det D_m| / 6` of every tetrahedron; one with `|V̄| ≤ 10⁻¹⁴ l³`
+/// (or a singular `D_m`) is degenerate. The rest orientation of a tetrahedron is a convention:
+/// `F = D_s D_m⁻¹` and so the energy are unchanged when the vertices of one element are
+/// permuted (`D_m` and `D_s` change by the same column operations), so meshes whose
+/// tetrahedra have both orientations (a Kuhn split of cubes) are accepted as they are.
 fn rest_geometry(mesh: &TetMesh) -> Result<(Vec<Matrix3<f64>>, Vec<f64>)> {
-    let sign0 = rest_shape(mesh, 0).1.signum();
     let mut inv = Vec::with_capacity(mesh.n_tets());
     let mut vol = Vec::with_capacity(mesh.n_tets());
     for e in 0..mesh.n_tets() {
@@ -136,13 +138,6 @@ fn rest_geometry(mesh: &TetMesh) -> Result<(Vec<Matrix3<f64>>, Vec<f64>)> {
                 kind: "tetrahedron",
                 element: e,
                 reason: format!("degenerate (volume {v:e})"),
-            });
-        }
-        if v.signum() != sign0 {
-            return Err(Error::DegenerateElement {
-                kind: "tetrahedron",
-                element: e,
-                reason: format!("inverted (signed volume {v:e} against tetrahedron 0's sign)"),
             });
         }
         let Some(di) = dm.try_inverse() else {

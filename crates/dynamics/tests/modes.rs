@@ -49,6 +49,52 @@ fn free_stvk_has_six_rigid_modes() {
 }
 
 #[test]
+fn tetrahedra_of_both_orientations_give_the_same_modes() {
+    // A clamped bar, then the same bar with every other tetrahedron's vertex order reversed
+    // (as Kuhn-split files write them): the rest orientation is a convention, so the modes
+    // agree to rounding.
+    let bar = generate::tet_bar(&TetBarParams {
+        n_length: 6,
+        n_width: 1,
+        n_height: 1,
+        ..Default::default()
+    })
+    .unwrap();
+    let (p, t) = bar.mesh.clone().into_parts();
+    let mixed: Vec<[usize; 4]> = t
+        .iter()
+        .enumerate()
+        .map(|(e, &x)| if e % 2 == 0 { [x[0], x[1], x[3], x[2]] } else { x })
+        .collect();
+    let mixed = mesh_core::TetMesh::new(p.clone(), mixed).unwrap();
+    assert!((0..mixed.n_tets()).any(|e| mixed.signed_volume(e) < 0.0));
+    assert!((0..mixed.n_tets()).any(|e| mixed.signed_volume(e) > 0.0));
+    let modes = |mesh: &mesh_core::TetMesh| {
+        let m = MeshModel::stvk(mesh, &STVK, 0.0).unwrap();
+        let mut c = Constraints::new(m.n_vertices(), 3);
+        for (v, x) in p.iter().enumerate() {
+            if x.x.abs() < 1e-12 {
+                c.fix_point(v).unwrap();
+            }
+        }
+        linearise(&m, &m.rest, &c.subspace().unwrap(), &opts(8)).unwrap()
+    };
+    let (a, b) = (modes(&bar.mesh), modes(&mixed));
+    assert_eq!(a.eigenvalues.len(), b.eigenvalues.len());
+    for (x, y) in a.eigenvalues.iter().zip(&b.eigenvalues) {
+        // The same matrices up to the summation order of the element terms: 1e-10 relative.
+        assert!((x - y).abs() <= 1e-10 * x.abs().max(1.0), "{x} vs {y}");
+    }
+    // Read from a file, the mixed bar comes back with every volume positive and says how many
+    // it turned.
+    let mut tets = mixed.tets().to_vec();
+    let flipped = mesh_core::tetmesh::orient_positive(&p, &mut tets);
+    assert_eq!(flipped, mixed.n_tets().div_ceil(2));
+    let fixed = mesh_core::TetMesh::new(p.clone(), tets).unwrap();
+    assert!((0..fixed.n_tets()).all(|e| fixed.signed_volume(e) > 0.0));
+}
+
+#[test]
 fn clamped_bar_has_no_kernel_and_sliding_keeps_one_translation() {
     let bar = generate::tet_bar(&TetBarParams {
         n_length: 8,
@@ -99,14 +145,6 @@ fn typed_errors() {
     assert!(matches!(
         MeshModel::shell(&sphere, &bad, 0.0),
         Err(Error::InvalidParameter { name: "density", .. })
-    ));
-    // An inverted tetrahedron: swap two vertices of one tet.
-    let (p, mut t) = mesh.clone().into_parts();
-    t[2].swap(0, 1);
-    let inv = mesh_core::TetMesh::new(p, t).unwrap();
-    assert!(matches!(
-        MeshModel::stvk(&inv, &STVK, 0.0),
-        Err(Error::DegenerateElement { element: 2, .. })
     ));
     let mut c = Constraints::new(8, 3);
     assert!(matches!(c.fix_point(8), Err(Error::IndexOutOfRange { index: 8, .. })));

@@ -4,8 +4,9 @@
 //! order: dropping elements that reference missing or non-finite vertices; merging coincident
 //! vertices (optional, within a distance); dropping elements that repeat a vertex; dropping
 //! degenerate elements (see [`crate::DEGENERACY_TOLERANCE`]); dropping duplicate elements (same
-//! vertex set, either orientation; the first is kept); removing unreferenced vertices. Every
-//! step is reported in [`RepairReport`] with the original indices of what it removed.
+//! vertex set, either orientation; the first is kept); removing unreferenced vertices; for
+//! triangles, orienting every orientable component consistently ([`orient_consistently`]).
+//! Every step is reported in [`RepairReport`] with the original indices of what it removed.
 
 use crate::error::{Error, Result};
 use crate::tetmesh::{TetMesh, signed_volume_of};
@@ -22,6 +23,9 @@ pub struct RepairOptions {
     pub drop_degenerate: bool,
     /// Drop elements with the same vertex set as an earlier element.
     pub drop_duplicates: bool,
+    /// Triangles: orient every orientable component consistently, reversing the fewest
+    /// triangles ([`orient_consistently`]); a non-orientable component is left as it is.
+    pub reorient: bool,
     /// Remove vertices no element uses (indices are compacted, order kept).
     pub remove_unreferenced: bool,
 }
@@ -32,6 +36,7 @@ impl Default for RepairOptions {
             merge_distance: Some(0.0),
             drop_degenerate: true,
             drop_duplicates: true,
+            reorient: true,
             remove_unreferenced: true,
         }
     }
@@ -52,6 +57,9 @@ pub struct RepairReport {
     pub duplicate_elements: Vec<usize>,
     /// Number of unreferenced vertices removed.
     pub removed_vertices: usize,
+    /// Number of triangles whose vertex order was reversed to orient their component
+    /// consistently (the last step, on the repaired triangles).
+    pub reoriented_elements: usize,
     /// For each input vertex, its index in the output (`None` if removed). Surviving vertices
     /// keep their input order, and no two input vertices share an output index: a vertex merged
     /// into another one maps to `None` when unreferenced vertices are removed (its elements now
@@ -68,6 +76,7 @@ impl RepairReport {
             && self.degenerate_elements.is_empty()
             && self.duplicate_elements.is_empty()
             && self.removed_vertices == 0
+            && self.reoriented_elements == 0
     }
 
     /// Carry per-vertex data (a normal, a colour, a scalar per input vertex) over to the output
@@ -101,11 +110,90 @@ pub fn repair_triangles(
     triangles: Vec<[usize; 3]>,
     opts: &RepairOptions,
 ) -> Result<(TriMesh, RepairReport)> {
-    let (p, elems, report) = repair_generic(positions, triangles, opts, |p, t: &[usize; 3]| {
-        let a = triangle_area(p, t);
-        a <= DEGENERACY_TOLERANCE * max_edge_len2(p, t) || a == 0.0
-    })?;
-    Ok((TriMesh::new(p, elems)?, report))
+    let (p, elems, mut report) =
+        repair_generic(positions, triangles, opts, |p, t: &[usize; 3]| {
+            let a = triangle_area(p, t);
+            a <= DEGENERACY_TOLERANCE * max_edge_len2(p, t) || a == 0.0
+        })?;
+    let mesh = TriMesh::new(p, elems)?;
+    if !opts.reorient {
+        return Ok((mesh, report));
+    }
+    let (mesh, flipped) = orient_consistently(mesh)?;
+    report.reoriented_elements = flipped;
+    Ok((mesh, report))
+}
+
+/// Orient each connected component of `mesh` consistently (every interior manifold edge
+/// traversed in opposite directions by its two triangles), by a breadth-first walk over the
+/// manifold edges from the component's first triangle; then, per component, the orientation
+/// that reverses fewer triangles is kept (ties: the first triangle's). A component found
+/// non-orientable (a Möbius strip) is left unchanged. Returns the mesh and the number of
+/// triangles reversed (vertex order `[a, b, c]` → `[a, c, b]`).
+pub fn orient_consistently(mesh: TriMesh) -> Result<(TriMesh, usize)> {
+    let topo = crate::Topology::new(&mesh);
+    if topo.is_oriented() {
+        return Ok((mesh, 0));
+    }
+    let tris = mesh.triangles();
+    let nf = tris.len();
+    // Whether triangle t runs a → b.
+    let runs =
+        |t: &[usize; 3], a: usize, b: usize| (0..3).any(|k| t[k] == a && t[(k + 1) % 3] == b);
+    let mut flip: Vec<Option<bool>> = vec![None; nf];
+    let mut order = Vec::with_capacity(nf);
+    let mut orientable = Vec::new();
+    for start in 0..nf {
+        if flip[start].is_some() {
+            continue;
+        }
+        flip[start] = Some(false);
+        let first = order.len();
+        order.push(start);
+        let mut ok = true;
+        let mut head = first;
+        while head < order.len() {
+            let f = order[head];
+            head += 1;
+            for &e in &topo.face_edges()[f] {
+                let faces = topo.edge_faces(e);
+                if faces.len() != 2 {
+                    continue;
+                }
+                let g = if faces[0] == f { faces[1] } else { faces[0] };
+                let [a, b] = topo.edges()[e];
+                let dir_f = runs(&tris[f], a, b) != flip[f].unwrap_or(false);
+                let want = runs(&tris[g], a, b) == dir_f;
+                match flip[g] {
+                    None => {
+                        flip[g] = Some(want);
+                        order.push(g);
+                    }
+                    Some(x) if x != want => ok = false,
+                    Some(_) => {}
+                }
+            }
+        }
+        orientable.push((first, order.len(), ok));
+    }
+    let mut out = tris.to_vec();
+    let mut flipped = 0;
+    for (lo, hi, ok) in orientable {
+        if !ok {
+            continue;
+        }
+        let comp = &order[lo..hi];
+        let n_flip = comp.iter().filter(|&&f| flip[f] == Some(true)).count();
+        let invert = 2 * n_flip > comp.len();
+        for &f in comp {
+            if flip[f].unwrap_or(false) != invert {
+                out[f].swap(1, 2);
+                flipped += 1;
+            }
+        }
+    }
+    let (p, _) = mesh.into_parts();
+    Ok((TriMesh::new(p, out)?, flipped))
 }
 
 /// Repair raw tetrahedral data into a valid mesh (see [`repair_triangles`]).
@@ -252,6 +340,53 @@ mod tests {
 
     fn v(x: f64, y: f64) -> Vec3 {
         Vec3::new(x, y, 0.0)
+    }
+
+    #[test]
+    fn inconsistent_triangles_are_reoriented_by_the_fewest_flips() {
+        // A strip of four triangles, the second and third reversed (clockwise seen from +z):
+        // two against two, so the first triangle's orientation is kept and two are reversed.
+        let p = vec![v(0., 0.), v(1., 0.), v(2., 0.), v(0., 1.), v(1., 1.), v(2., 1.)];
+        let t = vec![[0, 1, 4], [0, 3, 4], [1, 4, 2], [2, 5, 4]];
+        let before = TriMesh::new(p.clone(), t.clone()).unwrap();
+        assert!(!crate::Topology::new(&before).is_oriented());
+        let (m, r) = repair_triangles(p.clone(), t.clone(), &RepairOptions::default()).unwrap();
+        assert_eq!(r.reoriented_elements, 2);
+        assert!(crate::Topology::new(&m).is_oriented());
+        assert_eq!(m.triangles()[0], [0, 1, 4]);
+        assert_eq!(m.triangles()[3], [2, 5, 4]);
+        // Switched off, nothing moves.
+        let off = RepairOptions { reorient: false, ..Default::default() };
+        let (m, r) = repair_triangles(p, t, &off).unwrap();
+        assert_eq!((r.reoriented_elements, m.triangles()[1]), (0, [0, 3, 4]));
+    }
+
+    #[test]
+    fn a_moebius_strip_is_left_as_it_is() {
+        // Five quads around a twisted band: no consistent orientation exists.
+        let n = 5;
+        let mut p = Vec::new();
+        for i in 0..n {
+            let a = std::f64::consts::TAU * i as f64 / n as f64;
+            let (c, s) = (a.cos(), a.sin());
+            let h = 0.5 * a;
+            for w in [-0.3, 0.3] {
+                let r = 1.0 + w * h.cos();
+                p.push(Vec3::new(r * c, r * s, w * h.sin()));
+            }
+        }
+        let mut t = Vec::new();
+        for i in 0..n {
+            let (a0, a1) = (2 * i, 2 * i + 1);
+            // The last quad joins the first with the sides swapped (the half twist).
+            let (b0, b1) = if i + 1 < n { (2 * i + 2, 2 * i + 3) } else { (1, 0) };
+            t.push([a0, b0, b1]);
+            t.push([a0, b1, a1]);
+        }
+        let (m, r) = repair_triangles(p, t.clone(), &RepairOptions::default()).unwrap();
+        assert_eq!(r.reoriented_elements, 0);
+        assert_eq!(m.triangles(), &t[..]);
+        assert!(!crate::Topology::new(&m).is_oriented());
     }
 
     #[test]

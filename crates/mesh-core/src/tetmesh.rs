@@ -125,6 +125,25 @@ impl TetMesh {
     }
 }
 
+/// Make every tetrahedron positively oriented: the vertex order of each one with a negative
+/// signed volume ([`TetMesh::signed_volume`]) is reversed by swapping its last two vertices;
+/// returns how many were. Orientation of a rest tetrahedron is a convention of the file, not a
+/// defect (a Kuhn split of a cube writes both), and the readers apply this before validation so
+/// that every [`TetMesh`] read from a file has positive volumes and an outward boundary
+/// ([`TetMesh::boundary_faces`]). Elements with an index out of range or a non-finite or zero
+/// volume are left as they are, for [`TetMesh::new`] to report.
+pub fn orient_positive(positions: &[Vec3], tets: &mut [[usize; 4]]) -> usize {
+    let n = positions.len();
+    let mut flipped = 0;
+    for t in tets.iter_mut() {
+        if t.iter().all(|&v| v < n) && signed_volume_of(positions, t) < 0.0 {
+            t.swap(2, 3);
+            flipped += 1;
+        }
+    }
+    flipped
+}
+
 /// Signed volume `(b−a)·((c−a)×(d−a)) / 6`.
 pub(crate) fn signed_volume_of(p: &[Vec3], t: &[usize; 4]) -> f64 {
     let a = p[t[0]];

@@ -79,7 +79,9 @@ const DIRTY_TRIANGLES: [[usize; 3]; 6] =
 
 /// Output vertex → input vertex after the repair.
 const SURVIVORS: [usize; 6] = [0, 1, 2, 3, 4, 7];
-const REPAIRED_TRIANGLES: [[usize; 3]; 4] = [[0, 1, 2], [1, 3, 2], [1, 3, 5], [1, 5, 4]];
+/// The last two triangles come out reversed: they ran edge 1→3 the same way as [1, 3, 2] (two
+/// against two, so the first triangle's orientation is kept).
+const REPAIRED_TRIANGLES: [[usize; 3]; 4] = [[0, 1, 2], [1, 3, 2], [1, 5, 3], [1, 4, 5]];
 
 /// A distinct colour per input vertex (alpha 255, as OBJ stores none).
 fn dirty_color(v: usize) -> [u8; 4] {
@@ -132,6 +134,7 @@ fn assert_dirty_report(r: &RepairReport) {
     assert_eq!(r.duplicate_elements, vec![3]);
     // The unreferenced vertex 5 and vertex 6, unused once merged into 3.
     assert_eq!(r.removed_vertices, 2);
+    assert_eq!(r.reoriented_elements, 2);
     assert_eq!(
         r.vertex_map,
         vec![Some(0), Some(1), Some(2), Some(3), Some(4), None, None, Some(5)]

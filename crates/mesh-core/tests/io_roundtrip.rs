@@ -54,7 +54,10 @@ fn cube_tets() -> TetMesh {
     let p: Vec<Vec3> = (0..8)
         .map(|v| awkward(Vec3::new((v & 1) as f64, ((v >> 1) & 1) as f64, ((v >> 2) & 1) as f64)))
         .collect();
-    let tets = vec![[1, 2, 4, 7], [0, 1, 2, 4], [3, 1, 2, 7], [5, 1, 4, 7], [6, 2, 4, 7]];
+    // The five-tetrahedron split of a cube as often written, with both orientations; the
+    // readers make every tetrahedron positive, so the round trips start from that form.
+    let mut tets = vec![[1, 2, 4, 7], [0, 1, 2, 4], [3, 1, 2, 7], [5, 1, 4, 7], [6, 2, 4, 7]];
+    assert!(mesh_core::tetmesh::orient_positive(&p, &mut tets) > 0);
     TetMesh::new(p, tets).unwrap()
 }
 

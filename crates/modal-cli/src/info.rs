@@ -32,6 +32,7 @@ pub fn run(args: &InfoArgs) -> Result<()> {
         }
     };
     info.repair = repaired.clone();
+    info.reoriented_tets = file.reoriented_tets;
     if let Some(r) = &repaired {
         eprintln!("{}", r.line(&args.mesh));
     }
@@ -59,10 +60,12 @@ fn describe(kind: MeshKind, surface: &TriMesh, faces: usize, volume: Option<f64>
         component_genera: topo.component_genera(),
         manifold: topo.is_manifold(),
         oriented: topo.is_oriented(),
+        inconsistent_edges: topo.inconsistent_edges().len(),
         bbox: [xyz(&lo), xyz(&hi)],
         area: geometry::total_area(surface),
         min_angle_deg: geometry::min_angle(surface).to_degrees(),
         volume,
+        reoriented_tets: 0,
         repair: None,
     }
 }

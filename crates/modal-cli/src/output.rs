@@ -41,6 +41,9 @@ pub struct MeshInfo {
     /// The genus of each connected component (in the order of their lowest vertex), or `null`
     /// as `genus`.
     pub component_genera: Option<Vec<i64>>,
+    /// Interior edges whose two triangles traverse them in the same direction (0 when
+    /// `oriented`; `--repair` reorients orientable components).
+    pub inconsistent_edges: usize,
     /// Every edge has at most two triangles and every vertex a single fan.
     pub manifold: bool,
     /// Neighbouring triangles are consistently oriented.
@@ -53,6 +56,9 @@ pub struct MeshInfo {
     pub min_angle_deg: f64,
     /// Total volume of the tetrahedra; `null` for a triangle mesh.
     pub volume: Option<f64>,
+    /// Tetrahedra the reader reoriented (vertex order reversed so every rest volume is
+    /// positive; also said on stderr); 0 for a triangle mesh.
+    pub reoriented_tets: usize,
     /// With `--repair`: what the repair changed; omitted otherwise.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub repair: Option<RepairSummary>,
@@ -144,6 +150,8 @@ pub struct RepairSummary {
     pub duplicate_elements: usize,
     /// Unreferenced vertices removed.
     pub removed_vertices: usize,
+    /// Triangles reversed to orient their component consistently.
+    pub reoriented_elements: usize,
 }
 
 /// The mode parameters of `modal wiggly`, as solved (`delta` is `½(α + βλ)` with `--alpha`,
@@ -331,6 +339,9 @@ pub struct VibOutput {
     pub dofs: usize,
     /// Mesh vertices (rod: its points; luxo: 7).
     pub vertices: usize,
+    /// Tetrahedra the reader reoriented (vertex order reversed so every rest volume is
+    /// positive; also said on stderr); 0 for the other models.
+    pub reoriented_tets: usize,
     /// Backward errors of the pairs (empty on the dense path).
     pub residuals: Vec<f64>,
     /// `g = ΦᵀG`.

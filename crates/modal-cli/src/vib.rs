@@ -12,6 +12,7 @@ use dynamics::luxo::{Luxo, luxo_linear_model};
 use dynamics::model::MeshModel;
 use dynamics::shell::ShellParams;
 use dynamics::stvk::{Material, StvkParams};
+use mesh_core::io::AnyMesh;
 use mesh_core::{TriMesh, Vec3};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -35,6 +36,10 @@ pub enum VibModel {
 pub struct VibArgs {
     /// The mesh (triangles for shell, tetrahedra for stvk; none for rod).
     pub mesh: Option<PathBuf>,
+    /// Repair the mesh first (see `modal convert --repair`; summary on stderr). Refused with
+    /// `--fix` when the repair renumbers vertices (the indices would name other vertices).
+    #[arg(long)]
+    pub repair: bool,
     /// The model.
     #[arg(long, value_enum)]
     pub model: VibModel,
@@ -114,6 +119,24 @@ fn constraints(args: &VibArgs, points: &[Vec3]) -> Result<Constraints> {
     Ok(c)
 }
 
+/// Read the model's mesh (`--repair` as the other commands; tetrahedra reoriented on read are
+/// said on stderr). A repair that renumbers vertices is refused with `--fix`.
+fn read_mesh(args: &VibArgs, path: &Path) -> Result<mesh_core::io::MeshFile> {
+    let (file, repaired) = crate::load::read(path, args.repair)?;
+    if let Some(r) = &repaired {
+        eprintln!("{}", r.line(path));
+        if !args.fix.is_empty() && (r.merged_vertices > 0 || r.removed_vertices > 0) {
+            return Err(CliError::Usage(format!(
+                "--fix names vertices of {}, but --repair renumbered them ({} merged, {} removed): fix by --fix-plane, or repair the file first with modal convert --repair",
+                path.display(),
+                r.merged_vertices,
+                r.removed_vertices
+            )));
+        }
+    }
+    Ok(file)
+}
+
 fn need_mesh(args: &VibArgs) -> Result<&Path> {
     args.mesh.as_deref().ok_or_else(|| {
         CliError::Usage(format!("--model {:?} needs a MESH", args.model).to_lowercase())
@@ -147,10 +170,19 @@ pub fn run(args: &VibArgs) -> Result<()> {
         return Err(CliError::Usage("--k must be at least 1".into()));
     }
     let opts = LinearOptions { k: args.k, ..Default::default() };
+    let mut reoriented_tets = 0;
     let (lin, vertices) = match args.model {
         VibModel::Shell => {
             let path = need_mesh(args)?;
-            let (mesh, _) = mesh_core::io::read_tri(path)?;
+            let mesh = match read_mesh(args, path)?.mesh {
+                AnyMesh::Tri(m) => m,
+                AnyMesh::Tet(_) => {
+                    return Err(CliError::Usage(format!(
+                        "{}: --model shell needs a triangle mesh, the file holds tetrahedra",
+                        path.display()
+                    )));
+                }
+            };
             let p =
                 ShellParams { bending: args.bending, stretch: args.stretch, density: args.density };
             let model = MeshModel::shell(&mesh, &p, args.gravity)?;
@@ -163,7 +195,17 @@ pub fn run(args: &VibArgs) -> Result<()> {
         }
         VibModel::Stvk => {
             let path = need_mesh(args)?;
-            let mesh = mesh_core::io::read_tet(path)?;
+            let file = read_mesh(args, path)?;
+            reoriented_tets = file.reoriented_tets;
+            let mesh = match file.mesh {
+                AnyMesh::Tet(m) => m,
+                AnyMesh::Tri(_) => {
+                    return Err(CliError::Usage(format!(
+                        "{}: --model stvk needs a tetrahedral mesh, the file holds triangles",
+                        path.display()
+                    )));
+                }
+            };
             let material = Material::Young { young: args.young, poisson: args.poisson };
             let model = MeshModel::stvk(
                 &mesh,
@@ -209,6 +251,7 @@ pub fn run(args: &VibArgs) -> Result<()> {
         kernel_dim: lin.kernel_dim,
         dofs: lin.dofs,
         vertices,
+        reoriented_tets,
         residuals: lin.residuals.clone(),
         modal_gradient: lin.modal_gradient.clone(),
         assembly_seconds: lin.timing.assembly,

@@ -150,3 +150,65 @@ fn graded_free_shell_has_kernel_six() {
     let noise = ev[..6].iter().fold(0.0f64, |a, l| a.max(l.abs()));
     assert!(ev[6] >= 100.0 * noise, "{ev:?}");
 }
+
+#[test]
+fn a_kuhn_split_bar_with_both_orientations_is_reoriented_and_vibrates() {
+    // A 4 × 1 × 1 bar of unit cubes, each split into the six Kuhn tetrahedra along its main
+    // diagonal, written in the order many scripts use: half of them negatively oriented.
+    let dir = common::scratch("dyn", "kuhn");
+    let (nx, ny, nz) = (4usize, 1usize, 1usize);
+    let id = |i: usize, j: usize, k: usize| i + (nx + 1) * (j + (ny + 1) * k);
+    let mut node = format!("{} 3 0 0\n", (nx + 1) * (ny + 1) * (nz + 1));
+    for k in 0..=nz {
+        for j in 0..=ny {
+            for i in 0..=nx {
+                node += &format!("{} {i} {j} {k}\n", id(i, j, k) + 1);
+            }
+        }
+    }
+    // The six paths from corner 000 to 111 through the cube's vertices.
+    let paths = [[0, 1, 3], [0, 2, 3], [1, 0, 3], [1, 2, 3], [2, 0, 3], [2, 1, 3]];
+    let mut tets = Vec::new();
+    for i in 0..nx {
+        for j in 0..ny {
+            for k in 0..nz {
+                for p in paths {
+                    let mut c = [i, j, k];
+                    let mut t = vec![id(c[0], c[1], c[2])];
+                    for &a in &p[..2] {
+                        c[a] += 1;
+                        t.push(id(c[0], c[1], c[2]));
+                    }
+                    t.push(id(i + 1, j + 1, k + 1));
+                    tets.push(t);
+                }
+            }
+        }
+    }
+    let mut ele = format!("{} 4 0\n", tets.len());
+    for (e, t) in tets.iter().enumerate() {
+        ele += &format!("{} {} {} {} {}\n", e + 1, t[0] + 1, t[1] + 1, t[2] + 1, t[3] + 1);
+    }
+    std::fs::write(dir.join("bar.node"), node).unwrap();
+    std::fs::write(dir.join("bar.ele"), ele).unwrap();
+    let bar = dir.join("bar.node");
+    let b = bar.to_str().unwrap();
+    let out = modal(&["info", b, "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("note:") && stderr.contains("of 24 tetrahedra reoriented"), "{stderr}");
+    let j: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(j["reoriented_tets"], 12, "{j}");
+    // The six Kuhn tetrahedra fill the cube: volume 4 exactly (to rounding).
+    assert!((j["volume"].as_f64().unwrap() - 4.0).abs() < 1e-12, "{j}");
+    assert_eq!(j["oriented"], true, "{j}");
+    // It vibrates: clamped at x = 0, no kernel.
+    let j = ok_json(&["vib", b, "--model", "stvk", "--k", "4", "--fix-plane", "x=0", "--json"]);
+    assert_eq!(j["kernel_dim"], 0, "{j}");
+    assert_eq!(j["reoriented_tets"], 12, "{j}");
+    // --repair is accepted, and refused with --fix when it would renumber vertices: this file
+    // has none to merge or remove, so it is accepted here.
+    let j =
+        ok_json(&["vib", b, "--model", "stvk", "--k", "4", "--fix", "0,5", "--repair", "--json"]);
+    assert_eq!(j["dofs"], 3 * (20 - 2), "{j}");
+}

@@ -81,6 +81,14 @@ impl AnyMesh {
         self.positions().len()
     }
 
+    /// Number of elements (triangles or tetrahedra).
+    pub fn n_elements(&self) -> usize {
+        match self {
+            AnyMesh::Tri(m) => m.n_triangles(),
+            AnyMesh::Tet(m) => m.n_tets(),
+        }
+    }
+
     /// `"triangle mesh"` or `"tetrahedral mesh"`, for messages.
     pub fn kind(&self) -> &'static str {
         match self {
@@ -110,6 +118,9 @@ pub struct MeshFile {
     pub mesh: AnyMesh,
     /// Normals, colours and scalar fields found in the file (empty when it has none).
     pub attributes: VertexAttributes,
+    /// Tetrahedra whose vertex order the reader reversed to make every signed volume positive
+    /// ([`crate::tetmesh::orient_positive`]); 0 for triangle meshes.
+    pub reoriented_tets: usize,
 }
 
 /// Elements as read, before validation: vertex-index triples or quadruples (0-based).
@@ -174,13 +185,17 @@ impl RawMeshFile {
     /// same wrapper); parsed files never have one.
     pub fn validate(self) -> Result<MeshFile> {
         let RawMeshFile { positions, elements, attributes, path } = self;
+        let mut reoriented_tets = 0;
         let mesh = match elements {
             RawElements::Triangles(t) => TriMesh::new(positions, t).map(AnyMesh::Tri),
-            RawElements::Tetrahedra(t) => TetMesh::new(positions, t).map(AnyMesh::Tet),
+            RawElements::Tetrahedra(mut t) => {
+                reoriented_tets = crate::tetmesh::orient_positive(&positions, &mut t);
+                TetMesh::new(positions, t).map(AnyMesh::Tet)
+            }
         }
         .map_err(|e| in_file(&path, e))?;
         attributes.check_len(mesh.n_vertices()).map_err(|e| e.in_file(&path))?;
-        Ok(MeshFile { mesh, attributes })
+        Ok(MeshFile { mesh, attributes, reoriented_tets })
     }
 
     /// Repair the content with [`repair_triangles`] / [`repair_tets`] (see [`crate::repair`] for
@@ -200,11 +215,13 @@ impl RawMeshFile {
     pub fn repair(self, options: &RepairOptions) -> Result<(MeshFile, RepairReport)> {
         let RawMeshFile { positions, elements, attributes, path } = self;
         attributes.check_len(positions.len()).map_err(|e| e.in_file(&path))?;
+        let mut reoriented_tets = 0;
         let repaired = match elements {
             RawElements::Triangles(t) => {
                 repair_triangles(positions, t, options).map(|(m, r)| (AnyMesh::Tri(m), r))
             }
-            RawElements::Tetrahedra(t) => {
+            RawElements::Tetrahedra(mut t) => {
+                reoriented_tets = crate::tetmesh::orient_positive(&positions, &mut t);
                 repair_tets(positions, t, options).map(|(m, r)| (AnyMesh::Tet(m), r))
             }
         };
@@ -214,7 +231,7 @@ impl RawMeshFile {
         })?;
         // Cannot fail: the lengths were checked above.
         let attributes = remap_attributes(&attributes, &report).map_err(|e| e.in_file(&path))?;
-        Ok((MeshFile { mesh, attributes }, report))
+        Ok((MeshFile { mesh, attributes, reoriented_tets }, report))
     }
 }
 

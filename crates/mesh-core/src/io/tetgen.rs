@@ -37,7 +37,8 @@ pub fn pair_paths(path: &Path) -> (PathBuf, PathBuf) {
 /// messages) and validate the mesh. See the module documentation for what is read. A validation
 /// error about a coordinate names `node_path`, any other one `ele_path`.
 pub fn parse(node: &[u8], ele: &[u8], node_path: &Path, ele_path: &Path) -> Result<MeshFile> {
-    let (positions, scalars, tets) = parse_pair(node, ele, node_path, ele_path)?;
+    let (positions, scalars, mut tets) = parse_pair(node, ele, node_path, ele_path)?;
+    let reoriented_tets = crate::tetmesh::orient_positive(&positions, &mut tets);
     let mesh = TetMesh::new(positions, tets).map_err(|e| match e {
         Error::NonFiniteCoordinate { .. } => e.in_file(node_path),
         e => e.in_file(ele_path),
@@ -45,6 +46,7 @@ pub fn parse(node: &[u8], ele: &[u8], node_path: &Path, ele_path: &Path) -> Resu
     Ok(MeshFile {
         mesh: AnyMesh::Tet(mesh),
         attributes: VertexAttributes { scalars, ..Default::default() },
+        reoriented_tets,
     })
 }
 
