@@ -1,9 +1,10 @@
 //! `modal info MESH [--json]`: counts, topology and geometry of a mesh file.
 
-use crate::error::Result;
-use crate::output::{JsonStyle, print_report};
+use crate::error::{CliError, Result};
+use crate::output::{Defects, Diagnosis, JsonStyle, RepairSummary, print_report};
 use crate::output::{MeshInfo, MeshKind};
-use mesh_core::io::AnyMesh;
+use mesh_core::io::{self, AnyMesh, MeshFile};
+use mesh_core::repair::RepairOptions;
 use mesh_core::{Topology, TriMesh, Vec3, geometry, mass};
 use std::path::PathBuf;
 
@@ -20,9 +21,47 @@ pub struct InfoArgs {
     pub repair: bool,
 }
 
+/// How many element indices a diagnosis lists per kind of defect.
+const FIRST: usize = 10;
+
+/// Read the file for `info`: as the other commands do, except that a file whose content fails
+/// validation (degenerate, collapsed, duplicate or invalid elements) is described anyway,
+/// after the explicit repair, with a [`Diagnosis`] saying what the other commands refuse.
+fn read_or_diagnose(
+    args: &InfoArgs,
+) -> Result<(MeshFile, Option<RepairSummary>, Option<Diagnosis>)> {
+    match crate::load::read(&args.mesh, args.repair) {
+        Ok((file, repaired)) => Ok((file, repaired, None)),
+        Err(CliError::Mesh(mesh_core::Error::InvalidMeshInFile { source, .. })) => {
+            let refused = source.to_string();
+            let raw = io::read_raw(&args.mesh)?;
+            let (as_read_vertices, as_read_elements) = (raw.positions.len(), raw.elements.len());
+            let (file, r) = raw.repair(&RepairOptions::default())?;
+            let list = |v: &[usize]| Defects {
+                count: v.len(),
+                first: v.iter().take(FIRST).copied().collect(),
+            };
+            let d = Diagnosis {
+                refused,
+                as_read_vertices,
+                as_read_elements,
+                invalid_elements: list(&r.invalid_elements),
+                collapsed_elements: list(&r.collapsed_elements),
+                degenerate_elements: list(&r.degenerate_elements),
+                duplicate_elements: list(&r.duplicate_elements),
+                merged_vertices: r.merged_vertices,
+                unreferenced_vertices: r.removed_vertices,
+                reoriented_elements: r.reoriented_elements,
+            };
+            Ok((file, None, Some(d)))
+        }
+        Err(e) => Err(e),
+    }
+}
+
 /// Run `modal info`.
 pub fn run(args: &InfoArgs) -> Result<()> {
-    let (file, repaired) = crate::load::read(&args.mesh, args.repair)?;
+    let (file, repaired, diagnosis) = read_or_diagnose(args)?;
     let mut info = match &file.mesh {
         AnyMesh::Tri(mesh) => describe(MeshKind::Triangle, mesh, mesh.n_triangles(), None),
         AnyMesh::Tet(mesh) => {
@@ -32,6 +71,15 @@ pub fn run(args: &InfoArgs) -> Result<()> {
         }
     };
     info.repair = repaired.clone();
+    if let Some(d) = &diagnosis {
+        eprintln!(
+            "warning: {}: {}; described below as --repair would leave it (other commands refuse the file without --repair): {}",
+            args.mesh.display(),
+            d.refused,
+            d.summary()
+        );
+    }
+    info.diagnosis = diagnosis;
     info.reoriented_tets = file.reoriented_tets;
     if let Some(r) = &repaired {
         eprintln!("{}", r.line(&args.mesh));
@@ -67,6 +115,7 @@ fn describe(kind: MeshKind, surface: &TriMesh, faces: usize, volume: Option<f64>
         volume,
         reoriented_tets: 0,
         repair: None,
+        diagnosis: None,
     }
 }
 

@@ -62,6 +62,69 @@ pub struct MeshInfo {
     /// With `--repair`: what the repair changed; omitted otherwise.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub repair: Option<RepairSummary>,
+    /// Without `--repair`, for a file the other commands refuse: what is wrong with it (the
+    /// other fields then describe the mesh `--repair` would leave); omitted otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub diagnosis: Option<Diagnosis>,
+}
+
+/// Elements of one kind of defect: how many, and the first few (0-based, file order).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Defects {
+    /// Number of elements.
+    pub count: usize,
+    /// The first ones (at most 10).
+    pub first: Vec<usize>,
+}
+
+/// `modal info`'s diagnosis of a file that fails validation.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Diagnosis {
+    /// The validation error the other commands give.
+    pub refused: String,
+    /// Vertices in the file.
+    pub as_read_vertices: usize,
+    /// Elements in the file.
+    pub as_read_elements: usize,
+    /// Elements with an index out of range or a non-finite vertex.
+    pub invalid_elements: Defects,
+    /// Elements that repeat a vertex (after merging coincident vertices).
+    pub collapsed_elements: Defects,
+    /// Zero-area triangles or zero-volume tetrahedra.
+    pub degenerate_elements: Defects,
+    /// Elements with the vertex set of an earlier one.
+    pub duplicate_elements: Defects,
+    /// Vertices coincident with an earlier one.
+    pub merged_vertices: usize,
+    /// Vertices no element uses (after the steps above).
+    pub unreferenced_vertices: usize,
+    /// Triangles that would be reversed to orient their component.
+    pub reoriented_elements: usize,
+}
+
+impl Diagnosis {
+    /// One line: the non-zero counts, with the first indices.
+    pub fn summary(&self) -> String {
+        let mut parts = Vec::new();
+        for (name, d) in [
+            ("invalid", &self.invalid_elements),
+            ("collapsed", &self.collapsed_elements),
+            ("degenerate", &self.degenerate_elements),
+            ("duplicate", &self.duplicate_elements),
+        ] {
+            if d.count > 0 {
+                let first: Vec<String> = d.first.iter().map(|i| i.to_string()).collect();
+                parts.push(format!("{} {name} element(s) (first: {})", d.count, first.join(", ")));
+            }
+        }
+        if self.merged_vertices > 0 {
+            parts.push(format!("{} coincident vertex(es)", self.merged_vertices));
+        }
+        if self.unreferenced_vertices > 0 {
+            parts.push(format!("{} unreferenced vertex(es)", self.unreferenced_vertices));
+        }
+        if parts.is_empty() { "nothing to drop".into() } else { parts.join(", ") }
+    }
 }
 
 /// `modal modes --json`.

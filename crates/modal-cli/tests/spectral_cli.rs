@@ -105,10 +105,30 @@ fn repair_makes_a_degenerate_file_usable() {
     )
     .unwrap();
     let p = f.to_str().unwrap();
-    let out = modal(&["info", p, "--json"]);
+    // The analysis commands refuse it, naming the element.
+    let out = modal(&["modes", p, "--k", "1", "--json"]);
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("triangle 1") && err.contains("deg.obj"), "{err}");
+    // `info` diagnoses it instead: a warning naming the refusal and the defects, and a
+    // `diagnosis` object; the other fields describe the mesh --repair would leave.
+    let out = modal(&["info", p, "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("warning:") && err.contains("triangle 1"), "{err}");
+    assert!(err.contains("1 degenerate element(s) (first: 1)"), "{err}");
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let d = &j["diagnosis"];
+    assert_eq!(
+        (d["as_read_vertices"].as_u64(), d["as_read_elements"].as_u64()),
+        (Some(5), Some(4))
+    );
+    assert_eq!(d["degenerate_elements"]["count"], 1, "{j}");
+    assert_eq!(d["degenerate_elements"]["first"][0], 1, "{j}");
+    assert_eq!(d["duplicate_elements"]["first"][0], 3, "{j}");
+    assert_eq!(d["unreferenced_vertices"], 1, "{j}");
+    assert_eq!(j["faces"], 2);
+    assert!(j.get("repair").is_none(), "{j}");
     let j = ok_json(&["info", p, "--repair", "--json"]);
     assert_eq!(j["faces"], 2);
     assert_eq!(j["repair"]["degenerate_elements"], 1);
