@@ -28,6 +28,23 @@ fn grid(nn: usize) -> (SparseMatrix, Vec<f64>) {
     (from_triplets(m * m, m * m, &t).unwrap(), vec![h * h; m * m])
 }
 
+/// The grid of [`grid`] with `K − shift·M`.
+fn shifted_grid(nn: usize, shift: f64) -> (SparseMatrix, Vec<f64>) {
+    let (k, m) = grid(nn);
+    let t: Vec<_> =
+        eigen::sparse::to_triplets(&k)
+            .into_iter()
+            .map(|x| {
+                if x.row == x.col {
+                    Triplet::new(x.row, x.col, x.val - shift * m[x.row])
+                } else {
+                    x
+                }
+            })
+            .collect();
+    (from_triplets(k.nrows(), k.ncols(), &t).unwrap(), m)
+}
+
 fn exact_grid(nn: usize, k: usize) -> Vec<f64> {
     let h = 1.0 / nn as f64;
     let mut v = Vec::new();
@@ -120,16 +137,8 @@ fn kernel_of_free_problem_is_found() {
 
 #[test]
 fn indefinite_matrix_gets_a_shift_below_the_spectrum() {
-    let (k, m) = grid(40);
     // K − 60 M: eigenvalues shift down by 60, so the lowest are negative.
-    let t: Vec<_> =
-        eigen::sparse::to_triplets(&k)
-            .into_iter()
-            .map(|x| {
-                if x.row == x.col { Triplet::new(x.row, x.col, x.val - 60.0 * m[x.row]) } else { x }
-            })
-            .collect();
-    let ks = from_triplets(k.nrows(), k.ncols(), &t).unwrap();
+    let (ks, m) = shifted_grid(40, 60.0);
     let info = lowest_eigenpairs(
         &ks,
         Mass::Diagonal(&m),
@@ -147,17 +156,9 @@ fn indefinite_matrix_gets_a_shift_below_the_spectrum() {
 #[test]
 fn the_doubling_shift_search_stops_at_the_first_shift_below_the_spectrum() {
     use eigen::{Error, Shift};
-    let (k, m) = grid(40);
     // K − 60 M: λ_min = 2·(4/h²) sin²(π/80) − 60 ≈ −40.3, so −1, −2, …, −32 fail and −64 is
     // the first shift below the spectrum.
-    let t: Vec<_> =
-        eigen::sparse::to_triplets(&k)
-            .into_iter()
-            .map(|x| {
-                if x.row == x.col { Triplet::new(x.row, x.col, x.val - 60.0 * m[x.row]) } else { x }
-            })
-            .collect();
-    let ks = from_triplets(k.nrows(), k.ncols(), &t).unwrap();
+    let (ks, m) = shifted_grid(40, 60.0);
     let opts = EigenOptions::default().with_method(Method::Lanczos);
     let info = lowest_eigenpairs(
         &ks,
