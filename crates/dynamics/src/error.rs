@@ -16,7 +16,8 @@ pub enum Error {
     /// An error from the spectral crate (operator assembly).
     #[error(transparent)]
     Spectral(#[from] spectral::Error),
-    /// An element is inverted or degenerate at the rest state.
+    /// An element is degenerate at the rest state (or, for a keyframe pose, inverted against
+    /// the rest mesh).
     #[error("{kind} {element} is {reason} at the rest state")]
     DegenerateElement {
         /// Element kind ("tetrahedron", "triangle", "edge", "hinge", "link").

@@ -128,7 +128,8 @@ impl TetMesh {
 /// Make every tetrahedron positively oriented: the vertex order of each one with a negative
 /// signed volume ([`TetMesh::signed_volume`]) is reversed by swapping its last two vertices;
 /// returns how many were. Orientation of a rest tetrahedron is a convention of the file, not a
-/// defect (a Kuhn split of a cube writes both), and the readers apply this before validation so
+/// defect (a Kuhn split of a cube writes both), and the readers apply this before validation (or
+/// after the explicit repair) so
 /// that every [`TetMesh`] read from a file has positive volumes and an outward boundary
 /// ([`TetMesh::boundary_faces`]). Elements with an index out of range or a non-finite or zero
 /// volume are left as they are, for [`TetMesh::new`] to report.

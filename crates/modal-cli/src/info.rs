@@ -32,11 +32,19 @@ fn read_or_diagnose(
 ) -> Result<(MeshFile, Option<RepairSummary>, Option<Diagnosis>)> {
     match crate::load::read(&args.mesh, args.repair) {
         Ok((file, repaired)) => Ok((file, repaired, None)),
-        Err(CliError::Mesh(mesh_core::Error::InvalidMeshInFile { source, .. })) => {
+        Err(CliError::Mesh(mesh_core::Error::InvalidMeshInFile { path, source }))
+            if !args.repair =>
+        {
             let refused = source.to_string();
             let raw = io::read_raw(&args.mesh)?;
             let (as_read_vertices, as_read_elements) = (raw.positions.len(), raw.elements.len());
-            let (file, r) = raw.repair(&RepairOptions::default())?;
+            // Nothing usable left (every element degenerate, say): the refusal is the answer.
+            let Ok((file, r)) = raw.repair(&RepairOptions::default()) else {
+                return Err(mesh_core::Error::InvalidMeshInFile { path, source }.into());
+            };
+            if let Some(line) = crate::load::reoriented_note(&args.mesh, &file) {
+                eprintln!("{line}");
+            }
             let list = |v: &[usize]| Defects {
                 count: v.len(),
                 first: v.iter().take(FIRST).copied().collect(),
@@ -50,7 +58,7 @@ fn read_or_diagnose(
                 degenerate_elements: list(&r.degenerate_elements),
                 duplicate_elements: list(&r.duplicate_elements),
                 merged_vertices: r.merged_vertices,
-                unreferenced_vertices: r.removed_vertices,
+                removed_vertices: r.removed_vertices,
                 reoriented_elements: r.reoriented_elements,
             };
             Ok((file, None, Some(d)))

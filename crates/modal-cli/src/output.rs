@@ -96,8 +96,9 @@ pub struct Diagnosis {
     pub duplicate_elements: Defects,
     /// Vertices coincident with an earlier one.
     pub merged_vertices: usize,
-    /// Vertices no element uses (after the steps above).
-    pub unreferenced_vertices: usize,
+    /// Vertices removed: unreferenced ones, merged ones and non-finite ones (as the repair
+    /// summary's `removed_vertices`).
+    pub removed_vertices: usize,
     /// Triangles that would be reversed to orient their component.
     pub reoriented_elements: usize,
 }
@@ -120,8 +121,8 @@ impl Diagnosis {
         if self.merged_vertices > 0 {
             parts.push(format!("{} coincident vertex(es)", self.merged_vertices));
         }
-        if self.unreferenced_vertices > 0 {
-            parts.push(format!("{} unreferenced vertex(es)", self.unreferenced_vertices));
+        if self.removed_vertices > 0 {
+            parts.push(format!("{} vertex(es) to remove", self.removed_vertices));
         }
         if parts.is_empty() { "nothing to drop".into() } else { parts.join(", ") }
     }

@@ -211,4 +211,16 @@ fn a_kuhn_split_bar_with_both_orientations_is_reoriented_and_vibrates() {
     let j =
         ok_json(&["vib", b, "--model", "stvk", "--k", "4", "--fix", "0,5", "--repair", "--json"]);
     assert_eq!(j["dofs"], 3 * (20 - 2), "{j}");
+    // With an unreferenced node at the end, the repair renumbers vertices: refused with --fix.
+    let node = std::fs::read_to_string(dir.join("bar.node")).unwrap();
+    let mut lines: Vec<String> = node.lines().map(str::to_string).collect();
+    lines[0] = format!("{} 3 0 0", (nx + 1) * (ny + 1) * (nz + 1) + 1);
+    lines.push(format!("{} 9 9 9", (nx + 1) * (ny + 1) * (nz + 1) + 1));
+    std::fs::write(dir.join("extra.node"), lines.join("\n") + "\n").unwrap();
+    std::fs::copy(dir.join("bar.ele"), dir.join("extra.ele")).unwrap();
+    let extra = dir.join("extra.node");
+    let out = modal(&["vib", extra.to_str().unwrap(), "--model", "stvk", "--fix", "0", "--repair"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--repair renumbered them"), "{err}");
 }

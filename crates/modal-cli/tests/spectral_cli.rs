@@ -126,7 +126,7 @@ fn repair_makes_a_degenerate_file_usable() {
     assert_eq!(d["degenerate_elements"]["count"], 1, "{j}");
     assert_eq!(d["degenerate_elements"]["first"][0], 1, "{j}");
     assert_eq!(d["duplicate_elements"]["first"][0], 3, "{j}");
-    assert_eq!(d["unreferenced_vertices"], 1, "{j}");
+    assert_eq!(d["removed_vertices"], 1, "{j}");
     assert_eq!(j["faces"], 2);
     assert!(j.get("repair").is_none(), "{j}");
     let j = ok_json(&["info", p, "--repair", "--json"]);

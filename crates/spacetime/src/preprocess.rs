@@ -207,9 +207,12 @@ pub struct StvkPoseModes<'a> {
 }
 
 impl PoseModes for StvkPoseModes<'_> {
+    /// The modes of the solid with the pose as rest state. A pose that inverts a tetrahedron
+    /// (its signed volume of the other sign than at rest) is refused: StVK accepts either rest
+    /// orientation per element, so the inversion has to be caught against the rest mesh here.
     fn modes(
         &self,
-        _index: usize,
+        index: usize,
         pose: &[f64],
         subspace: &Subspace,
         k: usize,
@@ -217,6 +220,19 @@ impl PoseModes for StvkPoseModes<'_> {
     ) -> Result<Vec<Vec<f64>>> {
         let build = |p: Vec<Vec3>| -> Result<MeshModel> {
             let mesh = TetMesh::new(p, self.mesh.tets().to_vec()).map_err(dynamics::Error::from)?;
+            for e in 0..mesh.n_tets() {
+                let (v, v0) = (mesh.signed_volume(e), self.mesh.signed_volume(e));
+                if v.signum() != v0.signum() {
+                    return Err(dynamics::Error::DegenerateElement {
+                        kind: "tetrahedron",
+                        element: e,
+                        reason: format!(
+                            "inverted at keyframe pose {index} (signed volume {v:e}, {v0:e} at rest)"
+                        ),
+                    }
+                    .into());
+                }
+            }
             Ok(MeshModel::stvk(&mesh, &self.params, 0.0)?)
         };
         mesh_pose_modes(self.mesh.n_vertices(), pose, build, subspace, k, &self.options, progress)

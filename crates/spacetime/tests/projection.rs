@@ -116,3 +116,24 @@ fn another_shape_clears_the_cache() {
     a.pieces[0].keyframes.remove(1);
     assert_eq!(frames(&a, Some(&mut cache)), frames(&a, None));
 }
+
+#[test]
+fn a_keyframe_pose_that_inverts_a_tetrahedron_is_refused() {
+    use spacetime::PoseModes;
+    // The bar mirrored in x = 0.5 inverts every tetrahedron: its per-pose modes are refused,
+    // naming the element and the pose, though StVK accepts either rest orientation.
+    let (mesh, clamped) = bar();
+    let mm = bar_model(&mesh, [0.0, 0.0, 0.0]);
+    let mirrored: Vec<f64> =
+        mm.rest.chunks_exact(3).flat_map(|c| [1.0 - c[0], c[1], c[2]]).collect();
+    let modes = StvkPoseModes {
+        mesh: &mesh,
+        params: STVK,
+        options: dynamics::linear::LinearOptions::default(),
+    };
+    let sub = clamped_subspace(&clamped);
+    let e = modes.modes(2, &mirrored, &sub, 4, &NoProgress).unwrap_err().to_string();
+    assert!(e.contains("tetrahedron 0") && e.contains("inverted at keyframe pose 2"), "{e}");
+    // The rest pose itself is fine.
+    assert!(modes.modes(0, &mm.rest, &sub, 4, &NoProgress).is_ok());
+}

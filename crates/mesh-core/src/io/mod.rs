@@ -220,9 +220,14 @@ impl RawMeshFile {
             RawElements::Triangles(t) => {
                 repair_triangles(positions, t, options).map(|(m, r)| (AnyMesh::Tri(m), r))
             }
-            RawElements::Tetrahedra(mut t) => {
-                reoriented_tets = crate::tetmesh::orient_positive(&positions, &mut t);
-                repair_tets(positions, t, options).map(|(m, r)| (AnyMesh::Tet(m), r))
+            RawElements::Tetrahedra(t) => {
+                // Oriented after the repair, on the elements and positions it keeps (a merge
+                // within a distance can turn a tetrahedron over).
+                repair_tets(positions, t, options).and_then(|(m, r)| {
+                    let (p, mut t) = m.into_parts();
+                    reoriented_tets = crate::tetmesh::orient_positive(&p, &mut t);
+                    Ok((AnyMesh::Tet(TetMesh::new(p, t)?), r))
+                })
             }
         };
         let (mesh, report) = repaired.map_err(|e| match e {
