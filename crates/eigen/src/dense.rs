@@ -27,6 +27,26 @@ fn to_dense(a: &SparseMatrix) -> Mat<f64> {
 /// `what` names the matrix in the error.
 pub(crate) fn symmetric_eigen(a: MatRef<'_, f64>, what: &str) -> Result<(Vec<f64>, Mat<f64>)> {
     let n = a.nrows();
+    // Solved on a / max|a_ij| and scaled back: faer's dense solver lost about 7 of 16 digits on
+    // a mesh Laplacian of 642 vertices scaled by 1e-6 (entries near 1e14; eigenvalues 2.3e-7
+    // off, the kernel at 3e-7 of the largest instead of 1e-17), while the same matrix at unit
+    // scale is exact to rounding. Dividing by a power of two keeps the scaling itself exact.
+    let amax = (0..n)
+        .flat_map(|j| (0..n).map(move |i| (i, j)))
+        .fold(0.0f64, |m, (i, j)| m.max(a[(i, j)].abs()));
+    if amax.is_finite() && amax > 0.0 {
+        let p = 2f64.powi(amax.log2().round() as i32);
+        if p != 1.0 {
+            let scaled = Mat::<f64>::from_fn(n, n, |i, j| a[(i, j)] / p);
+            let (vals, u) = symmetric_eigen_unscaled(scaled.as_ref(), what)?;
+            return Ok((vals.into_iter().map(|v| v * p).collect(), u));
+        }
+    }
+    symmetric_eigen_unscaled(a, what)
+}
+
+fn symmetric_eigen_unscaled(a: MatRef<'_, f64>, what: &str) -> Result<(Vec<f64>, Mat<f64>)> {
+    let n = a.nrows();
     let mut d = faer::diag::Diag::<f64>::zeros(n);
     let mut u = Mat::<f64>::zeros(n, n);
     let scratch =

@@ -182,3 +182,40 @@ fn eigenvalues_do_not_depend_on_the_thread_count() {
         assert!((a - b).abs() <= 1e-12 * a.abs().max(1.0), "{a} vs {b}");
     }
 }
+
+#[test]
+fn spectra_follow_translation_and_extreme_scales() {
+    use mesh_core::generate::jittered;
+    use mesh_core::{TriMesh, Vec3};
+    // An irregular closed surface (a jittered icosphere, 642 vertices): the Laplacian's and
+    // A's eigenvalues scale like 1/c² and do not move under translation.
+    let base = icosphere(&IcosphereParams { subdivisions: 3, radius: 1.0 }).unwrap().mesh;
+    let mesh = jittered(&base, 0.02, 11).unwrap();
+    let moved = |c: f64, t: f64| {
+        let p: Vec<Vec3> = mesh.positions().iter().map(|x| x * c + Vec3::new(t, -t, t)).collect();
+        TriMesh::new(p, mesh.triangles().to_vec()).unwrap()
+    };
+    let opts = EigenOptions::default();
+    for kind in [
+        OperatorKind::Laplace,
+        OperatorKind::Modified(mesh_core::curvature::NormalWeighting::Uniform),
+    ] {
+        let want = mesh_modes(&mesh, kind, Boundary::Free, 12, &opts).unwrap().values;
+        for (c, t, tol) in [
+            // Coordinates near 1e6 keep about 10 of 16 digits of the unit-size edges (ulp(1e6)
+            // ≈ 1.2e-10 against edges of 0.1): 1e-7 relative leaves two decades of margin.
+            (1.0, 1e6, 1e-7),
+            // Pure scalings are exact up to rounding of the products: 1e-11.
+            (1e-6, 0.0, 1e-11),
+            (1e6, 0.0, 1e-11),
+        ] {
+            let got = mesh_modes(&moved(c, t), kind, Boundary::Free, 12, &opts).unwrap().values;
+            assert_eq!(got.len(), want.len());
+            let scale = want.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+            for (g, w) in got.iter().zip(&want) {
+                let g = g * c * c;
+                assert!((g - w).abs() <= tol * scale, "{kind:?} c = {c}, t = {t}: {g} vs {w}");
+            }
+        }
+    }
+}
