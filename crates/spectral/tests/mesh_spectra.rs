@@ -219,3 +219,26 @@ fn spectra_follow_translation_and_extreme_scales() {
         }
     }
 }
+
+#[test]
+fn needle_and_sliver_triangles_agree_with_the_dense_path() {
+    // A plate jittered near the limit of its generator (0.49 h): obtuse slivers whose cotan
+    // weights are negative. Lanczos (shift-invert, certified) and the dense spectrum agree.
+    let g = plate(&PlateParams { n: 24, jitter: 0.49, seed: 3, ..Default::default() }).unwrap();
+    let s = mesh_core::stiffness::cotan_stiffness(&g.mesh).unwrap();
+    let negative = (0..s.ncols())
+        .flat_map(|j| s.row_idx_of_col(j).zip(s.val_of_col(j)).map(move |(i, &v)| (i, j, v)))
+        .filter(|&(i, j, v)| i != j && v > 0.0)
+        .count();
+    assert!(negative > 0, "the jitter must make some weights negative");
+    let solve = |method| {
+        let opts = EigenOptions::default().with_method(method);
+        mesh_modes(&g.mesh, OperatorKind::Laplace, Boundary::Dirichlet, 15, &opts).unwrap().values
+    };
+    let (dense, lanczos) = (solve(Method::Dense), solve(Method::Lanczos));
+    assert_eq!(dense.len(), lanczos.len());
+    for (a, b) in dense.iter().zip(&lanczos) {
+        // Two backward-stable solvers on the same pencil: 1e-9 relative (as the plate test).
+        assert!((a - b).abs() < 1e-9 * a.abs(), "{a} vs {b}");
+    }
+}
