@@ -242,3 +242,27 @@ fn needle_and_sliver_triangles_agree_with_the_dense_path() {
         assert!((a - b).abs() < 1e-9 * a.abs(), "{a} vs {b}");
     }
 }
+
+#[test]
+fn many_tiny_components_beside_a_large_one_give_one_zero_each() {
+    use mesh_core::{TriMesh, Vec3};
+    // An icosphere (2562 vertices) and 30 tiny separate triangles (edges 1e-3): the free
+    // Laplacian has one zero eigenvalue per component, 31 of them, a cluster far wider than the
+    // block; the tiny triangles' other eigenvalues are near 1e7, far above the sphere's.
+    let s = icosphere(&IcosphereParams { subdivisions: 4, radius: 1.0 }).unwrap().mesh;
+    let (mut p, mut t) = s.into_parts();
+    for c in 0..30 {
+        let o = Vec3::new(3.0 + c as f64, 0.0, 0.0);
+        let b = p.len();
+        p.extend([o, o + Vec3::new(1e-3, 0.0, 0.0), o + Vec3::new(0.0, 1e-3, 0.0)]);
+        t.push([b, b + 1, b + 2]);
+    }
+    let mesh = TriMesh::new(p, t).unwrap();
+    let opts = EigenOptions::default().with_method(Method::Lanczos);
+    let m = mesh_modes(&mesh, OperatorKind::Laplace, Boundary::Free, 34, &opts).unwrap();
+    let zeros = m.values.iter().filter(|&&l| l.abs() < 1e-8).count();
+    // The kernel: exactly the 31 components (the sphere's first non-zero eigenvalue is 2).
+    assert_eq!(zeros, 31, "{:?}", &m.values[..34.min(m.values.len())]);
+    // Then the sphere's l = 1 triple, near 2 (level 4: within 1 %).
+    assert!(m.values[31..34].iter().all(|&l| (l - 2.0).abs() < 0.02), "{:?}", &m.values[31..34]);
+}
