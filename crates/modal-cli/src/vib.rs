@@ -12,7 +12,6 @@ use dynamics::luxo::{Luxo, luxo_linear_model};
 use dynamics::model::MeshModel;
 use dynamics::shell::ShellParams;
 use dynamics::stvk::{Material, StvkParams};
-use mesh_core::io::AnyMesh;
 use mesh_core::{TriMesh, Vec3};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -174,15 +173,7 @@ pub fn run(args: &VibArgs) -> Result<()> {
     let (lin, vertices) = match args.model {
         VibModel::Shell => {
             let path = need_mesh(args)?;
-            let mesh = match read_mesh(args, path)?.mesh {
-                AnyMesh::Tri(m) => m,
-                AnyMesh::Tet(_) => {
-                    return Err(CliError::Usage(format!(
-                        "{}: --model shell needs a triangle mesh, the file holds tetrahedra",
-                        path.display()
-                    )));
-                }
-            };
+            let (mesh, _) = read_mesh(args, path)?.into_tri(path)?;
             let p =
                 ShellParams { bending: args.bending, stretch: args.stretch, density: args.density };
             let model = MeshModel::shell(&mesh, &p, args.gravity)?;
@@ -197,15 +188,7 @@ pub fn run(args: &VibArgs) -> Result<()> {
             let path = need_mesh(args)?;
             let file = read_mesh(args, path)?;
             reoriented_tets = file.reoriented_tets;
-            let mesh = match file.mesh {
-                AnyMesh::Tet(m) => m,
-                AnyMesh::Tri(_) => {
-                    return Err(CliError::Usage(format!(
-                        "{}: --model stvk needs a tetrahedral mesh, the file holds triangles",
-                        path.display()
-                    )));
-                }
-            };
+            let mesh = file.into_tet(path)?;
             let material = Material::Young { young: args.young, poisson: args.poisson };
             let model = MeshModel::stvk(
                 &mesh,

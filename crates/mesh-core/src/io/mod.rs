@@ -123,6 +123,35 @@ pub struct MeshFile {
     pub reoriented_tets: usize,
 }
 
+impl MeshFile {
+    /// The triangle mesh and its attributes; a tetrahedral mesh is an
+    /// [`Error::UnsupportedFormat`] error naming `path` (the file this came from).
+    pub fn into_tri(self, path: &Path) -> Result<(TriMesh, VertexAttributes)> {
+        match self.mesh {
+            AnyMesh::Tri(m) => Ok((m, self.attributes)),
+            AnyMesh::Tet(_) => Err(Error::UnsupportedFormat {
+                path: path.to_path_buf(),
+                reason:
+                    "the file holds a tetrahedral mesh, not a triangle mesh (read it with io::read \
+                     or io::read_tet; TetMesh::surface gives its boundary)"
+                        .into(),
+            }),
+        }
+    }
+
+    /// The tetrahedral mesh (attributes dropped); a triangle mesh is an
+    /// [`Error::UnsupportedFormat`] error naming `path`.
+    pub fn into_tet(self, path: &Path) -> Result<TetMesh> {
+        match self.mesh {
+            AnyMesh::Tet(m) => Ok(m),
+            AnyMesh::Tri(_) => Err(Error::UnsupportedFormat {
+                path: path.to_path_buf(),
+                reason: "the file holds a triangle mesh, not a tetrahedral mesh".into(),
+            }),
+        }
+    }
+}
+
 /// Elements as read, before validation: vertex-index triples or quadruples (0-based).
 #[derive(Debug, Clone, PartialEq)]
 pub enum RawElements {
@@ -410,30 +439,13 @@ pub fn read_raw(path: &Path) -> Result<RawMeshFile> {
 /// [`Error::UnsupportedFormat`] error (use [`read`] or [`read_tet`], and
 /// [`TetMesh::surface`] for its boundary).
 pub fn read_tri(path: &Path) -> Result<(TriMesh, VertexAttributes)> {
-    let file = read(path)?;
-    match file.mesh {
-        AnyMesh::Tri(m) => Ok((m, file.attributes)),
-        AnyMesh::Tet(_) => Err(Error::UnsupportedFormat {
-            path: path.to_path_buf(),
-            reason:
-                "the file holds a tetrahedral mesh, not a triangle mesh (read it with io::read or \
-                     io::read_tet; TetMesh::surface gives its boundary)"
-                    .into(),
-        }),
-    }
+    read(path)?.into_tri(path)
 }
 
 /// Read a tetrahedral mesh (its attributes, if any, are dropped; use [`read`] to keep them). A
 /// file holding a triangle mesh is an [`Error::UnsupportedFormat`] error.
 pub fn read_tet(path: &Path) -> Result<TetMesh> {
-    let file = read(path)?;
-    match file.mesh {
-        AnyMesh::Tet(m) => Ok(m),
-        AnyMesh::Tri(_) => Err(Error::UnsupportedFormat {
-            path: path.to_path_buf(),
-            reason: "the file holds a triangle mesh, not a tetrahedral mesh".into(),
-        }),
-    }
+    read(path)?.into_tet(path)
 }
 
 /// Parse the content of a file already in memory. `path` is used for error messages (and, for
