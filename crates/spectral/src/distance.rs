@@ -76,9 +76,7 @@ pub fn feature_distance(
 pub struct DistanceDefaults {
     /// Lower end of the time range.
     pub t1: f64,
-    /// Upper end of the time range: [`DistanceDefaults::t2_for`] of `t1`.
-    pub t2: f64,
-    /// `T2 / 100`, the upper end before the floor `2 t1`.
+    /// `T2 / 100`, the upper end before the floor `2 t1` ([`DistanceDefaults::t2`]).
     pub t2_base: f64,
     /// Similar points lie within this fraction of the largest distance from the picked vertex.
     pub threshold_fraction: f64,
@@ -115,12 +113,12 @@ impl DistanceDefaults {
         let (t1, t2) = crate::signature::default_time_range(values)?;
         let t1 = 0.1 * t1;
         let t2_base = 0.01 * t2;
-        Ok(DistanceDefaults {
-            t1,
-            t2: t2_base.max(2.0 * t1),
-            t2_base,
-            threshold_fraction: DEFAULT_THRESHOLD_FRACTION,
-        })
+        Ok(DistanceDefaults { t1, t2_base, threshold_fraction: DEFAULT_THRESHOLD_FRACTION })
+    }
+
+    /// Upper end of the default time range: [`DistanceDefaults::t2_for`] of `t1`.
+    pub fn t2(&self) -> f64 {
+        self.t2_for(self.t1)
     }
 
     /// The default upper end for a lower end `t1` (the default one or a user's):
@@ -148,11 +146,11 @@ mod tests {
         let d = DistanceDefaults::for_values(&[0.0, 1.0, 50.0, 400.0]).unwrap();
         // Equal up to the rounding of the products (a few ulps).
         assert!((d.t1 - 0.1 * c / 400.0).abs() < 1e-15 * d.t1);
-        assert!((d.t2 - 0.01 * c).abs() < 1e-15 * d.t2);
+        assert!((d.t2() - 0.01 * c).abs() < 1e-15 * d.t2());
         assert_eq!(d.threshold_fraction, DEFAULT_THRESHOLD_FRACTION);
         // A narrow spectrum: t2 is kept at twice t1.
         let d = DistanceDefaults::for_values(&[1.0, 2.0]).unwrap();
-        assert_eq!(d.t2, 2.0 * d.t1);
+        assert_eq!(d.t2(), 2.0 * d.t1);
         // A user's t1 moves the default t2 with it.
         assert_eq!(d.t2_for(3.0 * d.t1), 6.0 * d.t1);
         assert!(DistanceDefaults::for_values(&[0.0]).is_err());

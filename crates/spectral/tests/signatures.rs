@@ -114,7 +114,7 @@ fn default_feature_distance_separates_the_edges_of_a_box_from_its_faces() {
     let d = DistanceDefaults::for_values(&modes.values).unwrap();
     let similar_from = |v: usize| {
         let dist =
-            feature_distance(&modes.values, modes.vectors.as_ref(), v, d.t1, d.t2, 64).unwrap();
+            feature_distance(&modes.values, modes.vectors.as_ref(), v, d.t1, d.t2(), 64).unwrap();
         let dmax = dist.iter().copied().fold(0.0, f64::max);
         similar_points(&dist, d.threshold_fraction * dmax)
     };

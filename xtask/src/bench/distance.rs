@@ -177,6 +177,9 @@ pub fn run(dir: &Path, peer: bool) -> Result<Vec<BenchRow>, BoxError> {
             ("feature", OperatorKind::Modified(NormalWeighting::Uniform)),
             ("hks", OperatorKind::Laplace),
         ] {
+            if sweep && label != "feature" {
+                continue;
+            }
             let pr = eigenproblem(&part.mesh, kind, Boundary::Free)?;
             let kmax = pr.index.len() - 1;
             let solve = |k: usize| {
@@ -188,30 +191,31 @@ pub fn run(dir: &Path, peer: bool) -> Result<Vec<BenchRow>, BoxError> {
                 )
             };
             // The command line's defaults, then the old ones (the whole signature range, 5 %,
-            // k = 100), or with the sweep the grid around the signature range at k = 100.
-            let new = solve(default_modes(part.mesh.n_vertices()))?;
+            // k = 100), or with the sweep the grid around the signature range at k = 100. Each
+            // spectrum is solved once (the new k equals the old one on small parts).
             let old = solve(MIN_DEFAULT_MODES)?;
-            let d = DistanceDefaults::for_values(&new.values)?;
             let (big1, big2) = default_time_range(&old.values)?;
             let mut cases: Vec<(String, &eigen::EigenInfo, f64, f64, f64)> = Vec::new();
+            let new_solve;
             if sweep {
-                if label == "feature" {
-                    for a in [0.02, 0.04, 0.1, 0.25, 0.5, 1.0] {
-                        for b in [1.0 / 300.0, 0.01, 0.03, 0.1, 1.0] {
-                            for f in [0.05, 0.1, 0.15, 0.2, 0.3] {
-                                cases.push((
-                                    format!("T1×{a} T2×{b:.4} {f}"),
-                                    &old,
-                                    a * big1,
-                                    b * big2,
-                                    f,
-                                ));
-                            }
+                for a in [0.02, 0.04, 0.1, 0.25, 0.5, 1.0] {
+                    for b in [1.0 / 300.0, 0.01, 0.03, 0.1, 1.0] {
+                        for f in [0.05, 0.1, 0.15, 0.2, 0.3] {
+                            let case = format!("T1×{a} T2×{b:.4} {f}");
+                            cases.push((case, &old, a * big1, b * big2, f));
                         }
                     }
                 }
             } else {
-                cases.push(("defaults".into(), &new, d.t1, d.t2, d.threshold_fraction));
+                let k = default_modes(part.mesh.n_vertices());
+                let new = if k.min(kmax) == MIN_DEFAULT_MODES.min(kmax) {
+                    &old
+                } else {
+                    new_solve = solve(k)?;
+                    &new_solve
+                };
+                let d = DistanceDefaults::for_values(&new.values)?;
+                cases.push(("defaults".into(), new, d.t1, d.t2(), d.threshold_fraction));
                 cases.push(("old-defaults".into(), &old, big1, big2, OLD_THRESHOLD_FRACTION));
             }
             for (case, info, t1, t2, f) in cases {
